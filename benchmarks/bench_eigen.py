@@ -7,7 +7,11 @@ shift-invert searches at the default guesses (``modes_near``: one sparse LU and 
 run per shift, plus one LU per mode for its left eigenvector), and the noise-driven spectrum.
 The steady state is computed once beforehand (timed by benchmarks/bench_hydro_steady.py).
 The default model (flux plate, e = 0.93) may have no steady state in hydro.steady; then pass
-e.g. ``--restitution 0.97``.
+e.g. ``--restitution 0.97``; ``--main-model`` uses lfo.routes.main_job_model().
+
+``--intensity-cells 400 800 1600`` adds the grid convergence of the predicted I_LFO and V_T²
+(noise of hydro.noise: Landau–Lifshitz in the gas, plate shot noise; and the old stress at the
+plate for comparison) with the observed order and the Richardson limit.
 """
 
 import argparse
@@ -45,9 +49,13 @@ def main():
     parser.add_argument("--restitution", type=float, default=None)
     parser.add_argument("--cells", type=int, default=400)
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--main-model", action="store_true")
+    parser.add_argument("--intensity-cells", type=int, nargs="*", default=[])
     args = parser.parse_args()
     scene = Scene.default()
     opts = {} if args.restitution is None else dict(restitution=args.restitution, wall_restitution=args.restitution)
+    if args.main_model:
+        opts = dict(inelasticity="effective", bottom="kinetic")
     st = steady(scene, ContinuumModel(**opts), cells=args.cells)
     shifts = [2 * np.pi * f * (1j - 0.3) for f in GUESS_FREQUENCIES] + [-1.0 / scene.tau_heat]
     lin = fv_linear_system(st.operator, st.state)                  # compiles everything once
@@ -72,6 +80,30 @@ def main():
         print(f"{name:45s} median {med * 1e3:8.1f} ms wall (min {lo * 1e3:.1f}, max {hi * 1e3:.1f}), "
               f"{cpu * 1e3:8.1f} ms CPU, {args.repeats} runs")
     print(f"LFO: {lfo.frequency:.4f} Hz, tau = {lfo.decay_time:.4f} s")
+    if args.intensity_cells:
+        intensity_convergence(scene, ContinuumModel(**opts), args.intensity_cells)
+
+
+def intensity_convergence(scene, model, cells_list):
+    """I_LFO, V_T² (plate shot noise; and the old stress at the plate) on each grid, observed order."""
+    from linear_stability.modes import continuum_modes
+
+    print(f"{'cells':>6}{'I_LFO (m^2 s)':>16}{'V_T^2 (m^2/s^2)':>18}{'f_peak (Hz)':>13}"
+          f"{'I_LFO, stress at plate':>24}{'Q + S(w) (s)':>14}")
+    values = []
+    for cells in cells_list:
+        cm = continuum_modes(scene, model, cells=cells)
+        t = time.perf_counter()
+        spec = predict_spectrum(cm.linearisation.system, fv_noise_covariance(cm.linearisation), cm.lfo)
+        elapsed = time.perf_counter() - t
+        old = predict_spectrum(cm.linearisation.system, fv_noise_covariance(cm.linearisation, plate_noise="stress"), cm.lfo)
+        values.append(spec.I_lfo)
+        print(f"{cells:6d}{spec.I_lfo:16.5e}{spec.V_T2:18.5e}{spec.f_lfo:13.5f}{old.I_lfo:24.4e}{elapsed:14.1f}")
+    if len(values) >= 3:
+        d = np.abs(np.diff(values))
+        ratio = d[-2] / d[-1]
+        print(f"observed order (last three grids) {np.log2(ratio):.2f}; Richardson limit "
+              f"{values[-1] + (values[-1] - values[-2]) / (ratio - 1):.5e} m^2 s")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,17 @@
 """Time of the continuum's steady state (hydro.steady) after compilation.
 
-    OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/bench_hydro_steady.py [--repeat 5]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_hydro_steady.py [--repeat 3]
+        [--model default|main-job|both] [--layers 8 12 16] [--cells 800]
 
-Prints, for the default scene (paper Fig. 8) with the default model and for a milder scene,
-the median and spread of the wall time of ``steady(scene)`` from scratch (continuation in
-the inelasticity), of a warm start from a neighbouring scene's state (the
-case of a parameter sweep: a0 changed by 1 %), and of one operator evaluation and one
-Jacobian. The first call (numba compilation / cache load) is excluded. Target: < 0.5 s.
+For the default scene (paper Fig. 8) at each F = ``--layers`` and each model — the library
+default ``ContinuumModel()`` (constant e = 0.93, flux wall) and/or ``lfo.routes.main_job_model()``
+(ε_eff(T), kinetic plate) — prints the median, min and max over ``--repeat`` runs of the wall
+time and of the process CPU time of ``steady(scene)`` from scratch, and the Newton iterations
+and continuation steps it took; then, for the first F, a warm start from a neighbouring scene's
+state (a parameter sweep's case: a0 changed by 1 %), one operator evaluation and one Jacobian.
+The first call of each model (numba compilation / cache load) is excluded. The machine's load
+(``os.getloadavg``) is printed before and after: on a shared machine the wall time grows with
+the load, the CPU time much less. Target: < 0.5 s for the default scene.
 """
 
 from __future__ import annotations
@@ -23,56 +28,89 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from hydro.model import ContinuumModel  # noqa: E402
-from hydro.steady import steady  # noqa: E402
+from hydro.steady import DEFAULT_CELLS, steady  # noqa: E402
+from lfo.errors import SolverError  # noqa: E402
+from lfo.routes import main_job_model  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
+
+MODELS = {"default": ("ContinuumModel()", ContinuumModel),
+          "main-job": ("main_job_model() = ContinuumModel(inelasticity='effective', bottom='kinetic')",
+                       main_job_model)}
 
 
 def _timed(fn, repeat):
-    times = []
-    result = None
+    """(wall times, CPU times, last result or the SolverError it raised)."""
+    wall, cpu, result = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return times, result
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            result = fn()
+        except SolverError as error:
+            result = error
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return wall, cpu, result
 
 
 def _line(label, times):
-    med = statistics.median(times)
-    print(f"  {label:<48s} median {med:8.4f} s   min {min(times):8.4f}   max {max(times):8.4f}   (n = {len(times)})")
+    print(f"  {label:<44s} median {statistics.median(times):8.4f} s   min {min(times):8.4f}   "
+          f"max {max(times):8.4f}   (n = {len(times)})")
+
+
+def _load() -> str:
+    return "load average " + " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--model", choices=[*MODELS, "both"], default="both")
+    parser.add_argument("--layers", type=float, nargs="+", default=[12.0])
+    parser.add_argument("--cells", type=int, default=DEFAULT_CELLS)
     args = parser.parse_args(argv)
     print(f"machine: {platform.node()} {platform.machine()} {platform.processor() or ''} "
           f"cpus={os.cpu_count()} python {platform.python_version()} numpy {np.__version__} "
           f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
     print(f"command: {' '.join([sys.executable] + sys.argv)}")
-    default = Scene.default()
-    cases = [("default scene, default model (e = 0.93), 800 cells", default, ContinuumModel(), 800),
-             ("default scene, e = e_w = 0.97, 400 cells", default,
-              ContinuumModel(restitution=0.97, wall_restitution=0.97), 400)]
-    steady(default, cases[1][2], cells=cases[1][3])                      # compile / load the caches
-    for label, scene, model, cells in cases:
-        print(label)
-        times, state = _timed(lambda: steady(scene, model, cells=cells), args.repeat)
-        _line("steady(scene) from scratch", times)
-        d = state.diagnostics
-        print(f"    z_cm = {1e3 * state.z_cm:.3f} mm, density max at {1e3 * state.z_density_max:.3f} mm, "
-              f"T_plate = {state.summary()['T_plate_over_mgd']:.1f} m g d; Newton iterations "
-              f"{d['newton_iterations']}, continuation steps {d['continuation_steps']}")
+    print(f"before: {_load()}")
+    base = Scene.default()
+    for name in (MODELS if args.model == "both" else [args.model]):
+        label, make = MODELS[name]
+        model = make()
+        steady(base.with_values({"grains.layers": 6}), model, cells=200)      # compile / load the caches
+        print(f"model {name}: {label}, {args.cells} cells")
+        first = None
+        for F in args.layers:
+            scene = base.with_values({"grains.layers": F})
+            wall, cpu, state = _timed(lambda: steady(scene, model, cells=args.cells), args.repeat)
+            print(f" F = {F:g}")
+            _line("steady(scene) from scratch, wall", wall)
+            _line("steady(scene) from scratch, CPU", cpu)
+            if isinstance(state, SolverError):
+                print(f"    SolverError: {state}")
+                continue
+            d = state.diagnostics
+            print(f"    z_cm = {1e3 * state.z_cm:.6f} mm, density max at {1e3 * state.z_density_max:.3f} mm, "
+                  f"T_plate = {state.summary()['T_plate_over_mgd']:.1f} m g d; Newton iterations "
+                  f"{d['newton_iterations']} (on the requested grid: "
+                  f"{d.get('target_newton_iterations', d['newton_iterations'])}), continuation steps "
+                  f"{d['continuation_steps']}")
+            first = first or (scene, state)
+        if first is None:
+            continue
+        scene, state = first
         neighbour = scene.with_values({"driving.amplitude": 1.01 * scene.driving.amplitude})
-        times, warm = _timed(lambda: steady(neighbour, model, cells=cells, initial=state), args.repeat)
-        _line("steady(a0 + 1 %, initial=state) warm start", times)
-        print(f"    warm start: Newton iterations {warm.diagnostics['newton_iterations']}, "
-              f"z_cm = {1e3 * warm.z_cm:.3f} mm")
+        wall, _, warm = _timed(lambda: steady(neighbour, model, cells=args.cells, initial=state), args.repeat)
+        _line(f"F = {scene.layers:g}: steady(a0 + 1 %, initial=state)", wall)
+        if not isinstance(warm, SolverError):
+            print(f"    warm start: Newton iterations {warm.diagnostics['newton_iterations']}, "
+                  f"z_cm = {1e3 * warm.z_cm:.3f} mm")
         op, y = state.operator, state.state
-        times, _ = _timed(lambda: [op.rhs(0.0, y) for _ in range(100)], args.repeat)
-        _line("100 x op.rhs", times)
-        times, _ = _timed(lambda: op.jacobian(0.0, y), args.repeat)
-        _line("op.jacobian (coloured FD, 15 evaluations)", times)
+        wall, _, _ = _timed(lambda: [op.rhs(0.0, y) for _ in range(100)], args.repeat)
+        _line("100 x op.rhs", wall)
+        wall, _, _ = _timed(lambda: op.jacobian(0.0, y), args.repeat)
+        _line("op.jacobian (coloured FD, 15 evaluations)", wall)
+    print(f"after: {_load()}")
     return 0
 
 

@@ -71,9 +71,11 @@ def engine_for(scene: Scene, warm_events: int = 0, warm_time: float = 0.0) -> En
 
 
 def measure(engine: Engine, events: int, repeats: int):
-    """Medians over repeats of (events/CPU-s, collisions/CPU-s, simulated s per CPU-s)."""
+    """Medians over repeats of (events/CPU-s, collisions/CPU-s, simulated s per CPU-s), and
+    the event mix of all repeats (fraction of the events by type, stale pair events too)."""
     rates, coll_rates, sim_rates = [], [], []
     collisions = lambda: int(engine.counts[[el.EV_PAIR, el.EV_WALL, el.EV_PLATE, el.EV_LID]].sum())
+    counts0 = engine.counts.copy()
     for _ in range(repeats):
         t_sim0, c0 = engine.next_event_time, collisions()
         cpu0 = time.process_time()
@@ -82,7 +84,11 @@ def measure(engine: Engine, events: int, repeats: int):
         rates.append(engine.last_events / cpu)
         coll_rates.append((collisions() - c0) / cpu)
         sim_rates.append((engine.next_event_time - t_sim0) / cpu)
-    return np.median(rates), np.median(coll_rates), np.median(sim_rates)
+    done = engine.counts - counts0
+    total = done[:len(el.EVENT_NAMES)].sum() + done[el.C_INVALID]
+    mix = {name: done[k] / total for k, name in enumerate(el.EVENT_NAMES) if done[k]}
+    mix["stale"] = done[el.C_INVALID] / total
+    return np.median(rates), np.median(coll_rates), np.median(sim_rates), mix
 
 
 def main(argv=None) -> int:
@@ -105,12 +111,14 @@ def main(argv=None) -> int:
         ("column mu=0 (no rotation)", no_friction, dict(warm_time=2.0)),
         ("column mu=0, constant r=0.93", constant, dict(warm_time=2.0)),
     ]
-    print(f"{'case':40s} {'Mevents/CPU-s':>14s} {'Mcollisions/CPU-s':>18s} {'sim-s/CPU-s':>12s}")
+    print(f"{'case':40s} {'Mevents/CPU-s':>14s} {'Mcollisions/CPU-s':>18s} {'sim-s/CPU-s':>12s}"
+          "  event mix")
     for name, scene, warm in cases:
         engine = engine_for(scene, **warm)
         measure(engine, 1000, 1)   # compiled and warm
-        ev, coll, sim = measure(engine, args.events, args.repeats)
-        print(f"{name:40s} {ev / 1e6:14.3f} {coll / 1e6:18.3f} {sim:12.4f}", flush=True)
+        ev, coll, sim, mix = measure(engine, args.events, args.repeats)
+        shares = " ".join(f"{k} {v:.2f}" for k, v in mix.items())
+        print(f"{name:40s} {ev / 1e6:14.3f} {coll / 1e6:18.3f} {sim:12.4f}  {shares}", flush=True)
     print(f"medians of {args.repeats} repeats of {args.events} events; load average after: {load()}")
     return 0
 

@@ -6,7 +6,8 @@ of relaxation sampled at 500 Hz. Error: max |z_CM(t) − z_ref(t)| over the samp
 reference BDF at rtol = 1e-10 on the same grid (time-integration error), and separately the
 difference between grids (space). Integrators: solve_ivp BDF and Radau with the operator's
 Jacobian sparsity (one call per run, t_eval at the samples), the fixed-step linearly
-implicit θ-method of hydro.dynamics, and explicit RK45 (capped in wall time: stiffness).
+implicit θ-method of hydro.dynamics (also θ = 0.6 with the Jacobian reused over 8 steps, the
+setting of the main job's noise-driven run), and explicit RK45 (capped in wall time: stiffness).
 
     OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/hydro_work_precision.py [--repeats 3]
 
@@ -80,9 +81,9 @@ def run_ivp_restarting(op, y0, rtol):
     return np.array(z)
 
 
-def run_theta(op, y0, dt, theta):
+def run_theta(op, y0, dt, theta, refresh=1):
     stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), op.state_scale(y0), theta=theta,
-                                      colours=op._fd.colours, linear_rows=np.arange(op.n_cells))
+                                      colours=op._fd.colours, linear_rows=np.arange(op.n_cells), refresh=refresh)
     per = int(round(1.0 / (FS * dt)))
     h, y, z = 1.0 / (FS * per), y0.copy(), []
     for k in range(int(DURATION * FS)):
@@ -122,6 +123,7 @@ def main():
         cases += [(f"Radau rtol={r:g}", lambda r=r: run_ivp(op, y0, "Radau", r)) for r in (1e-4, 1e-6)]
         cases += [(f"theta=1 dt={dt:g}", lambda dt=dt: run_theta(op, y0, dt, 1.0)) for dt in (2e-3, 5e-4)]
         cases += [(f"theta=0.5 dt={dt:g}", lambda dt=dt: run_theta(op, y0, dt, 0.5)) for dt in (2e-3, 5e-4)]
+        cases += [(f"theta=0.6 dt={dt:g} refresh=8", lambda dt=dt: run_theta(op, y0, dt, 0.6, 8)) for dt in (2e-3, 5e-4)]
         cases += [("RK45 rtol=1e-6", lambda: run_ivp(op, y0, "RK45", 1e-6, cap=120.0))]
         for name, func in cases:
             reps = 1 if name.startswith("RK45") or "restarted" in name else args.repeats

@@ -99,9 +99,19 @@ def pressure_star_scalar(phi, e, chi_):
 
 
 @njit(cache=True, error_model="numpy")
+def cooling_star_scalar(eps, e, chi_):
+    """ζ* = (5/12) χ ε (1 + 3c*(e)/32) for an energy loss per collision ε T (ε = 1 − e² for smooth spheres).
+
+    ε may hold more than the normal restitution's 1 − e² (friction, the TC model: hydro.fv_operator);
+    the Sonine correction c* stays that of the normal e.
+    """
+    return (5.0 / 12.0) * chi_ * eps * (1.0 + 3.0 * c_star_scalar(e) / 32.0)
+
+
+@njit(cache=True, error_model="numpy")
 def zeta_star_scalar(e, chi_):
     """Cooling rate ζ* = ζ/ν₀ = (5/12) χ (1 − e²)(1 + 3c*/32)."""
-    return (5.0 / 12.0) * chi_ * (1.0 - e * e) * (1.0 + 3.0 * c_star_scalar(e) / 32.0)
+    return cooling_star_scalar(1.0 - e * e, e, chi_)
 
 
 @njit(cache=True, error_model="numpy")
@@ -183,9 +193,15 @@ def cooling_rate_scalar(n, T, m, d, zeta_s):
 
 
 @njit(cache=True, error_model="numpy")
+def wall_loss_scalar(p, T, m, eps_w, perimeter_over_area):
+    """Q_side = (P/A) ε_w n_w T √(T/(2π m)) with n_w = p/T (W/m³), ε_w T the loss per wall impact."""
+    return perimeter_over_area * eps_w * p * math.sqrt(T / (2.0 * math.pi * m))
+
+
+@njit(cache=True, error_model="numpy")
 def sidewall_loss_scalar(p, T, m, e_w, perimeter_over_area):
     """Q_side = (P/A)(1 − e_w²) n_w T √(T/(2π m)) with n_w = p/T (W/m³)."""
-    return perimeter_over_area * (1.0 - e_w * e_w) * p * math.sqrt(T / (2.0 * math.pi * m))
+    return wall_loss_scalar(p, T, m, 1.0 - e_w * e_w, perimeter_over_area)
 
 
 @njit(cache=True, error_model="numpy")
@@ -206,6 +222,7 @@ dchi_dphi = _vectorised(dchi_dphi_scalar, 3)
 c_star = _vectorised(c_star_scalar, 1)
 pressure_star = _vectorised(pressure_star_scalar, 3)
 zeta_star = _vectorised(zeta_star_scalar, 2)
+cooling_star = _vectorised(cooling_star_scalar, 3)
 gamma_star = _vectorised(gamma_star_scalar, 3)
 eta_star = _vectorised(eta_star_scalar, 3)
 nu_kappa_star = _vectorised(nu_kappa_star_scalar, 2)
@@ -216,4 +233,5 @@ eta0 = _vectorised(eta0_scalar, 3)
 kappa0 = _vectorised(kappa0_scalar, 3)
 cooling_rate = _vectorised(cooling_rate_scalar, 5)
 sidewall_loss = _vectorised(sidewall_loss_scalar, 5)
+wall_loss = _vectorised(wall_loss_scalar, 5)
 plate_flux = _vectorised(plate_flux_scalar, 5)

@@ -25,7 +25,9 @@ Orders (checked in ``tests/test_hydro_noise.py``):
 step); θ = 1 is L-stable and is the robust choice for the extreme scenes.
 
 One step costs ``n_colours + 2`` evaluations of f (one more with ``linear_rows``) and one
-banded LU solve.
+banded LU solve; with ``refresh = k`` the Jacobian and the LU are reused over k steps
+(see :class:`LinearlyImplicitStepper`). Steps that would leave a negative density or
+energy are redone in halves by :mod:`hydro.positive_steps`.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.linalg import LinAlgError, solve_banded
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from hydro.sparse_jacobian import ColouredDifferences
@@ -78,36 +80,62 @@ class LinearlyImplicitStepper:
         recomputed as h f(t, y + θΔ), equal to the solved one in exact arithmetic but
         telescoping exactly, so the conserved total of those rows (the mass) stays conserved
         to round-off; a finite-difference Jacobian alone would let it drift by ≈ 1e-8 per step.
+    refresh : the Jacobian is re-evaluated every ``refresh`` steps (1: every step, the default;
+        the order statements of the module docstring assume it). In between, J_n is the last
+        one evaluated: a W-method, still consistent (order 1 for any θ; θ = 1/2 loses its second
+        order). The band LU of I − θhJ is kept while J and h stay the same. A step costs
+        2 + (n_colours + 1)/refresh evaluations of f; :meth:`refresh_now` forces a new J.
 
-    The matrix I − θhJ is factorised as a band matrix (LAPACK gbsv through
-    ``scipy.linalg.solve_banded``) after a reverse Cuthill–McKee ordering of the pattern.
+    The matrix I − θhJ is factorised as a band matrix (LAPACK dgbtrf/dgbtrs) after a reverse
+    Cuthill–McKee ordering of the pattern.
     """
 
     def __init__(self, rhs: Rhs, sparsity: sp.spmatrix, scale: np.ndarray, theta: float = 0.5,
-                 colours: np.ndarray | None = None, linear_rows: np.ndarray | None = None):
+                 colours: np.ndarray | None = None, linear_rows: np.ndarray | None = None,
+                 refresh: int = 1):
         if not 0.5 <= theta <= 1.0:
             raise SolverError(f"theta = {theta} is not allowed: use 0.5 <= theta <= 1")
+        if int(refresh) != refresh or refresh < 1:
+            raise SolverError(f"refresh = {refresh!r} is not allowed: use an integer >= 1")
         self.rhs = rhs
         self.theta = float(theta)
         self.scale = np.asarray(scale, dtype=float)
+        self.refresh = int(refresh)
         pattern = sp.csc_matrix(sparsity, dtype=bool)
         pattern.sort_indices()
         self.differences = ColouredDifferences(pattern, colour_columns(pattern) if colours is None else colours)
         self.linear_rows = None if linear_rows is None else np.asarray(linear_rows, dtype=np.int64)
         self._band = BandedSystem(pattern)
+        self._jac = None
+        self._age = 0
+        self.evaluations = 0          # Jacobian evaluations so far
 
     def jacobian(self, t: float, y: np.ndarray, f0: np.ndarray | None = None) -> sp.csc_matrix:
         """∂f/∂y at (t, y) by coloured forward differences (CSC, entries in pattern order)."""
         return self.differences.jacobian(lambda x: self.rhs(t, x), y, self.scale, f0=f0)
 
-    def step(self, t: float, y: np.ndarray, h: float, noise_increment: np.ndarray | None = None) -> np.ndarray:
-        """Advance y from t to t + h; ``noise_increment`` is ΔN (state units), or None."""
-        f_mid = self.rhs(t + 0.5 * h, y)
-        jac = self.jacobian(t, y)
-        rhs = h * f_mid
-        if noise_increment is not None:
-            rhs = rhs + noise_increment
-        delta = self._band.solve_shifted(jac.data, self.theta * h, rhs)
+    def refresh_now(self) -> None:
+        """Evaluate the Jacobian afresh at the next step (e.g. after a rejected step)."""
+        self._jac = None
+
+    def step(self, t: float, y: np.ndarray, h: float, noise_increment: np.ndarray | None = None,
+             drive: np.ndarray | None = None) -> np.ndarray:
+        """Advance y from t to t + h; ``noise_increment`` is ΔN (state units), or None.
+
+        ``drive``, if given, is h f(t + h/2, y) + ΔN evaluated by the caller (e.g. in one call of
+        an operator that is affine in its noise fluxes); ``noise_increment`` is then ignored.
+        """
+        if drive is None:
+            drive = h * self.rhs(t + 0.5 * h, y)
+            if noise_increment is not None:
+                drive = drive + noise_increment
+        if self._jac is None or self._age >= self.refresh:
+            self._jac = self.jacobian(t, y)
+            self._age = 0
+            self.evaluations += 1
+            self._band.forget()
+        self._age += 1
+        delta = self._band.solve_shifted(self._jac.data, self.theta * h, drive)
         if not np.all(np.isfinite(delta)):
             raise SolverError(f"the implicit step from t = {t:.6g} s with h = {h:.3g} s gave a "
                               "non-finite state (singular or overflowing linear system)")
@@ -120,7 +148,8 @@ class BandedSystem:
     """Solves (I − c J) x = b for J on a fixed sparsity pattern, as a band matrix.
 
     The pattern is reordered by reverse Cuthill–McKee; ``solve_shifted`` takes J's entries in
-    the pattern's CSC order.
+    the pattern's CSC order and keeps the LU factors for the next call with the same c, until
+    :meth:`forget` (call it when J changes).
     """
 
     def __init__(self, pattern: sp.csc_matrix):
@@ -132,19 +161,40 @@ class BandedSystem:
         cols = inverse[np.repeat(np.arange(n), np.diff(pattern.indptr))]
         self.lower = int(max(0, np.max(rows - cols)))
         self.upper = int(max(0, np.max(cols - rows)))
-        self._entry_index = (self.upper + rows - cols) * n + cols  # flat index into the band array
-        self._diag_index = self.upper * n + np.arange(n)
+        # LAPACK band storage with room for the fill-in: row (lower + upper + r − c) of column c
+        self._entry_index = (self.lower + self.upper + rows - cols) * n + cols
+        self._diag_index = (self.lower + self.upper) * n + np.arange(n)
         self._perm, self._inverse, self._n = perm, inverse, n
+        self._factors = None
+
+    def forget(self) -> None:
+        self._factors = None
 
     def solve_shifted(self, jac_values: np.ndarray, c: float, b: np.ndarray) -> np.ndarray:
         n = self._n
-        band = np.zeros((self.lower + self.upper + 1) * n)
-        band[self._entry_index] = -c * jac_values
-        band[self._diag_index] += 1.0
-        band = band.reshape(self.lower + self.upper + 1, n)
-        try:
-            x = solve_banded((self.lower, self.upper), band, b[self._perm],
-                             overwrite_ab=True, check_finite=False)
-        except LinAlgError:
+        if self._factors is None or self._factors[0] != c:
+            band = np.zeros((2 * self.lower + self.upper + 1) * n)
+            band[self._entry_index] = -c * jac_values
+            band[self._diag_index] += 1.0
+            lu, piv, info = dgbtrf(band.reshape(2 * self.lower + self.upper + 1, n), self.lower, self.upper)
+            if info != 0:
+                self._factors = None
+                return np.full(n, np.nan)
+            self._factors = (c, lu, piv)
+        _, lu, piv = self._factors
+        x, info = dgbtrs(lu, self.lower, self.upper, b[self._perm], piv)
+        if info != 0:
             return np.full(n, np.nan)
         return x[self._inverse]
+
+
+def effective_eigenvalue(eigenvalue: complex, h: float, theta: float) -> complex:
+    """The eigenvalue (1/s) that the θ-method with step h (s) gives a linear mode of eigenvalue λ.
+
+    One step multiplies the mode by R(λh) = (1 + (1 − θ) λh) / (1 − θ λh); the mode then
+    evolves as exp(λ_eff t) at the step times with λ_eff = ln R(λh) / h (principal branch).
+    For λ = −σ + iΩ: θ = 1/2 keeps |R| = e^(−σh) to O((Ωh)²σh) (no numerical damping of an
+    undamped mode), θ > 1/2 adds the damping (θ − 1/2) Ω² h + O(h²), θ = 1 damps by Ω² h / 2.
+    """
+    z = complex(eigenvalue) * h
+    return complex(np.log((1.0 + (1.0 - theta) * z) / (1.0 - theta * z))) / h

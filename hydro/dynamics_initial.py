@@ -40,7 +40,10 @@ def isothermal_column(op: FVOperator, T: float) -> np.ndarray:
             w, h, below = grid.weights[k - 1], grid.spacings[k - 1], n[k - 1]
             p_below = pressure(below)
             balance = lambda x: pressure(x) - p_below + h * m * g * (w * below + (1.0 - w) * x)
-            n[k] = brentq(balance, 0.0, below, xtol=1e-300, rtol=1e-15) if balance(0.0) < 0.0 else 0.0
+            if balance(0.0) < 0.0:
+                n[k] = brentq(balance, 0.0, below, xtol=1e-300, rtol=1e-15)
+            else:
+                n[k] = below * math.exp(-m * g * h / T)
         return n
 
     def excess(log_n0):

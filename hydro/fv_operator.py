@@ -14,6 +14,14 @@ e = √(1 − s ε_eff(T)) and e_w = √(1 − s ε_eff,wall(T)) at each cell's 
 bottom wall), ε_eff from the per-scene table of :mod:`hydro.inelasticity_table` (kernel argument
 ``table``), s = ``par[P_EPS_SCALE]``.
 
+Energy sinks. The energy lost per pair collision is ε T with ε = 1 − e² (normal law only, the
+default) or, with ``model.contact_friction``, ε = 1 − e² + s ε_f(T) (the frictional part of
+:mod:`hydro.frictional_inelasticity`, table rows ROW_*_FRICTION); likewise ε_w = 1 − e_w² (+ s ε_f,wall)
+per wall impact. With ``model.tc_model`` both are multiplied by the inelastic share of the TC model,
+f = exp(−2 ν t_c) (pairs) and f_w = exp(−ν t_c) (walls), ν the collision rate per grain
+(:mod:`hydro.tc_model`). Then (3/2) n ζ T uses ζ* = ``cooling_star(f ε, e, χ)`` and
+Q_side = ``wall_loss(p, T, m, f_w ε_w, P/A)``; the transport closures keep e.
+
 The closures are :mod:`hydro.closures`; the options :class:`hydro.model.ContinuumModel`.
 
 Discretisation (staggered, second order on smooth grids, :class:`hydro.grid.Grid`):
@@ -28,12 +36,17 @@ first-order upwind (``model.advection = "upwind"``, for violent time-resolved ru
 stay inside the stencil below.
 
 Bottom wall (face 0): wall values n_w, T_w are log-linear extrapolations from cells 0 and 1
-(second order, positive); the contact density is p_w/T_w = n_w p*(φ_w).
+(second order, positive); the contact density is p_w/T_w = n_w p*(φ_w), times
+``model.plate_contact_factor`` (1 by default).
   "flux":      q(0) = J(p_w/T_w, T_w) of PHYSICS.md §4 with V = a0 ω0;
   "kinetic":   q(0) = the phase-averaged flux of :mod:`hydro.plate_input` at (p_w/T_w, T_w), V = a0 ω0;
   "thermal":   q(0) = −κ_0 (T_0 − T0)/z_c[0] − μ_0 (n_1 − n_0)/(z_c[1] − z_c[0]),  T0 = c m (a0ω0)²;
   "inelastic": q(0) = J with V = 0 (the loss at an inelastic wall at rest);
   "adiabatic": q(0) = 0.
+For "flux", "kinetic" and "inelastic", ``model.contact_friction`` subtracts the plate's frictional
+loss R ε_f,wall(T_w) T_w, R = ``plate_impact_rate`` (V = a0 ω0 for "kinetic", else 0), and
+``model.tc_model`` mixes q(0) = f_w q(0; e_w, friction) + (1 − f_w) q(0; e_w = 1, no friction)
+with f_w at the plate's (n_w, T_w).
 Top wall (face N, z = H = container height): reflecting and adiabatic.
 
 State vector ``y`` (float64, length 3N − 1, SI):
@@ -63,6 +76,7 @@ vector and ε_eff table); ``diag`` is a (N_DIAG, N+1) work array filled with the
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -71,29 +85,36 @@ from numba import njit
 
 from hydro import closures as cl
 from hydro.grid import Grid
-from hydro.inelasticity_table import ROW_PARTICLE, ROW_WALL, inelasticity_at, inelasticity_table
+from hydro import tc_model as tc
+from hydro.inelasticity_table import (ROW_PARTICLE, ROW_PARTICLE_FRICTION, ROW_WALL, ROW_WALL_FRICTION,
+                                      inelasticity_at, inelasticity_table)
 from hydro.model import ContinuumModel
-from hydro.plate_input import kinetic_plate_flux_scalar
+from hydro.plate_input import kinetic_plate_flux_scalar, plate_impact_rate_scalar
 from hydro.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
 from lfo.errors import SceneError
 
 # ------------------------------------------------------------------ parameter vector layout
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
-    P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, N_PAR = range(23)
+    P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
+    P_PLATE_CONTACT, N_PAR = range(28)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
-lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``."""
+lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
+``contact_friction``; P_TC_PAIR, P_TC_WALL: t_c (s) of the pair and wall laws with ``tc_model``
+(else 0); P_WALLS_PA: P/A of the lateral walls (m⁻¹; 0 if periodic), for the wall impact rate;
+P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density)."""
 BOTTOM_CODE = {"adiabatic": 0, "thermal": 1, "flux": 2, "inelastic": 3, "kinetic": 4}
 
 # ------------------------------------------------------------------ diagnostic rows
 D_T, D_P, D_VISC, D_KAPPA, D_MU, D_DISS, D_SIDE, D_Q, D_KAPPA_F, D_T_F, D_U, D_N_F, D_E, D_EW, \
-    N_DIAG = range(15)
+    D_EPS, D_EPS_W, D_TC_PAIR, N_DIAG = range(18)
 """Rows of ``diag`` (length N+1 each; cell rows use [0:N], face rows [0:N+1]):
 T (J), p (Pa), 4η/3 + γ_b (Pa s), κ (m⁻¹ s⁻¹), μ (W m² per unit n-gradient), dissipation (3/2) n ζ T
 (W/m³), Q_side (W/m³) in cells; total heat flux q incl. the extra one (W/m², faces 0 … N; face 0 is
 the wall flux), κ, T, u (m/s) and n at faces (interpolated; the wall faces hold the cell-0 /
-cell-(N−1) values for κ, T, n and u = 0); e and e_w used in each cell."""
+cell-(N−1) values for κ, T, n and u = 0); e and e_w used in each cell; the loss per collision ε and
+per wall impact ε_w (in units of T, TC share included) and the TC model's inelastic pair share f."""
 
 STENCIL_REACH = 2
 """Every component of f at position r (cell i or face k ↦ position i or k) depends on state
@@ -141,8 +162,12 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             diag[D_MU, i] = T * k0 / n * cl.mu_star_scalar(phi, e, c, cl.dchi_dphi_scalar(phi, phi_f, phi_c), par[P_MU_LN])
         else:
             diag[D_MU, i] = 0.0
-        diag[D_DISS, i] = 1.5 * n * T * cl.cooling_rate_scalar(n, T, m, d, cl.zeta_star_scalar(e, c))
-        diag[D_SIDE, i] = cl.sidewall_loss_scalar(p, T, m, e_w, par[P_SIDE_PA])
+        eps, eps_w, f_pair = _losses_per_collision(n, T, p, c, e, e_w, par, table)
+        diag[D_EPS, i] = eps
+        diag[D_EPS_W, i] = eps_w
+        diag[D_TC_PAIR, i] = f_pair
+        diag[D_DISS, i] = 1.5 * n * T * cl.cooling_rate_scalar(n, T, m, d, cl.cooling_star_scalar(eps, e, c))
+        diag[D_SIDE, i] = cl.wall_loss_scalar(p, T, m, eps_w, par[P_SIDE_PA])
 
     # ---- interior faces: interpolated fields, velocity, heat flux
     for k in range(1, N):
@@ -178,12 +203,9 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         phi_w = grain_volume * n_w
         e = restitution_at(T_w, m, par, table, ROW_PARTICLE)
         e_w = restitution_at(T_w, m, par, table, ROW_WALL)
-        n_contact = n_w * cl.pressure_star_scalar(phi_w, e, cl.chi_scalar(phi_w, phi_f, phi_c))
-        if bottom == 4.0:
-            q0 = kinetic_plate_flux_scalar(n_contact, T_w, m, e_w, par[P_VPLATE])
-        else:
-            v_plate = par[P_VPLATE] if bottom == 2.0 else 0.0
-            q0 = cl.plate_flux_scalar(n_contact, T_w, m, e_w, v_plate)
+        chi_w = cl.chi_scalar(phi_w, phi_f, phi_c)
+        n_contact = par[P_PLATE_CONTACT] * n_w * cl.pressure_star_scalar(phi_w, e, chi_w)
+        q0 = _plate_flux(n_w, n_contact, T_w, chi_w, e_w, bottom, par, table)
     diag[D_Q, 0] = q0
 
     # ---- mass
@@ -221,6 +243,56 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             f_lo += _face_value(i, y, i_en, w, diag[D_U, i], upwind) * diag[D_U, i]
         out[i_en + i] = (-(f_hi - f_lo) / dz[i] + (sigma - diag[D_P, i]) * s
                          - diag[D_DISS, i] - diag[D_SIDE, i])
+
+
+@njit(cache=True, error_model="numpy")
+def _losses_per_collision(n, T, p, chi_, e, e_w, par, table):
+    """(f ε, f_w ε_w, f): energy lost per pair collision and per wall impact in units of T, TC share f.
+
+    ε = 1 − e² (+ s ε_f(T) with contact friction), ε_w likewise; f = exp(−2 ν t_c), f_w = exp(−ν t_c)
+    with the TC model (both 1 without it), ν = :func:`hydro.tc_model.collision_rate_scalar`.
+    """
+    m = par[P_MASS]
+    eps = 1.0 - e * e
+    eps_w = 1.0 - e_w * e_w
+    if par[P_CONTACT_FRICTION] != 0.0:
+        eps += par[P_EPS_SCALE] * inelasticity_at(T / m, table, ROW_PARTICLE_FRICTION)
+        eps_w += par[P_EPS_SCALE] * inelasticity_at(T / m, table, ROW_WALL_FRICTION)
+    f_pair = 1.0
+    if par[P_TC_PAIR] != 0.0 or par[P_TC_WALL] != 0.0:
+        rate = tc.collision_rate_scalar(n, T, m, par[P_DIAMETER], chi_, p, par[P_WALLS_PA])
+        f_pair = tc.inelastic_pair_fraction_scalar(rate, par[P_TC_PAIR])
+        eps *= f_pair
+        eps_w *= tc.inelastic_wall_fraction_scalar(rate, par[P_TC_WALL])
+    return eps, eps_w, f_pair
+
+
+@njit(cache=True, error_model="numpy")
+def _plate_flux(n_w, n_contact, T_w, chi_w, e_w, bottom, par, table):
+    """q(0) (W/m²) of the "flux" (2), "inelastic" (3) and "kinetic" (4) plates, with friction and TC.
+
+    n_w: extrapolated density at the plate, n_contact = p_w/T_w its contact value (m⁻³), T_w (J).
+    """
+    m = par[P_MASS]
+    v_plate = par[P_VPLATE] if bottom != 3.0 else 0.0
+    if bottom == 4.0:
+        q0 = kinetic_plate_flux_scalar(n_contact, T_w, m, e_w, v_plate)
+    else:
+        q0 = cl.plate_flux_scalar(n_contact, T_w, m, e_w, v_plate)
+    if par[P_CONTACT_FRICTION] != 0.0:
+        rate_v = v_plate if bottom == 4.0 else 0.0
+        eps_f = par[P_EPS_SCALE] * inelasticity_at(T_w / m, table, ROW_WALL_FRICTION)
+        q0 -= plate_impact_rate_scalar(n_contact, T_w, m, rate_v) * eps_f * T_w
+    if par[P_TC_WALL] != 0.0:
+        rate = tc.collision_rate_scalar(n_w, T_w, m, par[P_DIAMETER], chi_w, n_contact / par[P_PLATE_CONTACT] * T_w,
+                                     par[P_WALLS_PA])
+        f_w = tc.inelastic_wall_fraction_scalar(rate, par[P_TC_WALL])
+        if bottom == 4.0:
+            elastic = kinetic_plate_flux_scalar(n_contact, T_w, m, 1.0, v_plate)
+        else:
+            elastic = cl.plate_flux_scalar(n_contact, T_w, m, 1.0, v_plate)
+        q0 = f_w * q0 + (1.0 - f_w) * elastic
+    return q0
 
 
 @njit(cache=True, error_model="numpy")
@@ -283,6 +355,11 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_EFFECTIVE] = 1.0 if model.inelasticity == "effective" else 0.0
     par[P_EPS_SCALE] = 1.0
     par[P_FRICTION_KINETIC] = 1.0 if model.friction_form == "kinetic" else 0.0
+    par[P_CONTACT_FRICTION] = 1.0 if model.contact_friction else 0.0
+    par[P_TC_PAIR] = scene.contacts.particle.tc if model.tc_model else 0.0
+    par[P_TC_WALL] = scene.contacts.wall.tc if model.tc_model else 0.0
+    par[P_WALLS_PA] = perimeter_over_area if walls else 0.0
+    par[P_PLATE_CONTACT] = model.plate_contact_factor
     return par
 
 
@@ -301,8 +378,8 @@ class FVOperator:
             raise SceneError(f"grid height {self.grid.height!r} m differs from container.height "
                              f"{scene.container.height!r} m")
         self.params = parameter_vector(scene, self.model)
-        self.inelasticity_table = (inelasticity_table(scene) if self.model.inelasticity == "effective"
-                                   else np.zeros((2, 2)))
+        self.inelasticity_table = (inelasticity_table(scene, friction=self.model.contact_friction)
+                                   if self.model.inelasticity == "effective" else np.zeros((4, 2)))
         g = self.grid
         self.kernel_args = (g.centres, g.widths, g.spacings, g.weights, self.params, self.inelasticity_table)
         N = g.cells
@@ -314,11 +391,19 @@ class FVOperator:
         self._zero_stress = np.zeros(N)
         self._zero_heat = np.zeros(N - 1)
         self._diag = np.zeros((N_DIAG, N + 1))
-        positions = np.concatenate([np.arange(N), np.arange(1, N), np.arange(N)])
+        self._positions = np.concatenate([np.arange(N), np.arange(1, N), np.arange(N)])
+
+    @functools.cached_property
+    def _pattern(self) -> sp.csc_matrix:
+        """The Jacobian's sparsity (built on first use: the steady solver's coarse steps never need it)."""
+        return band_pattern(self._positions, self._positions, STENCIL_REACH)
+
+    @functools.cached_property
+    def _fd(self) -> ColouredDifferences:
+        """Coloured finite differences on :attr:`_pattern` (unknown kinds: n cells, u faces, T cells)."""
+        N = self.n_cells
         kinds = np.concatenate([np.zeros(N), np.ones(N - 1), np.full(N, 2)]).astype(np.int64)
-        self._positions = positions
-        self._pattern = band_pattern(positions, positions, STENCIL_REACH)
-        self._fd = ColouredDifferences(self._pattern, band_colours(positions, kinds, STENCIL_REACH))
+        return ColouredDifferences(self._pattern, band_colours(self._positions, kinds, STENCIL_REACH))
 
     # ------------------------------------------------------------------ state <-> fields
     @property
@@ -365,14 +450,16 @@ class FVOperator:
         return out
 
     def diagnostics(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
-        """Named fields at (t, y): cell T, p, visc (4η/3+γ_b), kappa, mu, dissipation, side_loss, e, e_w;
+        """Named fields at (t, y): cell T, p, visc (4η/3+γ_b), kappa, mu, dissipation, side_loss, e, e_w,
+        loss_per_collision ε, loss_per_wall_impact ε_w (units of T), tc_inelastic_share f;
         face q (N+1, with the wall flux at face 0), u_faces (N+1) and the f(t, y) as ``rhs``."""
         out = np.empty(self.n_state)
         diag = np.zeros((N_DIAG, self.n_cells + 1))
         evaluate(t, y, *self.kernel_args, self._zero_stress, self._zero_heat, out, diag)
         N = self.n_cells
         names = {"T": D_T, "p": D_P, "visc": D_VISC, "kappa": D_KAPPA, "mu": D_MU,
-                 "dissipation": D_DISS, "side_loss": D_SIDE, "e": D_E, "e_w": D_EW}
+                 "dissipation": D_DISS, "side_loss": D_SIDE, "e": D_E, "e_w": D_EW,
+                 "loss_per_collision": D_EPS, "loss_per_wall_impact": D_EPS_W, "tc_inelastic_share": D_TC_PAIR}
         result = {name: diag[row, :N].copy() for name, row in names.items()}
         result["q"] = diag[D_Q].copy()
         result["u_faces"] = diag[D_U].copy()

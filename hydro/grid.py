@@ -9,6 +9,9 @@ map z(ξ), so refining it (more cells, same map) converges at the order of the s
   the top cell is ≈ ``ratio`` times the bottom one (β = ln ratio). Fine cells at the plate,
   where the hot gas has its steep gradients, coarse ones in the near-vacuum under the lid.
 
+:meth:`Grid.equidistributed` places the faces so that every cell holds the same share of
+∫ ρ dz for a given cell density ρ(z) > 0 (a solution-adapted grid, de Boor's equidistribution).
+
 Arrays (all float64, SI):
 ``faces`` (N+1), ``centres`` (N, midpoints of the faces), ``widths`` (N, Δz_i),
 ``spacings`` (N−1, z_c[k] − z_c[k−1] for interior face k = 1 … N−1) and
@@ -67,6 +70,21 @@ class Grid:
         beta = np.log(ratio)
         faces = height * np.expm1(beta * xi) / np.expm1(beta)
         faces[0], faces[-1] = 0.0, height
+        return cls(faces)
+
+    @classmethod
+    def equidistributed(cls, cells: int, reference: Grid, density: np.ndarray) -> Grid:
+        """``cells`` cells on ``reference``'s interval, each holding an equal share of ∫ ρ dz.
+
+        ``density``: ρ > 0 (cells per m, any normalisation) on ``reference``'s cells, piecewise
+        constant; faces are found by linear interpolation of the cumulative ∫ ρ dz.
+        """
+        density = np.asarray(density, dtype=np.float64)
+        if density.shape != reference.widths.shape or not np.all(density > 0.0) or not np.all(np.isfinite(density)):
+            raise SceneError("grid density must be finite and > 0 on every cell of the reference grid")
+        cumulative = np.concatenate([[0.0], np.cumsum(density * reference.widths)])
+        faces = np.interp(np.linspace(0.0, cumulative[-1], _cell_count(cells) + 1), cumulative, reference.faces)
+        faces[0], faces[-1] = 0.0, reference.height
         return cls(faces)
 
     @property

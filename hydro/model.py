@@ -23,6 +23,26 @@ inelasticity : "constant" (default) | "effective"
       κ*, μ*, ζ*), e_w(T) = √(1 − ε_eff,wall(T)) of ``contacts.wall`` at the plate and the side
       walls, each at its own cell's (or the plate's) T; tabulated by :mod:`hydro.inelasticity_table`.
       ``restitution`` and ``wall_restitution`` must then be None.
+contact_friction : bool (default False)
+    Add the frictional (tangential) dissipation of the scene's Walton rule (Coulomb ``friction``
+    μ, ``tangential_restitution`` β₀ of ``contacts.particle`` and ``contacts.wall``) to the energy
+    sinks: ε = ε_eff + ε_f(T) per collision, ε_f the translational energy lost through the
+    tangential impulse in a Maxwellian gas whose rotational temperature is set by its own
+    steady balance (:mod:`hydro.frictional_inelasticity`, tabulated per scene). It enters the
+    cooling rate ζ, the side-wall loss and the plate's loss term; the transport closures (p*, η*,
+    γ*, κ*, μ*) keep the normal e (friction changes the normal impulse not at all, and the
+    tangential momentum transfer is not modelled). Needs ``inelasticity = "effective"``.
+    μ = 0 or β₀ = −1 give ε_f = 0: the model without the option, exactly.
+tc_model : bool (default False)
+    The scene's TC model (``contacts.particle.tc``, ``contacts.wall.tc``): the energy sinks of
+    pair collisions scale with exp(−2 ν t_c), those of wall and plate impacts with exp(−ν t_c), ν
+    the collision rate per grain (:mod:`hydro.tc_model`, with the derivation); at the plate the
+    elastic impacts act as a wall with e_w = 1. t_c = 0 leaves the model unchanged, exactly.
+plate_contact_factor : float (default 1.0)
+    Multiplies the contact density p_w/T_w that the "flux", "kinetic" and "inelastic" plates meet
+    (every term of their q(0) is proportional to it): the share of the gas next to the plate that a
+    plate of finite stroke actually touches. 1 is the model as derived; any other value is a
+    constant to be calibrated on steady data (the particles' measured plate flux) and named.
 chi_form : "torquato" (default) | "carnahan-starling"
     χ(φ): CS below ``phi_freeze`` and the Torquato form diverging at ``phi_close`` above it, or
     CS everywhere (diverges only at φ = 1).
@@ -87,6 +107,9 @@ class ContinuumModel:
     restitution: float | None = None
     wall_restitution: float | None = None
     inelasticity: str = "constant"
+    contact_friction: bool = False
+    tc_model: bool = False
+    plate_contact_factor: float = 1.0
     chi_form: str = "torquato"
     phi_freeze: float = 0.49
     phi_close: float = 0.64
@@ -113,6 +136,9 @@ class ContinuumModel:
                 if getattr(self, name) is not None:
                     raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed with "
                                      "inelasticity = 'effective' (the scene's laws are used); use None")
+        if self.contact_friction and self.inelasticity != "effective":
+            raise SceneError(f"model.contact_friction = True is not allowed with inelasticity = "
+                             f"{self.inelasticity!r}; use inelasticity = 'effective'")
         for name in ("restitution", "wall_restitution"):
             value = getattr(self, name)
             if value is not None and not 0.0 < value <= 1.0:
@@ -124,6 +150,8 @@ class ContinuumModel:
             raise SceneError(f"model.wall_friction = {self.wall_friction!r} is not allowed; use >= 0")
         if self.friction_speed <= 0.0:
             raise SceneError(f"model.friction_speed = {self.friction_speed!r} m/s is not allowed; use > 0")
+        if not self.plate_contact_factor > 0.0:
+            raise SceneError(f"model.plate_contact_factor = {self.plate_contact_factor!r} is not allowed; use > 0")
         if self.thermal_prefactor <= 0.0:
             raise SceneError(f"model.thermal_prefactor = {self.thermal_prefactor!r} is not allowed; use > 0")
 

@@ -68,6 +68,26 @@ def kinetic_plate_flux_scalar(n_w, T_w, m, e_w, v_plate):
     return total / PHASES
 
 
+@njit(cache=True, error_model="numpy")
+def plate_impact_rate_scalar(n_w, T_w, m, v_plate):
+    """Impacts per unit plate area and time (m⁻² s⁻¹): ⟨n_w c [a Φ(a) + φ(a)]⟩_θ, a = V cos θ / c.
+
+    The grains with v < U at the rate n_w f(v)(U − v), integrated over v (same model as the flux);
+    at V = 0 it is the flux of a wall at rest, n_w √(T_w/(2π m)). Used for the plate's frictional
+    loss (rate × ε_f T_w) and the TC model's elastic share (:mod:`hydro.fv_operator`).
+    """
+    c = math.sqrt(T_w / m)
+    total = 0.0
+    for j in range(PHASES):
+        a = v_plate * math.cos(2.0 * math.pi * j / PHASES) / c
+        total += a * 0.5 * math.erfc(-a / math.sqrt(2.0)) + math.exp(-0.5 * a * a) / _SQRT_2PI
+    return n_w * c * total / PHASES
+
+
 kinetic_plate_flux = vectorize(["float64(float64, float64, float64, float64, float64)"],
                                cache=True)(kinetic_plate_flux_scalar.py_func)
 kinetic_plate_flux.__doc__ = kinetic_plate_flux_scalar.__doc__
+
+plate_impact_rate = vectorize(["float64(float64, float64, float64, float64)"],
+                              cache=True)(plate_impact_rate_scalar.py_func)
+plate_impact_rate.__doc__ = plate_impact_rate_scalar.__doc__

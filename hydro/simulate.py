@@ -30,7 +30,19 @@ Integrators
   any dt in the linear limit) the undamped stiff modes of the near-vacuum cells — very
   large conductivity and viscosity per grain — blow up once the heat noise is on (seen on a
   16-cell stretched grid at dt = 1–5 ms). θ = 1 damps the variance of a mode with rate |λ|
-  by ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO).
+  by ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO); a linear mode λ is propagated as
+  exp(λ_eff t), λ_eff = :func:`hydro.dynamics.effective_eigenvalue`. Positivity
+  (:mod:`hydro.positive_steps`): a failure confined to cells holding < ``vacuum_grains``
+  grains is repaired (old n, T back, the column's mass restored exactly); any other step
+  leaving n ≤ 0 or E ≤ 0 is bisected up to ``max_halvings`` times (the noise split by a
+  Brownian bridge), then SolverError. ``refresh`` reuses the Jacobian (and its band LU) over
+  that many steps; ``heat_noise=False`` keeps only the stochastic stresses (and the plate's
+  shot noise) of :mod:`hydro.noise`.
+
+Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
+``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
+``stats/`` holds the integrator's cost: nfev/njev/nlu (solve_ivp) or steps, rejected steps,
+smallest step, Jacobians, vacuum repairs and the grains they restored (θ route).
 
 Failures (a state that loses positivity, a step-size collapse, a wall-time budget exceeded)
 raise :class:`lfo.errors.SolverError` naming the time, the cell and the field; the run file
@@ -55,6 +67,7 @@ from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.noise import LandauLifshitzNoise
+from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.errors import RunFileError, SceneError, SolverError
 from lfo.runfile import RunFile, RunFileWriter, part_path
 
@@ -68,6 +81,8 @@ class Settings:
     """How a run integrates (stored in the checkpoint, so that a resumed run continues alike)."""
 
     cells: int = DEFAULT_CELLS
+    stretch: float = GRID_STRETCH      # top/bottom cell size ratio of the stretched grid
+    column_height: float = 0.0         # m: the continuum's top wall; 0: the container's height
     method: str = "BDF"
     noise: bool = False
     dt: float = 0.0               # fixed step (s) of the theta route; 0: from the sample rate
@@ -76,9 +91,13 @@ class Settings:
     atol_scale: float = 1e-9
     noise_amplitude: float = 1.0
     noise_min_grains: float = 1.0
+    heat_noise: bool = True
     checkpoint_interval: float = 1.0   # s of simulated time
     snapshot_interval: float = 0.02    # s
     seed: int = 1
+    refresh: int = 1              # theta route: Jacobian every `refresh` steps (hydro.dynamics)
+    max_halvings: int = DEFAULT_MAX_HALVINGS   # theta route: bisection of rejected steps
+    vacuum_grains: float = DEFAULT_VACUUM_GRAINS   # theta route: near-vacuum repair (hydro.positive_steps)
 
     def check(self) -> None:
         if self.method not in METHODS:
@@ -90,6 +109,14 @@ class Settings:
                 raise SceneError(f"{name} = {getattr(self, name)!r} is not allowed; use > 0")
         if self.dt < 0.0:
             raise SceneError(f"dt = {self.dt!r} s is not allowed; use > 0 (or 0 for the default)")
+        if int(self.refresh) != self.refresh or self.refresh < 1:
+            raise SceneError(f"refresh = {self.refresh!r} is not allowed; use an integer >= 1")
+        if self.column_height < 0.0:
+            raise SceneError(f"column_height = {self.column_height!r} m is not allowed; use > 0 (or 0: the container's)")
+        if not self.stretch >= 1.0:
+            raise SceneError(f"stretch = {self.stretch!r} is not allowed; use >= 1")
+        if int(self.max_halvings) != self.max_halvings or self.max_halvings < 0:
+            raise SceneError(f"max_halvings = {self.max_halvings!r} is not allowed; use an integer >= 0")
 
 
 def simulate(scene, out, duration: float | None = None, noise: bool = False,
@@ -97,6 +124,9 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
              *, dt: float | None = None, theta: float = 1.0, rtol: float = 1e-6,
              atol_scale: float = 1e-9, noise_amplitude: float = 1.0, noise_min_grains: float = 1.0,
              checkpoint_interval: float = 1.0, snapshot_interval: float = 0.02,
+             refresh: int = 1, max_halvings: int = DEFAULT_MAX_HALVINGS,
+             vacuum_grains: float = DEFAULT_VACUUM_GRAINS, heat_noise: bool = True,
+             column_height: float = 0.0, stretch: float = GRID_STRETCH,
              resume: bool = False, overwrite: bool = False, progress: bool = True,
              max_wall_time: float | None = None, initial: np.ndarray | None = None) -> Path:
     """Integrate the continuum of ``scene`` to ``duration`` s (default scene.run.duration); write ``out``.
@@ -121,7 +151,9 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
                             dt=dt or 0.0, theta=theta, rtol=rtol, atol_scale=atol_scale,
                             noise_amplitude=noise_amplitude, noise_min_grains=noise_min_grains,
                             checkpoint_interval=checkpoint_interval, snapshot_interval=snapshot_interval,
-                            seed=scene.run.seed)
+                            seed=scene.run.seed, refresh=refresh, max_halvings=max_halvings,
+                            vacuum_grains=vacuum_grains, heat_noise=heat_noise, column_height=column_height,
+                            stretch=stretch)
         settings.check()
         op = _operator(scene, model, settings)
         if initial is not None:
@@ -155,8 +187,30 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
 
 
 def _operator(scene, model: ContinuumModel, settings: Settings) -> FVOperator:
-    grid = Grid.stretched(scene.container.height, settings.cells, GRID_STRETCH)
-    return FVOperator(scene, model, grid)
+    """The operator on the run's grid; with ``column_height`` the continuum's column ends there."""
+    return FVOperator(continuum_scene(scene, settings.column_height), model,
+                      run_grid(scene, settings.cells, settings.stretch, settings.column_height))
+
+
+def continuum_scene(scene, column_height: float = 0.0):
+    """The scene the continuum integrates: ``scene`` with its container cut at ``column_height`` (m; 0: not cut).
+
+    Cutting the column is a modelling choice for speed: over a lifted plug the density falls by
+    tens of decades; a reflecting top in that near-vacuum leaves the dynamics unchanged while the
+    cells above it cost time (default scene, main-job model: the LFO mode is 7.690 Hz / 0.264 s on
+    the full 150 mm column on 800 cells and 7.695 Hz / 0.254 s cut at 30 mm on 100 cells).
+    """
+    if column_height <= 0.0 or column_height == scene.container.height:
+        return scene
+    if column_height > scene.container.height:
+        raise SceneError(f"column_height = {column_height!r} m is not allowed; use <= container.height = "
+                         f"{scene.container.height!r} m")
+    return scene.with_values({"container.height": column_height})
+
+
+def run_grid(scene, cells: int = DEFAULT_CELLS, stretch: float = GRID_STRETCH, column_height: float = 0.0) -> Grid:
+    """The stretched grid of a run (on the cut column if ``column_height`` > 0)."""
+    return Grid.stretched(continuum_scene(scene, column_height).container.height, cells, stretch)
 
 
 def _reopen(out):
@@ -298,7 +352,12 @@ class _SolveIvp:
 
 
 class _FixedStep:
-    """The θ-method with an integer number of steps per sample, with or without noise."""
+    """The θ-method with an integer number of steps per sample, with or without noise.
+
+    Every step goes through :class:`hydro.positive_steps.PositiveSteps`: a step that leaves
+    n ≤ 0 or E ≤ 0 is redone in halves (the noise split by a Brownian bridge), and a step
+    that still fails at h/2^max_halvings raises SolverError naming field, cell, height, time.
+    """
 
     def __init__(self, op, settings: Settings, rng, y0, scale):
         self.op, self.settings, self.rng, self.scale = op, settings, rng, scale
@@ -306,12 +365,14 @@ class _FixedStep:
         dt = settings.dt if settings.dt > 0.0 else _default_step(op)
         self.substeps = max(1, int(math.ceil((1.0 / fs) / dt - 1e-9)))
         self.h = 1.0 / (fs * self.substeps)
+        N = op.n_cells
         self.stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), scale, theta=settings.theta,
-                                               colours=op._fd.colours, linear_rows=np.arange(op.n_cells))
-        self.noise = (LandauLifshitzNoise(op, rng, amplitude=settings.noise_amplitude,
-                                          min_grains=settings.noise_min_grains) if settings.noise else None)
-        self.check = _Positivity(op)
-        self.steps = 0
+                                               colours=op._fd.colours, linear_rows=np.arange(N),
+                                               refresh=settings.refresh)
+        noise = (LandauLifshitzNoise(op, rng, amplitude=settings.noise_amplitude, min_grains=settings.noise_min_grains,
+                                     heat_noise=settings.heat_noise) if settings.noise else None)
+        self.steps = PositiveSteps(op, self.stepper, noise, rng, max_halvings=settings.max_halvings,
+                                   vacuum_grains=settings.vacuum_grains)
 
     def run(self, t0: float, y0: np.ndarray, times: np.ndarray):
         fs = self.op.scene.run.sample_rate
@@ -322,13 +383,7 @@ class _FixedStep:
             for s in range(self.substeps):
                 t = (k0 + j + s / self.substeps) / fs
                 _check_deadline(self.deadline, t)
-                dn = self.noise.increment(t, y, self.h) if self.noise is not None else None
-                y = self.stepper.step(t, y, self.h, dn)
-                self.steps += 1
-            problem = self.check.problem(y)
-            if problem:
-                raise SolverError(f"the continuum lost positivity at t = {times[j]:.6g} s (step {self.h:.3g} s): "
-                                  f"{problem}")
+                y = self.steps.advance(t, y, self.h)
             states[j] = y
         return states, y.copy()
 
@@ -336,7 +391,9 @@ class _FixedStep:
         return json.dumps(self.rng.bit_generator.state)
 
     def cost(self) -> dict:
-        return {"steps": self.steps, "step_s": self.h}
+        return {"steps": self.steps.substeps, "step_s": self.h, "rejected_steps": self.steps.rejected,
+                "smallest_step_s": self.steps.smallest, "jacobians": self.stepper.evaluations,
+                "vacuum_repairs": self.steps.repairs, "vacuum_repaired_grains": self.steps.repaired_grains}
 
 
 def _check_deadline(deadline, t):

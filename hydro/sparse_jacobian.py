@@ -43,10 +43,17 @@ class ColouredDifferences:
 
     def jacobian(self, func: Callable[[np.ndarray], np.ndarray], x: np.ndarray, scale: np.ndarray,
                  f0: np.ndarray | None = None, central: bool = False) -> sp.csc_matrix:
-        """J = ∂func/∂x at ``x`` as a CSC matrix on the pattern.
+        """J = ∂func/∂x at ``x`` as a CSC matrix on the pattern (the values of :meth:`entries`)."""
+        data = self.entries(func, x, scale, f0=f0, central=central)
+        return sp.csc_matrix((data, self.pattern.indices, self.pattern.indptr), shape=self.pattern.shape)
+
+    def entries(self, func: Callable[[np.ndarray], np.ndarray], x: np.ndarray, scale: np.ndarray,
+                f0: np.ndarray | None = None, central: bool = False) -> np.ndarray:
+        """The non-zeros of ∂func/∂x at ``x``, in the order of the CSC ``pattern`` (its ``.data``).
 
         ``scale`` (same shape as x, > 0) is the typical size of each input; the step of column
-        j is δ · max(|x_j|, scale_j) with δ = √ε (forward) or ε^(1/3) (central).
+        j is δ · max(|x_j|, scale_j) with δ = √ε (forward) or ε^(1/3) (central). Callers that
+        store the Jacobian in their own layout (banded LAPACK storage) use this directly.
         """
         delta = CENTRAL_STEP if central else FORWARD_STEP
         steps = delta * np.maximum(np.abs(x), scale)
@@ -56,21 +63,17 @@ class ColouredDifferences:
         for cols, entries in zip(self.groups, self.group_entries):
             xp = x.copy()
             xp[cols] += steps[cols]
-            hp = xp[cols] - x[cols]                      # the step actually taken (round-off)
-            fp = func(xp)
+            h = np.zeros_like(x)
+            h[cols] = xp[cols] - x[cols]                 # the step actually taken (round-off)
             if central:
                 xm = x.copy()
                 xm[cols] -= steps[cols]
-                fm = func(xm)
-                h = np.zeros_like(x)
-                h[cols] = hp + (x[cols] - xm[cols])
-                df = fp - fm
+                h[cols] += x[cols] - xm[cols]
+                df = func(xp) - func(xm)
             else:
-                h = np.zeros_like(x)
-                h[cols] = hp
-                df = fp - f0
+                df = func(xp) - f0
             data[entries] = df[self.rows[entries]] / h[self.entry_cols[entries]]
-        return sp.csc_matrix((data, self.pattern.indices, self.pattern.indptr), shape=self.pattern.shape)
+        return data
 
 
 def band_colours(positions: np.ndarray, kinds: np.ndarray, reach: int) -> np.ndarray:

@@ -12,25 +12,37 @@ diverges): 0 < n < n_c by construction, u ≈ ln n in the near-vacuum under the 
 falls by tens of decades, resolved to full relative precision), and no Newton step can push
 the plug through close packing.
 
-Newton: Jacobian by coloured differences (6 residual evaluations), banded LU (LAPACK) with
-the dense mass row by Sherman–Morrison, damping
+Newton: Jacobian by coloured differences (6 residual evaluations, written straight into
+LAPACK's banded storage), banded LU with the dense mass row by Sherman–Morrison, damping
 by Deuflhard's natural monotonicity test; convergence measured on the weighted residual
 (momentum rows relative to m g n, energy rows relative to the local energy throughput).
+A Newton step re-uses the evaluation of its accepted line-search point for the new weights.
 
 Continuation (``steady``): the inelasticities ε = 1 − e² and ε_w = 1 − e_w² are scaled by
 s, from a nearly elastic s₀ (ε F² ≈ 1e-2, where the column is a nearly isothermal
 atmosphere whose temperature follows from one scalar energy balance) up to s = 1, with
-adaptive steps in ln s and a secant predictor. For the thermal bottom wall the same path is
-used (at s → 0 the column is isothermal at T0).
+adaptive steps in ln s. For the thermal bottom wall the same path is used (at s → 0 the
+column is isothermal at T0). The predictor is the secant in ln s with both profiles
+registered on the plug's upper edge (the coldest cell): along the path that edge is a front
+a few cells wide that moves down by ~150 cells of the default grid, and a plain secant blurs
+it instead of moving it, leaving Newton to drag it a cell or two per iteration. Intermediate
+points are solved to ``PATH_TOLERANCE`` only (each is the next step's start), s = 1 to
+``TOLERANCE``.
+
+Grid sequencing. On grids of more than ``COARSE_CELLS`` cells the path is followed on
+``COARSE_CELLS`` cells placed anew at every step by equidistributing |d(u, ln T)/dz| (≈ m g/T,
+the inverse barometric length) plus its mean over the column, on the predicted profile; the
+state at s = 1 is then interpolated (ln n, ln T) onto the requested grid, where Newton needs
+4–6 iterations. If either stage fails, the continuation runs on the requested grid itself, so
+what a grid can and cannot solve, and the failure message, are those of that grid.
 
 Resolution. The plug's upper edge is the finest feature: its barometric length T/(m g)
 falls to ≈ d/10 at e ≈ 0.93, and a grid that does not resolve it makes Newton's Jacobian
 singular — a spurious fold of the branch, which moves with the grid: for the default scene
 the continuation stops at e ≈ 0.974, 0.96, 0.942 on 100, 200, 400 stretched cells, reaches
-e = 0.93 on 600 and 800 (the default) cells and e = 0.91 on 1600. (Solution-adaptive
-re-meshing by equidistribution of dφ/dz and d ln T/dz was tried and did not move the fold
-on a given number of cells; it was removed.) A SolverError at a continuation step therefore
-usually means: more cells.
+e = 0.93 on 600 and 800 (the default) cells and e = 0.91 on 1600. 200 cells adapted as above
+do reach s = 1 for the default scene (F = 8, 12; and F = 8, 12, 16 with the main job's model),
+100 do not. A SolverError at a continuation step therefore usually means: more cells.
 
 Failures raise :class:`lfo.errors.SolverError` saying what happened and where: the
 packing fraction reaching φ_c at a height z, or Newton failing at a continuation step e.
@@ -40,13 +52,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
+from scipy.special import expit
 from scipy.linalg.lapack import dgbtrf as _dgbtrf, dgbtrs as _dgbtrs
 
 from hydro import closures as cl
-from hydro.fv_operator import D_DISS, D_KAPPA, D_Q, D_SIDE, D_T, FVOperator, P_E, P_EPS_SCALE, P_EW
+from hydro.fv_operator import (D_DISS, D_KAPPA, D_Q, D_SIDE, D_T, N_DIAG, P_E, P_EPS_SCALE, P_EW, FVOperator,
+                                evaluate)
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.plate_input import kinetic_plate_flux
@@ -61,6 +76,15 @@ TOLERANCE = 1e-10
 STALL_TOLERANCE = 1e-8
 """Accepted when round-off stalls the line search (the residual's noise floor is ≈ 1e-12)."""
 MAX_NEWTON = 15
+PATH_TOLERANCE = 1e-3
+"""Newton tolerance of the intermediate continuation points: each is only the next step's start."""
+PATH_MAX_NEWTON = 7
+EASY_NEWTON = 4
+"""Newton iterations at an intermediate point: at most; at most for the next step to grow."""
+COARSE_CELLS = 200
+"""Cells of the solution-adapted grids of the continuation before a larger grid (grid sequencing)."""
+MONITOR_CELLS = 1000
+"""Cells of the stretched reference grid on which the adapted grids are placed."""
 MAX_LOG_STEP = 40.0
 """Largest change of u or ln T in one Newton step."""
 START_EPS_F2 = 1e-2
@@ -115,7 +139,7 @@ def _n_bound(op: FVOperator) -> float:
 
 def density(u: np.ndarray, op: FVOperator) -> np.ndarray:
     """n from the density unknown u = ln(n/(n_c − n)): n = n_c e^u/(1 + e^u), 0 < n < n_c."""
-    return _n_bound(op) * np.exp(u - np.logaddexp(0.0, u))
+    return _n_bound(op) * expit(u)
 
 
 def density_unknown(n: np.ndarray, op: FVOperator) -> np.ndarray:
@@ -128,45 +152,40 @@ class SteadyResidual:
 
     def __init__(self, op: FVOperator) -> None:
         self.op = op
-        N = op.n_cells
-        self.N = N
+        self.N = op.n_cells
         self.target_mass = op.mass_per_area
-        cols = np.concatenate([np.arange(N), np.arange(N)])
-        kinds = np.concatenate([np.zeros(N), np.ones(N)]).astype(np.int64)
-        rows = np.concatenate([np.arange(1, N), np.arange(N)])   # momentum faces 1..N-1, energy cells
-        local = band_pattern(rows, cols, 1)
-        self._fd = ColouredDifferences(local, band_colours(cols, kinds, 1))
-        # banded storage of the local rows with unknowns and rows interleaved cell by cell:
-        # unknowns (u_0, lnT_0, u_1, lnT_1, ...), rows (energy_0, momentum_1, energy_1, ...)
-        pattern = self._fd.pattern
-        col_of_entry = np.repeat(np.arange(2 * N), np.diff(pattern.indptr))
-        row_of_entry = pattern.indices
-        new_col = np.where(col_of_entry < N, 2 * col_of_entry, 2 * (col_of_entry - N) + 1)
-        new_row = np.where(row_of_entry < N - 1, 2 * row_of_entry + 1, 2 * (row_of_entry - (N - 1)))
-        self._upper = int(np.max(new_col - new_row))
-        self._lower = int(max(np.max(new_row - new_col), 1))
-        self._band_index = (self._upper + new_row - new_col, new_col)
-        self._interleave = np.concatenate([2 * np.arange(N), 2 * np.arange(N) + 1])   # unknown -> position
-        self._row_order = np.concatenate([2 * np.arange(N - 1) + 1, 2 * np.arange(N)])  # local row -> position
-        self.weights = np.ones(2 * N - 1)
+        self._layout = _band_layout(self.N)
+        self.weights = np.ones(2 * self.N - 1)
+        self._no_stress, self._no_heat = np.zeros(self.N), np.zeros(self.N - 1)
+        self._out = np.empty(op.n_state)
+        self._diag = np.zeros((N_DIAG, self.N + 1))
+        self._rows = self._key = None
 
     def local(self, x: np.ndarray) -> np.ndarray:
         """The 2N − 1 local rows (momentum, energy) of f at u = 0, weighted."""
+        return self._evaluate(x) * self.weights
+
+    def _evaluate(self, x: np.ndarray) -> np.ndarray:
+        """The unweighted local rows at x, with the fields in ``self._diag``: one call of the shared
+        kernel (``fv_operator.evaluate``), or none when x and the parameters are those of the last call
+        (a Newton step re-weights and re-uses the point its line search has just evaluated)."""
+        op = self.op
+        if self._key is not None and np.array_equal(x, self._key[0]) and np.array_equal(op.params, self._key[1]):
+            return self._rows
         N = self.N
-        n = density(x[:N], self.op)
-        T = np.exp(x[N:])
-        f = self.op.rhs(0.0, self.op.state(n, T))
-        r = np.concatenate([f[self.op.momentum_slice], f[self.op.energy_slice]])
-        return r * self.weights
+        y = op.state(density(x[:N], op), np.exp(x[N:]))
+        evaluate(0.0, y, *op.kernel_args, self._no_stress, self._no_heat, self._out, self._diag)
+        self._rows = self._out[op.momentum_slice.start:].copy()        # momentum rows, then energy rows
+        self._key = (x.copy(), op.params.copy())
+        return self._rows
 
     def set_weights(self, x: np.ndarray) -> None:
         """Freeze the row weights at x: 1/(m g n_face) and 1/(local energy throughput)."""
         N = self.N
         op = self.op
+        self._evaluate(x)
+        diag = self._diag
         n = density(x[:N], op)
-        y = op.state(n, np.exp(x[N:]))
-        op.rhs(0.0, y)
-        diag = op._diag
         w = op.grid.weights
         nf = w * n[:-1] + (1.0 - w) * n[1:]
         g = op.scene.driving.gravity
@@ -192,16 +211,16 @@ class SteadyResidual:
         J⁻¹r = B⁻¹r − B⁻¹e_last (wᵀB⁻¹r)/(1 + wᵀB⁻¹e_last). Returns ``solve(r) -> Δ``.
         """
         N = self.N
-        J = self._fd.jacobian(self.local, x, np.ones_like(x), f0=f_local)
-        ab = np.zeros((self._lower + self._upper + 1, 2 * N))
-        ab[self._band_index] = J.data
+        layout = self._layout
+        ab = np.zeros((layout.lower + layout.upper + 1, 2 * N))
+        ab[layout.band_index] = layout.differences.entries(self.local, x, np.ones_like(x), f0=f_local)
         last = 2 * N - 1
-        ab[self._upper, last] = 1.0                                  # B's last row: e_last
+        ab[layout.upper, last] = 1.0                                  # B's last row: e_last
         n = density(x[:N], self.op)
         w = np.zeros(2 * N)
-        w[self._interleave[:N]] = n * (1.0 - n / _n_bound(self.op)) * self.op.grid.widths / self.target_mass
+        w[layout.interleave[:N]] = n * (1.0 - n / _n_bound(self.op)) * self.op.grid.widths / self.target_mass
         w[last] -= 1.0
-        factor = lu_banded_factor(ab, self._lower, self._upper)
+        factor = lu_banded_factor(ab, layout.lower, layout.upper)
         unit = np.zeros(2 * N)
         unit[last] = 1.0
         b_unit = factor(unit)
@@ -209,7 +228,7 @@ class SteadyResidual:
         if not np.isfinite(denominator) or denominator == 0.0:
             raise _NewtonFailure("singular Jacobian (mass row)", x)
 
-        rows = self._row_order
+        rows = layout.row_order
 
         def solve(r: np.ndarray) -> np.ndarray:
             rr = np.empty_like(r)
@@ -217,9 +236,46 @@ class SteadyResidual:
             rr[last] = r[-1]
             b_r = factor(rr)
             out = b_r - b_unit * (np.dot(w, b_r) / denominator)
-            return out[self._interleave]
+            return out[layout.interleave]
 
         return solve
+
+
+@dataclass(frozen=True)
+class _BandLayout:
+    """Where the Jacobian of :class:`SteadyResidual` on N cells lives in banded storage (depends on N only).
+
+    The coloured differences (6 colours) are taken on x = (u, ln T) and rows (momentum faces 1 … N−1,
+    energy cells); the LU works with unknowns and rows interleaved cell by cell — unknowns
+    (u_0, lnT_0, u_1, lnT_1, …), rows (energy_0, momentum_1, energy_1, …) — where J is banded.
+    """
+
+    differences: ColouredDifferences
+    lower: int
+    upper: int
+    band_index: tuple
+    interleave: np.ndarray
+    """unknown → position"""
+    row_order: np.ndarray
+    """local row → position"""
+
+
+@lru_cache(maxsize=16)
+def _band_layout(N: int) -> _BandLayout:
+    cols = np.concatenate([np.arange(N), np.arange(N)])
+    kinds = np.concatenate([np.zeros(N), np.ones(N)]).astype(np.int64)
+    rows = np.concatenate([np.arange(1, N), np.arange(N)])   # momentum faces 1..N-1, energy cells
+    differences = ColouredDifferences(band_pattern(rows, cols, 1), band_colours(cols, kinds, 1))
+    pattern = differences.pattern
+    col_of_entry = np.repeat(np.arange(2 * N), np.diff(pattern.indptr))
+    row_of_entry = pattern.indices
+    new_col = np.where(col_of_entry < N, 2 * col_of_entry, 2 * (col_of_entry - N) + 1)
+    new_row = np.where(row_of_entry < N - 1, 2 * row_of_entry + 1, 2 * (row_of_entry - (N - 1)))
+    upper = int(np.max(new_col - new_row))
+    lower = int(max(np.max(new_row - new_col), 1))
+    return _BandLayout(differences, lower, upper, (upper + new_row - new_col, new_col),
+                       np.concatenate([2 * np.arange(N), 2 * np.arange(N) + 1]),
+                       np.concatenate([2 * np.arange(N - 1) + 1, 2 * np.arange(N)]))
 
 
 def lu_banded_factor(ab: np.ndarray, lower: int, upper: int):
@@ -301,11 +357,6 @@ def _norm(F: np.ndarray) -> float:
     return float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else math.inf
 
 
-def _merit(F: np.ndarray) -> float:
-    """Line-search merit ½|F|² (Newton's direction descends it); inf when not finite."""
-    return 0.5 * float(np.dot(F, F)) if np.all(np.isfinite(F)) else math.inf
-
-
 def isothermal_guess(op: FVOperator) -> np.ndarray:
     """x = (u, ln T) of the isothermal barometric column whose global energy balance holds.
 
@@ -360,7 +411,10 @@ def steady(scene, model: ContinuumModel | None = None, cells: int = DEFAULT_CELL
     ``grid`` defaults to ``Grid.stretched(container height, cells, 20)``. ``initial``: a steady
     state of a nearby scene or model (a sweep's previous point): Newton starts from it, on its
     grid unless ``grid`` is given, and falls back to the continuation when that fails.
-    Raises SolverError when no steady state is found (see the module docstring).
+    Grids of more than ``COARSE_CELLS`` cells are reached by grid sequencing (the continuation
+    on ``COARSE_CELLS`` solution-adapted cells, then Newton on the grid), with the continuation
+    on the grid itself as the fallback. Raises SolverError when no steady state is found (see
+    the module docstring).
     """
     model = model if model is not None else ContinuumModel()
     if model.plate_motion:
@@ -368,31 +422,60 @@ def steady(scene, model: ContinuumModel | None = None, cells: int = DEFAULT_CELL
                           "use plate_motion = False with bottom = 'flux' or 'thermal'")
     height = scene.container.height
     if initial is not None and abs(initial.operator.grid.height - height) <= 1e-12 * height:
-        warm = _warm_start(scene, model, grid if grid is not None else initial.operator.grid, initial)
+        warm = _solve_from(scene, model, grid if grid is not None else initial.operator.grid, initial)
         if warm is not None:
-            return warm
+            op, x, it, norm = warm
+            return _build(op, x, {"newton_iterations": it, "continuation_steps": 0,
+                                  "residual": norm, "s_start": 1.0, "warm_start": 1})
     grid = grid if grid is not None else Grid.stretched(height, cells, DEFAULT_STRETCH)
-    path = _Continuation(scene, model, grid)
+    if grid.cells > COARSE_CELLS:
+        try:
+            op, x, info = _follow_path(scene, model, lambda profile: _coarse_grid(height, profile))
+        except SolverError:
+            pass                                   # the continuation on the grid itself says why
+        else:
+            fine = _solve_from(scene, model, grid, _build(op, x, {}))
+            if fine is not None:
+                op, x, it, norm = fine
+                info.update({"newton_iterations": info["newton_iterations"] + it, "residual": norm,
+                             "coarse_cells": COARSE_CELLS, "target_newton_iterations": it})
+                return _build(op, x, info)
+    op, x, info = _follow_path(scene, model, lambda profile: grid)
+    return _build(op, x, info)
+
+
+def _follow_path(scene, model: ContinuumModel, grid_for):
+    """The continuation in ln s from the nearly elastic s₀ to s = 1 (module docstring).
+
+    ``grid_for(profile)`` gives the grid of each step (``profile`` is the predicted state as a
+    function of z, None for the start): a fixed grid, or one adapted to the prediction. The
+    predictor is the secant in ln s registered on the plug's edge (:func:`_predict`);
+    intermediate points are solved to ``PATH_TOLERANCE``, s = 1 to ``TOLERANCE``. Returns
+    (operator at s = 1, x, info); raises SolverError (:func:`_failure`) when a step fails.
+    """
+    path = _Continuation(scene, model, grid_for(None))
     s0 = path.s_start
     x = isothermal_guess(path.op_at(s0))
     try:
-        x, it, norm = newton(path.res, x)
+        x, it, norm = newton(path.res, x, tol=TOLERANCE if s0 >= 1.0 else PATH_TOLERANCE)
     except _NewtonFailure as fail:
         raise _failure(path.op, fail, f"the nearly elastic start ({path.describe()})") from None
     iterations, steps = it, 0
     log_s = math.log(s0)
-    history = [(log_s, x)]
+    history = [(log_s, path.op.grid.centres, x)]
     step = INITIAL_LOG_STEP
+    height = scene.container.height
     while log_s < 0.0:
         trial = min(0.0, log_s + step)
-        if len(history) >= 2:
-            (l1, x1), (l2, x2) = history[-2], history[-1]
-            guess = x2 + (x2 - x1) * (trial - l2) / (l2 - l1)
-        else:
-            guess = history[-1][1]
+        last = trial == 0.0
+        profile = _predict(history, trial, height)
+        grid = grid_for(profile)
+        if grid is not path.op.grid:
+            path = _Continuation(scene, model, grid)
         path.op_at(math.exp(trial))
         try:
-            x_new, it, norm = newton(path.res, guess)
+            x_new, it, norm = newton(path.res, profile(grid.centres), tol=TOLERANCE if last else PATH_TOLERANCE,
+                                     max_iter=MAX_NEWTON if last else PATH_MAX_NEWTON)
         except _NewtonFailure as fail:
             step *= 0.5
             if step < MIN_LOG_STEP:
@@ -402,15 +485,90 @@ def steady(scene, model: ContinuumModel | None = None, cells: int = DEFAULT_CELL
         iterations += it
         steps += 1
         log_s = trial
-        history.append((log_s, x_new))
-        step = min(step * (1.5 if it <= 5 else 1.0), MAX_LOG_STEP_S)
+        history = [history[-1], (log_s, grid.centres, x_new)]
+        step = min(step * (1.5 if it <= EASY_NEWTON else 1.0), MAX_LOG_STEP_S)
     path.op_at(1.0)
-    return _build(path.op, history[-1][1], {"newton_iterations": iterations, "continuation_steps": steps,
-                                            "residual": norm, "s_start": s0})
+    return path.op, history[-1][2], {"newton_iterations": iterations, "continuation_steps": steps,
+                                     "residual": norm, "s_start": s0}
 
 
-def _warm_start(scene, model: ContinuumModel, grid: Grid, initial: SteadyState) -> SteadyState | None:
-    """Newton from ``initial``'s profile on ``grid`` at the target parameters; None if it fails."""
+def _predict(history, trial: float, height: float):
+    """The state predicted at ln s = ``trial`` from the last two points of ``history``, as a function of z.
+
+    ``history``: [(ln s, cell centres z (m), x = (u, ln T))]. The secant in ln s, taken with both
+    profiles registered on the plug's cold upper edge (:func:`_plug_edge`, extrapolated along
+    the secant too): the edge is a front a few cells wide that moves by many cells along the
+    path, and a plain secant would blur it instead of moving it. Each profile is mapped
+    piecewise linearly in z (0 and H fixed, its edge onto the predicted edge). Without an
+    interior edge in both profiles it is the plain secant; from one point, that point.
+    """
+    if len(history) == 1:
+        _, z, x = history[0]
+        return lambda zq: _resample(zq, z, x)
+    (l1, z1, x1), (l2, z2, x2) = history[-2:]
+    r = (trial - l2) / (l2 - l1)
+    e1, e2 = _plug_edge(z1, x1[z1.size:]), _plug_edge(z2, x2[z2.size:])
+    edge = None if e1 is None or e2 is None else e2 + r * (e2 - e1)
+    if edge is None or not 0.0 < edge < height:
+        return lambda zq: (1.0 + r) * _resample(zq, z2, x2) - r * _resample(zq, z1, x1)
+
+    def registered(zq, e_old):
+        """Where a profile with its edge at e_old has what the prediction has at zq."""
+        return np.where(zq <= edge, zq * (e_old / edge), e_old + (zq - edge) * ((height - e_old) / (height - edge)))
+
+    return lambda zq: (1.0 + r) * _resample(registered(zq, e2), z2, x2) - r * _resample(registered(zq, e1), z1, x1)
+
+
+def _plug_edge(z: np.ndarray, log_T: np.ndarray) -> float | None:
+    """Height (m) of the interior minimum of T — the cold upper edge of the plug — or None.
+
+    The vertex of the parabola through the coldest cell and its two neighbours (sub-cell).
+    """
+    i = int(np.argmin(log_T))
+    if i == 0 or i == z.size - 1:
+        return None
+    (z0, z1, z2), (f0, f1, f2) = z[i - 1:i + 2], log_T[i - 1:i + 2]
+    slope = (f1 - f0) / (z1 - z0)
+    curvature = ((f2 - f1) / (z2 - z1) - slope) / (z2 - z0)
+    if not curvature > 0.0:
+        return float(z1)
+    return float(min(max(0.5 * (z0 + z1) - 0.5 * slope / curvature, z0), z2))
+
+
+def _resample(zq: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """x = (u, ln T) given at centres z, at the heights zq (linear, extrapolated beyond the ends)."""
+    N = z.size
+    return np.concatenate([_interp_extrapolate(zq, z, x[:N]), _interp_extrapolate(zq, z, x[N:])])
+
+
+def _coarse_grid(height: float, profile) -> Grid:
+    """``COARSE_CELLS`` cells equidistributing |d(u, ln T)/dz| + its mean (half the cells follow
+    the profile's arclength, half are uniform) on the predicted ``profile``; stretched at the start.
+
+    |du/dz| ≈ m g/T is the inverse barometric length, so the cells follow the thinnest layers —
+    the plug's upper edge above all, whose under-resolution is what stops a continuation on a
+    coarse stretched grid (module docstring).
+    """
+    if profile is None:
+        return Grid.stretched(height, COARSE_CELLS, DEFAULT_STRETCH)
+    ref = _monitor_reference(height)
+    z = ref.centres
+    x = profile(z)
+    N = z.size
+    slope = np.hypot(np.gradient(x[:N], z), np.gradient(x[N:], z))
+    mean = ref.integrate(slope) / height
+    return Grid.equidistributed(COARSE_CELLS, ref, slope + (mean if mean > 0.0 else 1.0 / height))
+
+
+@lru_cache(maxsize=8)
+def _monitor_reference(height: float) -> Grid:
+    """The fine grid on which :func:`_coarse_grid` samples its monitor."""
+    return Grid.stretched(height, MONITOR_CELLS, DEFAULT_STRETCH)
+
+
+def _solve_from(scene, model: ContinuumModel, grid: Grid, initial: SteadyState):
+    """Newton on ``grid`` at the target parameters from ``initial``'s profile (interpolated in
+    ln n and ln T, rescaled to the scene's mass): (operator, x, iterations, residual), or None."""
     op = FVOperator(scene, model, grid)
     res = SteadyResidual(op)
     z = grid.centres
@@ -423,8 +581,7 @@ def _warm_start(scene, model: ContinuumModel, grid: Grid, initial: SteadyState) 
         x, it, norm = newton(res, x0)
     except _NewtonFailure:
         return None
-    return _build(op, x, {"newton_iterations": it, "continuation_steps": 0,
-                          "residual": norm, "s_start": 1.0, "warm_start": 1})
+    return op, x, it, norm
 
 
 class _Continuation:

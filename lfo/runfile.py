@@ -9,7 +9,9 @@ Layout (schema ``granular-lfo/run/1``)::
     /timeseries       attr fs (Hz); 1-D datasets of equal length (z_cm, plate_z, ...)
     /snapshots        dataset t (s) and one dataset per field, first axis = snapshot
     /stats            scalars and arrays (profiles, counters)
-    /checkpoint       the state a run resumes from (written with the blocks it matches)
+    /checkpoint_0, /checkpoint_1
+                      two slots for the state a run resumes from; root attr
+                      ``checkpoint`` names the valid one (see below)
 
 Writing is done in blocks (``append_block``), never sample by sample. A run being
 written lives at ``RUN.h5.part``; after every block the file is flushed, so an interrupted
@@ -17,6 +19,12 @@ run (also ``kill -9`` between blocks) leaves a readable file that says ``complet
 False`` and holds every block written so far. ``finish()`` marks it complete and only then
 renames it to ``RUN.h5``. ``RunFileWriter.resume`` reopens the ``.part`` file, truncates
 the datasets to the last checkpoint and hands that checkpoint back.
+
+Checkpoints are double-buffered so that a ``kill -9`` while one is written never leaves the
+run without a valid one: the new state goes into the slot that is not current, the file is
+flushed, and only then does the root attribute ``checkpoint`` switch to it (flushed again).
+A kill before the switch resumes from the previous checkpoint; the samples written after it
+are truncated, so nothing is lost but the work since then.
 """
 
 from __future__ import annotations
@@ -38,6 +46,8 @@ from lfo.errors import RunFileError, SceneError
 from lfo.scene import Scene
 
 SCHEMA = "granular-lfo/run/1"
+#: The two checkpoint groups that take turns (module docstring).
+CHECKPOINT_SLOTS = ("checkpoint_0", "checkpoint_1")
 PART_SUFFIX = ".part"
 
 
@@ -137,7 +147,7 @@ class RunFileWriter:
             raise RunFileError(f"no interrupted run at {str(part)!r} to resume")
         _check_readable(part)
         handle = h5py.File(part, "r+")
-        if "checkpoint" not in handle:
+        if _current_checkpoint(handle) is None:
             handle.close()
             raise RunFileError(f"{str(part)!r} holds no checkpoint to resume from; start the run anew")
         writer = cls(handle, part)
@@ -198,9 +208,10 @@ class RunFileWriter:
     @property
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """The last checkpoint: (arrays, attributes)."""
-        if "checkpoint" not in self._h5:
+        name = _current_checkpoint(self._h5)
+        if name is None:
             return {}, {}
-        group = self._h5["checkpoint"]
+        group = self._h5[name]
         return {name: group[name][()] for name in group}, dict(group.attrs)
 
     def finish(self) -> Path:
@@ -228,22 +239,35 @@ class RunFileWriter:
 
     # ------------------------------------------------------------------ internals
     def _write_checkpoint(self, arrays: dict[str, Any], attrs: dict[str, Any]) -> None:
-        if "checkpoint" in self._h5:
-            del self._h5["checkpoint"]
-        group = self._h5.create_group("checkpoint")
+        """Fill the slot that is not current, flush, then make it current (module docstring)."""
+        slot = CHECKPOINT_SLOTS[1] if _current_checkpoint(self._h5) == CHECKPOINT_SLOTS[0] else CHECKPOINT_SLOTS[0]
+        if slot in self._h5:
+            del self._h5[slot]
+        group = self._h5.create_group(slot)
         for name, values in arrays.items():
             group.create_dataset(name, data=_as_f8(name, values))
         group.attrs.update(attrs)
         group.attrs["n_samples"] = self.n_samples
         group.attrs["n_snapshots"] = self.n_snapshots
+        self._h5.flush()
+        self._h5.attrs["checkpoint"] = slot
 
     def _truncate_to_checkpoint(self) -> None:
-        attrs = self._h5["checkpoint"].attrs
+        attrs = self._h5[_current_checkpoint(self._h5)].attrs
         for group_name, count in (("timeseries", int(attrs["n_samples"])),
                                   ("snapshots", int(attrs["n_snapshots"]))):
             for dataset in self._h5[group_name].values():
                 dataset.resize(min(dataset.shape[0], count), axis=0)
         self._h5.flush()
+
+
+def _current_checkpoint(handle: h5py.File) -> str | None:
+    """The name of the valid checkpoint group, or None when the run has none yet."""
+    name = handle.attrs.get("checkpoint")
+    if name is None:
+        return None
+    name = _decoded(name)
+    return name if name in handle else None
 
 
 def _append(group: h5py.Group, name: str, values: np.ndarray) -> None:

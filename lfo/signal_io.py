@@ -78,6 +78,14 @@ def read_acquisitions(paths, fs: float | None = None, f0: float | None = None,
     return Acquisitions(signals, names, rates[0], drive, scene, route)
 
 
+def mean_height_above_plate(run, transient: float) -> float:
+    """⟨z_CM − ⟨z_plate⟩⟩ (m) after ``transient`` s: the centre of mass above the plate's mean position."""
+    keep = slice(int(round(transient * run.fs)), None)
+    z = run.timeseries("z_cm")[keep]
+    plate = run.timeseries("plate_z")[keep]
+    return float(np.mean(z) - np.mean(plate))
+
+
 def _agree(path: Path, name: str, given: float | None, stored: float) -> None:
     if given is not None and not math.isclose(given, stored, rel_tol=1e-9):
         raise AnalysisError(f"{path}: --{name} {given:g} Hz contradicts the run file's {name} = {stored:g} Hz")

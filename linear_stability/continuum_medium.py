@@ -23,11 +23,24 @@ import numpy as np
 
 from hydro import closures as C
 from hydro.model import ContinuumModel
+from lfo.errors import SceneError
 from linear_stability.p2_linearised import Medium
 
 
 def continuum_medium(scene, model: ContinuumModel) -> Medium:
-    """Pointwise constitutive laws of ``model`` for the grains, column and drive of ``scene``."""
+    """Pointwise constitutive laws of ``model`` for the grains, column and drive of ``scene``.
+
+    The P2 cross-check covers the constant-e closures only; a model with the scene's own
+    contact laws (``inelasticity="effective"``, ``contact_friction``, ``tc_model``) or a
+    calibrated plate is refused with a SceneError rather than silently linearised without them.
+    """
+    unsupported = [name for name, on in (("inelasticity='effective'", model.inelasticity != "constant"),
+                                         ("contact_friction", model.contact_friction),
+                                         ("tc_model", model.tc_model),
+                                         ("plate_contact_factor", model.plate_contact_factor != 1.0)) if on]
+    if unsupported:
+        raise SceneError(f"the P2 cross-check does not implement {', '.join(unsupported)}; "
+                         "allowed: the constant-e model options (use the finite-volume route)")
     m, d = scene.mass, scene.grains.diameter
     e, e_w = model.grain_restitution(scene), model.wall_restitution_for(scene)
     phi_f, phi_c = model.phi_freeze, (model.phi_close if model.chi_form == "torquato" else 2.0)

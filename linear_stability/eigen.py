@@ -40,6 +40,10 @@ NEUTRAL_TOLERANCE = 1e-6
 REAL_TOLERANCE = 1e-7
 #: relative accuracy of the Ritz values of the shift-inverted operator
 ARPACK_TOLERANCE = 1e-11
+#: Restarts allowed to ARPACK. Shift-invert near an isolated mode converges in a few; a scene
+#: that needs hundreds has no well-separated mode near the shift, and failing in seconds with
+#: a SolverError beats minutes of iterations (the sweep once saw one call run over 5 minutes).
+ARPACK_MAX_RESTARTS = 300
 #: systems up to this size are solved densely (ARPACK needs k < n − 1).
 DENSE_SIZE = 40
 
@@ -163,10 +167,11 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
     k = min(k, system.size - 2)
     try:
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
-                             maxiter=max(1000, 20 * system.size))
+                             maxiter=ARPACK_MAX_RESTARTS)
     except spla.ArpackNoConvergence as exc:
-        raise SolverError(f"ARPACK did not converge near shift {shift} 1/s "
-                          f"({len(exc.eigenvalues)} of {k} eigenvalues)") from exc
+        raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
+                          f"({len(exc.eigenvalues)} of {k} eigenvalues): no isolated mode near the shift; "
+                          "try other cells or another shift") from exc
     return shift + 1.0 / mu, vecs
 
 

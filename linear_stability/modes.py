@@ -99,8 +99,9 @@ def predicted_result(cm: ContinuumModes, spectrum: PredictedSpectrum) -> LFOResu
     out.notes.append(f"eigenvalue {mode.eigenvalue.real:.6g} + {mode.eigenvalue.imag:.6g}i 1/s; "
                      f"ring-down frequency Im(lambda)/2pi = {mode.frequency:.6g} Hz; "
                      f"f_lfo_argmax_hz is the LFO peak of the full linear-response S(omega)")
-    out.notes.append("i_lfo and v_t2 are not grid-converged: they are set by the stochastic stress "
-                     "in the cell at the plate (see linear_stability.noise_covariance)")
+    out.notes.append("i_lfo and v_t2: Landau-Lifshitz noise in the gas, the shot noise of the plate "
+                     "collisions at the plate (hydro.noise); grid-converged at first order, about 1 % "
+                     "short of the limit on 400 cells (linear_stability.noise_covariance)")
     out.set_scene(cm.scene)
     return out
 

@@ -14,8 +14,9 @@ S = 2ηV_T² / [(ω_L² − ω²)² + η²ω²]). Each frequency costs one spars
 I_LFO is the LFO peak of S (PHYSICS.md §5), located by bounded refinement of the
 best grid point. V_T² is obtained from I_LFO with the mode's η and ω_LFO by the paper's
 eq. (12), I_LFO = 2V_T² / [η (ω_LFO² − η²/4)], i.e. as the particle route's Langevin
-reading of a measured peak would give it. (For the FV continuum, I_LFO depends on the wall
-noise; see the limitation in :mod:`linear_stability.noise_covariance`.)
+reading of a measured peak would give it. (For the FV continuum, the noise at the plate is the
+shot noise of the plate collisions, :mod:`hydro.noise`; the grid convergence of I_LFO is in
+:mod:`linear_stability.noise_covariance`.)
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ from scipy.optimize import minimize_scalar
 from lfo.errors import SolverError
 from lfo.langevin import v_t2_from_intensity
 from linear_stability.eigen import LinearSystem, Mode
+
+NEUTRAL_GAP = 1e-2
+"""A smallest |λ| below this fraction of the next one is the neutral mode of mass conservation."""
 
 
 def zcm_psd(system: LinearSystem, noise, omega: np.ndarray) -> np.ndarray:
@@ -50,12 +54,26 @@ def zcm_variance(system: LinearSystem, noise) -> float:
     """Stationary Var z_CM = cᵀ P c (m²) = ∫ S dω / 2π, exactly, from the Lyapunov equation.
 
     P solves B P + P Bᵀ + M⁻¹ Q M⁻ᵀ = 0 with B = M⁻¹ A (dense: meant for the 1-D systems
-    here, up to a few thousand unknowns). Requires a stable A.
+    here, up to a few thousand unknowns). The conservation of mass gives B a neutral mode
+    (λ ≈ 0 up to the round-off of the difference Jacobian, either sign), which the noise does
+    not excite; it is deflated to −|λ₁| (λ₁ the next smallest) when it is separated from the
+    rest by a factor ``NEUTRAL_GAP``, which leaves P on the other modes unchanged. Every other
+    mode must decay.
     """
     M = system.mass().toarray()
     B = np.linalg.solve(M, system.A.toarray())
     Qd = noise.toarray() if sp.issparse(noise) else np.asarray(noise)
     Qt = np.linalg.solve(M, np.linalg.solve(M, Qd).T).T
+    lam, left, right = scipy.linalg.eig(B, left=True, right=True)
+    order = np.argsort(np.abs(lam))
+    j, k = order[0], order[1]
+    if abs(lam[j]) < NEUTRAL_GAP * abs(lam[k]):
+        r, l = right[:, j], left[:, j]
+        B = np.real(B - (lam[j] + abs(lam[k])) * np.outer(r, np.conj(l)) / (np.conj(l) @ r))
+        lam[j] = -abs(lam[k])
+    if np.any(lam.real >= 0):
+        raise SolverError(f"Var z_CM needs a stable system: an eigenvalue {lam[np.argmax(lam.real)]:.4g} 1/s "
+                          "does not decay")
     P = scipy.linalg.solve_continuous_lyapunov(B, -Qt)
     return float(system.zcm @ P @ system.zcm)
 

@@ -9,6 +9,8 @@
 - :mod:`particles.event_loop`    the jitted event loop, the TC model, collapse detection
 - :mod:`particles.engine`        :class:`Engine`: state, chunked runs, checkpoint boundaries
 - :mod:`particles.simulate`      ``simulate(scene, out=..., ...)``: a scene to a run file
+- :mod:`particles.profiles`      time-averaged phi(z), T(z) from snapshots
+- :mod:`particles.fluxes`        plate energy input, wall/pair/lid losses, weight shares
 """
 
 from particles.simulate import simulate

@@ -106,7 +106,7 @@ def contact_params(contact_law):
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def restitution(v_n, p):
     """Normal restitution e(v_n) (dimensionless) at normal impact speed v_n ≥ 0 (m/s)."""
     if p[LAW] == LAW_CONSTANT:
@@ -115,14 +115,14 @@ def restitution(v_n, p):
     return max(p[R_MIN], e)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _tangential_factor(gn_speed, gt_speed, e, p):
     """(1 + β) with β = min(β₀, −1 + μ (1 + e)(1 + 1/q) |g_n| / |g_t|) (Coulomb limit)."""
     coulomb = p[MU] * (1.0 + e) * (1.0 + 1.0 / Q_INERTIA) * gn_speed / gt_speed
     return min(1.0 + p[BETA0], coulomb)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _collide(vel, omega, i, j, nx, ny, nz, wvx, wvy, wvz, radius, p, elastic, share):
     """Common body of the pair (share = ½, j ≥ 0) and wall (share = 1, j < 0) rules.
 
@@ -196,7 +196,7 @@ def _collide(vel, omega, i, j, nx, ny, nz, wvx, wvy, wvz, radius, p, elastic, sh
     return v_n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def collide_pair(vel, omega, i, j, nx, ny, nz, radius, p, elastic):
     """Collide equal spheres i and j in place; n̂ = (r_i − r_j)/|r_i − r_j|.
 
@@ -207,7 +207,7 @@ def collide_pair(vel, omega, i, j, nx, ny, nz, radius, p, elastic):
     return _collide(vel, omega, i, j, nx, ny, nz, 0.0, 0.0, 0.0, radius, p, elastic, 0.5)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def collide_wall(vel, omega, i, nx, ny, nz, wvx, wvy, wvz, radius, p, elastic):
     """Collide sphere i in place with an infinite-mass wall moving at (wvx, wvy, wvz) m/s.
 

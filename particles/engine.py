@@ -103,23 +103,24 @@ class Engine:
         """Run events until local time t_stop or max_events; sample at local times sample_t.
 
         Returns (status, samples) where samples is a dict of arrays for the samples reached:
-        ``z_sum`` (m), ``v2_sum``, ``w2_sum`` and ``counts`` (k, N_COUNTS); and sets
-        ``self.last_events`` to the number of events processed.
+        ``z_sum`` (m), ``vz_sum`` (m/s), ``v2_sum``, ``w2_sum``, ``counts`` (k, N_COUNTS) and
+        ``acc`` (k, N_ACC); and sets ``self.last_events`` to the number of events processed.
         """
         sample_t = np.ascontiguousarray(np.empty(0) if sample_t is None else sample_t, dtype=np.float64)
         k = sample_t.shape[0]
-        z, v2, w2 = np.empty(k), np.empty(k), np.empty(k)
+        z, vz, v2, w2 = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
         cnt = np.empty((k, el.N_COUNTS), np.int64)
+        acc = np.empty((k, el.N_ACC))
         s = self.system
         status, done, events = el.run_chunk(
             s.fp, s.ip, s.contact_pp, s.contact_pw, self.pos, self.vel, self.omega, self.tloc,
             self.tlast, self.ncoll, self.streak, self.cell, self.cxyz, self.head, self.nxt,
             self.prv, self.times, self.tree, self.ev_type, self.ev_partner, self.ev_pcount,
-            self.counts, self.acc, float(t_stop), int(max_events), sample_t, z, v2, w2, cnt,
-            self.friction)
+            self.counts, self.acc, float(t_stop), int(max_events), sample_t, z, vz, v2, w2, cnt,
+            acc, self.friction)
         self.last_events = int(events)
-        return int(status), {"z_sum": z[:done], "v2_sum": v2[:done], "w2_sum": w2[:done],
-                             "counts": cnt[:done]}
+        return int(status), {"z_sum": z[:done], "vz_sum": vz[:done], "v2_sum": v2[:done],
+                             "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}
 
     def positions_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities of all particles at local time t (state unchanged)."""

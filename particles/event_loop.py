@@ -23,7 +23,7 @@ import math
 from numba import njit
 
 from particles.cells import insert, remove
-from particles.contact_rules import collide_pair, collide_wall
+from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall
 from particles.predict import (INF, fall_time, linear_cell_time, linear_wall_time, lid_time,
                                pair_time, plate_time, rise_time)
 from particles.scheduler import update
@@ -48,10 +48,24 @@ C_TC_ELASTIC = 7     # collisions made elastic by the TC model
 C_COLLAPSE_I = 8     # collapse: the particle, its last partner (-1 wall, -2 plate, -3 lid)
 C_COLLAPSE_J = 9
 N_COUNTS = 10
-# ---- float accumulators
+# ---- float accumulators, cumulative from the run start. The energies and impulses are per
+# unit grain mass (all grains are equal; particles.simulate multiplies by m): energy e =
+# |v|^2/2 + q R^2 |omega|^2/2 (m^2/s^2), vertical impulse = the change of v_z (m/s).
 A_VIRIAL = 0         # sum over pair collisions of d * (dv_i . n), m^2/s (pressure virial)
 A_COLLAPSE_T = 1     # local time of the collapse (s)
-N_ACC = 2
+A_PLATE_ENERGY = 2   # energy given to the grains in plate collisions
+A_WALL_LOSS = 3      # energy lost in side-wall collisions (positive = lost)
+A_LID_LOSS = 4       # energy lost in lid collisions
+A_PAIR_LOSS = 5      # energy lost in pair collisions
+A_PLATE_IMPULSE = 6  # vertical impulse from the plate
+A_WALL_IMPULSE = 7   # vertical impulse from the side walls (friction only)
+A_LID_IMPULSE = 8    # vertical impulse from the lid
+N_ACC = 9
+#: the accumulator that each wall-like event (EV_WALL, EV_PLATE, EV_LID) adds its energy
+#: change to, with the sign that makes it "given" (+1) or "lost" (-1), and its impulse slot
+WALL_ENERGY_SLOT = (A_WALL_LOSS, A_PLATE_ENERGY, A_LID_LOSS)
+WALL_ENERGY_SIGN = (-1.0, 1.0, -1.0)
+WALL_IMPULSE_SLOT = (A_WALL_IMPULSE, A_PLATE_IMPULSE, A_LID_IMPULSE)
 
 STATUS_DONE = 0      # the next event is at or after t_stop
 STATUS_MAX_EVENTS = 1
@@ -85,7 +99,7 @@ def _wrap(k, nc, periodic, length):
     return k, 0.0, True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
             times, tree, ev_type, ev_partner, ev_pcount):
     """Find particle i's next event from time t (i must be at t) and queue it."""
@@ -163,15 +177,16 @@ def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
                     continue
                 j = head[(jz * ncy + jy) * ncx + jx]
                 while j >= 0:
-                    if j != i:
-                        dt = t - tloc[j]
-                        vzj = vel[j, 2] - g * dt
-                        s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + sx),
-                                      yi - (pos[j, 1] + vel[j, 1] * dt + sy),
-                                      zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + sz),
-                                      vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, best)
-                        if s < best:
-                            best, btype, bpart = s, EV_PAIR, j
+                    dt = t - tloc[j]
+                    vzj = vel[j, 2] - g * dt
+                    # horizon INF: each candidate's root is then independent of ``best``,
+                    # so the CPU overlaps their square roots and divisions
+                    s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + sx),
+                                  yi - (pos[j, 1] + vel[j, 1] * dt + sy),
+                                  zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + sz),
+                                  vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
+                    if s < best and j != i:
+                        best, btype, bpart = s, EV_PAIR, j
                     j = nxt[j]
 
     # ---- the plate, last: its root finder stops at the best time found so far
@@ -190,7 +205,7 @@ def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
     update(times, tree, i)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def predict_all(t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
                 times, tree, ev_type, ev_partner, ev_pcount):
     """Predict every particle's next event from the common time t (a fresh queue)."""
@@ -216,31 +231,57 @@ def _collapsing(i, t, tlast, streak, limit_dt):
     return streak[i]
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction):
+    """Change of e_i = |v_i|^2/2 + rot |omega_i|^2/2 since it was (v0, w0), m^2/s^2.
+
+    rot = q R^2 (m^2). Written as (a - b)(a + b) so that the change is not lost in the
+    round-off of the squares.
+    """
+    de = 0.5 * ((vel[i, 0] - v0x) * (vel[i, 0] + v0x) + (vel[i, 1] - v0y) * (vel[i, 1] + v0y)
+                + (vel[i, 2] - v0z) * (vel[i, 2] + v0z))
+    if friction:
+        de += 0.5 * rot * ((omega[i, 0] - w0x) * (omega[i, 0] + w0x)
+                           + (omega[i, 1] - w0y) * (omega[i, 1] + w0y)
+                           + (omega[i, 2] - w0z) * (omega[i, 2] + w0z))
+    return de
+
+
 @njit(cache=True, error_model="numpy")
 def sample_state(ts, g, pos, vel, omega, tloc, friction):
-    """Sums at local time ts without changing the state: (sum z, sum |v|^2, sum |omega|^2)."""
+    """Sums at local time ts without changing the state.
+
+    Returns (sum z (m), sum v_z (m/s), sum |v|^2 (m^2/s^2), sum |omega|^2 (1/s^2)).
+    """
     sz = 0.0
+    svz = 0.0
     sv2 = 0.0
     sw2 = 0.0
     for k in range(pos.shape[0]):
         dt = ts - tloc[k]
         vz = vel[k, 2] - g * dt
         sz += pos[k, 2] + (vel[k, 2] - 0.5 * g * dt) * dt
+        svz += vz
         sv2 += vel[k, 0] * vel[k, 0] + vel[k, 1] * vel[k, 1] + vz * vz
         if friction:
             sw2 += omega[k, 0] * omega[k, 0] + omega[k, 1] * omega[k, 1] + omega[k, 2] * omega[k, 2]
-    return sz, sv2, sw2
+    return sz, svz, sv2, sw2
 
 
-@njit(cache=True, error_model="numpy")
+# _nrt=False: no reference counting of the arrays (nothing is allocated here); with it,
+# numba increfs/decrefs the arrays handed to the inlined helpers on every event (measured:
+# 15 % of the run time in NRT_incref/NRT_decref).
+@njit(cache=True, error_model="numpy", _nrt=False)
 def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell, cxyz,
               head, nxt, prv, times, tree, ev_type, ev_partner, ev_pcount, counts, acc,
-              t_stop, max_events, sample_t, out_z, out_v2, out_w2, out_counts, friction):
+              t_stop, max_events, sample_t, out_z, out_vz, out_v2, out_w2, out_counts, out_acc,
+              friction):
     """Process events up to t_stop (local clock, s) or max_events; record samples.
 
     Samples: for each ``sample_t[k]`` (ascending, local s) reached before the next event,
-    ``out_z[k]`` = sum of z (m), ``out_v2[k]`` = sum |v|^2 (m^2/s^2), ``out_w2[k]`` = sum
-    |omega|^2 (only with friction), ``out_counts[k]`` = ``counts`` at that time.
+    ``out_z[k]`` = sum of z (m), ``out_vz[k]`` = sum of v_z (m/s), ``out_v2[k]`` = sum
+    |v|^2 (m^2/s^2), ``out_w2[k]`` = sum |omega|^2 (only with friction), ``out_counts[k]``
+    and ``out_acc[k]`` = ``counts`` and ``acc`` at that time.
     Returns (status, samples recorded, events processed).
     """
     g = fp[F_G]
@@ -250,6 +291,8 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
     tc_pp, tc_pw = fp[F_TC_PP], fp[F_TC_PW]
     limit_dt = fp[F_COLLAPSE_DT]
     max_streak = ip[I_COLLAPSE_STREAK]
+    rot = Q_INERTIA * radius * radius
+    w0x = w0y = w0z = w1x = w1y = w1z = 0.0
     ncx, ncy = ip[I_NCX], ip[I_NCY]
     px, py, pz = ip[I_PERIODIC_X] != 0, ip[I_PERIODIC_Y] != 0, ip[I_PERIODIC_Z] != 0
     lengths = (fp[F_LX], fp[F_LY], fp[F_LZ])
@@ -261,11 +304,15 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
         i = tree[1]
         t = times[i]
         while ks < n_samples and sample_t[ks] <= t:
-            sz, sv2, sw2 = sample_state(sample_t[ks], g, pos, vel, omega, tloc, friction)
+            sz, svz, sv2, sw2 = sample_state(sample_t[ks], g, pos, vel, omega, tloc, friction)
             out_z[ks] = sz
+            out_vz[ks] = svz
             out_v2[ks] = sv2
             out_w2[ks] = sw2
-            out_counts[ks, :] = counts
+            for q in range(N_COUNTS):     # element by element: a slice copy needs the NRT
+                out_counts[ks, q] = counts[q]
+            for q in range(N_ACC):
+                out_acc[ks, q] = acc[q]
             ks += 1
         if t >= t_stop:
             return STATUS_DONE, ks, n_events
@@ -273,48 +320,48 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
             return STATUS_MAX_EVENTS, ks, n_events
         n_events += 1
         etype = ev_type[i]
+        second = -1          # the partner of a pair collision, predicted after i
+        collapsed = False
+        advance(i, t, g, pos, vel, tloc)
 
         if etype == EV_PAIR:
             j = ev_partner[i]
             if ncoll[j] != ev_pcount[i]:
                 counts[C_INVALID] += 1
-                advance(i, t, g, pos, vel, tloc)
-                predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
-                        times, tree, ev_type, ev_partner, ev_pcount)
-                continue
-            advance(i, t, g, pos, vel, tloc)
-            advance(j, t, g, pos, vel, tloc)
-            dx = _minimum_image(pos[i, 0] - pos[j, 0], px, lengths[0])
-            dy = _minimum_image(pos[i, 1] - pos[j, 1], py, lengths[1])
-            dz = _minimum_image(pos[i, 2] - pos[j, 2], pz, lengths[2])
-            inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-            nx, ny, nz = dx * inv, dy * inv, dz * inv
-            elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
-            vn_before = vel[i, 0] * nx + vel[i, 1] * ny + vel[i, 2] * nz
-            collide_pair(vel, omega, i, j, nx, ny, nz, radius, pp, elastic)
-            acc[A_VIRIAL] += diam * (vel[i, 0] * nx + vel[i, 1] * ny + vel[i, 2] * nz - vn_before)
-            if elastic:
-                counts[C_TC_ELASTIC] += 1
-            counts[EV_PAIR] += 1
-            si = _collapsing(i, t, tlast, streak, limit_dt)
-            sj = _collapsing(j, t, tlast, streak, limit_dt)
-            tlast[i] = t
-            tlast[j] = t
-            ncoll[i] += 1
-            ncoll[j] += 1
-            predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
-                    times, tree, ev_type, ev_partner, ev_pcount)
-            predict(j, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
-                    times, tree, ev_type, ev_partner, ev_pcount)
-            if si > max_streak or sj > max_streak:
-                counts[C_COLLAPSE_I] = i
-                counts[C_COLLAPSE_J] = j
-                acc[A_COLLAPSE_T] = t
-                return STATUS_COLLAPSE, ks, n_events
-            continue
-
-        advance(i, t, g, pos, vel, tloc)
-        if etype == EV_CELL:
+            else:
+                second = j
+                advance(j, t, g, pos, vel, tloc)
+                dx = _minimum_image(pos[i, 0] - pos[j, 0], px, lengths[0])
+                dy = _minimum_image(pos[i, 1] - pos[j, 1], py, lengths[1])
+                dz = _minimum_image(pos[i, 2] - pos[j, 2], pz, lengths[2])
+                inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+                nx, ny, nz = dx * inv, dy * inv, dz * inv
+                elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
+                v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
+                v1x, v1y, v1z = vel[j, 0], vel[j, 1], vel[j, 2]
+                if friction:
+                    w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
+                    w1x, w1y, w1z = omega[j, 0], omega[j, 1], omega[j, 2]
+                collide_pair(vel, omega, i, j, nx, ny, nz, radius, pp, elastic)
+                acc[A_VIRIAL] += diam * ((vel[i, 0] - v0x) * nx + (vel[i, 1] - v0y) * ny
+                                         + (vel[i, 2] - v0z) * nz)
+                acc[A_PAIR_LOSS] -= (
+                    _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
+                    + _energy_change(j, vel, omega, v1x, v1y, v1z, w1x, w1y, w1z, rot, friction))
+                if elastic:
+                    counts[C_TC_ELASTIC] += 1
+                counts[EV_PAIR] += 1
+                si = _collapsing(i, t, tlast, streak, limit_dt)
+                sj = _collapsing(j, t, tlast, streak, limit_dt)
+                tlast[i] = t
+                tlast[j] = t
+                ncoll[i] += 1
+                ncoll[j] += 1
+                if si > max_streak or sj > max_streak:
+                    collapsed = True
+                    counts[C_COLLAPSE_I] = i
+                    counts[C_COLLAPSE_J] = j
+        elif etype == EV_CELL:
             code = ev_partner[i]
             axis = code >> 1
             c = cxyz[i, axis] + (1 if code & 1 else -1)
@@ -350,7 +397,13 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
                 nz = -1.0
                 partner = PARTNER_LID
             elastic = tc_pw > 0.0 and t - tlast[i] < tc_pw
+            v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
+            if friction:
+                w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
             collide_wall(vel, omega, i, nx, ny, nz, 0.0, 0.0, wz, radius, pw, elastic)
+            acc[WALL_ENERGY_SLOT[etype - 1]] += WALL_ENERGY_SIGN[etype - 1] * _energy_change(
+                i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
+            acc[WALL_IMPULSE_SLOT[etype - 1]] += vel[i, 2] - v0z
             if elastic:
                 counts[C_TC_ELASTIC] += 1
             counts[etype] += 1
@@ -358,14 +411,19 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
             tlast[i] = t
             ncoll[i] += 1
             if si > max_streak:
+                collapsed = True
                 counts[C_COLLAPSE_I] = i
                 counts[C_COLLAPSE_J] = partner
-                acc[A_COLLAPSE_T] = t
-                predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
-                        times, tree, ev_type, ev_partner, ev_pcount)
-                return STATUS_COLLAPSE, ks, n_events
-        predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
-                times, tree, ev_type, ev_partner, ev_pcount)
+
+        # one (inlined) prediction site: i, then the partner of a pair collision
+        k = i
+        while k >= 0:
+            predict(k, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
+                    times, tree, ev_type, ev_partner, ev_pcount)
+            k = second if k == i else -1
+        if collapsed:
+            acc[A_COLLAPSE_T] = t
+            return STATUS_COLLAPSE, ks, n_events
 
 
 @njit(cache=True, error_model="numpy")

@@ -27,22 +27,18 @@ def pair_time(dx, dy, dz, dvx, dvy, dvz, diam2, horizon):
     """Time until |dr + dv s| = d for relative position dr and velocity dv (m, m/s).
 
     Gravity cancels in relative motion. Stable root c / (-b + sqrt(b^2 - v^2 c)) of
-    v^2 s^2 + 2 b s + c = 0, b = dr.dv, c = |dr|^2 - d^2. Returns inf early, without a
-    square root, when the root cannot be below ``horizon`` (s): s >= c / (2 |b|).
+    v^2 s^2 + 2 b s + c = 0, b = dr.dv, c = |dr|^2 - d^2; 0 for overlapping spheres that
+    approach (c <= 0, b < 0); inf for receding spheres, for a miss (b^2 - v^2 c <= 0) and
+    for a root at or beyond ``horizon`` (s). Written without branches (every case computed,
+    one selected): the cases are unpredictable for the CPU, the arithmetic is cheap.
     """
     b = dx * dvx + dy * dvy + dz * dvz
-    if b >= 0.0:
-        return INF
     c = dx * dx + dy * dy + dz * dz - diam2
-    if c <= 0.0:
-        return 0.0
-    if c >= -2.0 * b * horizon:
-        return INF
     v2 = dvx * dvx + dvy * dvy + dvz * dvz
     disc = b * b - v2 * c
-    if disc <= 0.0:
-        return INF
-    return c / (math.sqrt(disc) - b)
+    s = c / (math.sqrt(max(disc, 0.0)) - b)
+    s = s if c > 0.0 else 0.0
+    return s if (b < 0.0 and disc > 0.0 and s < horizon) else INF
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -3,8 +3,14 @@
 In the plate's mean frame (z = 0 at the plate's mean position), with bins of height dz:
 
 - packing fraction  phi(z) = <N_bin> (pi d^3 / 6) / (A dz)   (grain centres counted per bin);
-- granular temperature  T(z) = m <|v - u(z)|^2> / 3   (J), u(z) the bin's mean velocity
-  over all snapshots, so T includes every fluctuation about the time average;
+- granular temperature  T(z) = m <|v - u_k(z)|^2> / 3   (J), u_k(z) the bin's mean velocity
+  in the same snapshot k, with the n_k − 1 of each snapshot's bin in the denominator (unbiased
+  for Maxwellian grains about a mean that is uniform across the bin): the kinetic temperature
+  that the continuum's T is. Coherent motion (the plug's LFO, its response at f0) is the
+  continuum's u, not its T; ``temperature_total`` = m <|v − <v>(z)|^2> / 3, about the bin's
+  time-averaged velocity, keeps it. ``temperature_z`` and ``temperature_xy`` split the local
+  T into its vertical and (mean) horizontal components, T = (T_z + 2 T_xy) / 3; their ratio
+  shows how far the gas is from the isotropy the continuum assumes;
 - the density maximum's height and value, and z_CM of the averaged profile.
 
 A profile with its maximum well above the plate over a dilute region is the granular
@@ -33,11 +39,15 @@ class Profiles:
 
     z: np.ndarray
     phi: np.ndarray
-    temperature: np.ndarray
+    temperature: np.ndarray          # local kinetic T (module docstring), J
+    temperature_z: np.ndarray        # its vertical component m <(v_z − u_z)^2>, J
+    temperature_xy: np.ndarray       # its horizontal component m <(v_x − u_x)^2 + (v_y − u_y)^2> / 2, J
+    temperature_total: np.ndarray    # m <|v − <v>(z)|^2> / 3 about the time average, J
     snapshots: int
     transient_s: float
     plate_top: float      # a0, the plate's highest position (m)
     diameter: float       # d (m)
+    mgd: float            # m g d (J), the unit of T in the summary
 
     @property
     def z_density_max(self) -> float:
@@ -65,8 +75,11 @@ class Profiles:
                 and self.phi_max > INVERSION_RATIO * self.phi_gas)
 
     def summary(self) -> dict:
+        i = int(np.argmax(self.phi))
         return {"z_density_max": self.z_density_max, "phi_max": self.phi_max, "z_cm": self.z_cm,
                 "phi_gas": self.phi_gas, "is_leidenfrost": self.is_leidenfrost,
+                "T_at_max_over_mgd": float(self.temperature[i] / self.mgd),
+                "anisotropy_at_max": float(self.temperature_z[i] / self.temperature_xy[i]),
                 "snapshots": self.snapshots, "transient_s": self.transient_s}
 
 
@@ -85,14 +98,27 @@ def height_profiles(positions: np.ndarray, velocities: np.ndarray, scene,
     index = np.clip(np.searchsorted(edges, z, side="right") - 1, 0, len(edges) - 2)
     bins = len(edges) - 1
     count = np.bincount(index, minlength=bins).astype(float)
-    mean_v = np.stack([np.bincount(index, v[:, a], minlength=bins) for a in range(3)], axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean_v /= count[:, None]
-        dv2 = np.sum((v - mean_v[index]) ** 2, axis=1)
-        temperature = scene.mass * np.bincount(index, dv2, minlength=bins) / (3.0 * count)
+    snapshot = np.repeat(np.arange(k), positions.shape[1])
+    local = _fluctuation_sums(snapshot * bins + index, v, k * bins).reshape(k, bins, 3).sum(axis=0)
+    degrees = count - np.bincount(np.unique(snapshot * bins + index) % bins, minlength=bins)
+    with np.errstate(invalid="ignore", divide="ignore"):       # empty bins: NaN
+        total = _fluctuation_sums(index, v, bins) / count[:, None]
+        local /= degrees[:, None]
+    m = scene.mass
     phi = count / k * (math.pi * d**3 / 6.0) / (scene.area * dz)
-    return Profiles(z=0.5 * (edges[:-1] + edges[1:]), phi=phi, temperature=temperature, snapshots=k,
-                    transient_s=0.0, plate_top=scene.driving.amplitude, diameter=d)
+    return Profiles(z=0.5 * (edges[:-1] + edges[1:]), phi=phi, temperature=m * local.mean(axis=1),
+                    temperature_z=m * local[:, 2], temperature_xy=m * local[:, :2].mean(axis=1),
+                    temperature_total=m * total.mean(axis=1), snapshots=k, transient_s=0.0,
+                    plate_top=scene.driving.amplitude, diameter=d, mgd=m * scene.driving.gravity * d)
+
+
+def _fluctuation_sums(group: np.ndarray, v: np.ndarray, groups: int) -> np.ndarray:
+    """Per group and component, the sum of (v − the group's mean velocity)^2: (groups, 3)."""
+    count = np.bincount(group, minlength=groups).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.stack([np.bincount(group, v[:, a], minlength=groups) for a in range(3)], axis=1) / count[:, None]
+    return np.stack([np.bincount(group, (v[:, a] - mean[group, a]) ** 2, minlength=groups) for a in range(3)],
+                    axis=1)
 
 
 def run_profiles(path, transient: float | None = None, bin_height: float | None = None) -> Profiles:

@@ -2,10 +2,17 @@
 
 Samples at the scene's rate fs (absolute times n / fs, n = 0, 1, ...): ``z_cm`` (exact
 centre of mass height from all positions, m), ``plate_z`` = a0 sin(omega0 t) (m),
-``kinetic_energy`` (translational plus rotational, J) and cumulative event counts
-(``collisions_pair``, ``collisions_wall``, ``collisions_plate``, ``collisions_lid``,
-``cell_crossings``, ``tc_elastic``). Optional snapshots of positions and velocities every K
-samples.
+``kinetic_energy`` (translational plus rotational, J), ``momentum_z`` (total vertical
+momentum, N s), cumulative event counts (``collisions_pair``, ``collisions_wall``,
+``collisions_plate``, ``collisions_lid``, ``cell_crossings``, ``tc_elastic``) and the
+cumulative energy and momentum exchanged with the boundaries and in pair collisions since
+the run start, summed exactly over collisions (:data:`FLUX_SERIES`; J and N s):
+``plate_energy_in`` (translational plus rotational energy given by the plate),
+``wall_energy_loss``, ``lid_energy_loss``, ``pair_energy_loss`` (positive = lost),
+``plate_impulse_z``, ``wall_impulse_z``, ``lid_impulse_z`` (vertical impulse on the grains).
+Energy balance: kinetic_energy + N m g z_cm changes by plate_energy_in minus the losses;
+momentum balance: momentum_z changes by the three impulses minus N m g t
+(:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples.
 
 Checkpoints: every ``checkpoint_interval`` simulated seconds (a whole number of samples,
 fixed when the run starts) the engine state is written with the block of samples it ends,
@@ -20,13 +27,14 @@ written, the run file is finished with ``stats/end_reason`` saying so, and
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 
 import numpy as np
 from tqdm import tqdm
 
-from lfo.errors import CollapseError, SceneError
+from lfo.errors import CollapseError, RunFileError, SceneError
 from lfo.runfile import RunFile, RunFileWriter, part_path
 from particles import event_loop as el
 from particles.contact_rules import Q_INERTIA
@@ -38,8 +46,28 @@ from particles.system import (F_A0, F_COLLAPSE_DT, F_OMEGA0, F_RADIUS, I_COLLAPS
 COUNT_SERIES = {"collisions_pair": el.EV_PAIR, "collisions_wall": el.EV_WALL,
                 "collisions_plate": el.EV_PLATE, "collisions_lid": el.EV_LID,
                 "cell_crossings": el.EV_CELL, "tc_elastic": el.C_TC_ELASTIC}
+#: run-file series (J or N s) from the per-unit-mass accumulators of the event loop
+FLUX_SERIES = {"plate_energy_in": el.A_PLATE_ENERGY, "wall_energy_loss": el.A_WALL_LOSS,
+               "lid_energy_loss": el.A_LID_LOSS, "pair_energy_loss": el.A_PAIR_LOSS,
+               "plate_impulse_z": el.A_PLATE_IMPULSE, "wall_impulse_z": el.A_WALL_IMPULSE,
+               "lid_impulse_z": el.A_LID_IMPULSE}
 #: Events per call into the jitted loop between progress updates.
 EVENTS_PER_CALL = 1_000_000
+
+
+def state_digest(arrays: dict) -> str:
+    """SHA-1 of the checkpoint state arrays (STATE_ARRAYS order, their stored dtypes).
+
+    Written beside each checkpoint and checked on resume: HDF5 is not crash-safe, and a
+    ``kill -9`` while a checkpoint is being replaced can leave a mix of old and new arrays
+    that would otherwise be resumed from silently (seen once in the kill -9 test).
+    """
+    digest = hashlib.sha1()
+    for name in STATE_ARRAYS:
+        value = np.asarray(arrays[name])
+        value = value.astype("f8") if value.dtype.kind == "f" else value.astype("i8")
+        digest.update(np.ascontiguousarray(value).tobytes())
+    return digest.hexdigest()
 
 
 def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict) -> dict:
@@ -50,9 +78,12 @@ def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict) -> di
     inertia = Q_INERTIA * s.mass * radius**2
     out = {"z_cm": samples["z_sum"] / n,
            "plate_z": s.fp[F_A0] * np.sin(s.fp[F_OMEGA0] * (sample_t_abs - engine.periods * s.period)),
-           "kinetic_energy": 0.5 * s.mass * samples["v2_sum"] + 0.5 * inertia * samples["w2_sum"]}
+           "kinetic_energy": 0.5 * s.mass * samples["v2_sum"] + 0.5 * inertia * samples["w2_sum"],
+           "momentum_z": s.mass * samples["vz_sum"]}
     for name, index in COUNT_SERIES.items():
         out[name] = samples["counts"][:, index].astype("f8")
+    for name, index in FLUX_SERIES.items():
+        out[name] = s.mass * samples["acc"][:, index]
     return out
 
 
@@ -93,6 +124,15 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
             scene = rf.scene
         writer = RunFileWriter.resume(resume)
         arrays, attrs = writer.checkpoint
+        if arrays["acc"].shape != (el.N_ACC,):
+            writer.close()
+            raise RunFileError(f"{str(part_path(resume))!r} was written by an older engine "
+                               f"({arrays['acc'].shape[0]} accumulators, this one has "
+                               f"{el.N_ACC}); start the run anew")
+        if attrs.get("state_sha1") != state_digest(arrays):
+            writer.close()
+            raise RunFileError(f"{str(part_path(resume))!r}: the checkpoint does not match its "
+                               "checksum (the run was killed while writing it); start the run anew")
         system = system_from_scene(scene)
         engine = Engine.from_state(system, {k: arrays[k] for k in STATE_ARRAYS},
                                    t=float(attrs["t"]), periods=int(attrs["periods"]))
@@ -160,7 +200,8 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
                                     "next_sample": end, "checkpoint_every": every,
                                     "snapshots_every": snapshots_every or 0,
                                     "duration": duration,
-                                    "cpu_seconds": cpu_before + time.process_time() - cpu_start})
+                                    "cpu_seconds": cpu_before + time.process_time() - cpu_start,
+                                    "state_sha1": state_digest(engine.state())})
             next_sample = end
     finally:
         bar.close()

@@ -159,9 +159,10 @@ def test_manufactured_solution_converges_second_order_in_space():
     assert np.all(orders > 1.8), (errors, orders)
 
 
-@pytest.mark.parametrize("theta, order", [(0.5, 2.0), (1.0, 1.0)])
-def test_manufactured_solution_converges_in_time_at_the_scheme_order(theta, order):
-    """Fixed grid; the θ-scheme against a tight BDF solution of the same semi-discrete system."""
+@pytest.mark.parametrize("theta, order, refresh", [(0.5, 2.0, 1), (1.0, 1.0, 1), (1.0, 1.0, 3)])
+def test_manufactured_solution_converges_in_time_at_the_scheme_order(theta, order, refresh):
+    """Fixed grid; the θ-scheme against a tight BDF solution of the same semi-discrete system.
+    With ``refresh`` = 3 (Jacobian reused over 3 steps: a W-method) θ = 1 keeps order 1."""
     op = manufactured_operator(24)
     s = source_table(op, T_END)
     rhs = lambda t, y: op.rhs(t, y) + s(t)
@@ -169,9 +170,10 @@ def test_manufactured_solution_converges_in_time_at_the_scheme_order(theta, orde
     ref = solve_ivp(rhs, (0, T_END), y0, method="BDF", jac_sparsity=op.jac_sparsity(), rtol=1e-11,
                     atol=1e-13 * op.state_scale(y0)).y[:, -1]
     scale = op.state_scale(y0)
-    stepper = LinearlyImplicitStepper(rhs, op.jac_sparsity(), scale, theta=theta, colours=op._fd.colours)
     errors = []
     for steps in (10, 20, 40):
+        stepper = LinearlyImplicitStepper(rhs, op.jac_sparsity(), scale, theta=theta, colours=op._fd.colours,
+                                          refresh=refresh)
         h, y = T_END / steps, y0.copy()
         for k in range(steps):
             y = stepper.step(k * h, y, h)
@@ -253,3 +255,116 @@ def test_cli_hydro_run_writes_a_run_file_and_rejects_missing_out(tmp_path, capsy
         assert rf.complete and rf.timeseries("z_cm").size == 10 and rf.route == "hydro"
     assert main(["hydro", "run"]) == 2
     assert "--out" in capsys.readouterr().err
+    cut = tmp_path / "cut.h5"
+    assert main(["hydro", "run", "--duration", "0.02", "--cells", "40", "--out", str(cut), "--quiet", "--noise",
+                 "--column-height", "0.03", "--stretch", "1", "--theta", "0.6", "--refresh", "4",
+                 "--noise-amplitude", "0.005", "--no-heat-noise"]) == 0
+    with RunFile(cut) as rf:
+        assert rf.complete and rf.stats["z_cells"][-1] < 0.03
+    assert main(["hydro", "run", "--duration", "0.02", "--out", str(tmp_path / "x.h5"), "--column-height", "1"]) == 2
+    assert "column_height" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------
+# Positivity: the bisection of rejected steps.
+# --------------------------------------------------------------------------------------
+def sp_identity(n):
+    import scipy.sparse as sp
+
+    return sp.identity(n, format="csc")
+
+
+def test_rejected_step_is_bisected_with_the_same_wiener_increment():
+    """dy = −y dt + dW-type noise on E, with the first try of a step forced to "fail": its two
+    halves must receive Brownian-bridge increments that add up to the rejected one, and the
+    result must be the scheme's two half steps with those increments."""
+    from hydro.positive_steps import PositiveSteps
+
+    class Op:                      # a two-component "operator": state (n, E), f = −y + noise on E
+        n_slice, energy_slice, momentum_slice = slice(0, 1), slice(1, 2), slice(2, 2)
+        grid = type("G", (), {"centres": np.zeros(1), "widths": np.ones(1)})()
+
+        def rhs(self, t, y, extra_stress=None, extra_heat_flux=None):
+            out = -y.copy()
+            if extra_stress is not None:
+                out[1] += extra_stress[0]
+            return out
+
+    class Noise:                   # σ̃ and the plate's q̃_w, each 0.1 ξ/√h: ΔN_E = 0.1 √h (ξ0 + ξ1)
+        n_sources = 2
+        rng = None
+
+        def fluxes(self, y, h):
+            xi = self.rng.standard_normal(2)
+            return np.array([0.1 * xi[0] / np.sqrt(h)]), np.zeros(0), 0.1 * xi[1] / np.sqrt(h)
+
+    calls = []
+
+    class Stepper(LinearlyImplicitStepper):
+        def step(self, t, y, h, noise_increment=None, drive=None):
+            calls.append((h, drive - h * (-y)))                 # the noise part of the drive
+            out = super().step(t, y, h, drive=drive)
+            return -out if len(calls) == 1 else out          # the first try "fails"
+
+    op = Op()
+    stepper = Stepper(op.rhs, sp_identity(2), np.ones(2), theta=1.0)
+    steps = PositiveSteps(op, stepper, Noise(), np.random.default_rng(3), vacuum_grains=0.0)
+    y0 = np.array([1.0, 1.0])
+    y = steps.advance(0.0, y0, 0.02)
+    (h0, dn0), (h1, dn1), (h2, dn2) = calls
+    assert (h1, h2) == (0.01, 0.01) and steps.rejected == 1
+    assert dn0[0] == 0.0 and dn0[1] != 0.0
+    np.testing.assert_allclose(dn1 + dn2, dn0, rtol=1e-12)     # the same Wiener path
+    y_half = (y0 + dn1) / 1.01                                  # implicit Euler on y' = −y
+    np.testing.assert_allclose(y, (y_half + dn2) / 1.01, rtol=1e-12)
+
+
+def test_failure_confined_to_the_near_vacuum_is_repaired_with_the_mass_conserved():
+    """A step whose only non-positive cell held < 1e-3 grains: that cell gets its old n, E back
+    and the column's mass is restored exactly; a failure in a cell with more grains is bisected."""
+    from hydro.positive_steps import PositiveSteps
+
+    scene = Scene.default().with_values({"container.height": 0.03})
+    grid = Grid.uniform(0.03, 8)
+    op = FVOperator(scene, ContinuumModel(), grid)
+    n = np.full(8, 1e8)
+    n[-1] = 1e-3 / (scene.area * grid.widths[-1]) / 10          # 1e-4 grains in the top cell
+    y = op.state(n, np.full(8, 1e-6))
+    bad = y.copy()
+    bad[op.energy_slice.start + 7] = -1e-12                    # E < 0 in the near-vacuum cell
+    bad[op.n_slice] *= 1 + 1e-9                                # and some mass error elsewhere
+    steps = PositiveSteps(op, None)
+    fixed = steps._repair_vacuum(y, bad)
+    assert fixed[op.energy_slice][7] == pytest.approx(y[op.energy_slice][7], rel=1e-8)
+    assert op.mass(fixed) == pytest.approx(op.mass(bad), rel=1e-15)
+    assert steps.repairs == 1
+    bad[op.energy_slice.start + 3] = -1.0                      # a cell with many grains: no repair
+    assert steps._repair_vacuum(y, bad) is None
+
+
+def test_time_resolved_plate_puts_f0_and_its_harmonics_into_z_cm(tmp_path):
+    """Mild scene: Γ = a0 ω0²/g = 1/2 (the grains never leave a rigid plate), energy from a hot
+    wall (T0 = 2000 m (a0 ω0)² ≈ 40 m g d), e = 0.98; the plate frame's gravity
+    g − a0 ω0² sin(ω0 t) must show in z_CM as lines at f0 and 2 f0 (the second harmonic from the
+    column's nonlinear response) far above the spectrum around them (lfo.spectrum's line test)."""
+    from lfo import spectrum
+
+    base = Scene.default()
+    scene = base.with_values({"driving.amplitude": 0.5 * base.driving.gravity / base.omega0 ** 2})
+    model = ContinuumModel(restitution=0.98, wall_restitution=0.98, bottom="thermal", thermal_prefactor=2000.0,
+                           plate_motion=True)
+    path = simulate(scene, tmp_path / "plate.h5", duration=3.0, model=model, cells=60, method="theta",
+                    column_height=0.05, stretch=3.0, refresh=4, progress=False)
+    with RunFile(path) as rf:
+        z = rf.timeseries("z_cm_plate_frame")[250:]          # 0.5 s transient cut
+        assert abs(rf.stats["mass_drift"]) < 1e-13
+    fs, f0 = scene.run.sample_rate, scene.driving.frequency
+    nperseg = spectrum.segment_length(fs, 1.0)
+    sums, count = spectrum.segment_sums(z, fs, nperseg)
+    f, psd = spectrum.frequencies(fs, nperseg), sums / count
+    for k, contrast in ((1, 1e6), (2, 1e3)):
+        c = spectrum.fold(k * f0, fs)
+        line = spectrum.Mask("line", k, 0, c, c - 2.0, c + 2.0)
+        assert spectrum.line_visible(f, psd, line, ratio=contrast), k
+    between = spectrum.Mask("line", 0, 0, 1.5 * f0, 1.5 * f0 - 2.0, 1.5 * f0 + 2.0)
+    assert not spectrum.line_visible(f, psd, between, ratio=10.0)     # no line where there is no harmonic

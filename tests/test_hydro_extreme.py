@@ -4,6 +4,8 @@ Contract checked for every scene, within a bounded wall time: the run either fin
 finite z_CM and the mass conserved to round-off, or raises :class:`lfo.errors.SolverError`
 whose message is one line naming what failed (a field, a cell, a time). Nothing hangs: the
 wall-time budget is enforced inside the integration (``max_wall_time``).
+Both integrators: BDF (solve_ivp) and the fixed-step θ-method with the positivity control of
+hydro.positive_steps (bisection of failed steps, repair of the near vacuum).
 The slow version runs 2 s of each scene with 100 cells; the fast one 0.1 s with 40 cells.
 """
 
@@ -37,13 +39,13 @@ SCENES = {
 }
 
 
-def run_extreme(name, tmp_path, duration, cells, budget):
+def run_extreme(name, tmp_path, duration, cells, budget, method):
     scene_values, model_values = SCENES[name]
     scene = BASE.with_values(scene_values) if scene_values else BASE
     model = ContinuumModel(**model_values)
     start = time.perf_counter()
     try:
-        path = simulate(scene, tmp_path / "x.h5", duration=duration, model=model, cells=cells,
+        path = simulate(scene, tmp_path / "x.h5", duration=duration, model=model, cells=cells, method=method,
                         progress=False, max_wall_time=budget, checkpoint_interval=duration / 2)
     except SolverError as exc:
         message = str(exc)
@@ -56,17 +58,19 @@ def run_extreme(name, tmp_path, duration, cells, budget):
             assert abs(rf.stats["mass_drift"]) < 1e-11
         outcome = f"finished, z_cm {1e3 * z[0]:.2f} -> {1e3 * z[-1]:.2f} mm"
     elapsed = time.perf_counter() - start
-    print(f"{name}: {outcome} ({elapsed:.1f} s)")
+    print(f"{name} [{method}]: {outcome} ({elapsed:.1f} s)")
     return elapsed
 
 
+@pytest.mark.parametrize("method", ["BDF", "theta"])
 @pytest.mark.parametrize("name", list(SCENES))
-def test_extreme_scene_converges_or_fails_clearly_fast(name, tmp_path):
+def test_extreme_scene_converges_or_fails_clearly_fast(name, method, tmp_path):
     # the budget covers the integration; the start (a steady-state attempt) comes on top
-    assert run_extreme(name, tmp_path, duration=0.1, cells=40, budget=10.0) < 60.0
+    assert run_extreme(name, tmp_path, duration=0.1, cells=40, budget=10.0, method=method) < 60.0
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("method", ["BDF", "theta"])
 @pytest.mark.parametrize("name", list(SCENES))
-def test_extreme_scene_converges_or_fails_clearly(name, tmp_path):
-    assert run_extreme(name, tmp_path, duration=2.0, cells=100, budget=300.0) < 400.0
+def test_extreme_scene_converges_or_fails_clearly(name, method, tmp_path):
+    assert run_extreme(name, tmp_path, duration=2.0, cells=100, budget=300.0, method=method) < 400.0

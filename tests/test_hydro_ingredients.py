@@ -1,5 +1,5 @@
 """Issue 9's continuum ingredients: ε_eff(T) in the operator, kinetic side-wall friction,
-pseudo-arclength continuation.
+contact friction and the TC model in the energy sinks, pseudo-arclength continuation.
 
 Independent references: the exact closed form of ε_eff (hydro.effective_inelasticity), the
 constant-e operator (a constant law must give it back), the global energy balance of a steady
@@ -15,6 +15,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import erf
 
+from hydro import closures as cl
 from hydro.continuation import Fold, arclength
 from hydro.effective_inelasticity import effective_inelasticity
 from hydro.fv_operator import FVOperator
@@ -22,7 +23,8 @@ from hydro.grid import Grid
 from hydro.inelasticity_table import ROW_PARTICLE, ROW_WALL, inelasticity_lookup, inelasticity_table
 from hydro.closures import plate_flux
 from hydro.model import ContinuumModel
-from hydro.plate_input import kinetic_plate_flux
+from hydro.frictional_inelasticity import frictional_inelasticity
+from hydro.plate_input import kinetic_plate_flux, plate_impact_rate
 from hydro.steady import steady
 from hydro.steady_branch import steady_branch
 from lfo.errors import SceneError
@@ -231,3 +233,152 @@ def test_steady_branch_passes_through_the_steady_state():
     assert "no fold" in branch.describe()
     z_at_1 = np.interp(0.0, np.log(branch.s), branch.z_cm)
     assert z_at_1 == pytest.approx(steady(MILD, model, cells=200).z_cm, rel=2e-3)
+
+
+# --------------------------------------------------------------------------- contact friction, TC model
+EFFECTIVE_PLATE = ContinuumModel(inelasticity="effective", bottom="kinetic")
+ALL_ON = ContinuumModel(inelasticity="effective", bottom="kinetic", contact_friction=True, tc_model=True,
+                        wall_friction=0.08, friction_form="kinetic")
+
+
+def _with(model, **change):
+    return ContinuumModel(**{**vars(model), **change})
+
+
+@pytest.mark.parametrize("scene_change, model_change", [
+    ({"contacts.particle.friction": 0.0, "contacts.wall.friction": 0.0}, {"contact_friction": True}),
+    ({"contacts.particle.tangential_restitution": -1.0, "contacts.wall.tangential_restitution": -1.0},
+     {"contact_friction": True}),
+    ({"contacts.particle.tc": 0.0, "contacts.wall.tc": 0.0}, {"tc_model": True}),
+])
+@pytest.mark.parametrize("bottom", ["kinetic", "flux", "inelastic"])
+def test_smooth_grains_and_tc_zero_leave_the_operator_unchanged_exactly(scene_change, model_change, bottom):
+    """μ = 0 or β0 = −1 (no tangential impulse) with contact_friction, and t_c = 0 with tc_model: the
+    right-hand side is bit for bit the one without the option."""
+    scene = DEFAULT.with_values(scene_change)
+    grid = Grid.stretched(0.15, 40, 5.0)
+    model = ContinuumModel(inelasticity="effective", bottom=bottom)
+    off = FVOperator(scene, model, grid)
+    on = FVOperator(scene, _with(model, **model_change), grid)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        y = _state(off, rng)
+        np.testing.assert_array_equal(on.rhs(0.0, y), off.rhs(0.0, y))     # NaN where both are NaN
+
+
+def _collision_rate(n, T, p, chi_):
+    """ν per grain: Enskog pair rate + side-wall impact rate (hydro.tc_model), written out."""
+    m, d, L = DEFAULT.mass, DEFAULT.grains.diameter, DEFAULT.container.width_x
+    return (4 * math.sqrt(math.pi) * n * d ** 2 * chi_ * np.sqrt(T / m)
+            + (4 / L) * p / (n * T) * np.sqrt(T / (2 * math.pi * m)))
+
+
+def test_tc_model_scales_the_sinks_by_the_poisson_inelastic_shares():
+    """Per cell: bulk dissipation × exp(−2 ν t_c), side-wall loss × exp(−ν t_c), nothing else changes."""
+    grid = Grid.stretched(0.15, 40, 5.0)
+    off = FVOperator(DEFAULT, EFFECTIVE_PLATE, grid)
+    on = FVOperator(DEFAULT, _with(EFFECTIVE_PLATE, tc_model=True), grid)
+    y = _state(off, np.random.default_rng(12))
+    a, b = off.diagnostics(0.0, y), on.diagnostics(0.0, y)
+    n = y[off.n_slice]
+    phi = math.pi * DEFAULT.grains.diameter ** 3 / 6 * n
+    nu = _collision_rate(n, a["T"], a["p"], cl.chi(phi, 0.49, 0.64))
+    tc = DEFAULT.contacts.particle.tc
+    np.testing.assert_allclose(b["dissipation"], a["dissipation"] * np.exp(-2 * nu * tc), rtol=1e-12)
+    np.testing.assert_allclose(b["side_loss"], a["side_loss"] * np.exp(-nu * tc), rtol=1e-12)
+    np.testing.assert_allclose(b["tc_inelastic_share"], np.exp(-2 * nu * tc), rtol=1e-12)
+    assert np.array_equal(b["p"], a["p"]) and np.array_equal(b["kappa"], a["kappa"])
+    assert np.exp(-2 * nu * tc).min() < 0.99                  # the test state has cells where it matters
+
+
+def test_contact_friction_adds_the_frictional_loss_per_collision():
+    """Bulk and side-wall sinks grow by (ε_n + ε_f)/ε_n with ε_f of hydro.frictional_inelasticity."""
+    grid = Grid.stretched(0.15, 40, 5.0)
+    off = FVOperator(DEFAULT, EFFECTIVE_PLATE, grid)
+    on = FVOperator(DEFAULT, _with(EFFECTIVE_PLATE, contact_friction=True), grid)
+    y = _state(off, np.random.default_rng(13))
+    a, b = off.diagnostics(0.0, y), on.diagnostics(0.0, y)
+    m = DEFAULT.mass
+    for partner, loss, key in (("particle", "dissipation", "e"), ("wall", "side_loss", "e_w")):
+        eps_n = 1 - a[key] ** 2
+        eps_f = frictional_inelasticity(a["T"], m, DEFAULT.contacts, partner)
+        np.testing.assert_allclose(b[loss], a[loss] * (eps_n + eps_f) / eps_n, rtol=1e-6)
+    assert np.array_equal(b["e"], a["e"]) and np.array_equal(b["p"], a["p"])
+
+
+def test_plate_impact_rate_is_the_phase_averaged_flux_of_grains_met():
+    """Brute force: ⟨∫_{v<U} n f(v)(U − v) dv⟩_θ by scipy quad; V = 0 is the wall at rest, n √(T/2πm)."""
+    c = math.sqrt(T_W / M)
+    V = DEFAULT.driving.amplitude * DEFAULT.omega0
+
+    def at_speed(U):
+        f = lambda v: math.exp(-v * v / (2 * c * c)) / (math.sqrt(2 * math.pi) * c) * (U - v)  # noqa: E731
+        return N_W * quad(f, -12 * c, U, epsabs=0, epsrel=1e-12)[0]
+
+    brute = quad(lambda th: at_speed(V * math.cos(th)), 0, 2 * math.pi, limit=200, epsrel=1e-11)[0] / (2 * math.pi)
+    assert plate_impact_rate(N_W, T_W, M, V) == pytest.approx(brute, rel=1e-9)
+    assert plate_impact_rate(N_W, T_W, M, 0.0) == pytest.approx(N_W * math.sqrt(T_W / (2 * math.pi * M)), rel=1e-14)
+
+
+def test_contact_friction_needs_the_effective_inelasticity():
+    with pytest.raises(SceneError, match="contact_friction"):
+        ContinuumModel(contact_friction=True)
+
+
+@pytest.fixture(scope="module")
+def all_on_mild():
+    return steady(MILD, ALL_ON, cells=300)
+
+
+def test_energy_balance_closes_with_every_option_on(all_on_mild):
+    """Plate input (with its frictional and TC parts) = ∫ (bulk + side-wall sinks) dz, to the Newton residual."""
+    info = all_on_mild.diagnostics
+    assert info["energy_input"] > 0
+    assert abs(info["energy_input"] - info["energy_dissipated"]) <= 1e-9 * info["energy_input"]
+    assert all_on_mild.is_leidenfrost
+
+
+def test_friction_cools_and_compacts_the_column(kinetic_mild, all_on_mild):
+    """More loss per collision (ε_f ≈ 0.2 against ε_n ≈ 0.02–0.3): a colder plate and a lower centre of
+    mass than with the normal law alone (the same model without contact_friction and tc_model)."""
+    assert all_on_mild.T_plate < kinetic_mild.T_plate
+    assert all_on_mild.z_cm < kinetic_mild.z_cm
+
+
+def test_plate_at_rest_loses_the_same_per_impact_as_a_side_wall():
+    """bottom = "inelastic" with friction and TC: q(0) = −R T_w f_w (ε_n,w + ε_f,w), R = n_c √(T_w/(2πm))
+    the impact rate at a wall at rest, ε from hydro.effective_inelasticity + hydro.frictional_inelasticity,
+    f_w = exp(−ν t_c) with ν written out (n_w, T_w: the operator's log-linear extrapolation to z = 0)."""
+    grid = Grid.stretched(0.15, 40, 5.0)
+    model = ContinuumModel(inelasticity="effective", bottom="inelastic", contact_friction=True, tc_model=True)
+    op = FVOperator(DEFAULT, model, grid)
+    dense = _state(op, np.random.default_rng(14))
+    y = op.state(0.3 * dense[op.n_slice], dense[op.energy_slice] / (1.5 * dense[op.n_slice]))   # φ_w ≈ 0.2
+    d = op.diagnostics(0.0, y)
+    n, T, z = y[op.n_slice], d["T"], grid.centres
+    a = z[0] / (z[1] - z[0])
+    n_w, T_w = n[0] * (n[0] / n[1]) ** a, T[0] * (T[0] / T[1]) ** a
+    m, dia = DEFAULT.mass, DEFAULT.grains.diameter
+    phi_w = math.pi * dia ** 3 / 6 * n_w
+    chi_w = float(cl.chi(phi_w, 0.49, 0.64))
+    e_w = float(np.sqrt(1 - effective_inelasticity(T_w, m, DEFAULT.contacts.particle.restitution, "particle")))
+    n_c = n_w * (1 + 2 * (1 + e_w) * phi_w * chi_w)
+    eps = (effective_inelasticity(T_w, m, DEFAULT.contacts.wall.restitution, "wall")
+           + frictional_inelasticity(T_w, m, DEFAULT.contacts, "wall"))
+    f_w = math.exp(-float(_collision_rate(n_w, T_w, n_c * T_w, chi_w)) * DEFAULT.contacts.wall.tc)
+    expected = -n_c * math.sqrt(T_w / (2 * math.pi * m)) * T_w * f_w * float(eps)
+    assert d["q"][0] == pytest.approx(expected, rel=1e-6)
+
+
+@pytest.mark.parametrize("bottom", ["kinetic", "flux", "inelastic"])
+def test_plate_contact_factor_scales_the_plate_flux(bottom):
+    """Every term of q(0) (gain, loss, friction, TC mixture) is ∝ the contact density: q(0; c) = c q(0; 1)."""
+    grid = Grid.stretched(0.15, 40, 5.0)
+    model = ContinuumModel(inelasticity="effective", bottom=bottom, contact_friction=True, tc_model=True)
+    dense = _state(FVOperator(DEFAULT, model, grid), np.random.default_rng(15))
+    one = FVOperator(DEFAULT, model, grid)
+    y = one.state(0.3 * dense[one.n_slice], dense[one.energy_slice] / (1.5 * dense[one.n_slice]))
+    scaled = FVOperator(DEFAULT, _with(model, plate_contact_factor=0.6), grid)
+    assert scaled.diagnostics(0.0, y)["q"][0] == pytest.approx(0.6 * one.diagnostics(0.0, y)["q"][0], rel=1e-12)
+    with pytest.raises(SceneError, match="plate_contact_factor"):
+        ContinuumModel(plate_contact_factor=0.0)

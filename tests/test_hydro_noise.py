@@ -123,6 +123,7 @@ from hydro.fv_operator import FVOperator  # noqa: E402
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.noise import LandauLifshitzNoise  # noqa: E402
+from lfo.errors import SceneError  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 
 LAMBDA = 0.03  # barometric height T/(m g) of the test column (m); the column is 2 LAMBDA high
@@ -163,7 +164,7 @@ def test_noise_amplitudes_follow_fluctuation_dissipation():
     assert q_std == pytest.approx(np.sqrt(2 * kappa_f * T0 ** 2 / (area * op.grid.spacings * 1e-3)), rel=1e-12)
 
 
-def linearised_z_cm_variance(op, T0):
+def linearised_z_cm_variance(op, T0, plate_noise="auto"):
     """Stationary Var z_CM of the linearised discrete isothermal column (Lyapunov equation).
 
     State x = (n, G) with E = (3/2) T0 n slaved; the conserved mass is removed by eliminating
@@ -175,14 +176,9 @@ def linearised_z_cm_variance(op, T0):
     x, e = slice(0, 2 * N - 1), op.energy_slice
     jac = full_jac[x, x].copy()
     jac[:, :N] += 1.5 * T0 * full_jac[x, e]
-    # noise covariance rate Q: the increment is affine in the cell stresses
-    s_std, _ = LandauLifshitzNoise(op, np.random.default_rng(0), min_grains=0).standard_deviations(y_eq, 1.0)
-    response = np.empty((2 * N - 1, N))
-    for i in range(N):
-        unit = np.zeros(N)
-        unit[i] = 1.0
-        response[:, i] = (op.rhs(0.0, y_eq, extra_stress=unit) - op.rhs(0.0, y_eq))[x]
-    Q = response @ np.diag(s_std ** 2) @ response.T
+    # noise covariance rate Q = B Bᵀ of the time-domain increments (the energy rows are slaved)
+    B = LandauLifshitzNoise(op, None, min_grains=0, plate_noise=plate_noise).forcing_matrix(y_eq)[x]
+    Q = B @ B.T
     # reduced coordinates r = x without n_{N-1}: δn_{N-1} = −Σ_i Δz_i δn_i / Δz_{N-1}
     keep = np.r_[np.arange(N - 1), np.arange(N, 2 * N - 1)]
     embed = np.zeros((2 * N - 1, keep.size))
@@ -205,6 +201,19 @@ def test_linearised_column_has_canonical_z_cm_variance(cells):
     ideal_unbounded = LAMBDA ** 2 / op.scene.n_particles
     assert expected < 0.5 * ideal_unbounded       # the lid matters: the test is not the trivial λ²/N
     assert linearised_z_cm_variance(op, T0) == pytest.approx(expected, rel=1e-3)
+
+
+def test_plate_shot_noise_leaves_the_equilibrium_column_canonical_in_the_limit():
+    """The plate's collision shot noise in place of the wall cells' stress (an elastic wall at rest
+    gives impulses only) breaks FDT in those two cells: Var z_CM misses the canonical value by
+    O(Δz) (measured: 9.6 %, 6.2 %, 3.2 % on 16, 32, 64 cells; with the impulse put into face 2
+    alone instead of extrapolated to the plate it was 187 %, 41 %, 8 %)."""
+    misses = []
+    for cells in (16, 32, 64):
+        op, T0 = equilibrium_column(cells=cells)
+        misses.append(abs(linearised_z_cm_variance(op, T0, plate_noise="shot") / canonical_variance(op, T0) - 1))
+    order = np.log2(np.array(misses[:-1]) / np.array(misses[1:]))
+    assert misses[-1] < 0.05 and np.all(np.diff(misses) < 0) and abs(order[-1] - 1) < 0.25, (misses, order)
 
 
 def z_cm_variance_in_time(duration, dt=0.02, seed=11):
@@ -236,3 +245,93 @@ def test_noisy_column_z_cm_variance_fast():
 def test_noisy_column_z_cm_variance_within_ten_percent():
     var, err, expected = z_cm_variance_in_time(1000.0)
     assert var == pytest.approx(expected, rel=0.10), (var / expected, err / expected)
+
+
+# --------------------------------------------------------------------------------------
+# The plate's collision shot noise (hydro.noise.plate_collision_moments) and the identity
+# between the time-domain increments and the forcing matrix the linear prediction uses.
+# --------------------------------------------------------------------------------------
+from scipy.integrate import quad  # noqa: E402
+
+from hydro.noise import plate_collision_moments  # noqa: E402
+from hydro.plate_input import kinetic_plate_flux  # noqa: E402
+
+
+def collision_sums_by_quadrature(n_w, T_w, m, e_w, V, phases=64):
+    """⟨Σ Δp⟩, ⟨Σ ΔE⟩, ⟨Σ Δp²⟩, ⟨Σ Δp ΔE⟩, ⟨Σ ΔE²⟩ per area and time, by quadrature over the
+    Maxwellian velocities v < U at each plate phase (no truncated-moment algebra)."""
+    c = np.sqrt(T_w / m)
+    sums = np.zeros(5)
+    for theta in 2 * np.pi * np.arange(phases) / phases:
+        U = V * np.cos(theta)
+
+        def moment(q):
+            def integrand(v):
+                w = U - v
+                dp, dE = m * (1 + e_w) * w, m * (1 + e_w) * U * w - 0.5 * m * (1 - e_w**2) * w**2
+                return n_w * w * np.exp(-0.5 * (v / c) ** 2) / (np.sqrt(2 * np.pi) * c) * q(dp, dE)
+            return quad(integrand, -12 * c, U, epsabs=0, epsrel=1e-11)[0]
+
+        sums += [moment(lambda p, E: p), moment(lambda p, E: E), moment(lambda p, E: p * p),
+                 moment(lambda p, E: p * E), moment(lambda p, E: E * E)]
+    return sums / phases
+
+
+@pytest.mark.parametrize("V", [0.0, 0.3, 1.4, 5.0])
+def test_plate_collision_moments_against_quadrature(V):
+    n_w, T_w, m, e_w = 2e8, 1e-6, 4.1e-6, 0.9
+    means, cov = plate_collision_moments(n_w, T_w, m, e_w, V)
+    expected = collision_sums_by_quadrature(n_w, T_w, m, e_w, V)
+    got = np.array([means[0], means[1], cov[0, 0], cov[0, 1], cov[1, 1]])
+    assert got == pytest.approx(expected, rel=1e-8)
+    # independent limits: the mean energy flux is hydro.plate_input's; at rest the mean momentum
+    # flux is the kinetic pressure on a wall of restitution e_w, (1 + e_w)/2 n T
+    assert means[1] == pytest.approx(kinetic_plate_flux(n_w, T_w, m, e_w, V), rel=1e-10)
+    if V == 0.0:
+        assert means[0] == pytest.approx(0.5 * (1 + e_w) * n_w * T_w, rel=1e-12)
+
+
+def kinetic_column(cells=24):
+    """A driven column (kinetic plate, effective inelasticity) with a non-trivial state: the
+    isothermal profile with a velocity field, so that the viscous work of the noise is non-zero."""
+    scene = Scene.default()
+    model = ContinuumModel(inelasticity="effective", bottom="kinetic")
+    op = FVOperator(scene, model, Grid.stretched(scene.container.height, cells, 5.0))
+    T0 = 60 * scene.mass * scene.driving.gravity * scene.grains.diameter
+    y = isothermal_column(op, T0)
+    n, _, T = op.fields(y)
+    z = op.grid.faces[1:-1]
+    y = op.state(n, T * (1 + 0.2 * np.cos(op.grid.centres / 0.01)), 0.05 * np.sin(z / 0.004))
+    return op, y
+
+
+@pytest.mark.parametrize("plate_noise", ["auto", "stress"])
+def test_increment_is_the_forcing_matrix_applied_to_the_same_normals(plate_noise):
+    """ΔN of the time domain = √Δt B ξ with B the matrix behind the predicted Q (one noise model)."""
+    op, y = kinetic_column()
+    dt = 1e-3
+    noise = LandauLifshitzNoise(op, np.random.default_rng(5), min_grains=1.0, plate_noise=plate_noise)
+    increment = noise.increment(0.3, y, dt)
+    xi = np.random.default_rng(5).standard_normal(noise.n_sources)
+    B = noise.forcing_matrix(y, t=0.3)
+    assert np.sqrt(dt) * B @ xi == pytest.approx(increment, rel=1e-7, abs=1e-9 * np.abs(increment).max())
+    assert noise.plate_shot == (plate_noise == "auto")
+    assert np.any(B[:, -2:] != 0) == noise.plate_shot
+
+
+def test_plate_impulse_conserves_momentum_and_enters_above_the_wall_stencil():
+    """A unit plate impulse rate adds 1 Pa to the column's momentum, nothing to faces 1 (the stencil
+    of the plate law) or above face 3, and w_2 + w_3 = 1 to faces 2 and 3."""
+    op, y = kinetic_column()
+    noise = LandauLifshitzNoise(op, None, min_grains=0.0)
+    response = op.rhs(0.0, y, extra_stress=noise.plate_stress) - op.rhs(0.0, y)
+    momentum = response[op.momentum_slice] * op.grid.spacings
+    assert momentum.sum() == pytest.approx(1.0, rel=1e-9)
+    assert momentum[0] == pytest.approx(0.0, abs=1e-9) and np.all(np.abs(momentum[3:]) < 1e-9)
+    assert np.all(response[op.n_slice] == 0)
+
+
+def test_unknown_plate_noise_is_a_scene_error():
+    op, _ = kinetic_column()
+    with pytest.raises(SceneError, match="plate_noise = 'bogus'"):
+        LandauLifshitzNoise(op, None, plate_noise="bogus")

@@ -3,7 +3,9 @@
 Independent references: exact conservation laws (mass, global energy balance), a second
 discretisation (scipy's solve_bvp on the same equations written as a first-order ODE system),
 the dilute near-elastic limit T = √2 m (a0ω0)²/[π (1 − e²) F] (PHYSICS.md §3), grid
-convergence (Richardson), and the dense finite-difference Jacobian.
+convergence (Richardson), the dense finite-difference Jacobian, a second solution path of the
+same discrete equations (grid sequencing against the continuation on the grid itself), and
+exact properties of the solver's pieces (equidistribution, the vertex of a parabola).
 """
 
 import math
@@ -16,7 +18,7 @@ from hydro import closures as cl
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from hydro.steady import steady
+from hydro.steady import COARSE_CELLS, _build, _follow_path, _plug_edge, steady
 from lfo.errors import SceneError, SolverError, UserError
 from lfo.scene import Scene
 
@@ -240,6 +242,50 @@ def test_failure_is_explicit():
     assert isinstance(info.value, UserError)
     assert "\n" not in message and "e = 0.9" in message
     assert "continuation step" in message or "phi_c" in message
+
+
+def test_grid_sequencing_and_the_continuation_on_the_grid_find_the_same_state():
+    """Two solution paths of the same discrete equations on 400 stretched cells: the continuation on
+    COARSE_CELLS solution-adapted cells followed by Newton on the 400 cells (what ``steady`` does), and
+    the continuation on the 400 cells themselves (its fallback)."""
+    grid = Grid.stretched(0.15, 400, 20.0)
+    sequenced = steady(MILD, MILD_MODEL, grid=grid)
+    assert sequenced.diagnostics["coarse_cells"] == COARSE_CELLS
+    op, x, info = _follow_path(MILD, MILD_MODEL, lambda profile: grid)
+    direct = _build(op, x, info)
+    assert sequenced.z_cm == pytest.approx(direct.z_cm, rel=1e-12)
+    assert np.max(np.abs(np.log(sequenced.n / direct.n))) < 1e-8
+    assert np.max(np.abs(np.log(sequenced.T / direct.T))) < 1e-8
+
+
+def test_failure_on_a_sequenced_grid_is_that_of_the_grid():
+    """300 stretched cells do not hold the default scene at e = 0.93 (hydro.steady: the branch folds near
+    e = 0.95 there): whatever the coarse stage found, the error is the continuation's on the 300 cells."""
+    with pytest.raises(SolverError, match="on 300 cells") as info:
+        steady(DEFAULT, ContinuumModel(), grid=Grid.stretched(0.15, 300, 20.0))
+    message = str(info.value)
+    assert "\n" not in message and "continuation step" in message and "e = 0.9" in message
+
+
+def test_equidistributed_grid_follows_its_density():
+    """Equidistributing the cell density of the stretched map, dξ/dz ∝ 1/(z + H/(r − 1)), gives the
+    stretched grid (up to the reference grid's resolution); its own cell density gives a grid back exactly."""
+    H, ratio = 0.15, 20.0
+    fine = Grid.uniform(H, 20000)
+    grid = Grid.equidistributed(50, fine, 1.0 / (fine.centres + H / (ratio - 1.0)))
+    assert np.max(np.abs(grid.faces - Grid.stretched(H, 50, ratio).faces)) < 1e-6 * H
+    ref = Grid.stretched(H, 300, ratio)
+    assert np.allclose(Grid.equidistributed(150, ref, 1.0 / ref.widths).faces, ref.faces[::2], rtol=1e-12, atol=0.0)
+    with pytest.raises(SceneError, match="grid density"):
+        Grid.equidistributed(50, ref, -1.0 / ref.widths)
+
+
+def test_plug_edge_is_the_vertex_of_the_coldest_cells():
+    """The continuation's predictor registers profiles on the minimum of T: exact for a parabola in ln T."""
+    z = Grid.stretched(0.15, 200, 20.0).centres
+    z_star = z[87] + 0.3 * (z[88] - z[87])
+    assert _plug_edge(z, 3.0 * ((z - z_star) / 0.01) ** 2 - 18.0) == pytest.approx(z_star, rel=1e-10)
+    assert _plug_edge(z, -z) is None                       # T rising to the lid: no interior minimum
 
 
 @pytest.mark.slow

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lfo.cli import main
-from linear_stability.sweep import fit_scalings, point_scene, read_rows, run_sweep, sweep_model
+from linear_stability.sweep import evaluate_point, fit_scalings, point_scene, read_rows, run_sweep, sweep_model
 
 
 def test_point_scene_has_the_requested_shaking_strength():
@@ -33,6 +33,7 @@ def test_fits_recover_exact_power_laws():
         assert series["alpha"] == pytest.approx(0.3, abs=1e-12)
     assert fit["beta"] == pytest.approx(0.4, abs=1e-12)
     assert fit["tau_over_tau_d_mean"] == pytest.approx(50.0)
+    assert fit["gamma"] == pytest.approx(0.0, abs=1e-12)         # τ/τ_d constant: no B dependence
 
 
 def test_sweep_resumes_without_recomputing(tmp_path):
@@ -63,8 +64,46 @@ def test_eigen_command_json(capsys):
     (["eigen", "--modes", "0"], "--modes 0"),
     (["eigen", "--guess", "-3"], "--guess"),
     (["eigen", "/nonexistent/scene.toml"], "scene.toml"),
+    (["eigen", "--report", "x.md"], "--report"),
+    (["eigen", "--main-model", "--restitution", "0.9"], "--restitution"),
 ])
 def test_eigen_command_user_errors(argv, needle, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error:") and needle in err and "\n" not in err
+
+
+def test_steady_continuum_sees_the_drive_only_through_the_plate_speed():
+    """At fixed (d, F, S_d) the plate speed a0 ω0 = √(S_d g d) is fixed, and the phase-averaged
+    continuum does not see a0 otherwise: a0 = 1 mm and 4 mm give the same f_LFO, τ, f̃, B and τ/τ_d
+    (why paper_design uses one amplitude)."""
+    from lfo.routes import main_job_model
+
+    rows = [evaluate_point({"d": 1e-3, "F": 4, "a0": a0, "S_d": 200.0}, main_job_model(), 400)[0]
+            for a0 in (1e-3, 4e-3)]
+    assert rows[0]["f0"] == pytest.approx(4 * rows[1]["f0"], rel=1e-12)
+    for key in ("f_lfo_hz", "tau_s", "f_tilde", "B", "tau_over_tau_d", "z_cm"):
+        assert rows[0][key] == pytest.approx(rows[1][key], rel=1e-8), key
+
+
+def test_arclength_reaches_the_same_steady_state_as_the_continuation():
+    """The sweep's fallback (pseudo-arclength in ln s) and hydro.steady's plain continuation are
+    two paths to the same zero of the residual."""
+    from hydro.steady import steady
+    from lfo.routes import main_job_model
+    from linear_stability.sweep import steady_by_arclength
+
+    scene = point_scene({"d": 1e-3, "F": 4, "a0": 4e-3, "S_d": 200.0})
+    a = steady(scene, main_job_model(), cells=200)
+    b = steady_by_arclength(scene, main_job_model(), 200)
+    assert b.diagnostics["arclength"] == 1
+    assert b.z_cm == pytest.approx(a.z_cm, rel=1e-8)
+    assert b.T == pytest.approx(a.T, rel=1e-7)
+
+
+def test_a_point_over_its_time_limit_is_an_error_row(monkeypatch):
+    import linear_stability.sweep as sweep
+
+    monkeypatch.setattr(sweep, "POINT_TIMEOUT", 1e-3)
+    row, state = sweep.evaluate_point({"d": 1e-3, "F": 4, "a0": 4e-3, "S_d": 200.0}, sweep_model(), 200)
+    assert state is None and "longer than" in row["error"]

@@ -71,11 +71,12 @@ def test_resume_after_interruption_is_bitwise_identical(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_resume_after_kill_9_is_bitwise_identical(tmp_path):
-    full = contents(simulate(Scene.default(), out=tmp_path / "full.h5", duration=6.0,
+    # 12 s: long enough that the child is still running when killed (~3 simulated s per CPU-s)
+    full = contents(simulate(Scene.default(), out=tmp_path / "full.h5", duration=12.0,
                              checkpoint_interval=0.25, progress=False))
     out = tmp_path / "killed.h5"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
-    cmd = [sys.executable, "-m", "lfo.cli", "particles", "--duration", "6", "--checkpoint",
+    cmd = [sys.executable, "-m", "lfo.cli", "particles", "--duration", "12", "--checkpoint",
            "0.25", "--out", str(out), "--quiet"]
     child = subprocess.Popen(cmd, env=env)
     deadline = time.monotonic() + 300
@@ -92,3 +93,26 @@ def test_resume_after_kill_9_is_bitwise_identical(tmp_path):
     subprocess.run([sys.executable, "-m", "lfo.cli", "particles", "--resume", str(out), "--quiet"],
                    env=env, check=True)
     assert_bitwise_equal(full, contents(out))
+
+
+def test_resume_refuses_a_checkpoint_that_does_not_match_its_checksum(tmp_path, monkeypatch):
+    """A checkpoint left half-replaced (kill -9 inside an HDF5 write) is refused, not resumed."""
+    import h5py
+
+    from lfo.errors import RunFileError
+
+    original = RunFileWriter.append_block
+
+    def crash_on_second_block(self, *args, **kwargs):
+        if self.n_samples > 0:
+            raise KeyboardInterrupt
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(RunFileWriter, "append_block", crash_on_second_block)
+    with pytest.raises(KeyboardInterrupt):
+        run_full(tmp_path / "cut.h5")
+    monkeypatch.setattr(RunFileWriter, "append_block", original)
+    with h5py.File(part_path(tmp_path / "cut.h5"), "r+") as handle:
+        handle[handle.attrs["checkpoint"]]["counts"][0] -= 1    # one array from another checkpoint
+    with pytest.raises(RunFileError, match="checksum"):
+        simulate(resume=tmp_path / "cut.h5", progress=False)

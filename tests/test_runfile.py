@@ -103,3 +103,31 @@ def test_snapshots_and_stats(tmp_path):
         np.testing.assert_array_equal(rf.snapshot_times, [0.0, 0.1, 0.2])
         assert rf.snapshot("positions").shape == (3, 4, 3)
         assert rf.stats["energy"] == 2.5
+
+
+def test_a_kill_while_a_checkpoint_is_written_leaves_the_previous_one(tmp_path, monkeypatch):
+    """Double-buffered checkpoints: a crash after the new slot is filled but before the switch
+    resumes from the previous checkpoint, with the samples written after it truncated."""
+    scene = Scene.default()
+    w = RunFileWriter.create(tmp_path / "r.h5", scene, route="test", fs=10.0)
+    w.append_block({"z_cm": np.arange(3.0)}, checkpoint={"x": np.array([1.0])}, checkpoint_attrs={"k": 1})
+    w.append_block({"z_cm": np.arange(3.0, 5.0)}, checkpoint={"x": np.array([2.0])}, checkpoint_attrs={"k": 2})
+    real_flush = type(w._h5).flush
+    calls = []
+
+    def flush_then_die(handle):
+        real_flush(handle)
+        calls.append(1)
+        raise KeyboardInterrupt          # killed right after the new slot reached the disk
+
+    monkeypatch.setattr(type(w._h5), "flush", flush_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        w.append_block({"z_cm": np.arange(5.0, 9.0)}, checkpoint={"x": np.array([3.0])},
+                       checkpoint_attrs={"k": 3})
+    monkeypatch.setattr(type(w._h5), "flush", real_flush)
+    w._h5.close()
+    resumed = RunFileWriter.resume(tmp_path / "r.h5")
+    arrays, attrs = resumed.checkpoint
+    assert calls == [1] and attrs["k"] == 2 and arrays["x"][0] == 2.0
+    assert resumed.n_samples == 5
+    resumed.close()

@@ -1,7 +1,13 @@
 """``lfo hydro run``: the time-dependent continuum, written to a run file.
 
     lfo hydro run [SCENE] --duration T --out RUN.h5 [--noise] [--cells N] [--method BDF]
+                  [--theta 0.6] [--dt 2e-3] [--refresh 8] [--column-height 0.03] [--stretch 1]
+                  [--noise-amplitude 0.005] [--no-heat-noise]
     lfo hydro run --resume RUN.h5 [--duration T]
+
+The main job's noise-driven run (lfo.routes.NOISE_RUN) on the default scene is
+``--noise --cells 100 --column-height 0.0299 --stretch 1 --dt 2e-3 --theta 0.6 --refresh 8
+--noise-amplitude 0.005 --no-heat-noise`` (it starts from the steady state on its grid).
 
 The subcommand is added to the ``lfo hydro`` parser by :func:`register_run`, which
 ``lfo/commands/hydro.py`` calls. The work is done by :func:`hydro.simulate.simulate`.
@@ -35,6 +41,17 @@ def register_run(hydro_subparsers) -> argparse.ArgumentParser:
                              "(fixed-step linearly implicit; always used with --noise)")
     parser.add_argument("--dt", type=float, default=None,
                         help="fixed step in s of the theta scheme (default: from the sample rate)")
+    parser.add_argument("--theta", type=float, default=1.0,
+                        help="implicitness of the theta scheme, 0.5 ... 1 (default 1)")
+    parser.add_argument("--refresh", type=int, default=1,
+                        help="theta scheme: re-evaluate the Jacobian every N steps (default 1)")
+    parser.add_argument("--column-height", type=float, default=0.0, metavar="M",
+                        help="cut the continuum's column at this height in m (default: the container's)")
+    parser.add_argument("--stretch", type=float, default=20.0,
+                        help="top/bottom cell-size ratio of the grid (default 20; 1 = uniform)")
+    parser.add_argument("--noise-amplitude", type=float, default=1.0,
+                        help="factor on the fluctuating-hydrodynamics noise (default 1)")
+    parser.add_argument("--no-heat-noise", action="store_true", help="no stochastic heat flux")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run file")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=_run)
@@ -55,7 +72,9 @@ def _run(args: argparse.Namespace) -> int:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
         scene = load_scene(args.scene)
         path = simulate(scene, out=args.out, duration=args.duration, noise=args.noise,
-                        cells=args.cells, method=args.method, dt=args.dt,
+                        cells=args.cells, method=args.method, dt=args.dt, theta=args.theta,
+                        refresh=args.refresh, column_height=args.column_height, stretch=args.stretch,
+                        noise_amplitude=args.noise_amplitude, heat_noise=not args.no_heat_noise,
                         overwrite=args.force, progress=not args.quiet)
     print(f"wrote {path}")
     return 0

@@ -1,9 +1,11 @@
 """``lfo run [SCENE]``: the main job — the scene, then every route's LFO side by side.
 
 Routes: ``particles`` (event-driven simulation for ``--duration`` s, then the analysis
-pipeline), ``continuum`` (steady Leidenfrost state of the 1-D hydrodynamics) and
-``eigen`` (LFO predicted by the continuum's linear modes). Run files go to ``--out``
-(default ``out/``); a finished run of the same scene is reused, an interrupted one resumed.
+pipeline), ``continuum`` (steady Leidenfrost state of the 1-D hydrodynamics), ``eigen``
+(LFO predicted by the continuum's linear modes) and ``continuum-noise`` (the noise-driven
+continuum integrated for ``--duration`` s, then the analysis pipeline, beside the linear
+mode of the same grid). Run files go to ``--out`` (default ``out/``); a finished run of the
+same scene is reused, an interrupted one resumed.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from lfo.commands.common import add_scene_argument, load_scene
 from lfo.commands.scene import format_derived
 from lfo.errors import SceneError
 
-ROUTES = ("particles", "continuum", "eigen")
+ROUTES = ("particles", "continuum", "eigen", "continuum-noise")
 #: Simulated seconds of the main job's particle run (the scene's transient is cut from it).
 DEFAULT_PARTICLE_DURATION = 45.0
 
@@ -27,7 +29,8 @@ def register(subparsers) -> None:
     parser.add_argument("--routes", default=",".join(ROUTES),
                         help=f"comma-separated routes to compute (default: {','.join(ROUTES)})")
     parser.add_argument("--duration", type=float, default=DEFAULT_PARTICLE_DURATION, metavar="S",
-                        help=f"simulated seconds of the particle run (default {DEFAULT_PARTICLE_DURATION:g})")
+                        help="simulated seconds of the particle and continuum-noise runs "
+                             f"(default {DEFAULT_PARTICLE_DURATION:g})")
     parser.add_argument("--out", default="out", metavar="DIR", help="folder for run files (default out/)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parser.set_defaults(func=run)
@@ -57,7 +60,7 @@ def run(args) -> int:
               flush=True)
         summaries.append(routes.particle_route(scene, Path(args.out), args.duration,
                                                progress=not args.quiet))
-    if "continuum" in chosen or "eigen" in chosen:
+    if {"continuum", "eigen", "continuum-noise"} & set(chosen):
         print("continuum: solving the steady state ...", flush=True)
         continuum, steady_state = routes.continuum_route(scene)
         if "continuum" in chosen:
@@ -65,6 +68,10 @@ def run(args) -> int:
         if "eigen" in chosen:
             print("eigenmodes: linearising the steady state ...", flush=True)
             summaries.append(routes.eigen_route(scene, steady_state))
+        if "continuum-noise" in chosen:
+            print(f"continuum with noise: integrating {args.duration:g} s ...", flush=True)
+            summaries.append(routes.continuum_noise_route(scene, Path(args.out), args.duration, steady_state,
+                                                          progress=not args.quiet))
     print()
     print(format_summaries(summaries))
     return 0

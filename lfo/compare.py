@@ -1,0 +1,184 @@
+"""Particles against continuum on one scene (issue 9): the same figures side by side.
+
+The particle side is measured from one event-driven run file with snapshots: the mean
+height of the centre of mass above the plate's mean position (from the z_CM time series),
+the time-averaged profiles φ(z), T(z) (particles.profiles), the plate's energy flux and the
+side walls' share of the dissipation (particles.fluxes), and the LFO through the analysis
+pipeline (lfo.analysis). The continuum side is the steady state of a
+:class:`hydro.model.ContinuumModel` (hydro.steady) and the LFO predicted by its linear modes
+and the linear response to the fluctuating-hydrodynamics noise (linear_stability.modes).
+
+Each row carries the relative difference (continuum − particles) / particles and, for the
+three quantities issue 9 sets targets for, the target: z_CM within 10 %, f_LFO within
+15 %, τ within 30 %.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from lfo.errors import AnalysisError
+from lfo.result import LFOResult
+from lfo.runfile import RunFile
+
+#: Issue 9's agreement targets: |continuum / particles − 1| at most this.
+TARGETS = {"z_cm": 0.10, "f_lfo": 0.15, "tau": 0.30}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One quantity for both routes (SI, or the unit named), with the issue's target if any."""
+
+    key: str
+    label: str
+    unit: str
+    particles: float | None
+    continuum: float | None
+    target: float | None = None
+
+    @property
+    def relative_difference(self) -> float | None:
+        """(continuum − particles) / particles, or None when either is missing."""
+        if self.particles is None or self.continuum is None or self.particles == 0:
+            return None
+        return self.continuum / self.particles - 1.0
+
+    @property
+    def within_target(self) -> bool | None:
+        rel = self.relative_difference
+        return None if self.target is None or rel is None else abs(rel) <= self.target
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "unit": self.unit, "particles": self.particles,
+                "continuum": self.continuum, "relative_difference": self.relative_difference,
+                "target": self.target, "within_target": self.within_target}
+
+
+@dataclass
+class Comparison:
+    """The rows, plus what the figure needs: both routes' profiles and spectra."""
+
+    scene: object
+    rows: list[Row]
+    particle_lfo: LFOResult | None      # None when the run is too short for the analysis
+    continuum_lfo: LFOResult
+    particle_curves: object             # lfo.analysis.Curves (the particles' PSD), or None
+    particle_profiles: object           # particles.profiles.Profiles
+    continuum_state: object             # hydro.steady.SteadyState
+    predicted_spectrum: object          # linear_stability.spectrum.PredictedSpectrum
+    run_path: Path
+    notes: list[str] = field(default_factory=list)
+
+    def row(self, key: str) -> Row:
+        return next(r for r in self.rows if r.key == key)
+
+    def to_dict(self) -> dict:
+        return {"run_file": str(self.run_path), "rows": {r.key: r.to_dict() for r in self.rows},
+                "particle_lfo": None if self.particle_lfo is None else self.particle_lfo.to_dict(), "continuum_lfo": self.continuum_lfo.to_dict(),
+                "notes": self.notes}
+
+
+def describe_model(model) -> str:
+    """'ContinuumModel(inelasticity='effective', bottom='kinetic')': the options that differ from the default."""
+    from hydro.model import ContinuumModel
+
+    default = ContinuumModel()
+    changed = [f"{f.name}={getattr(model, f.name)!r}" for f in dataclasses.fields(model)
+               if getattr(model, f.name) != getattr(default, f.name)]
+    return f"ContinuumModel({', '.join(changed)})"
+
+
+def compare(run_path: str | Path, model=None, cells: int | None = None) -> Comparison:
+    """Compare the particle run ``run_path`` (with snapshots) with the continuum of its scene.
+
+    ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default.
+    A run too short for the LFO analysis leaves the particles' LFO rows empty and says why in
+    the notes. Raises RunFileError (unreadable run, no snapshots) or SolverError (no continuum
+    steady state, an unstable one) with one clear message.
+    """
+    from hydro.steady import DEFAULT_CELLS, steady
+    from lfo.analysis import analyze_with_curves
+    from lfo.routes import main_job_model
+    from lfo.signal_io import mean_height_above_plate, read_acquisitions
+    from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
+    from particles.fluxes import run_fluxes
+    from particles.profiles import run_profiles
+
+    run_path = Path(run_path)
+    model = main_job_model() if model is None else model
+    cells = DEFAULT_CELLS if cells is None else cells
+    with RunFile(run_path) as run:
+        scene = run.scene
+        z_cm = mean_height_above_plate(run, scene.run.transient)
+    profiles = run_profiles(run_path)
+    fluxes = run_fluxes(run_path)
+    data = read_acquisitions([run_path])
+    try:
+        particle_lfo, curves = analyze_with_curves(data.signals, data.fs, data.f0, scene=scene,
+                                                   acquisitions=data.names, route="particles")
+    except AnalysisError as exc:
+        particle_lfo, curves = None, None
+        analysis_failure = str(exc)
+
+    state = steady(scene, model, cells=cells)
+    modes = continuum_modes(scene, model, cells=cells, steady=state)
+    spectrum = predicted_spectrum(modes)
+    continuum_lfo = predicted_result(modes, spectrum)
+
+    rows = [
+        Row("z_cm", "<z_CM> above the plate", "mm", 1e3 * z_cm, 1e3 * state.z_cm, TARGETS["z_cm"]),
+        Row("z_density_max", "density maximum at", "mm", 1e3 * profiles.z_density_max,
+            1e3 * state.z_density_max),
+        Row("phi_max", "phi at the maximum", "", profiles.phi_max, float(state.phi.max())),
+        Row("plate_flux", "plate energy flux", "W/m^2", fluxes.plate_power_per_area, state.heat_flux_plate),
+        Row("side_wall_share", "side walls' share of the dissipation", "",
+            fluxes.side_wall_share_of_dissipation, state.diagnostics.get("side_wall_share")),
+        Row("wall_weight_share", "share of N m g carried by the side walls", "", fluxes.wall_weight_share,
+            None),
+        Row("f_lfo", "f_LFO", "Hz", _lfo_value(particle_lfo, "f_lfo_hz"), continuum_lfo.f_lfo_hz,
+            TARGETS["f_lfo"]),
+        Row("tau", "tau", "s", _lfo_value(particle_lfo, "tau_s"), continuum_lfo.tau_s, TARGETS["tau"]),
+        Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), continuum_lfo.i_lfo),
+        Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), continuum_lfo.v_t2),
+    ]
+    notes = [f"continuum: {cells} cells, {describe_model(model)}",
+             f"particles: {profiles.snapshots} snapshots and {data.signals[0].size / data.fs:.4g} s of z_CM "
+             f"after the {scene.run.transient:g} s transient",
+             "continuum: its side walls exert no vertical force in the steady state (u = 0: wall friction "
+             "acts only on motion); a negative particle share means the walls' friction pulls the grains down"]
+    if particle_lfo is None:
+        notes.append(f"particles: no LFO analysis: {analysis_failure}")
+    elif not particle_lfo.peak_found:
+        notes.append(f"particles: no LFO peak: {particle_lfo.reason}")
+    notes += [f"continuum: {n}" for n in continuum_lfo.notes]
+    return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
+                      particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
+                      run_path=run_path, notes=notes)
+
+
+def _lfo_value(result: LFOResult | None, name: str) -> float | None:
+    return getattr(result, name) if result is not None and result.peak_found else None
+
+
+def format_comparison(c: Comparison) -> str:
+    """The rows as an aligned text table; '—' where a route gives no value."""
+    from lfo.result import format_value
+
+    head = f"{'':38}{'particles':>14}{'continuum':>14}{'difference':>12}  target"
+    lines = [head]
+    for r in c.rows:
+        label = f"{r.label} ({r.unit})" if r.unit else r.label
+        p = "—" if r.particles is None else format_value(r.particles)
+        q = "—" if r.continuum is None else format_value(r.continuum)
+        rel = r.relative_difference
+        d = "—" if rel is None else f"{100 * rel:+.1f} %"
+        t = "" if r.target is None else f"±{100 * r.target:.0f} % " + ("met" if r.within_target else "MISSED")
+        lines.append(f"{label:38}{p:>14}{q:>14}{d:>12}  {t}")
+    particle_err = {"f_lfo": _lfo_value(c.particle_lfo, "f_lfo_err_hz"),
+                    "tau": _lfo_value(c.particle_lfo, "tau_err_s"), "i_lfo": _lfo_value(c.particle_lfo, "i_lfo_err")}
+    errs = ", ".join(f"{k} ± {format_value(v)}" for k, v in particle_err.items() if v is not None)
+    if errs:
+        lines.append(f"particle standard errors: {errs}")
+    return "\n".join(lines + [f"note: {n}" for n in c.notes])

@@ -140,6 +140,8 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         Row("f_lfo", "f_LFO", "Hz", _lfo_value(particle_lfo, "f_lfo_hz"), continuum_lfo.f_lfo_hz,
             TARGETS["f_lfo"]),
         Row("tau", "tau", "s", _lfo_value(particle_lfo, "tau_s"), continuum_lfo.tau_s, TARGETS["tau"]),
+        Row("tau_spectral", "2/eta (spectrum fit)", "s", _lfo_value(particle_lfo, "tau_spectral_s"),
+            continuum_lfo.tau_spectral_s),
         Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), continuum_lfo.i_lfo),
         Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), continuum_lfo.v_t2),
     ]
@@ -152,6 +154,8 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         notes.append(f"particles: no LFO analysis: {analysis_failure}")
     elif not particle_lfo.peak_found:
         notes.append(f"particles: no LFO peak: {particle_lfo.reason}")
+    else:
+        notes += [f"particles: {n}" for n in particle_lfo.notes]
     notes += [f"continuum: {n}" for n in continuum_lfo.notes]
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
                       particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
@@ -174,10 +178,13 @@ def format_comparison(c: Comparison) -> str:
         q = "—" if r.continuum is None else format_value(r.continuum)
         rel = r.relative_difference
         d = "—" if rel is None else f"{100 * rel:+.1f} %"
-        t = "" if r.target is None else f"±{100 * r.target:.0f} % " + ("met" if r.within_target else "MISSED")
+        verdict = {True: "met", False: "MISSED", None: "not measured"}[r.within_target]
+        t = "" if r.target is None else f"±{100 * r.target:.0f} % {verdict}"
         lines.append(f"{label:38}{p:>14}{q:>14}{d:>12}  {t}")
     particle_err = {"f_lfo": _lfo_value(c.particle_lfo, "f_lfo_err_hz"),
-                    "tau": _lfo_value(c.particle_lfo, "tau_err_s"), "i_lfo": _lfo_value(c.particle_lfo, "i_lfo_err")}
+                    "tau": _lfo_value(c.particle_lfo, "tau_err_s"),
+                    "2/eta": _lfo_value(c.particle_lfo, "tau_spectral_err_s"),
+                    "i_lfo": _lfo_value(c.particle_lfo, "i_lfo_err")}
     errs = ", ".join(f"{k} ± {format_value(v)}" for k, v in particle_err.items() if v is not None)
     if errs:
         lines.append(f"particle standard errors: {errs}")

@@ -132,6 +132,8 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         Row("z_density_max", "density maximum at", "mm", 1e3 * profiles.z_density_max,
             1e3 * state.z_density_max),
         Row("phi_max", "phi at the maximum", "", profiles.phi_max, float(state.phi.max())),
+        Row("T_at_max", "T at the maximum", "m g d", profiles.summary()["T_at_max_over_mgd"],
+            float(state.T[int(state.n.argmax())]) / (scene.mass * scene.driving.gravity * scene.grains.diameter)),
         Row("plate_flux", "plate energy flux", "W/m^2", fluxes.plate_power_per_area, state.heat_flux_plate),
         Row("side_wall_share", "side walls' share of the dissipation", "",
             fluxes.side_wall_share_of_dissipation, state.diagnostics.get("side_wall_share")),

@@ -9,6 +9,10 @@ Cases:
 - the default column without friction (mu = 0: no rotation work) and with a constant
   restitution (no power law), to show what a scene saves by computing only what it needs.
 
+For the boxes also the CPU time of one event prediction (``predict_all`` over the state
+synchronised at the end of the run, which is what a checkpoint rebuild does): the
+neighbour scan is most of an event's cost.
+
 CPU time is time.process_time() of this process around the jitted loop only (compilation
 and setup excluded). Other processes on the machine share its cores: the script prints
 the load average before and after.
@@ -91,6 +95,22 @@ def measure(engine: Engine, events: int, repeats: int):
     return np.median(rates), np.median(coll_rates), np.median(sim_rates), mix
 
 
+def prediction_cost(engine: Engine, repeats: int, sweeps: int = 20) -> float:
+    """Median CPU seconds per prediction of ``predict_all`` on the engine's current state."""
+    engine.checkpoint_boundary(engine.next_event_time)   # all at one time, queue rebuilt
+    s = engine.system
+    args = (engine.t, s.fp, s.ip, engine.pos, engine.vel, engine.tloc, engine.ncoll,
+            engine.cxyz, engine.head, engine.nxt, engine.times, engine.tree, engine.ev_type,
+            engine.ev_partner, engine.ev_pcount)
+    costs = []
+    for _ in range(repeats):
+        cpu0 = time.process_time()
+        for _ in range(sweeps):
+            el.predict_all(*args)
+        costs.append((time.process_time() - cpu0) / (sweeps * s.n))
+    return float(np.median(costs))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -119,6 +139,9 @@ def main(argv=None) -> int:
         ev, coll, sim, mix = measure(engine, args.events, args.repeats)
         shares = " ".join(f"{k} {v:.2f}" for k, v in mix.items())
         print(f"{name:40s} {ev / 1e6:14.3f} {coll / 1e6:18.3f} {sim:12.4f}  {shares}", flush=True)
+        if scene.container.kind == "periodic-box":
+            print(f"{'':40s} {prediction_cost(engine, args.repeats) * 1e6:.3f} µs CPU per "
+                  "prediction (predict_all)", flush=True)
     print(f"medians of {args.repeats} repeats of {args.events} events; load average after: {load()}")
     return 0
 

@@ -26,6 +26,18 @@ from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall, conta
 
 
 @njit(cache=True)
+def _kinetic_energies(vel, omega, k, inertia):
+    """(translational, rotational) kinetic energy per unit mass of the first k grains (m²/s²)."""
+    e_tr = 0.0
+    e_rot = 0.0
+    for a in range(k):
+        for c in range(3):
+            e_tr += 0.5 * vel[a, c] ** 2
+            e_rot += 0.5 * inertia * omega[a, c] ** 2
+    return e_tr, e_rot
+
+
+@njit(cache=True)
 def _sample(samples, t_over_m, tr_over_m, radius, p, pair, seed):
     np.random.seed(seed)
     sv = math.sqrt(t_over_m)
@@ -46,24 +58,14 @@ def _sample(samples, t_over_m, tr_over_m, radius, p, pair, seed):
             nx, ny, nz = nx / norm, ny / norm, nz / norm
         else:
             nx, ny, nz = 1.0, 0.0, 0.0
-        e_tr0 = 0.0
-        e_rot0 = 0.0
-        for a in range(k):
-            for c in range(3):
-                e_tr0 += 0.5 * vel[a, c] ** 2
-                e_rot0 += 0.5 * inertia * omega[a, c] ** 2
+        e_tr0, e_rot0 = _kinetic_energies(vel, omega, k, inertia)
         if pair:
             v_n = collide_pair(vel, omega, 0, 1, nx, ny, nz, radius, p, False)
         else:
             v_n = collide_wall(vel, omega, 0, nx, ny, nz, 0.0, 0.0, 0.0, radius, p, False)
         if v_n <= 0.0:
             continue
-        e_tr1 = 0.0
-        e_rot1 = 0.0
-        for a in range(k):
-            for c in range(3):
-                e_tr1 += 0.5 * vel[a, c] ** 2
-                e_rot1 += 0.5 * inertia * omega[a, c] ** 2
+        e_tr1, e_rot1 = _kinetic_energies(vel, omega, k, inertia)
         d_tr = (e_tr1 - e_tr0) / t_over_m
         d_rot = (e_rot1 - e_rot0) / t_over_m
         sums[0] += v_n

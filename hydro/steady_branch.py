@@ -74,6 +74,47 @@ class SteadyBranch:
         return "\n".join(lines)
 
 
+class ArclengthPath:
+    """The steady problem F(x, λ) = 0 on ``grid`` as a function of λ = ln s, ready for
+    :func:`hydro.continuation.arclength`: its start x0 at λ0 = ln s₀ (Newton from the
+    isothermal guess at the nearly elastic start), ``residual``, ``jacobian`` (the banded LU of
+    ∂F/∂x and the forward difference ∂F/∂λ) and ``accept`` (refreshes the row weights at an
+    accepted point). Used by :func:`steady_branch` and by linear_stability.sweep.
+    """
+
+    def __init__(self, scene, model: ContinuumModel, grid: Grid) -> None:
+        self.path = _Continuation(scene, model, grid)
+        self.res = self.path.res
+        self.lam0 = math.log(self.path.s_start)
+        try:
+            self.x0, _, _ = newton(self.res, isothermal_guess(self.path.op_at(self.path.s_start)))
+        except _NewtonFailure as fail:
+            raise SolverError(f"no steady state at the nearly elastic start of the branch: {fail}") from None
+        path = self.path
+        self.largest = (max(path.eps, path.eps_w) if not path.effective
+                        else float(np.exp(path.op.inelasticity_table.max())))
+
+    def residual(self, x: np.ndarray, lam: float) -> np.ndarray:
+        if math.exp(lam) * self.largest >= 1.0:    # e would be imaginary: not a state (the corrector backs off)
+            return np.full(x.size, np.nan)
+        self.path.op_at(math.exp(lam))
+        return self.res.full(x)
+
+    def jacobian(self, x: np.ndarray, lam: float):
+        F = self.residual(x, lam)
+        try:
+            solve = self.res.linearisation(x, F[:-1])
+        except _NewtonFailure as fail:
+            raise np.linalg.LinAlgError(str(fail)) from None
+        F_lam = (self.residual(x, lam + DLAMBDA) - F) / DLAMBDA
+        self.path.op_at(math.exp(lam))
+        return solve, F_lam
+
+    def accept(self, x: np.ndarray, lam: float) -> None:
+        self.path.op_at(math.exp(lam))
+        self.res.set_weights(x)
+
+
 def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, s_max: float = 2.0,
                   step: float = 5.0, max_points: int = 400, progress: bool = True) -> SteadyBranch:
     """Continue the steady branch from nearly elastic grains to s = ``s_max`` (or until it returns below s₀).
@@ -82,32 +123,10 @@ def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, 
     """
     model = model if model is not None else ContinuumModel()
     grid = Grid.stretched(scene.container.height, cells, DEFAULT_STRETCH)
-    path = _Continuation(scene, model, grid)
-    res = path.res
-    lam0 = math.log(path.s_start)
-    try:
-        x0, _, _ = newton(res, isothermal_guess(path.op_at(path.s_start)))
-    except _NewtonFailure as fail:
-        raise SolverError(f"no steady state at the nearly elastic start of the branch: {fail}") from None
-
-    largest = max(path.eps, path.eps_w) if not path.effective else float(np.exp(path.op.inelasticity_table.max()))
+    problem = ArclengthPath(scene, model, grid)
+    path, x0, lam0 = problem.path, problem.x0, problem.lam0
+    largest = problem.largest
     s_max = min(s_max, S_END / largest) if largest > 0 else s_max
-
-    def residual(x, lam):
-        if math.exp(lam) * largest >= 1.0:          # e would be imaginary: not a state (the corrector backs off)
-            return np.full(x.size, np.nan)
-        path.op_at(math.exp(lam))
-        return res.full(x)
-
-    def jacobian(x, lam):
-        F = residual(x, lam)
-        try:
-            solve = res.linearisation(x, F[:-1])
-        except _NewtonFailure as fail:
-            raise np.linalg.LinAlgError(str(fail)) from None
-        F_lam = (residual(x, lam + DLAMBDA) - F) / DLAMBDA
-        path.op_at(math.exp(lam))
-        return solve, F_lam
 
     z = grid.centres
     bar = tqdm(total=None, desc="steady branch", disable=not progress, unit="pt")
@@ -118,13 +137,12 @@ def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, 
         n = density(x[: grid.cells], path.op)
         zcm.append(float(np.dot(n * grid.widths, z) / np.dot(n, grid.widths)))
         phi_max.append(float(grain_volume * n.max()))
-        path.op_at(math.exp(lam))
-        res.set_weights(x)
+        problem.accept(x, lam)
         bar.update(1)
         bar.set_postfix(s=f"{math.exp(lam):.4g}", z_cm_mm=f"{1e3 * zcm[-1]:.2f}")
 
     record(x0, lam0)
-    branch: Branch = arclength(residual, jacobian, x0, lam0, direction=1.0, step=step, max_step=10 * step,
+    branch: Branch = arclength(problem.residual, problem.jacobian, x0, lam0, direction=1.0, step=step, max_step=10 * step,
                                stop=lambda x, lam: lam >= math.log(s_max) or lam < lam0 - 1e-9,
                                max_points=max_points, progress=record, tol=STALL_TOLERANCE, fold_tolerance=1e-3,
                                on_stall="return")

@@ -116,14 +116,18 @@ def particle_route(scene: Scene, workdir: Path, duration: float, progress: bool 
         summary.notes.append("density inversion (Leidenfrost): " + ("yes" if prof.is_leidenfrost else "no"))
     except RunFileError as exc:
         summary.notes.append(f"no profiles: {exc}")
-    data = read_acquisitions([path])
-    try:
-        summary.lfo = analyze(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names,
-                              route="particles")
-    except AnalysisError as exc:
-        summary.notes.append(f"no LFO analysis: {exc}")
+    _analyze_run(summary, path, scene, "particles")
     summary.notes.append(f"run file {path}")
     return summary
+
+
+def _analyze_run(summary: RouteSummary, path: Path, scene: Scene, route: str) -> None:
+    """The analysis pipeline on the run file's z_CM into ``summary.lfo``, or a note saying why not."""
+    data = read_acquisitions([path])
+    try:
+        summary.lfo = analyze(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names, route=route)
+    except AnalysisError as exc:
+        summary.notes.append(f"no LFO analysis: {exc}")
 
 
 def main_job_model():
@@ -233,13 +237,8 @@ def continuum_noise_route(scene: Scene, workdir: Path, duration: float, steady_s
     keep = slice(int(round(scene.run.transient * scene.run.sample_rate)), None)
     summary.values.update({"z_cm_mean_m": float(np.mean(z[keep])), "z_cm_std_m": float(np.std(z[keep])),
                            "simulated_s": len(z) / scene.run.sample_rate,
-                           "simulated_s_per_cpu_s": len(z) / scene.run.sample_rate / float(stats["wall_time_s"])})
-    data = read_acquisitions([path])
-    try:
-        summary.lfo = analyze(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names,
-                              route="hydro-noise")
-    except AnalysisError as exc:
-        summary.notes.append(f"no LFO analysis: {exc}")
+                           "simulated_s_per_wall_s": len(z) / scene.run.sample_rate / float(stats["wall_time_s"])})
+    _analyze_run(summary, path, scene, "hydro-noise")
     h, theta = NOISE_RUN["dt"], NOISE_RUN["theta"]
     stepped = effective_eigenvalue(mode.eigenvalue, h, theta)
     expected = LFOResult.from_langevin(abs(stepped), -2.0 * stepped.real, 0.0, scene=scene, route="linear")

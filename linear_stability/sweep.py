@@ -41,16 +41,14 @@ from tqdm import tqdm
 from hydro.continuation import arclength
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from hydro.steady import (DEFAULT_STRETCH, STALL_TOLERANCE, _build, _Continuation, _NewtonFailure,
-                          isothermal_guess, newton, steady)
+from hydro.steady import DEFAULT_STRETCH, STALL_TOLERANCE, _build, _NewtonFailure, newton, steady
+from hydro.steady_branch import ArclengthPath
 from lfo.errors import SceneError, SolverError, UserError
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
 ARCLENGTH_STEP = 5.0
 """First arclength step of :func:`steady_by_arclength` (the units of hydro.steady_branch)."""
-DLAMBDA = 1e-6
-"""Forward-difference step in ln s for ∂F/∂λ."""
 POINT_TIMEOUT = 120.0
 """s; a point whose steady state and modes take longer is recorded as an error (measured: ARPACK
 at d = 2.5 mm, F = 4, S_d = 500 — 16 grains — did not return within 5 min)."""
@@ -104,45 +102,21 @@ def steady_by_arclength(scene, model: ContinuumModel, cells: int, max_points: in
     """The steady state at s = 1 by pseudo-arclength continuation in λ = ln s from the nearly
     elastic start (the path of :func:`hydro.steady.steady`; :mod:`hydro.steady_branch` follows
     the same branch). Raises SolverError at a fold before s = 1 or when the corrector stalls."""
-    grid = Grid.stretched(scene.container.height, cells, DEFAULT_STRETCH)
-    path = _Continuation(scene, model, grid)
-    res = path.res
-    lam0 = math.log(path.s_start)
-    try:
-        x0, _, _ = newton(res, isothermal_guess(path.op_at(path.s_start)))
-    except _NewtonFailure as fail:
-        raise SolverError(f"no steady state at the nearly elastic start: {fail}") from None
-
-    def residual(x, lam):
-        path.op_at(math.exp(lam))
-        return res.full(x)
-
-    def jacobian(x, lam):
-        F = residual(x, lam)
-        try:
-            solve = res.linearisation(x, F[:-1])
-        except _NewtonFailure as fail:
-            raise np.linalg.LinAlgError(str(fail)) from None
-        F_lam = (residual(x, lam + DLAMBDA) - F) / DLAMBDA
-        path.op_at(math.exp(lam))
-        return solve, F_lam
-
-    def accepted(x, lam):
-        path.op_at(math.exp(lam))
-        res.set_weights(x)
-
-    branch = arclength(residual, jacobian, x0, lam0, direction=1.0, step=ARCLENGTH_STEP,
+    problem = ArclengthPath(scene, model, Grid.stretched(scene.container.height, cells, DEFAULT_STRETCH))
+    x0, lam0 = problem.x0, problem.lam0
+    branch = arclength(problem.residual, problem.jacobian, x0, lam0, direction=1.0, step=ARCLENGTH_STEP,
                        max_step=10 * ARCLENGTH_STEP, stop=lambda x, lam: lam >= 0.0 or lam < lam0 - 1e-9,
-                       max_points=max_points, progress=accepted, tol=STALL_TOLERANCE, fold_tolerance=1e-3,
+                       max_points=max_points, progress=problem.accept, tol=STALL_TOLERANCE, fold_tolerance=1e-3,
                        on_stall="return")
     x, lam = branch.points[-1]
     if lam < 0.0:
         why = branch.stalled or (f"the branch folds at s = {math.exp(branch.folds[0].parameter):.4g}"
                                  if branch.folds else "the branch did not reach s = 1")
         raise SolverError(f"no steady state by arclength on {cells} cells: {why}")
+    path = problem.path
     path.op_at(1.0)
     try:
-        x, it, norm = newton(res, x)
+        x, it, norm = newton(problem.res, x)
     except _NewtonFailure as fail:
         raise SolverError(f"no steady state by arclength on {cells} cells: Newton at s = 1 failed ({fail})") from None
     return _build(path.op, x, {"newton_iterations": it, "continuation_steps": len(branch.points),

@@ -92,6 +92,7 @@ ROWS = (
     ("tau/tau_d", "", lambda s: _lfo(s, "tau_over_tau_d")),
     ("events / CPU s", "", lambda s: (s.values.get("events_per_cpu_s"), None)),
     ("simulated s / CPU s", "", lambda s: (s.values.get("simulated_s_per_cpu_s"), None)),
+    ("simulated s / wall s", "", lambda s: (s.values.get("simulated_s_per_wall_s"), None)),
     ("TC-elastic collisions", "", lambda s: (s.values.get("tc_elastic_fraction"), None)),
 )
 

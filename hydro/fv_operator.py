@@ -197,14 +197,8 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         q0 = (-diag[D_KAPPA, 0] * (diag[D_T, 0] - par[P_TWALL]) / zc[0]
               - diag[D_MU, 0] * (y[1] - y[0]) / h[0])
     else:
-        a = zc[0] / h[0]
-        n_w = y[0] * (y[0] / y[1]) ** a
-        T_w = diag[D_T, 0] * (diag[D_T, 0] / diag[D_T, 1]) ** a
-        phi_w = grain_volume * n_w
-        e = restitution_at(T_w, m, par, table, ROW_PARTICLE)
-        e_w = restitution_at(T_w, m, par, table, ROW_WALL)
-        chi_w = cl.chi_scalar(phi_w, phi_f, phi_c)
-        n_contact = par[P_PLATE_CONTACT] * n_w * cl.pressure_star_scalar(phi_w, e, chi_w)
+        n_w, n_contact, T_w, chi_w, e_w = plate_contact(y[0], y[1], diag[D_T, 0], diag[D_T, 1], zc[0], h[0],
+                                                        par, table)
         q0 = _plate_flux(n_w, n_contact, T_w, chi_w, e_w, bottom, par, table)
     diag[D_Q, 0] = q0
 
@@ -265,6 +259,25 @@ def _losses_per_collision(n, T, p, chi_, e, e_w, par, table):
         eps *= f_pair
         eps_w *= tc.inelastic_wall_fraction_scalar(rate, par[P_TC_WALL])
     return eps, eps_w, f_pair
+
+
+@njit(cache=True, error_model="numpy")
+def plate_contact(n0, n1, T0, T1, zc0, h0, par, table):
+    """The gas as the plate sees it: (n_w, n_contact = p_w/T_w in m⁻³, T_w in J, χ_w, e_w).
+
+    n_w and T_w by log-linear extrapolation from cells 0 and 1 (centres zc0 and zc0 + h0,
+    m) to z = 0; the contact density n_w p*(φ_w) times ``plate_contact_factor``.
+    """
+    a = zc0 / h0
+    n_w = n0 * (n0 / n1) ** a
+    T_w = T0 * (T0 / T1) ** a
+    m = par[P_MASS]
+    phi_w = math.pi * par[P_DIAMETER] ** 3 / 6.0 * n_w
+    e = restitution_at(T_w, m, par, table, ROW_PARTICLE)
+    e_w = restitution_at(T_w, m, par, table, ROW_WALL)
+    chi_w = cl.chi_scalar(phi_w, par[P_PHI_F], par[P_PHI_C])
+    n_contact = par[P_PLATE_CONTACT] * n_w * cl.pressure_star_scalar(phi_w, e, chi_w)
+    return n_w, n_contact, T_w, chi_w, e_w
 
 
 @njit(cache=True, error_model="numpy")
@@ -473,6 +486,15 @@ class FVOperator:
         e = np.array([restitution_at(v, m, self.params, self.inelasticity_table, ROW_PARTICLE) for v in t])
         e_w = np.array([restitution_at(v, m, self.params, self.inelasticity_table, ROW_WALL) for v in t])
         return e.reshape(np.shape(T)), e_w.reshape(np.shape(T))
+
+    def plate_contact_state(self, y: np.ndarray) -> tuple[float, float, float]:
+        """(contact density p_w/T_w in m⁻³, T_w in J, e_w) at the plate, as the plate law sees them."""
+        n = y[self.n_slice]
+        T = y[self.energy_slice][:2] / (1.5 * n[:2])
+        g = self.grid
+        _, n_contact, T_w, _, e_w = plate_contact(n[0], n[1], T[0], T[1], g.centres[0], g.spacings[0],
+                                                  self.params, self.inelasticity_table)
+        return float(n_contact), float(T_w), float(e_w)
 
     def transport_at_flux_points(self, y: np.ndarray):
         """(T_c, η_tot_c = 4η/3 + γ_b at cells, T_f, κ_f at interior faces) — where σ and q live."""

@@ -101,8 +101,7 @@ import math
 import numpy as np
 from scipy.special import ndtr
 
-from hydro import closures as cl
-from hydro.fv_operator import P_PHI_C, P_PHI_F, P_VPLATE
+from hydro.fv_operator import P_VPLATE
 from hydro.plate_input import PHASES
 from lfo.errors import SceneError
 
@@ -171,23 +170,6 @@ def plate_collision_moments(n_w, T_w, m, e_w, v_plate, phases: int = PHASES):
     means = np.array([p_mean.mean(), e_mean.mean()])
     cov = np.array([[pp.mean(), pe.mean()], [pe.mean(), ee.mean()]])
     return means, cov
-
-
-def plate_contact_state(op, y: np.ndarray) -> tuple[float, float, float]:
-    """(contact density n_w p*(φ_w) in m⁻³, T_w in J, e_w) at the plate, as the plate law of
-    :mod:`hydro.fv_operator` sees them (log-linear extrapolation from cells 0 and 1)."""
-    g = op.grid
-    n = y[op.n_slice]
-    T = y[op.energy_slice][:2] / (1.5 * n[:2])
-    a = g.centres[0] / g.spacings[0]
-    n_w = n[0] * (n[0] / n[1]) ** a
-    T_w = T[0] * (T[0] / T[1]) ** a
-    e, e_w = (float(v[0]) for v in op.restitutions(np.array([T_w])))
-    par = op.params
-    phi_w = math.pi * op.scene.grains.diameter ** 3 / 6.0 * n_w
-    chi_w = cl.chi_scalar(phi_w, par[P_PHI_F], par[P_PHI_C])
-    factor = getattr(op.model, "plate_contact_factor", 1.0)     # the model's calibration of the contact density
-    return factor * n_w * cl.pressure_star_scalar(phi_w, e, chi_w), T_w, e_w
 
 
 class LandauLifshitzNoise:
@@ -275,7 +257,7 @@ class LandauLifshitzNoise:
         L = np.zeros((2, 2))
         if not self.plate_shot or self.amplitude == 0.0:
             return L
-        n_w, T_w, e_w = plate_contact_state(self.operator, y)
+        n_w, T_w, e_w = self.operator.plate_contact_state(y)
         _, cov = plate_collision_moments(n_w, T_w, self.operator.scene.mass, e_w, self.plate_speed)
         cov = self.amplitude**2 * cov / (self.area * dt)
         L[0, 0] = math.sqrt(cov[0, 0])

@@ -86,6 +86,15 @@ def advance(i, t, g, pos, vel, tloc):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _side_wall_time(c, nc, x, v, length, radius):
+    """(time to the side wall, 0 for the wall at 0 or 1 for the one at ``length``) along one axis,
+    from cell c of nc; only edge cells can reach a wall (INF otherwise); the wall at 0 wins a tie."""
+    low = linear_wall_time(x - radius, -v) if c == 0 else INF
+    high = linear_wall_time(length - radius - x, v) if c == nc - 1 else INF
+    return (low, 0) if low <= high else (high, 1)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _wrap(k, nc, periodic, length):
     """Neighbour cell index k along one axis: (index, image shift in m, valid)."""
     if k < 0:
@@ -140,23 +149,13 @@ def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
 
     # ---- side walls (only reachable from an edge cell) and the lid (from the top cell)
     if not px:
-        if cx == 0:
-            s = linear_wall_time(xi - radius, -vxi)
-            if s < best:
-                best, btype, bpart = s, EV_WALL, 0
-        if cx == ncx - 1:
-            s = linear_wall_time(lx - radius - xi, vxi)
-            if s < best:
-                best, btype, bpart = s, EV_WALL, 1
+        s, side = _side_wall_time(cx, ncx, xi, vxi, lx, radius)
+        if s < best:
+            best, btype, bpart = s, EV_WALL, side
     if not py:
-        if cy == 0:
-            s = linear_wall_time(yi - radius, -vyi)
-            if s < best:
-                best, btype, bpart = s, EV_WALL, 2
-        if cy == ncy - 1:
-            s = linear_wall_time(ly - radius - yi, vyi)
-            if s < best:
-                best, btype, bpart = s, EV_WALL, 3
+        s, side = _side_wall_time(cy, ncy, yi, vyi, ly, radius)
+        if s < best:
+            best, btype, bpart = s, EV_WALL, 2 + side
     if ip[I_LID] != 0 and cz == ncz - 1:
         s = lid_time(lz - radius - zi, vzi, g)
         if s < best:

@@ -150,8 +150,13 @@ def test_pair_normal_velocity_reverses_with_restitution_at_impact_speed():
         assert gn1 == pytest.approx(-cr.restitution(-gn0, p) * gn0, rel=1e-10, abs=1e-14)
 
 
-def check_coulomb(jn, jt, gt0, gt1, p, v_scale) -> bool:
-    """|J_t| <= mu |J_n|, with equality when the contact slides (beta < beta0); True if it slid."""
+def check_coulomb(v0, w0, v1, w1, n, radius, p, wall_vel=None) -> bool:
+    """|J_t| <= mu |J_n| for the collision (v0, w0) -> (v1, w1), with equality when the contact
+    slides (beta < beta0); True if it slid."""
+    jn, jt = split(v1[0] - v0[0], n)      # impulse on i per unit mass
+    gt0 = split(contact_velocity(v0, w0, n, radius, wall_vel), n)[1]
+    gt1 = split(contact_velocity(v1, w1, n, radius, wall_vel), n)[1]
+    v_scale = np.abs(v0).max()
     mu = p[cr.MU]
     assert np.linalg.norm(jt) <= mu * np.linalg.norm(jn) + 1e-14 * v_scale
     sliding = 0 < mu < 1e3 and -np.dot(gt1, gt0) / np.dot(gt0, gt0) < p[cr.BETA0] - 1e-9
@@ -166,10 +171,7 @@ def test_pair_coulomb_bound_and_sliding_equality():
     n_sliding = 0
     for _ in range(N_STATES):
         (v0, w0), (v1, w1), n, radius, p, _ = pair_collision(rng)
-        jn, jt = split(v1[0] - v0[0], n)      # impulse on i per unit mass
-        gt0 = split(contact_velocity(v0, w0, n, radius), n)[1]
-        gt1 = split(contact_velocity(v1, w1, n, radius), n)[1]
-        n_sliding += check_coulomb(jn, jt, gt0, gt1, p, np.abs(v0).max())
+        n_sliding += check_coulomb(v0, w0, v1, w1, n, radius, p)
     assert n_sliding > 20
 
 
@@ -283,10 +285,7 @@ def test_wall_normal_velocity_reverses_and_coulomb_bound_holds():
         gn1 = np.dot(contact_velocity(v1, w1, n, radius, wall), n)
         assert v_n == pytest.approx(-gn0, rel=1e-14)
         assert gn1 == pytest.approx(-cr.restitution(-gn0, p) * gn0, rel=1e-10, abs=1e-14)
-        jn, jt = split(v1[0] - v0[0], n)
-        gt0 = split(contact_velocity(v0, w0, n, radius, wall), n)[1]
-        gt1 = split(contact_velocity(v1, w1, n, radius, wall), n)[1]
-        n_sliding += check_coulomb(jn, jt, gt0, gt1, p, np.abs(v0).max())
+        n_sliding += check_coulomb(v0, w0, v1, w1, n, radius, p, wall)
     assert n_sliding > 20
 
 

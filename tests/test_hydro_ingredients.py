@@ -266,6 +266,15 @@ def test_smooth_grains_and_tc_zero_leave_the_operator_unchanged_exactly(scene_ch
         np.testing.assert_array_equal(on.rhs(0.0, y), off.rhs(0.0, y))     # NaN where both are NaN
 
 
+def _diagnostics_without_and_with(seed, **option):
+    """(operator without the option, a random state y, its diagnostics without and with the option)."""
+    grid = Grid.stretched(0.15, 40, 5.0)
+    off = FVOperator(DEFAULT, EFFECTIVE_PLATE, grid)
+    on = FVOperator(DEFAULT, _with(EFFECTIVE_PLATE, **option), grid)
+    y = _state(off, np.random.default_rng(seed))
+    return off, y, off.diagnostics(0.0, y), on.diagnostics(0.0, y)
+
+
 def _collision_rate(n, T, p, chi_):
     """ν per grain: Enskog pair rate + side-wall impact rate (hydro.tc_model), written out."""
     m, d, L = DEFAULT.mass, DEFAULT.grains.diameter, DEFAULT.container.width_x
@@ -275,11 +284,7 @@ def _collision_rate(n, T, p, chi_):
 
 def test_tc_model_scales_the_sinks_by_the_poisson_inelastic_shares():
     """Per cell: bulk dissipation × exp(−2 ν t_c), side-wall loss × exp(−ν t_c), nothing else changes."""
-    grid = Grid.stretched(0.15, 40, 5.0)
-    off = FVOperator(DEFAULT, EFFECTIVE_PLATE, grid)
-    on = FVOperator(DEFAULT, _with(EFFECTIVE_PLATE, tc_model=True), grid)
-    y = _state(off, np.random.default_rng(12))
-    a, b = off.diagnostics(0.0, y), on.diagnostics(0.0, y)
+    off, y, a, b = _diagnostics_without_and_with(seed=12, tc_model=True)
     n = y[off.n_slice]
     phi = math.pi * DEFAULT.grains.diameter ** 3 / 6 * n
     nu = _collision_rate(n, a["T"], a["p"], cl.chi(phi, 0.49, 0.64))
@@ -293,11 +298,7 @@ def test_tc_model_scales_the_sinks_by_the_poisson_inelastic_shares():
 
 def test_contact_friction_adds_the_frictional_loss_per_collision():
     """Bulk and side-wall sinks grow by (ε_n + ε_f)/ε_n with ε_f of hydro.frictional_inelasticity."""
-    grid = Grid.stretched(0.15, 40, 5.0)
-    off = FVOperator(DEFAULT, EFFECTIVE_PLATE, grid)
-    on = FVOperator(DEFAULT, _with(EFFECTIVE_PLATE, contact_friction=True), grid)
-    y = _state(off, np.random.default_rng(13))
-    a, b = off.diagnostics(0.0, y), on.diagnostics(0.0, y)
+    _, _, a, b = _diagnostics_without_and_with(seed=13, contact_friction=True)
     m = DEFAULT.mass
     for partner, loss, key in (("particle", "dissipation", "e"), ("wall", "side_loss", "e_w")):
         eps_n = 1 - a[key] ** 2

@@ -1,7 +1,7 @@
 """``lfo eigen``: linear modes of the continuum's steady state and the predicted LFO.
 
     lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [--cells N] [--restitution E]
-              [--bottom KIND] [--guess F ...] [--spectrum]
+              [--bottom KIND] [--main-model] [--guess F ...] [--spectrum]
     lfo eigen --sweep OUT.jsonl [--main-model] [--cells N] [--report OUT.md]
 
 Prints a table of the K leading modes (by z_CM weight): ring-down frequency Im λ/2π, PSD-peak
@@ -26,7 +26,7 @@ import sys
 
 import numpy as np
 
-from lfo.commands.common import add_scene_argument, load_scene, print_json
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, model_from_arguments, print_json
 from lfo.errors import UserError
 
 
@@ -39,17 +39,11 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--modes", type=int, default=6, metavar="K", help="modes to list (default 6)")
     parser.add_argument("--plot", metavar="OUT.png", help="plot the mode shapes of the leading modes")
-    parser.add_argument("--cells", type=int, default=None,
-                        help="grid cells of the steady state (default: hydro.steady.DEFAULT_CELLS)")
-    parser.add_argument("--restitution", type=float, default=None, metavar="E",
-                        help="effective constant restitution for grains and walls (default: the scene's nominal)")
-    parser.add_argument("--bottom", default=None, help="plate condition: flux, thermal, inelastic, adiabatic")
+    add_model_arguments(parser)
     parser.add_argument("--guess", type=float, nargs="+", default=None, metavar="F",
                         help="guess frequencies in Hz for the shift-invert searches (default 1 3 10 30)")
     parser.add_argument("--spectrum", action="store_true",
                         help="also predict the noise-driven z_CM spectrum and the LFOResult")
-    parser.add_argument("--main-model", action="store_true",
-                        help="the main job's continuum model (eps_eff(T) of the scene's contact laws, kinetic plate)")
     parser.add_argument("--sweep", metavar="OUT.jsonl",
                         help="run the scaling sweep over the paper's parameter range into OUT.jsonl (resumable)")
     parser.add_argument("--report", metavar="OUT.md", help="with --sweep: write the fits and the table as markdown")
@@ -58,7 +52,6 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hydro.model import ContinuumModel
     from hydro.steady import DEFAULT_CELLS
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes, predicted_result, predicted_spectrum
 
@@ -68,18 +61,8 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
     if args.report and not args.sweep:
         raise UserError(f"--report {args.report} is not allowed without --sweep OUT.jsonl")
-    if args.main_model and args.restitution is not None:
-        raise UserError(f"--restitution {args.restitution} is not allowed with --main-model "
-                        "(it uses the scene's own contact laws)")
     scene = load_scene(args.scene)
-    options = {}
-    if args.main_model:
-        options.update(inelasticity="effective", bottom="kinetic")
-    if args.restitution is not None:
-        options.update(restitution=args.restitution, wall_restitution=args.restitution)
-    if args.bottom is not None:
-        options.update(bottom=args.bottom)
-    model = ContinuumModel(**options)
+    model = model_from_arguments(args)
     if args.sweep:
         return _sweep(args, scene, model)
     cm = continuum_modes(scene, model, cells=args.cells or DEFAULT_CELLS,

@@ -1,6 +1,7 @@
 """``lfo hydro``: the 1-D continuum model.
 
     lfo hydro steady [SCENE] [--json] [--plot OUT.png] [--cells N] [--restitution E] [--bottom KIND]
+                     [--main-model]
 
 prints the steady state of SCENE (default: the paper's Fig. 8 scene): z_CM, the height of the
 density maximum, whether the column is a density inversion (Leidenfrost state), the packing
@@ -12,10 +13,9 @@ draws φ(z) and T(z). ``lfo hydro run`` (time-dependent) comes from
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib
 
-from lfo.commands.common import add_scene_argument, load_scene, print_json
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, model_from_arguments, print_json
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -47,26 +47,16 @@ def _register_steady(hydro_subparsers) -> None:
     add_scene_argument(steady)
     steady.add_argument("--json", action="store_true", help="print the result as JSON (with the profiles)")
     steady.add_argument("--plot", metavar="OUT.png", help="plot phi(z) and T(z) to OUT.png")
-    steady.add_argument("--cells", type=int, default=None,
-                        help="grid cells (default: hydro.steady.DEFAULT_CELLS)")
-    steady.add_argument("--restitution", type=float, default=None, metavar="E",
-                        help="effective constant restitution for grains and walls (default: the scene's nominal)")
-    steady.add_argument("--bottom", default=None, help="plate condition: flux (default), thermal")
+    add_model_arguments(steady)
     steady.set_defaults(func=_steady)
 
 
 def _steady(args) -> int:
     from hydro.fv_operator import P_E
-    from hydro.model import ContinuumModel
     from hydro.steady import DEFAULT_CELLS, steady
 
     scene = load_scene(args.scene)
-    changes = {}
-    if args.restitution is not None:
-        changes.update(restitution=args.restitution, wall_restitution=args.restitution)
-    if args.bottom is not None:
-        changes.update(bottom=args.bottom)
-    model = dataclasses.replace(ContinuumModel(), **changes)
+    model = model_from_arguments(args)
     state = steady(scene, model, cells=args.cells or DEFAULT_CELLS)
     summary = state.summary()
     if args.plot:
@@ -75,7 +65,9 @@ def _steady(args) -> int:
         print_json({**summary, "profiles": {"z": state.z, "phi": state.phi, "T": state.T, "n": state.n}})
         return 0
     mgd = scene.mass * scene.driving.gravity * scene.grains.diameter
-    print(f"steady state ({state.z.size} cells, bottom = {model.bottom}, e = {state.operator.params[P_E]:.4f})")
+    e = (f"e = {state.operator.params[P_E]:.4f}" if model.inelasticity == "constant"
+         else "e = e_eff(T) of the scene's contact laws")
+    print(f"steady state ({state.z.size} cells, bottom = {model.bottom}, {e})")
     print(f"  z_CM                {1e3 * state.z_cm:10.3f} mm")
     print(f"  density maximum at  {1e3 * state.z_density_max:10.3f} mm   (max phi = {state.phi.max():.3f})")
     print(f"  Leidenfrost         {'yes' if state.is_leidenfrost else 'no':>10}   "

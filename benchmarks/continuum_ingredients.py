@@ -22,7 +22,7 @@ answers infinitely stiffly to T_w — to see whether the plate law's sensitivity
 With contact friction the plug's upper edge gets a barometric length T/(m g) of a few µm, which
 800 stretched cells do not resolve (Newton fails at s ≈ 0.6 of the inelasticities, at s ≈ 0.76 on
 1600 stretched cells, s ≈ 0.83 on 33 µm cells): those rows use the plug grid (``--fine-cells`` cells
-of equal width below ``--fine-top``, then ``TOP_CELLS`` geometrically growing ones); on it the
+of equal width below ``--fine-top``, then ``hydro.grid.PLUG_TOP_CELLS`` geometrically growing ones); on it the
 "+kinetic plate" row is recomputed as a check that the grid does not move the others.
 
 Then, to see which remaining ingredient could limit f_LFO, one option at a time changed from
@@ -59,11 +59,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import brentq
 from tqdm import tqdm
 
 from hydro import closures as cl
-from hydro.grid import Grid
+from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
 from lfo.errors import SolverError
@@ -82,20 +81,6 @@ CALIBRATED = "+ TC model, plate flux calibrated on the particles'"
 LAYERS = (12, 8, 16)
 ANALYSIS_MARKER = "<!-- analysis -->"
 """Text from this line on in results/continuum_ingredients.md is kept when the table is rewritten."""
-TOP_CELLS = 200
-"""Geometrically growing cells above the plug grid's fine part."""
-
-
-def plug_grid(height: float, fine_top: float, fine_cells: int, top_cells: int = TOP_CELLS) -> Grid:
-    """``fine_cells`` equal cells on [0, fine_top], then ``top_cells`` cells growing geometrically
-    (continuing the fine width) up to ``height`` (m)."""
-    h = fine_top / fine_cells
-    ratio = brentq(lambda q: h * (q ** top_cells - 1.0) / (q - 1.0) - (height - fine_top), 1.0 + 1e-9, 2.0)
-    top = fine_top + h * np.cumsum(ratio ** np.arange(top_cells))
-    top[-1] = height
-    return Grid(np.concatenate([np.linspace(0.0, fine_top, fine_cells + 1), top]))
-
-
 def ingredients(scene) -> list[tuple[str, ContinuumModel, bool]]:
     """(label, model, needs the plug grid) with the ingredients switched on cumulatively."""
     base = ContinuumModel()
@@ -299,7 +284,7 @@ def main(argv=None) -> int:
     rows = {} if args.fresh or not store.exists() else json.loads(store.read_text())
     base = Scene.default()
     jobs = []
-    fine = plug_grid(base.container.height, args.fine_top, args.fine_cells)
+    fine = Grid.plug(base.container.height, args.fine_top, args.fine_cells)
     for F in args.layers:
         scene = base if F == base.layers else base.with_values({"grains.layers": F})
         jobs += [(F, label, scene, model, fine if plug else None)
@@ -328,7 +313,7 @@ def main(argv=None) -> int:
               f"benchmarks/continuum_ingredients.py --cells {args.cells} --fine-cells {args.fine_cells} --fine-top "
               f"{args.fine_top}`; steady on {args.cells} stretched cells, or (cells ≠ {args.cells}) on the plug grid: "
               f"{args.fine_cells} cells of {1e6 * args.fine_top / args.fine_cells:.1f} µm below {1e3 * args.fine_top:g} mm "
-              f"and {TOP_CELLS} growing ones above; "
+              f"and {PLUG_TOP_CELLS} growing ones above; "
               f"a0 = {base.driving.amplitude * 1e3:g} mm, f0 = {base.driving.frequency:g} Hz, d = "
               f"{base.grains.diameter * 1e3:g} mm.\n\n")
     text = header + table(ordered)

@@ -9,6 +9,9 @@ map z(ξ), so refining it (more cells, same map) converges at the order of the s
   the top cell is ≈ ``ratio`` times the bottom one (β = ln ratio). Fine cells at the plate,
   where the hot gas has its steep gradients, coarse ones in the near-vacuum under the lid.
 
+:meth:`Grid.plug` is fine and uniform up to a given height and grows geometrically above it
+(the plug's sharp upper edge of the frictional models needs uniform cells of ≈ d/80 there).
+
 :meth:`Grid.equidistributed` places the faces so that every cell holds the same share of
 ∫ ρ dz for a given cell density ρ(z) > 0 (a solution-adapted grid, de Boor's equidistribution).
 
@@ -21,13 +24,19 @@ f_face = w_k f[k−1] + (1 − w_k) f[k]).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq
 
 from lfo.errors import SceneError
 
 MIN_CELLS = 8
+PLUG_TOP_CELLS = 200
+"""Cells of :meth:`Grid.plug` above its fine part."""
+PLUG_PACKED_HEIGHTS = 3.0
+""":func:`plug_grid`'s fine part reaches this many packed heights (the grains at φ = 1/2)."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +82,21 @@ class Grid:
         return cls(faces)
 
     @classmethod
+    def plug(cls, height: float, fine_top: float, fine_cells: int, top_cells: int = PLUG_TOP_CELLS) -> Grid:
+        """``fine_cells`` equal cells on [0, ``fine_top``] (m), then ``top_cells`` cells growing
+        geometrically from the fine width up to ``height``."""
+        if not 0.0 < fine_top < height:
+            raise SceneError(f"plug grid: fine_top = {fine_top!r} m is not allowed; use 0 < fine_top < height = {height!r} m")
+        h = fine_top / _cell_count(fine_cells)
+        if h * top_cells >= height - fine_top:
+            raise SceneError(f"plug grid: {top_cells} cells of at least {h:.3g} m do not fit above fine_top = "
+                             f"{fine_top!r} m; use fewer fine cells or a lower fine_top")
+        ratio = brentq(lambda q: h * (q ** top_cells - 1.0) / (q - 1.0) - (height - fine_top), 1.0 + 1e-12, 2.0)
+        top = fine_top + h * np.cumsum(ratio ** np.arange(_cell_count(top_cells)))
+        top[-1] = height
+        return cls(np.concatenate([np.linspace(0.0, fine_top, fine_cells + 1), top]))
+
+    @classmethod
     def equidistributed(cls, cells: int, reference: Grid, density: np.ndarray) -> Grid:
         """``cells`` cells on ``reference``'s interval, each holding an equal share of ∫ ρ dz.
 
@@ -106,3 +130,12 @@ def _cell_count(cells) -> int:
     if int(cells) != cells or cells < MIN_CELLS:
         raise SceneError(f"cells = {cells!r} is not allowed; use an integer >= {MIN_CELLS}")
     return int(cells)
+
+
+def plug_grid(scene, fine_cells: int) -> Grid:
+    """:meth:`Grid.plug` for ``scene``: ``fine_cells`` equal cells up to ``PLUG_PACKED_HEIGHTS`` times
+    the height of the grains packed at φ = 1/2 (N π d³/6 / (A/2) = π F d / 3; 37.7 mm for the
+    default scene), or half the container if that is lower."""
+    packed = math.pi * scene.layers * scene.grains.diameter / 3.0
+    return Grid.plug(scene.container.height, min(PLUG_PACKED_HEIGHTS * packed, 0.5 * scene.container.height),
+                     fine_cells)

@@ -19,7 +19,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from lfo.errors import AnalysisError
+from lfo.errors import AnalysisError, RunFileError
 from lfo.result import LFOResult
 from lfo.runfile import RunFile
 
@@ -90,10 +90,11 @@ def describe_model(model) -> str:
     return f"ContinuumModel({', '.join(changed)})"
 
 
-def compare(run_path: str | Path, model=None, cells: int | None = None) -> Comparison:
+def compare(run_path: str | Path, model=None, cells: int | None = None, grid=None) -> Comparison:
     """Compare the particle run ``run_path`` (with snapshots) with the continuum of its scene.
 
-    ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default.
+    ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default,
+    ``grid`` (a :class:`hydro.grid.Grid`, e.g. ``Grid.plug`` for the frictional models) overrides it.
     A run too short for the LFO analysis leaves the particles' LFO rows empty and says why in
     the notes. Raises RunFileError (unreadable run, no snapshots) or SolverError (no continuum
     steady state, an unstable one) with one clear message.
@@ -102,7 +103,9 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
     from lfo.analysis import analyze_with_curves
     from lfo.routes import main_job_model
     from lfo.signal_io import mean_height_above_plate, read_acquisitions
+    from linear_stability.mode_forces import plate_response
     from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
+    from hydro.wall_friction import friction_rate_per_mu
     from particles.fluxes import run_fluxes
     from particles.profiles import run_profiles
 
@@ -114,6 +117,7 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         z_cm = mean_height_above_plate(run, scene.run.transient)
     profiles = run_profiles(run_path)
     fluxes = run_fluxes(run_path)
+    forces, forces_failure = _force_response(run_path)
     data = read_acquisitions([run_path])
     try:
         particle_lfo, curves = analyze_with_curves(data.signals, data.fs, data.f0, scene=scene,
@@ -122,7 +126,7 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         particle_lfo, curves = None, None
         analysis_failure = str(exc)
 
-    state = steady(scene, model, cells=cells)
+    state = steady(scene, model, cells=cells, grid=grid)
     modes = continuum_modes(scene, model, cells=cells, steady=state)
     spectrum = predicted_spectrum(modes)
     continuum_lfo = predicted_result(modes, spectrum)
@@ -139,6 +143,13 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
             fluxes.side_wall_share_of_dissipation, state.diagnostics.get("side_wall_share")),
         Row("wall_weight_share", "share of N m g carried by the side walls", "", fluxes.wall_weight_share,
             None),
+        Row("plate_stiffness", "gas spring at the plate, k_plate/M", "1/s^2",
+            None if forces is None else forces.plate.stiffness / forces.mass, plate_response(modes)[0]),
+        Row("wall_stiffness", "side walls' stiffness, k_walls/M", "1/s^2",
+            None if forces is None else forces.walls.stiffness / forces.mass, 0.0),
+        Row("wall_friction_rate", "side walls' friction rate on the momentum", "1/s",
+            None if forces is None else forces.walls.rate,
+            model.wall_friction * friction_rate_per_mu(state.operator, state.state)),
         Row("f_lfo", "f_LFO", "Hz", _lfo_value(particle_lfo, "f_lfo_hz"), continuum_lfo.f_lfo_hz,
             TARGETS["f_lfo"]),
         Row("tau", "tau", "s", _lfo_value(particle_lfo, "tau_s"), continuum_lfo.tau_s, TARGETS["tau"]),
@@ -147,11 +158,20 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
         Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), continuum_lfo.i_lfo),
         Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), continuum_lfo.v_t2),
     ]
-    notes = [f"continuum: {cells} cells, {describe_model(model)}",
+    notes = [f"continuum: {state.operator.grid.cells} cells, {describe_model(model)}",
              f"particles: {profiles.snapshots} snapshots and {data.signals[0].size / data.fs:.4g} s of z_CM "
              f"after the {scene.run.transient:g} s transient",
              "continuum: its side walls exert no vertical force in the steady state (u = 0: wall friction "
              "acts only on motion); a negative particle share means the walls' friction pulls the grains down"]
+    if forces_failure:
+        notes.append(f"particles: no force response: {forces_failure}")
+    else:
+        p, w = forces.plate, forces.walls
+        notes.append(f"particles: F = -gamma P - k dz fitted in {forces.band_hz[0]:g}-{forces.band_hz[1]:g} Hz "
+                     f"(particles.force_response): plate k/M {p.stiffness / forces.mass:.4g} ± "
+                     f"{p.stiffness_err / forces.mass:.2g} 1/s^2, gamma {p.rate:.4g} ± {p.rate_err:.2g} 1/s (net of its "
+                     f"noise), R^2 {p.r2:.2f}; walls k/M {w.stiffness / forces.mass:.4g} ± {w.stiffness_err / forces.mass:.2g}"
+                     f" 1/s^2, gamma {w.rate:.4g} ± {w.rate_err:.2g} 1/s, R^2 {w.r2:.2f}")
     if particle_lfo is None:
         notes.append(f"particles: no LFO analysis: {analysis_failure}")
     elif not particle_lfo.peak_found:
@@ -162,6 +182,41 @@ def compare(run_path: str | Path, model=None, cells: int | None = None) -> Compa
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
                       particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
                       run_path=run_path, notes=notes)
+
+
+def _force_response(run_path: Path):
+    """(the run's particles.force_response fit, None) or (None, why it is missing)."""
+    from particles.force_response import run_force_response
+
+    try:
+        return run_force_response(run_path), None
+    except (AnalysisError, RunFileError) as exc:
+        return None, str(exc)
+
+
+def measured_wall_friction(run_path: str | Path, model, cells: int | None = None, grid=None) -> float:
+    """The kinetic-form μ_w under which ``model``'s continuum removes momentum at the rate the
+    particle run's side walls do (:mod:`particles.force_response`, :mod:`hydro.wall_friction`):
+    μ_w = γ_w,particles / (γ_w / μ_w)_continuum on the steady state (which μ_w does not change).
+    Raises AnalysisError when the run gives no wall response or the walls do not damp (γ_w ≤ 0).
+    """
+    from hydro.steady import DEFAULT_CELLS, steady
+    from hydro.wall_friction import friction_rate_per_mu
+    from particles.force_response import run_force_response
+
+    rate = run_force_response(run_path).walls.rate
+    if not rate > 0.0:
+        raise AnalysisError(f"the particles' side walls do not damp the column (friction rate "
+                            f"{rate:.3g} 1/s): there is no wall friction to calibrate")
+    kinetic = dataclasses.replace(model, friction_form="kinetic")
+    state = steady(run_scene(run_path), kinetic, cells=DEFAULT_CELLS if cells is None else cells, grid=grid)
+    return rate / friction_rate_per_mu(state.operator, state.state)
+
+
+def run_scene(run_path: str | Path):
+    """The scene a run file holds."""
+    with RunFile(run_path) as run:
+        return run.scene
 
 
 def _lfo_value(result: LFOResult | None, name: str) -> float | None:

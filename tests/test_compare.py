@@ -2,14 +2,17 @@
 state and linear modes of the same scene; each value is checked against an independent
 computation from the same inputs."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from lfo.cli import main
-from lfo.compare import TARGETS, Row, compare
+from lfo.compare import TARGETS, Row, compare, measured_wall_friction
 from lfo.signal_io import mean_height_above_plate
 from lfo.runfile import RunFile
 from lfo.scene import Scene
+from particles.force_response import run_force_response
 
 
 def test_relative_difference_and_target():
@@ -23,12 +26,22 @@ def test_relative_difference_and_target():
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    """A 3 s run of a 4-layer column with snapshots (too short for the LFO analysis)."""
+    """A 3 s run of a 4-layer column with snapshots (too short for the LFO analysis and the wall response)."""
+    return _run(tmp_path_factory, 3.0)
+
+
+@pytest.fixture(scope="module")
+def wall_run(tmp_path_factory):
+    """The same column for 5.5 s: long enough for the wall response's 8 blocks of 1/(2 Hz)."""
+    return _run(tmp_path_factory, 5.5)
+
+
+def _run(tmp_path_factory, duration):
     from particles.simulate import simulate
 
     scene = Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0})
     path = tmp_path_factory.mktemp("compare") / "run.h5"
-    simulate(scene, out=path, duration=3.0, snapshots_every=25, progress=False)
+    simulate(scene, out=path, duration=duration, snapshots_every=25, progress=False)
     return path
 
 
@@ -53,6 +66,26 @@ def test_compare_reads_both_routes(short_run):
     assert c.particle_lfo is None and c.row("f_lfo").particles is None
     assert any("no LFO analysis" in n for n in c.notes)
     assert c.row("f_lfo").continuum > 0 and c.continuum_lfo.tau_s > 0
+    assert c.row("wall_friction_rate").particles is None and any("no force response" in n for n in c.notes)
+
+
+def test_measured_wall_friction_gives_the_particles_rate(wall_run):
+    """The calibrated μ_w makes the continuum's wall friction rate the particles' (a closure
+    calibrated on the measured wall stress); the steady state does not depend on μ_w."""
+    from lfo.routes import main_job_model
+
+    plain = compare(wall_run, cells=200)
+    forces = run_force_response(wall_run)
+    # the side walls' friction damps the column's motion (γ_w > 0); the main job has no wall friction
+    assert plain.row("wall_friction_rate").particles == forces.walls.rate > 3 * forces.walls.rate_err
+    assert plain.row("wall_friction_rate").continuum == 0.0
+    assert plain.row("plate_stiffness").particles == forces.plate.stiffness / forces.mass > 0.0
+    mu = measured_wall_friction(wall_run, main_job_model(), cells=200)
+    model = dataclasses.replace(main_job_model(), wall_friction=mu, friction_form="kinetic")
+    c = compare(wall_run, model=model, cells=200)
+    assert 0.0 < mu < 1.0
+    assert c.row("wall_friction_rate").continuum == pytest.approx(forces.walls.rate, rel=1e-9)
+    assert c.row("z_cm").continuum == pytest.approx(plain.row("z_cm").continuum, rel=1e-12)
 
 
 def test_compare_command(short_run, tmp_path, capsys):
@@ -72,4 +105,6 @@ def test_compare_user_errors(short_run, tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
     assert main(["compare", "--run", str(short_run), "--cells", "5"]) == 2
     assert "--cells" in capsys.readouterr().err
+    assert main(["compare", "--run", str(short_run), "--wall-friction", "lots"]) == 2
+    assert "--wall-friction 'lots'" in capsys.readouterr().err
     assert not np.any([p.suffix == ".png" for p in tmp_path.iterdir()])

@@ -280,6 +280,26 @@ def test_equidistributed_grid_follows_its_density():
         Grid.equidistributed(50, ref, -1.0 / ref.widths)
 
 
+def test_plug_grid_is_uniform_below_its_top_and_grows_smoothly_above():
+    """Grid.plug: ``fine_cells`` equal cells on [0, top], then cells in one geometric progression that
+    starts at the fine width; plug_grid puts the top at 3 × the packed height π F d / 3."""
+    H, top, fine = 0.15, 0.035, 700
+    g = Grid.plug(H, top, fine, top_cells=50)
+    assert g.cells == fine + 50 and g.faces[0] == 0.0 and g.faces[-1] == H
+    assert np.allclose(g.widths[:fine], top / fine, rtol=1e-12)
+    q = g.widths[fine + 1:] / g.widths[fine:-1]
+    assert np.allclose(q[:-1], q[0], rtol=1e-9) and q[0] > 1.0           # the last cell absorbs round-off
+    assert g.widths[fine] == pytest.approx(top / fine, rel=1e-9)
+    assert np.sum(g.widths) == pytest.approx(H, rel=1e-14)
+    from hydro.grid import plug_grid
+    packed = math.pi * DEFAULT.layers * DEFAULT.grains.diameter / 3.0
+    assert plug_grid(DEFAULT, 1000).faces[1000] == pytest.approx(3.0 * packed, rel=1e-12)
+    with pytest.raises(SceneError, match="fine_top"):
+        Grid.plug(H, 0.2, 100)
+    with pytest.raises(SceneError, match="do not fit"):
+        Grid.plug(H, 0.149, 100)
+
+
 def test_plug_edge_is_the_vertex_of_the_coldest_cells():
     """The continuation's predictor registers profiles on the minimum of T: exact for a parabola in ln T."""
     z = Grid.stretched(0.15, 200, 20.0).centres

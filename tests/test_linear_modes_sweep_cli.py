@@ -66,6 +66,10 @@ def test_eigen_command_json(capsys):
     (["eigen", "/nonexistent/scene.toml"], "scene.toml"),
     (["eigen", "--report", "x.md"], "--report"),
     (["eigen", "--main-model", "--restitution", "0.9"], "--restitution"),
+    (["eigen", "--contact-friction"], "--main-model"),
+    (["eigen", "--main-model", "--wall-friction", "-0.1"], "--wall-friction"),
+    (["eigen", "--main-model", "--wall-friction", "measured"], "lfo compare"),
+    (["hydro", "steady", "--tc-model"], "--main-model"),
 ])
 def test_eigen_command_user_errors(argv, needle, capsys):
     assert main(argv) == 2

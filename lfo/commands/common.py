@@ -23,7 +23,7 @@ def load_scene(path: str | None) -> Scene:
 
 
 def add_model_arguments(parser) -> None:
-    """The continuum-model options of a command: --cells, --restitution, --bottom, --main-model."""
+    """The continuum-model options of a command: --cells, --restitution, --bottom, --main-model and the ingredients."""
     parser.add_argument("--cells", type=int, default=None,
                         help="grid cells of the steady state (default: hydro.steady.DEFAULT_CELLS)")
     parser.add_argument("--restitution", type=float, default=None, metavar="E",
@@ -32,6 +32,22 @@ def add_model_arguments(parser) -> None:
                         help="plate condition: flux (default), kinetic, thermal, inelastic, adiabatic")
     parser.add_argument("--main-model", action="store_true",
                         help="the main job's continuum model (eps_eff(T) of the scene's contact laws, kinetic plate)")
+    add_ingredient_arguments(parser)
+
+
+def add_ingredient_arguments(parser) -> None:
+    """Issue 9's further continuum ingredients: --contact-friction, --tc-model, --wall-friction, --plug-grid."""
+    parser.add_argument("--contact-friction", action="store_true",
+                        help="add the frictional dissipation of the scene's Walton rule (needs the scene's laws)")
+    parser.add_argument("--tc-model", action="store_true",
+                        help="the scene's TC model in the energy sinks (needs the scene's laws)")
+    parser.add_argument("--wall-friction", default=None, metavar="MU",
+                        help="side-wall Coulomb friction mu_w in its kinetic form (a momentum sink of motion); "
+                             "'measured' (lfo compare): the mu_w that gives the particle run's measured wall "
+                             "friction rate (particles.wall_response)")
+    parser.add_argument("--plug-grid", type=int, default=None, metavar="N",
+                        help="N equal cells up to 3 packed heights, growing above (hydro.grid.plug_grid; "
+                             "the frictional models' sharp plug edge needs about 3000)")
 
 
 def model_from_arguments(args):
@@ -49,7 +65,47 @@ def model_from_arguments(args):
         changes.update(restitution=args.restitution, wall_restitution=args.restitution)
     if args.bottom is not None:
         changes.update(bottom=args.bottom)
-    return dataclasses.replace(main_job_model() if args.main_model else ContinuumModel(), **changes)
+    model = dataclasses.replace(main_job_model() if args.main_model else ContinuumModel(), **changes)
+    return with_ingredients(model, args)
+
+
+def with_ingredients(model, args, measured_wall_friction=None):
+    """``model`` with :func:`add_ingredient_arguments`' options switched on.
+
+    ``measured_wall_friction(model)``: the μ_w that ``--wall-friction measured`` stands for (commands
+    with a particle run); without it that choice is a UserError.
+    """
+    import dataclasses
+
+    changes = {}
+    for option in ("contact_friction", "tc_model"):
+        if getattr(args, option):
+            if model.inelasticity != "effective":
+                raise UserError(f"--{option.replace('_', '-')} needs the scene's own contact laws; add --main-model")
+            changes[option] = True
+    model = dataclasses.replace(model, **changes)
+    mu = args.wall_friction
+    if mu == "measured":
+        if measured_wall_friction is None:
+            raise UserError("--wall-friction measured needs a particle run to measure; use it with lfo compare")
+        mu = measured_wall_friction(model)
+    elif mu is not None:
+        try:
+            mu = float(mu)
+        except ValueError:
+            raise UserError(f"--wall-friction {mu!r} is not allowed; use a number mu_w >= 0 or 'measured'") from None
+        if not mu >= 0.0:
+            raise UserError(f"--wall-friction {mu} is not allowed; use mu_w >= 0 or 'measured'")
+    return model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
+
+
+def grid_from_arguments(scene, args):
+    """The grid :func:`add_ingredient_arguments`' --plug-grid asks for, or None (the solver's default)."""
+    if args.plug_grid is None:
+        return None
+    from hydro.grid import plug_grid
+
+    return plug_grid(scene, args.plug_grid)
 
 
 def _jsonable(value):

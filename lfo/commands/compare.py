@@ -1,4 +1,4 @@
-"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [--cells N] [--json] [--plot OUT.png]``.
+"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [--cells N] [INGREDIENTS] [--json] [--plot OUT.png]``.
 
 Particles against continuum on one scene (issue 9, lfo.compare): z_CM, the height and
 value of the density maximum, the plate's energy flux, the side walls' share of the
@@ -8,7 +8,10 @@ the agreement targets (z_CM 10 %, f_LFO 15 %, tau 30 %).
 The particle side comes from ``--run RUN.h5`` (a particle run file with snapshots), or from
 the main job's cached run of SCENE in ``--out`` (simulated for ``--duration`` s if it is not
 there yet, resumed if interrupted). The continuum side is the main job's model (the scene's
-own contact laws as eps_eff(T), the finite-speed plate input) on ``--cells`` cells.
+own contact laws as eps_eff(T), the finite-speed plate input) on ``--cells`` cells;
+``--contact-friction``, ``--tc-model``, ``--wall-friction MU`` add issue 9's further ingredients
+(the frictional ones need ``--plug-grid 3000``); ``--wall-friction measured`` takes the μ_w whose
+friction rate on the column's momentum is the one the run's side walls show (particles.wall_response).
 ``--plot`` draws phi(z), T(z) of both and the particles' PSD against the predicted spectrum.
 """
 
@@ -17,7 +20,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfo.commands.common import add_scene_argument, load_scene, print_json
+from lfo.commands.common import (add_ingredient_arguments, add_scene_argument, grid_from_arguments, load_scene,
+                                 print_json, with_ingredients)
 from lfo.errors import SceneError
 
 
@@ -34,6 +38,7 @@ def register(subparsers) -> None:
                              f"(default {DEFAULT_PARTICLE_DURATION:g})")
     parser.add_argument("--out", default="out", metavar="DIR", help="folder of the main job's run files")
     parser.add_argument("--cells", type=int, metavar="N", help="continuum cells (default: hydro.steady's)")
+    add_ingredient_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the profiles and the spectra")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -41,7 +46,8 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from lfo.compare import compare, format_comparison
+    from lfo.compare import compare, format_comparison, measured_wall_friction, run_scene
+    from lfo.routes import main_job_model
 
     if args.cells is not None and args.cells < 20:
         raise SceneError(f"--cells = {args.cells} is too few; allowed: at least 20 (default 800)")
@@ -51,7 +57,10 @@ def run(args) -> int:
         path = Path(args.run)
     else:
         path = _main_job_run(load_scene(args.scene), Path(args.out), args.duration, not args.quiet)
-    result = compare(path, cells=args.cells)
+    grid = grid_from_arguments(run_scene(path), args)
+    model = with_ingredients(main_job_model(), args,
+                             measured_wall_friction=lambda m: measured_wall_friction(path, m, args.cells, grid))
+    result = compare(path, model=model, cells=args.cells, grid=grid)
     if args.plot:
         from lfo.compare_plot import plot_comparison  # matplotlib only when asked for
 

@@ -26,7 +26,8 @@ import sys
 
 import numpy as np
 
-from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, model_from_arguments, print_json
+from lfo.commands.common import (add_model_arguments, add_scene_argument, grid_from_arguments, load_scene,
+                                 model_from_arguments, print_json)
 from lfo.errors import UserError
 
 
@@ -52,7 +53,7 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hydro.steady import DEFAULT_CELLS
+    from hydro.steady import DEFAULT_CELLS, steady
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes, predicted_result, predicted_spectrum
 
     if args.modes < 1:
@@ -65,8 +66,10 @@ def _run(args: argparse.Namespace) -> int:
     model = model_from_arguments(args)
     if args.sweep:
         return _sweep(args, scene, model)
+    grid = grid_from_arguments(scene, args)
     cm = continuum_modes(scene, model, cells=args.cells or DEFAULT_CELLS,
-                         guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES)
+                         guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
+                         steady=None if grid is None else steady(scene, model, grid=grid))
     out = cm.summary(args.modes)
     if args.spectrum:
         spec = predicted_spectrum(cm)

@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 import importlib
 
-from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, model_from_arguments, print_json
+from lfo.commands.common import (add_model_arguments, add_scene_argument, grid_from_arguments, load_scene,
+                                 model_from_arguments, print_json)
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -57,7 +58,7 @@ def _steady(args) -> int:
 
     scene = load_scene(args.scene)
     model = model_from_arguments(args)
-    state = steady(scene, model, cells=args.cells or DEFAULT_CELLS)
+    state = steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid_from_arguments(scene, args))
     summary = state.summary()
     if args.plot:
         _plot(state, args.plot)

@@ -227,17 +227,17 @@ def format_comparison(c: Comparison) -> str:
     """The rows as an aligned text table; '—' where a route gives no value."""
     from lfo.result import format_value
 
-    head = f"{'':38}{'particles':>14}{'continuum':>14}{'difference':>12}  target"
-    lines = [head]
-    for r in c.rows:
-        label = f"{r.label} ({r.unit})" if r.unit else r.label
+    labels = [f"{r.label} ({r.unit})" if r.unit else r.label for r in c.rows]
+    width = max(len(label) for label in labels) + 2
+    lines = [f"{'':{width}}{'particles':>14}{'continuum':>14}{'difference':>12}  target"]
+    for r, label in zip(c.rows, labels):
         p = "—" if r.particles is None else format_value(r.particles)
         q = "—" if r.continuum is None else format_value(r.continuum)
         rel = r.relative_difference
         d = "—" if rel is None else f"{100 * rel:+.1f} %"
         verdict = {True: "met", False: "MISSED", None: "not measured"}[r.within_target]
         t = "" if r.target is None else f"±{100 * r.target:.0f} % {verdict}"
-        lines.append(f"{label:38}{p:>14}{q:>14}{d:>12}  {t}")
+        lines.append(f"{label:{width}}{p:>14}{q:>14}{d:>12}  {t}")
     particle_err = {"f_lfo": _lfo_value(c.particle_lfo, "f_lfo_err_hz"),
                     "tau": _lfo_value(c.particle_lfo, "tau_err_s"),
                     "2/eta": _lfo_value(c.particle_lfo, "tau_spectral_err_s"),

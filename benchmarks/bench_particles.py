@@ -9,9 +9,12 @@ Cases:
 - the default column without friction (mu = 0: no rotation work) and with a constant
   restitution (no power law), to show what a scene saves by computing only what it needs.
 
-For the boxes also the CPU time of one event prediction (``predict_all`` over the state
-synchronised at the end of the run, which is what a checkpoint rebuild does): the
-neighbour scan is most of an event's cost.
+For the boxes also the CPU time of one event prediction (``Engine.predict_all`` over the
+state synchronised at the end of the run, which is what a checkpoint rebuild does).
+
+Events are collisions, neighbour-list updates, plate re-checks and stale pair events
+popped; how many list updates a collision costs depends on the engine's skin, so compare
+engines by collisions or simulated seconds per CPU-second.
 
 CPU time is time.process_time() of this process around the jitted loop only (compilation
 and setup excluded). Other processes on the machine share its cores: the script prints
@@ -98,16 +101,12 @@ def measure(engine: Engine, events: int, repeats: int):
 def prediction_cost(engine: Engine, repeats: int, sweeps: int = 20) -> float:
     """Median CPU seconds per prediction of ``predict_all`` on the engine's current state."""
     engine.checkpoint_boundary(engine.next_event_time)   # all at one time, queue rebuilt
-    s = engine.system
-    args = (engine.t, s.fp, s.ip, engine.pos, engine.vel, engine.tloc, engine.ncoll,
-            engine.cxyz, engine.head, engine.nxt, engine.times, engine.tree, engine.ev_type,
-            engine.ev_partner, engine.ev_pcount)
     costs = []
     for _ in range(repeats):
         cpu0 = time.process_time()
         for _ in range(sweeps):
-            el.predict_all(*args)
-        costs.append((time.process_time() - cpu0) / (sweeps * s.n))
+            engine.predict_all()
+        costs.append((time.process_time() - cpu0) / (sweeps * engine.system.n))
     return float(np.median(costs))
 
 

@@ -1,15 +1,13 @@
-"""Cell lists: which particles are in which cell (cells >= one diameter wide).
+"""Cell lists: which list centres are in which cell (cells >= d + skin wide).
 
 Cells are numbered c = (cz * ncy + cy) * ncx + cx. Each cell holds a doubly linked list
 (``head[c]``, ``nxt[i]``, ``prv[i]``; -1 ends a list), so moving a particle to another cell
-is O(1). A particle's cell changes only at its cell-crossing events, so between events a
-particle's position lies in its cell up to round-off.
+is O(1). A particle's cell is that of its neighbour-list centre and changes only when its
+list is rebuilt (:mod:`particles.neighbours`).
 """
 
 import numpy as np
 from numba import njit
-
-from particles.system import (F_CSX, F_CSY, F_CSZ, F_Z0, I_NCX, I_NCY, I_NCZ)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -46,21 +44,3 @@ def remove(head, nxt, prv, cell, i):
         head[cell[i]] = b
     if b >= 0:
         prv[b] = a
-
-
-@njit(cache=True, error_model="numpy")
-def build_cells(pos, fp, ip, head, nxt, prv, cell, cxyz):
-    """Assign every particle to the cell containing its position (particles in index order).
-
-    ``cxyz`` (N, 3) receives the integer cell coordinates.
-    """
-    head[:] = -1
-    ncx, ncy, ncz = ip[I_NCX], ip[I_NCY], ip[I_NCZ]
-    for i in range(pos.shape[0]):
-        cx = cell_coord(pos[i, 0], 0.0, fp[F_CSX], ncx)
-        cy = cell_coord(pos[i, 1], 0.0, fp[F_CSY], ncy)
-        cz = cell_coord(pos[i, 2], fp[F_Z0], fp[F_CSZ], ncz)
-        cxyz[i, 0] = cx
-        cxyz[i, 1] = cy
-        cxyz[i, 2] = cz
-        insert(head, nxt, prv, cell, i, (cz * ncy + cy) * ncx + cx)

@@ -4,8 +4,9 @@ An :class:`Engine` owns the flat arrays that the jitted loop (:mod:`particles.ev
 works on. Its clock is local: absolute time = ``periods * system.period + t``; at every
 checkpoint boundary (:meth:`checkpoint_boundary`) all particles are moved to the common
 boundary time, the clock is shifted by whole periods (one plate period in a column, so the
-plate phase omega0 t stays exact) and the cells and the event queue are rebuilt from the
-state. A resumed run rebuilds them from the saved state in the same way, so resumed and
+plate phase omega0 t stays exact) and the neighbour lists (every list centred at its grain,
+:mod:`particles.neighbours`), the cells and the event queue are rebuilt from the state. A
+resumed run rebuilds them from the saved state in the same way, so resumed and
 uninterrupted runs are bitwise identical.
 
 Checkpoint state (:meth:`state`): positions, velocities, angular velocities, last collision
@@ -17,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from particles import event_loop as el
-from particles.cells import build_cells
+from particles.neighbours import build_lists, image_table
 from particles.scheduler import build, new_queue
 from particles.system import F_G, I_FRICTION, System
 
@@ -45,12 +46,18 @@ class Engine:
         self.stalled = False
         self.tloc = np.full(n, self.t)
         self.ncoll = np.zeros(n, np.int64)
+        self.cen = np.zeros((n, 3))
+        self.image = image_table(system.lengths)
         self.cell = np.zeros(n, np.int64)
         self.cxyz = np.zeros((n, 3), np.int64)
         ncx, ncy, ncz = system.n_cells
         self.head = np.full(ncx * ncy * ncz, -1, np.int64)
         self.nxt = np.full(n, -1, np.int64)
         self.prv = np.full(n, -1, np.int64)
+        # int32 entries (j << 5 | code, N < 2**26): half the memory of int64, the same speed
+        self.nbr = np.zeros((n, system.list_capacity), np.int32)
+        self.back = np.zeros((n, system.list_capacity), np.int32)
+        self.nnbr = np.zeros(n, np.int64)
         self.times, self.tree = new_queue(n)
         self.ev_type = np.full(n, el.EV_NONE, np.int64)
         self.ev_partner = np.zeros(n, np.int64)
@@ -64,20 +71,24 @@ class Engine:
         return self.periods * self.system.period + self.t
 
     def rebuild(self) -> None:
-        """Cells and event queue from the state, all particles at the common time self.t."""
+        """Lists, cells and event queue from the state, all particles at the common time self.t."""
         lengths = np.array(self.system.lengths)
         for axis, periodic in enumerate(self.system.periodic):
             if periodic:
                 self.pos[:, axis] = np.mod(self.pos[:, axis], lengths[axis])
         self.tloc[:] = self.t
         self.ncoll[:] = 0
-        build_cells(self.pos, self.system.fp, self.system.ip, self.head, self.nxt, self.prv,
-                    self.cell, self.cxyz)
+        build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image, self.cell,
+                    self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr)
         self.times[:] = np.inf
         build(self.times, self.tree)
+        self.predict_all()
+
+    def predict_all(self) -> None:
+        """Predict every particle's next event from the common time self.t (after rebuild)."""
         el.predict_all(self.t, self.system.fp, self.system.ip, self.pos, self.vel, self.tloc,
-                       self.ncoll, self.cxyz, self.head, self.nxt, self.times, self.tree,
-                       self.ev_type, self.ev_partner, self.ev_pcount)
+                       self.ncoll, self.cen, self.image, self.cxyz, self.nbr, self.nnbr,
+                       self.times, self.tree, self.ev_type, self.ev_partner, self.ev_pcount)
 
     def checkpoint_boundary(self, t: float) -> None:
         """Move all particles to local time t, shift the clock by whole periods, rebuild."""
@@ -114,8 +125,9 @@ class Engine:
         s = self.system
         status, done, events = el.run_chunk(
             s.fp, s.ip, s.contact_pp, s.contact_pw, self.pos, self.vel, self.omega, self.tloc,
-            self.tlast, self.ncoll, self.streak, self.cell, self.cxyz, self.head, self.nxt,
-            self.prv, self.times, self.tree, self.ev_type, self.ev_partner, self.ev_pcount,
+            self.tlast, self.ncoll, self.streak, self.cen, self.image, self.cell, self.cxyz,
+            self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr, self.times, self.tree,
+            self.ev_type, self.ev_partner, self.ev_pcount,
             self.counts, self.acc, float(t_stop), int(max_events), sample_t, z, vz, v2, w2, cnt,
             acc, self.friction)
         self.last_events = int(events)
@@ -134,7 +146,7 @@ class Engine:
 
     @property
     def events(self) -> int:
-        """Events processed so far: collisions, cell crossings, re-checks and stale pops."""
+        """Events processed so far: collisions, list updates, re-checks and stale pops."""
         return int(self.counts[:len(el.EVENT_NAMES)].sum() + self.counts[el.C_INVALID])
 
     @property

@@ -5,6 +5,9 @@ for a pair event, ``ev_pcount[i]`` = the partner's collision counter when the ev
 predicted. A pair event whose partner has collided since is stale and only triggers a new
 prediction (lazy invalidation). Positions are updated lazily: particle i's ``pos``/``vel``
 hold at its own clock ``tloc[i]`` and move on a parabola (PHYSICS.md §3) until its next event.
+A prediction tests the grains of i's neighbour list only (:mod:`particles.neighbours`); its
+candidate events are the pairs, the side walls, the plate, the lid and leaving the skin
+around the list centre (``EV_LIST``, which rebuilds the list).
 
 :func:`run_chunk` processes events until the next one lies at or after ``t_stop`` or
 ``max_events`` have been processed, recording the samples that fall before each event on
@@ -22,26 +25,25 @@ import math
 
 from numba import njit
 
-from particles.cells import insert, remove
 from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall
-from particles.predict import (INF, fall_time, linear_cell_time, linear_wall_time, lid_time,
-                               pair_time, plate_time, rise_time)
+from particles.neighbours import CODE_BITS, CODE_MASK, relist
+from particles.predict import (INF, linear_wall_time, lid_time, pair_time, plate_time,
+                               skin_exit_time)
 from particles.scheduler import update
-from particles.system import (F_A0, F_COLLAPSE_DT, F_CSX, F_CSY, F_CSZ, F_CURV, F_DIAM, F_G,
-                              F_LX, F_LY, F_LZ, F_OMEGA0, F_PLATE_TOL, F_RADIUS, F_TC_PP,
-                              F_TC_PW, F_Z0, I_COLLAPSE_STREAK, I_LID, I_NCX, I_NCY, I_NCZ,
-                              I_PERIODIC_X, I_PERIODIC_Y, I_PERIODIC_Z, I_PLATE,
-                              I_PLATE_MAXIT)
+from particles.system import (F_A0, F_COLLAPSE_DT, F_CURV, F_DIAM, F_G, F_LX, F_LY, F_LZ,
+                              F_OMEGA0, F_PLATE_TOL, F_RADIUS, F_SKIN, F_TC_PP, F_TC_PW,
+                              I_COLLAPSE_STREAK, I_LID, I_NCX, I_NCY, I_NCZ, I_PERIODIC_X,
+                              I_PERIODIC_Y, I_PERIODIC_Z, I_PLATE, I_PLATE_MAXIT)
 
 # ---- event types (ev_type); also the first entries of ``counts``
 EV_PAIR = 0
 EV_WALL = 1      # partner code 0..3: wall x = 0, x = Lx, y = 0, y = Ly
 EV_PLATE = 2
 EV_LID = 3
-EV_CELL = 4      # partner code 2 * axis + (1 if leaving upwards else 0)
+EV_LIST = 4      # neighbour-list update: the grain leaves the skin around its list centre
 EV_RECHECK = 5   # plate root finder stopped at its iteration cap: predict again
 EV_NONE = 6
-EVENT_NAMES = ("pair", "wall", "plate", "lid", "cell", "recheck")
+EVENT_NAMES = ("pair", "wall", "plate", "lid", "list", "recheck")
 # ---- further counters
 C_INVALID = 6        # stale pair events popped
 C_TC_ELASTIC = 7     # collisions made elastic by the TC model
@@ -95,98 +97,50 @@ def _side_wall_time(c, nc, x, v, length, radius):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _wrap(k, nc, periodic, length):
-    """Neighbour cell index k along one axis: (index, image shift in m, valid)."""
-    if k < 0:
-        if periodic:
-            return k + nc, -length, True
-        return k, 0.0, False
-    if k >= nc:
-        if periodic:
-            return k - nc, length, True
-        return k, 0.0, False
-    return k, 0.0, True
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
+def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
             times, tree, ev_type, ev_partner, ev_pcount):
     """Find particle i's next event from time t (i must be at t) and queue it."""
     g = fp[F_G]
     radius = fp[F_RADIUS]
     diam2 = fp[F_DIAM] * fp[F_DIAM]
-    ncx, ncy, ncz = ip[I_NCX], ip[I_NCY], ip[I_NCZ]
-    px, py, pz = ip[I_PERIODIC_X] != 0, ip[I_PERIODIC_Y] != 0, ip[I_PERIODIC_Z] != 0
-    lx, ly, lz = fp[F_LX], fp[F_LY], fp[F_LZ]
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
     cx, cy, cz = cxyz[i, 0], cxyz[i, 1], cxyz[i, 2]
 
-    # ---- cell crossings (an edge cell next to a wall has no exit through the wall)
-    best, dirn = linear_cell_time(xi, vxi, cx * fp[F_CSX], (cx + 1) * fp[F_CSX])
-    btype, bpart = EV_CELL, 1 if dirn > 0 else 0
-    if not px and ((dirn < 0 and cx == 0) or (dirn > 0 and cx == ncx - 1)):
-        best = INF
-    s, dirn = linear_cell_time(yi, vyi, cy * fp[F_CSY], (cy + 1) * fp[F_CSY])
-    if not py and ((dirn < 0 and cy == 0) or (dirn > 0 and cy == ncy - 1)):
-        s = INF
-    if s < best:
-        best, bpart = s, 3 if dirn > 0 else 2
-    lo = fp[F_Z0] + cz * fp[F_CSZ]
-    if pz:
-        s, dirn = linear_cell_time(zi, vzi, lo, lo + fp[F_CSZ])
-        if s < best:
-            best, bpart = s, 5 if dirn > 0 else 4
-    else:
-        if cz < ncz - 1:
-            s = rise_time(lo + fp[F_CSZ] - zi, vzi, g)
-            if s < best:
-                best, bpart = s, 5
-        if cz > 0:
-            s = fall_time(zi - lo, vzi, g)
-            if s < best:
-                best, bpart = s, 4
+    # ---- leaving the skin: the list must be rebuilt before i can meet a grain not in it
+    best = skin_exit_time(xi - cen[i, 0], yi - cen[i, 1], zi - cen[i, 2], vxi, vyi, vzi, g,
+                          0.5 * fp[F_SKIN])
+    btype, bpart = EV_LIST, 0
 
     # ---- side walls (only reachable from an edge cell) and the lid (from the top cell)
-    if not px:
-        s, side = _side_wall_time(cx, ncx, xi, vxi, lx, radius)
+    if ip[I_PERIODIC_X] == 0:
+        s, side = _side_wall_time(cx, ip[I_NCX], xi, vxi, fp[F_LX], radius)
         if s < best:
             best, btype, bpart = s, EV_WALL, side
-    if not py:
-        s, side = _side_wall_time(cy, ncy, yi, vyi, ly, radius)
+    if ip[I_PERIODIC_Y] == 0:
+        s, side = _side_wall_time(cy, ip[I_NCY], yi, vyi, fp[F_LY], radius)
         if s < best:
             best, btype, bpart = s, EV_WALL, 2 + side
-    if ip[I_LID] != 0 and cz == ncz - 1:
-        s = lid_time(lz - radius - zi, vzi, g)
+    if ip[I_LID] != 0 and cz == ip[I_NCZ] - 1:
+        s = lid_time(fp[F_LZ] - radius - zi, vzi, g)
         if s < best:
             best, btype, bpart = s, EV_LID, 0
 
-    # ---- pairs in the 27 (or fewer, at walls) neighbouring cells
-    for oz in range(-1, 2):
-        jz, sz, ok = _wrap(cz + oz, ncz, pz, lz)
-        if not ok:
-            continue
-        for oy in range(-1, 2):
-            jy, sy, ok = _wrap(cy + oy, ncy, py, ly)
-            if not ok:
-                continue
-            for ox in range(-1, 2):
-                jx, sx, ok = _wrap(cx + ox, ncx, px, lx)
-                if not ok:
-                    continue
-                j = head[(jz * ncy + jy) * ncx + jx]
-                while j >= 0:
-                    dt = t - tloc[j]
-                    vzj = vel[j, 2] - g * dt
-                    # horizon INF: each candidate's root is then independent of ``best``,
-                    # so the CPU overlaps their square roots and divisions
-                    s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + sx),
-                                  yi - (pos[j, 1] + vel[j, 1] * dt + sy),
-                                  zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + sz),
-                                  vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
-                    if s < best and j != i:
-                        best, btype, bpart = s, EV_PAIR, j
-                    j = nxt[j]
+    # ---- pairs: the grains of i's neighbour list, each at its periodic image
+    for k in range(nnbr[i]):
+        entry = nbr[i, k]
+        j = entry >> CODE_BITS
+        code = entry & CODE_MASK
+        dt = t - tloc[j]
+        vzj = vel[j, 2] - g * dt
+        # horizon INF: each candidate's root is then independent of ``best``,
+        # so the CPU overlaps their square roots and divisions
+        s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + image[code, 0]),
+                      yi - (pos[j, 1] + vel[j, 1] * dt + image[code, 1]),
+                      zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + image[code, 2]),
+                      vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
+        if s < best:
+            best, btype, bpart = s, EV_PAIR, j
 
     # ---- the plate, last: its root finder stops at the best time found so far
     if ip[I_PLATE] != 0:
@@ -205,11 +159,11 @@ def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def predict_all(t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
+def predict_all(t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
                 times, tree, ev_type, ev_partner, ev_pcount):
     """Predict every particle's next event from the common time t (a fresh queue)."""
     for i in range(pos.shape[0]):
-        predict(i, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
+        predict(i, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
                 times, tree, ev_type, ev_partner, ev_pcount)
 
 
@@ -271,8 +225,9 @@ def sample_state(ts, g, pos, vel, omega, tloc, friction):
 # numba increfs/decrefs the arrays handed to the inlined helpers on every event (measured:
 # 15 % of the run time in NRT_incref/NRT_decref).
 @njit(cache=True, error_model="numpy", _nrt=False)
-def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell, cxyz,
-              head, nxt, prv, times, tree, ev_type, ev_partner, ev_pcount, counts, acc,
+def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, image, cell,
+              cxyz, head, nxt, prv, nbr, back, nnbr, times, tree, ev_type, ev_partner, ev_pcount,
+              counts, acc,
               t_stop, max_events, sample_t, out_z, out_vz, out_v2, out_w2, out_counts, out_acc,
               friction):
     """Process events up to t_stop (local clock, s) or max_events; record samples.
@@ -292,10 +247,8 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
     max_streak = ip[I_COLLAPSE_STREAK]
     rot = Q_INERTIA * radius * radius
     w0x = w0y = w0z = w1x = w1y = w1z = 0.0
-    ncx, ncy = ip[I_NCX], ip[I_NCY]
     px, py, pz = ip[I_PERIODIC_X] != 0, ip[I_PERIODIC_Y] != 0, ip[I_PERIODIC_Z] != 0
     lengths = (fp[F_LX], fp[F_LY], fp[F_LZ])
-    ncs = (ip[I_NCX], ip[I_NCY], ip[I_NCZ])
     n_samples = sample_t.shape[0]
     ks = 0
     n_events = 0
@@ -360,20 +313,9 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
                     collapsed = True
                     counts[C_COLLAPSE_I] = i
                     counts[C_COLLAPSE_J] = j
-        elif etype == EV_CELL:
-            code = ev_partner[i]
-            axis = code >> 1
-            c = cxyz[i, axis] + (1 if code & 1 else -1)
-            if c < 0:
-                c += ncs[axis]
-                pos[i, axis] += lengths[axis]
-            elif c >= ncs[axis]:
-                c -= ncs[axis]
-                pos[i, axis] -= lengths[axis]
-            cxyz[i, axis] = c
-            remove(head, nxt, prv, cell, i)
-            insert(head, nxt, prv, cell, i, (cxyz[i, 2] * ncy + cxyz[i, 1]) * ncx + cxyz[i, 0])
-            counts[EV_CELL] += 1
+        elif etype == EV_LIST:
+            relist(i, fp, ip, pos, vel, cen, image, cell, cxyz, head, nxt, prv, nbr, back, nnbr)
+            counts[EV_LIST] += 1
         elif etype == EV_RECHECK:
             counts[EV_RECHECK] += 1
         elif etype != EV_NONE:
@@ -417,7 +359,7 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cell,
         # one (inlined) prediction site: i, then the partner of a pair collision
         k = i
         while k >= 0:
-            predict(k, t, fp, ip, pos, vel, tloc, ncoll, cxyz, head, nxt,
+            predict(k, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
                     times, tree, ev_type, ev_partner, ev_pcount)
             k = second if k == i else -1
         if collapsed:

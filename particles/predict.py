@@ -1,4 +1,4 @@
-"""Event-time predictors: pair, side wall, lid, plate and cell crossing (PHYSICS.md §3).
+"""Event-time predictors: pair, side wall, lid, plate and leaving the skin (PHYSICS.md §3).
 
 Each function returns the time ``s >= 0`` (s) from "now" until the event, or ``inf`` if
 there is none. "Now" is the common time at which the given positions and velocities hold.
@@ -74,23 +74,6 @@ def rise_time(h, vz, g):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def fall_time(h, vz, g):
-    """Time until z comes down to a boundary h = z - z_b below it (falling root), g > 0.
-
-    Larger root of h + vz s - g s^2 / 2 = 0. A sphere already below the boundary
-    (round-off) and not coming back up to it leaves now (s = 0).
-    """
-    disc = vz * vz + 2.0 * g * h
-    if disc < 0.0:
-        return 0.0
-    if vz <= 0.0:
-        if h <= 0.0:
-            return 0.0
-        return 2.0 * h / (math.sqrt(disc) - vz)
-    return (vz + math.sqrt(disc)) / g
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def plate_gap(z, vz, s, t, g, a0, omega0, radius):
     """Gap f(s) = z + vz s - g s^2/2 - R - a0 sin(omega0 (t + s)) (m) and f'(s) (m/s)."""
     ph = omega0 * (t + s)
@@ -138,10 +121,40 @@ def plate_time(z, vz, t, horizon, g, a0, omega0, radius, curv, tol, maxit):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def linear_cell_time(x, vx, lo, hi):
-    """Time until a coordinate x moving at vx leaves [lo, hi]; direction -1, +1 (0: never)."""
-    if vx > 0.0:
-        return max(0.0, (hi - x) / vx), 1
-    if vx < 0.0:
-        return max(0.0, (lo - x) / vx), -1
-    return INF, 0
+def _line_exit_time(dx, dy, dz, vx, vy, vz, radius):
+    """Time until dr + v s leaves the ball |.| < radius around 0 (s; 0 if outside, inf if v = 0).
+
+    The positive root of v^2 s^2 + 2 b s + c = 0, b = dr.v, c = |dr|^2 - radius^2 < 0, in the
+    form without cancellation for either sign of b.
+    """
+    c = dx * dx + dy * dy + dz * dz - radius * radius
+    if c >= 0.0:
+        return 0.0
+    v2 = vx * vx + vy * vy + vz * vz
+    if v2 == 0.0:
+        return INF
+    b = dx * vx + dy * vy + dz * vz
+    q = math.sqrt(b * b - v2 * c)
+    return (q - b) / v2 if b < 0.0 else -c / (b + q)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def skin_exit_time(dx, dy, dz, vx, vy, vz, g, rho):
+    """A time s (s) before which the parabola dr + v s - (g s^2/2) z_hat stays in |.| < rho.
+
+    dr (m): position relative to the list centre; v (m/s); g (m/s^2); rho = skin/2 (m).
+    Exact for g = 0 (a straight line). Under gravity a lower bound of the first exit time
+    (conservative: the neighbour-list update then comes early, never late), from
+    |dr + v s - (g s^2/2) z_hat| <= |dr + v s| + g s^2/2 and the larger of two safe times:
+    the straight line's exit from the ball of radius rho - g s0^2/2, where s0 is its exit
+    from the ball of radius rho (valid while g s0^2/2 < rho - |dr|), and the smaller of the
+    line's exit from radius (rho + |dr|)/2 and the time g s^2/2 takes to reach (rho - |dr|)/2.
+    """
+    s0 = _line_exit_time(dx, dy, dz, vx, vy, vz, rho)
+    if g == 0.0 or s0 == 0.0:
+        return s0
+    room = rho - math.sqrt(dx * dx + dy * dy + dz * dz)
+    drop = 0.5 * g * s0 * s0
+    refined = _line_exit_time(dx, dy, dz, vx, vy, vz, rho - drop) if drop < room else 0.0
+    split = min(_line_exit_time(dx, dy, dz, vx, vy, vz, rho - 0.5 * room), math.sqrt(room / g))
+    return max(refined, split)

@@ -4,7 +4,8 @@ Samples at the scene's rate fs (absolute times n / fs, n = 0, 1, ...): ``z_cm`` 
 centre of mass height from all positions, m), ``plate_z`` = a0 sin(omega0 t) (m),
 ``kinetic_energy`` (translational plus rotational, J), ``momentum_z`` (total vertical
 momentum, N s), cumulative event counts (``collisions_pair``, ``collisions_wall``,
-``collisions_plate``, ``collisions_lid``, ``cell_crossings``, ``tc_elastic``) and the
+``collisions_plate``, ``collisions_lid``, ``list_updates`` — the engine's neighbour-list
+rebuilds, :mod:`particles.neighbours` — ``tc_elastic``) and the
 cumulative energy and momentum exchanged with the boundaries and in pair collisions since
 the run start, summed exactly over collisions (:data:`FLUX_SERIES`; J and N s):
 ``plate_energy_in`` (translational plus rotational energy given by the plate),
@@ -45,7 +46,7 @@ from particles.system import (F_A0, F_COLLAPSE_DT, F_OMEGA0, F_RADIUS, I_COLLAPS
 
 COUNT_SERIES = {"collisions_pair": el.EV_PAIR, "collisions_wall": el.EV_WALL,
                 "collisions_plate": el.EV_PLATE, "collisions_lid": el.EV_LID,
-                "cell_crossings": el.EV_CELL, "tc_elastic": el.C_TC_ELASTIC}
+                "list_updates": el.EV_LIST, "tc_elastic": el.C_TC_ELASTIC}
 #: run-file series (J or N s) from the per-unit-mass accumulators of the event loop
 FLUX_SERIES = {"plate_energy_in": el.A_PLATE_ENERGY, "wall_energy_loss": el.A_WALL_LOSS,
                "lid_energy_loss": el.A_LID_LOSS, "pair_energy_loss": el.A_PAIR_LOSS,

@@ -13,10 +13,13 @@ y = 0, width_y (or is periodic there), the plate at z0(t) = a0 sin(omega0 t) and
 lid at z = height; a periodic box is periodic in x, y, z with periods width_x, width_y,
 height and has no gravity.
 
-Cell grid: ``nc`` cells per direction, each at least one diameter wide, so that two spheres
-in contact are always in the same or in adjacent cells. In a column the z cells start at the
-plate's lowest position z = -a0; the lowest cell reaches down and the highest cell up
-without bound, so a grain thrown above the column top stays in the grid.
+Neighbour lists (Donev, Torquato & Stillinger, J. Comput. Phys. 202, 737 (2005)): each
+grain stays within skin / 2 of its list centre, so two grains in contact have centres closer
+than d + skin (:mod:`particles.neighbours`). Cell grid: ``nc`` cells per direction, each at
+least d + skin wide, so that two list centres in range are always in the same or in
+adjacent cells. In a column the z cells start at the plate's lowest position
+z = -a0; the lowest cell reaches down and the highest cell up without bound, so a grain
+thrown above the column top stays in the grid.
 """
 
 from __future__ import annotations
@@ -43,7 +46,8 @@ F_TC_PP = 13                       # TC time of particle-particle contacts (s)
 F_TC_PW = 14                       # TC time of particle-wall/plate contacts (s)
 F_PLATE_TOL = 15                   # plate gap accepted as contact (m)
 F_COLLAPSE_DT = 16                 # inter-collision time counted as "collapsing" (s)
-N_FP = 17
+F_SKIN = 17                        # neighbour-list skin (m): lists reach d + skin
+N_FP = 18
 
 # ---- indices into ip (int64)
 I_N = 0
@@ -62,17 +66,37 @@ PLATE_TOL_REL = 1e-11
 COLLAPSE_DT_REL = 1e-9
 COLLAPSE_STREAK = 2000
 PLATE_MAXIT = 64
+#: Neighbour-list skin in diameters (benchmarks/results/particles_reference.md, session 3).
+SKIN_REL = 0.6
+#: The smallest skin (in d) a narrow periodic direction may force (it needs 3 cells of d + skin).
+MIN_SKIN_REL = 0.01
+#: Neighbour-list entries are int32 ``j << 5 | image code`` (particles.neighbours).
+MAX_PARTICLES = 2**26
 
 
-def cells_along(length: float, diameter: float) -> int:
-    """Number of cells of width >= d (1 - 1e-12) across ``length``.
+def cells_along(length: float, width: float) -> int:
+    """Number of cells of at least ``width`` (1 - 1e-12) across ``length`` (m).
 
-    The relative slack of 1e-12 lets a width of exactly k diameters (the paper's 5 mm column
-    of 1 mm beads) hold k cells instead of k - 1; two spheres in contact can then lie two
-    cells apart only if their line of centres is within ~1e-6 rad of an axis while they
-    straddle a cell boundary to ~1e-12 d, which does not happen in practice.
+    The relative slack of 1e-12 lets a length of exactly k widths hold k cells instead of
+    k - 1; two list centres in range can then lie two cells apart only if their line is
+    within ~1e-6 rad of an axis while they straddle a cell boundary to ~1e-12 of a width,
+    which does not happen in practice.
     """
-    return max(1, int(math.floor(length / diameter * (1.0 + 1e-12))))
+    return max(1, int(math.floor(length / width * (1.0 + 1e-12))))
+
+
+def skin_for(d: float, periodic_lengths, skin_rel: float = SKIN_REL) -> float:
+    """The neighbour-list skin (m): skin_rel d, less where a periodic length L (m) needs it
+    so that L holds three cells of d + skin (the minimum image of a list entry is unique)."""
+    return min([skin_rel * d] + [length / 3.0 - d for length in periodic_lengths])
+
+
+def list_capacity(d: float, skin: float) -> int:
+    """Most entries a neighbour list can hold. A grain j in i's list is within d + 1.5 skin of
+    i's list centre (centres closer than d + skin, j within skin/2 of its own); grains do not
+    overlap, so balls of diameter d around i and its neighbours fit into the ball of radius
+    1.5 (d + skin) around that centre: at most 27 (1 + skin/d)^3 of them, i included."""
+    return int(27.0 * (1.0 + skin / d) ** 3) - 1
 
 
 @dataclass(frozen=True)
@@ -102,24 +126,38 @@ class System:
         return int(self.ip[I_NCX]), int(self.ip[I_NCY]), int(self.ip[I_NCZ])
 
     @property
+    def list_capacity(self) -> int:
+        return list_capacity(float(self.fp[F_DIAM]), float(self.fp[F_SKIN]))
+
+    @property
     def volume(self) -> float:
         lx, ly, lz = self.lengths
         return lx * ly * lz
 
 
-def system_from_scene(scene) -> System:
-    """Compile a :class:`lfo.scene.Scene` into a :class:`System`."""
+def system_from_scene(scene, skin_rel: float = SKIN_REL) -> System:
+    """Compile a :class:`lfo.scene.Scene` into a :class:`System` (neighbour-list skin
+    ``skin_rel`` d, 0 < skin_rel <= 1; the default is the measured optimum)."""
+    if not 0.0 < skin_rel <= 1.0:
+        raise SceneError(f"neighbour-list skin = {skin_rel!r} diameters; allowed: 0 < skin <= 1")
+    if scene.n_particles >= MAX_PARTICLES:
+        raise SceneError(f"{scene.n_particles} grains; the particle engine allows fewer than "
+                         f"{MAX_PARTICLES} (neighbour-list entries are 32-bit)")
     c, dr = scene.container, scene.driving
     d = scene.grains.diameter
     box = c.kind == "periodic-box"
     periodic_xy = box or c.lateral == "periodic"
+    factor = 3.0 * (1.0 + MIN_SKIN_REL)
+    least = factor * d
     for key, width in (("width_x", c.width_x), ("width_y", c.width_y)):
-        if periodic_xy and width < 3.0 * d:
+        if periodic_xy and width < least:
             raise SceneError(f"container.{key} = {width!r} m with periodic sides; the particle "
-                             f"engine needs width >= 3 * diameter = {3 * d!r} m")
-    if box and c.height < 3.0 * d:
+                             f"engine needs width >= {factor:g} * diameter = {least!r} m")
+    if box and c.height < least:
         raise SceneError(f"container.height = {c.height!r} m in a periodic box; the particle "
-                         f"engine needs height >= 3 * diameter = {3 * d!r} m")
+                         f"engine needs height >= {factor:g} * diameter = {least!r} m")
+    periodic_lengths = [c.width_x, c.width_y] * periodic_xy + [c.height] * box
+    skin = skin_for(d, periodic_lengths, skin_rel)
     a0 = 0.0 if box else dr.amplitude
     omega0 = 0.0 if box else scene.omega0
     g = 0.0 if box else dr.gravity
@@ -133,15 +171,16 @@ def system_from_scene(scene) -> System:
     ip[I_N] = scene.n_particles
     ip[I_PERIODIC_X] = ip[I_PERIODIC_Y] = int(periodic_xy)
     ip[I_PERIODIC_Z] = int(box)
-    ip[I_NCX] = cells_along(c.width_x, d)
-    ip[I_NCY] = cells_along(c.width_y, d)
+    fp[F_SKIN] = skin
+    ip[I_NCX] = cells_along(c.width_x, d + skin)
+    ip[I_NCY] = cells_along(c.width_y, d + skin)
     if box:
         fp[F_Z0] = 0.0
-        ip[I_NCZ] = cells_along(c.height, d)
+        ip[I_NCZ] = cells_along(c.height, d + skin)
         fp[F_CSZ] = c.height / ip[I_NCZ]
     else:
         fp[F_Z0] = -a0
-        ip[I_NCZ] = cells_along(c.height + a0, d)
+        ip[I_NCZ] = cells_along(c.height + a0, d + skin)
         fp[F_CSZ] = (c.height + a0) / ip[I_NCZ]
     fp[F_CSX] = c.width_x / ip[I_NCX]
     fp[F_CSY] = c.width_y / ip[I_NCY]

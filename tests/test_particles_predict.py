@@ -120,7 +120,7 @@ def test_pair_overlapping_states_follow_bannerman():
     assert pr.pair_time(0.999e-3, 0, 0, 1.0, 0, 0, d * d, np.inf) == math.inf  # receding
 
 
-def test_lid_and_cell_times_solve_their_parabolas():
+def test_lid_and_rise_times_solve_their_parabolas():
     g = G
     # lid: gap - vz s + g s^2/2 = 0, first root
     gap, vz = 0.01, 1.0
@@ -128,14 +128,46 @@ def test_lid_and_cell_times_solve_their_parabolas():
     assert gap - vz * s + 0.5 * g * s * s == pytest.approx(0.0, abs=1e-15)
     assert s < vz / g                          # on the way up
     assert pr.lid_time(0.1, 1.0, g) == math.inf   # apex 51 mm below
-    # falling root of h + vz s - g s^2/2 = 0
-    for h, vz in [(0.003, 0.5), (0.003, -0.5), (0.0, 0.2)]:
-        s = pr.fall_time(h, vz, g)
-        assert h + vz * s - 0.5 * g * s * s == pytest.approx(0.0, abs=1e-15)
-        assert vz - g * s <= 0
-    assert pr.fall_time(-1e-15, -0.1, g) == 0.0      # below by round-off, falling: now
     s = pr.rise_time(0.002, 0.5, g)
     assert 0.002 - 0.5 * s + 0.5 * g * s * s == pytest.approx(0.0, abs=1e-15)
+
+
+def _first_exit_by_scan(dr, v, g, rho, steps=4000):
+    """First s with |dr + v s - g s^2/2 z| >= rho: a fine scan, then bisection."""
+    def path(s):
+        return np.linalg.norm(dr + np.outer(s, v) - np.outer(0.5 * g * s**2, [0, 0, 1]), axis=-1)
+
+    horizon = 1e-6
+    while path(np.array([horizon]))[0] < rho and horizon < 1e3:
+        horizon *= 2
+    s = np.linspace(0.0, horizon, steps)
+    k = int(np.argmax(path(s) >= rho))
+    lo, hi = s[k - 1], s[k]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if path(np.array([mid]))[0] < rho else (lo, mid)
+    return hi
+
+
+def test_skin_exit_time_is_never_after_the_first_exit():
+    """The list-update time: exact without gravity; under gravity never after the grain
+    first leaves the skin ball (a scan of the parabola), and close to it when the motion is
+    nearly straight."""
+    rng = np.random.default_rng(17)
+    rho = 0.2e-3
+    ratios = []
+    for _ in range(300):
+        u = rng.normal(size=3)
+        dr = u / np.linalg.norm(u) * rho * rng.uniform(0, 0.99)
+        v = rng.normal(size=3) * 10 ** rng.uniform(-3, 0.5)
+        exact0 = _first_exit_by_scan(dr, v, 0.0, rho)
+        assert pr.skin_exit_time(*dr, *v, 0.0, rho) == pytest.approx(exact0, rel=1e-9)
+        s = pr.skin_exit_time(*dr, *v, G, rho)
+        exact = _first_exit_by_scan(dr, v, G, rho)
+        assert 0.0 < s <= exact * (1 + 1e-12)
+        ratios.append(s / exact)
+    # most states move nearly straight over the skin (v^2 >> g rho): then nearly exact
+    assert np.median(ratios) > 0.9
 
 
 def test_tournament_tree_always_yields_the_earliest_time():

@@ -1,19 +1,27 @@
-"""Work-precision of the time-dependent continuum: error of z_CM(t) against wall time.
+"""Work-precision of the time-dependent continuum: error of z_CM(t) and of f_LFO against wall time.
 
-Scene: the default scene with e = e_w = 0.98 (the continuum's steady state at e = 0.93 is not
-found yet), flux wall, started from its steady state with a 5 % density perturbation, 0.5 s
-of relaxation sampled at 500 Hz. Error: max |z_CM(t) − z_ref(t)| over the samples, with the
-reference BDF at rtol = 1e-10 on the same grid (time-integration error), and separately the
-difference between grids (space). Integrators: solve_ivp BDF and Radau with the operator's
-Jacobian sparsity (one call per run, t_eval at the samples), the fixed-step linearly
-implicit θ-method of hydro.dynamics (also θ = 0.6 with the Jacobian reused over 8 steps, the
-setting of the main job's noise-driven run), and explicit RK45 (capped in wall time: stiffness).
+Two scenes, each started from its steady state with a 5 % density perturbation and sampled at
+500 Hz:
+
+- "default": the default scene under the main job's model (ε_eff(T), kinetic plate) on the
+  column of the main job's noise run (cut at 2.7 z_CM ≈ 30 mm, lfo.routes.noise_run_grid) with
+  ``--refine`` uniform grids (its 100 cells, then 2× and 4× finer), ``--duration`` s (default 1)
+  of the LFO's ring-down. Errors: max |z_CM(t) − z_ref(t)| against BDF at rtol = 1e-10 on the same
+  grid (the integrator's error) and on the finest grid (integrator + grid), and |f − f_ref| of
+  the ring-down frequency fitted to z_CM(t) (c + B e^{−rt} + A e^{−σt} cos(ωt + ψ) on
+  t ≥ 0.1 s), f_ref the same fit on the finest grid's reference. Integrators: solve_ivp BDF and
+  Radau with the operator's Jacobian sparsity, the fixed-step linearly implicit θ-method of
+  hydro.dynamics (θ = 0.6 with the Jacobian reused over 8 steps is the main job's noise run),
+  explicit RK45 on the coarsest grid (capped: the dense plug's sound speed makes it stiff).
+- "mild": what an explicit method can do — F = 2 layers (a dilute gas, no plug) in a 30 mm
+  column, e = e_w = 0.98, a thermal wall, 30 equal cells, 0.5 s; here also py-pde's adaptive
+  Runge–Kutta solver on the same semi-discrete equations (the FV right-hand side wrapped as a
+  py-pde PDE on the state vector). Error against BDF at rtol = 1e-10.
 
     OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/hydro_work_precision.py [--repeats 3]
 
 Prints a table (median wall time over repeats, machine, command) and writes
-benchmarks/results/hydro_work_precision.png. py-pde's explicit solver was not run: it is an
-explicit method like RK45 on the same stiff system (DESIGN.md), which RK45 already measures.
+benchmarks/results/hydro_work_precision.png.
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ import os
 import platform
 import sys
 import time
+import warnings
 
 import matplotlib
 
@@ -30,32 +39,46 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
+from scipy.optimize import curve_fit  # noqa: E402
 
 from hydro.dynamics import LinearlyImplicitStepper  # noqa: E402
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
+from hydro.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
+from hydro.simulate import continuum_scene  # noqa: E402
+from lfo.routes import NOISE_RUN, main_job_model, noise_run_grid  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
+from linear_stability.modes import continuum_modes  # noqa: E402
 
-DURATION, FS = 0.5, 500.0
-MODEL = ContinuumModel(restitution=0.98, wall_restitution=0.98)
+FS = 500.0
+FIT_FROM = 0.1
+"""s; the ring-down fit starts here (the fast modes have decayed)."""
+MILD_SCENE = {"grains.layers": 2.0, "container.height": 0.03}
+MILD_MODEL = ContinuumModel(restitution=0.98, wall_restitution=0.98, bottom="thermal")
+MILD_CELLS, MILD_DURATION = 30, 0.5
+RK45_CAP = 120.0
+"""s of wall time before an explicit run is stopped."""
 
 
 class _Timeout(Exception):
     pass
 
 
-def start(cells):
-    scene = Scene.default()
-    st = steady(scene, MODEL, grid=Grid.stretched(scene.container.height, cells, 20.0))
+def perturbed(st):
+    """(operator, state): ``st`` with its density perturbed by 5 % sin(π z / H), mass kept."""
     op = st.operator
-    y = op.state(st.n * (1 + 0.05 * np.sin(np.pi * op.grid.centres / scene.container.height)), st.T)
+    height = op.grid.height
+    y = op.state(st.n * (1 + 0.05 * np.sin(np.pi * op.grid.centres / height)), st.T)
     y[op.n_slice] *= op.mass_per_area / op.mass(y)
     return op, y
 
 
-def run_ivp(op, y0, method, rtol, cap=120.0):
-    times = np.arange(1, int(DURATION * FS) + 1) / FS
+def sample_times(duration):
+    return np.arange(1, int(round(duration * FS)) + 1) / FS
+
+
+def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP):
     deadline = time.perf_counter() + cap
 
     def rhs(t, y):
@@ -64,33 +87,67 @@ def run_ivp(op, y0, method, rtol, cap=120.0):
         return op.rhs(t, y)
 
     kwargs = {} if method == "RK45" else {"jac_sparsity": op.jac_sparsity()}
-    sol = solve_ivp(rhs, (0, DURATION), y0, method=method, t_eval=times, rtol=rtol,
+    sol = solve_ivp(rhs, (0, duration), y0, method=method, t_eval=sample_times(duration), rtol=rtol,
                     atol=rtol * 1e-3 * op.state_scale(y0), **kwargs)
     return np.array([op.z_cm(s) for s in sol.y.T])
 
 
-def run_ivp_restarting(op, y0, rtol):
-    """BDF restarted at every output sample (what a per-sample driver does): the restart cost."""
-    y, z = y0.copy(), []
-    atol = rtol * 1e-3 * op.state_scale(y0)
-    for k in range(int(DURATION * FS)):
-        sol = solve_ivp(op.rhs, (k / FS, (k + 1) / FS), y, method="BDF", jac_sparsity=op.jac_sparsity(),
-                        rtol=rtol, atol=atol)
-        y = sol.y[:, -1]
-        z.append(op.z_cm(y))
-    return np.array(z)
-
-
-def run_theta(op, y0, dt, theta, refresh=1):
+def run_theta(op, y0, duration, dt, theta, refresh=1):
+    """The θ-method as hydro.simulate runs it: steps that would leave n or E ≤ 0 (or the linear
+    solve singular) are redone in halves (hydro.positive_steps)."""
     stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), op.state_scale(y0), theta=theta,
                                       colours=op._fd.colours, linear_rows=np.arange(op.n_cells), refresh=refresh)
+    steps = PositiveSteps(op, stepper, vacuum_grains=NOISE_RUN["vacuum_grains"])
     per = int(round(1.0 / (FS * dt)))
     h, y, z = 1.0 / (FS * per), y0.copy(), []
-    for k in range(int(DURATION * FS)):
+    for k in range(sample_times(duration).size):
         for s in range(per):
-            y = stepper.step((k + s / per) / FS, y, h)
+            y = steps.advance((k + s / per) / FS, y, h)
         z.append(op.z_cm(y))
     return np.array(z)
+
+
+def run_pypde(op, y0, duration, tolerance, cap=RK45_CAP):
+    """py-pde's adaptive Runge–Kutta on dy/dt = f(t, y) (the state vector as a field on a 1-D grid)."""
+    import pde
+    from pde.solvers import RungeKuttaSolver
+    from pde.trackers import CallbackTracker
+    from pde.trackers.interrupts import FixedInterrupts
+
+    deadline = time.perf_counter() + cap
+    z = []
+
+    class SemiDiscrete(pde.PDEBase):
+        def evolution_rate(self, state, t=0.0):
+            if time.perf_counter() > deadline:
+                raise _Timeout(t)
+            rate = state.copy()
+            rate.data[:] = op.rhs(t, state.data)
+            return rate
+
+    field = pde.ScalarField(pde.CartesianGrid([[0.0, 1.0]], y0.size), y0.copy())
+    tracker = CallbackTracker(lambda state, t: z.append(op.z_cm(state.data)),
+                              interrupts=FixedInterrupts(sample_times(duration)))
+    solver = RungeKuttaSolver(SemiDiscrete(), adaptive=True, tolerance=tolerance, backend="numpy")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pde.Controller(solver, t_range=duration, tracker=tracker).run(field, dt=1e-7)
+    return np.array(z[-sample_times(duration).size:])
+
+
+def ring_down_frequency(z, guess_hz):
+    """f (Hz) of c + B e^{−rt} + A e^{−σt} cos(2π f t + ψ) fitted to z(t) on t ≥ FIT_FROM."""
+    t = sample_times(z.size / FS)
+    keep = t >= FIT_FROM
+    t, z = t[keep], z[keep]
+
+    def model(t, c, b, r, a, sigma, f, psi):
+        return c + b * np.exp(-r * t) + a * np.exp(-sigma * t) * np.cos(2 * np.pi * f * t + psi)
+
+    span = np.ptp(z)
+    p0 = (z[-1], 0.1 * span, 3.0, 0.5 * span, 4.0, guess_hz, 0.0)
+    params, _ = curve_fit(model, t, z, p0=p0, maxfev=20000)
+    return abs(params[5])
 
 
 def timed(func, repeats):
@@ -105,42 +162,87 @@ def timed(func, repeats):
     return z, float(np.median(walls)), ""
 
 
+def default_cases(op, y0, duration, explicit):
+    cases = [(f"BDF rtol={r:g}", lambda r=r: run_ivp(op, y0, duration, "BDF", r)) for r in (1e-3, 1e-4, 1e-6, 1e-8)]
+    cases += [(f"Radau rtol={r:g}", lambda r=r: run_ivp(op, y0, duration, "Radau", r)) for r in (1e-4, 1e-6)]
+    cases += [(f"theta=1 dt={dt:g}", lambda dt=dt: run_theta(op, y0, duration, dt, 1.0)) for dt in (2e-3, 5e-4)]
+    cases += [(f"theta=0.5 dt={dt:g}", lambda dt=dt: run_theta(op, y0, duration, dt, 0.5)) for dt in (2e-3, 5e-4)]
+    cases += [(f"theta=0.6 dt={dt:g} refresh=8", lambda dt=dt: run_theta(op, y0, duration, dt, 0.6, 8))
+              for dt in (2e-3, 5e-4)]
+    if explicit:
+        cases += [("RK45 rtol=1e-6", lambda: run_ivp(op, y0, duration, "RK45", 1e-6))]
+    return cases
+
+
+def mild_cases(op, y0):
+    d = MILD_DURATION
+    cases = [(f"BDF rtol={r:g}", lambda r=r: run_ivp(op, y0, d, "BDF", r)) for r in (1e-4, 1e-6)]
+    cases += [(f"theta=0.5 dt={dt:g}", lambda dt=dt: run_theta(op, y0, d, dt, 0.5)) for dt in (2e-3, 5e-4)]
+    cases += [(f"RK45 rtol={r:g}", lambda r=r: run_ivp(op, y0, d, "RK45", r)) for r in (1e-4, 1e-6)]
+    cases += [(f"py-pde RK adaptive tol={r:g}", lambda r=r: run_pypde(op, y0, d, r)) for r in (1e-4, 1e-6)]
+    return cases
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--cells", type=int, nargs="+", default=[100])
+    parser.add_argument("--refine", type=int, nargs="+", default=[1, 2, 4],
+                        help="grid refinements of the noise run's grid")
+    parser.add_argument("--duration", type=float, default=1.0, help="s of the default scene's ring-down")
     args = parser.parse_args()
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"python {platform.python_version()}; load avg {os.getloadavg()[0]:.1f}")
     print("command: " + " ".join(["OMP_NUM_THREADS=1", sys.executable] + sys.argv))
+    base, model = Scene.default(), main_job_model()
+    height, coarse = noise_run_grid(base, steady(base, model).z_cm)
+    scene = continuum_scene(base, height)
+    cells = sorted(coarse * r for r in args.refine)
+    states = {n: steady(scene, model, grid=Grid.uniform(height, n)) for n in cells}
+    finest = perturbed(states[cells[-1]])
+    guess = continuum_modes(scene, model, steady=states[cells[-1]]).lfo.frequency
+    z_fine = run_ivp(*finest, args.duration, "BDF", 1e-10, cap=1e9)
+    f_ref = ring_down_frequency(z_fine, guess)
+    print(f"default scene: finest-grid reference f = {f_ref:.5f} Hz (eigenmode {guess:.5f} Hz)")
     rows = []
-    for cells in args.cells:
-        op, y0 = start(cells)
-        run_ivp(op, y0, "BDF", 1e-4)          # compile numba
-        z_ref = run_ivp(op, y0, "BDF", 1e-10, cap=1e9)
-        cases = [(f"BDF rtol={r:g}", lambda r=r: run_ivp(op, y0, "BDF", r)) for r in (1e-3, 1e-4, 1e-6, 1e-8)]
-        cases += [("BDF rtol=1e-06 restarted/sample", lambda: run_ivp_restarting(op, y0, 1e-6))]
-        cases += [(f"Radau rtol={r:g}", lambda r=r: run_ivp(op, y0, "Radau", r)) for r in (1e-4, 1e-6)]
-        cases += [(f"theta=1 dt={dt:g}", lambda dt=dt: run_theta(op, y0, dt, 1.0)) for dt in (2e-3, 5e-4)]
-        cases += [(f"theta=0.5 dt={dt:g}", lambda dt=dt: run_theta(op, y0, dt, 0.5)) for dt in (2e-3, 5e-4)]
-        cases += [(f"theta=0.6 dt={dt:g} refresh=8", lambda dt=dt: run_theta(op, y0, dt, 0.6, 8)) for dt in (2e-3, 5e-4)]
-        cases += [("RK45 rtol=1e-6", lambda: run_ivp(op, y0, "RK45", 1e-6, cap=120.0))]
-        for name, func in cases:
-            reps = 1 if name.startswith("RK45") or "restarted" in name else args.repeats
-            z, wall, note = timed(func, reps)
-            err = np.max(np.abs(z - z_ref)) if z is not None else np.nan
-            rows.append((cells, name, wall, err, note))
-            print(f"{cells:5d}  {name:32s}  wall {wall:8.2f} s  max|dz_cm| {err:9.2e} m  {note}", flush=True)
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for cells, name, wall, err, note in rows:
-        if np.isfinite(err):
-            ax.loglog(wall, max(err, 1e-16), "o")
-            ax.annotate(name, (wall, max(err, 1e-16)), fontsize=6)
-    ax.set_xlabel("wall time (s), median")
-    ax.set_ylabel("max |z_CM - z_ref| (m)")
-    ax.set_title(f"continuum, {DURATION} s relaxation, {args.cells} cells")
+    for n in cells:
+        op, y0 = perturbed(states[n])
+        run_ivp(op, y0, 0.01, "BDF", 1e-4)                      # compile numba
+        z_ref = z_fine if n == cells[-1] else run_ivp(op, y0, args.duration, "BDF", 1e-10, cap=1e9)
+        for name, func in default_cases(op, y0, args.duration, explicit=n == cells[0]):
+            z, wall, note = timed(func, 1 if name.startswith("RK45") else args.repeats)
+            if z is None:
+                row = ("default", n, name, wall, np.nan, np.nan, np.nan, note)
+            else:
+                f = ring_down_frequency(z, guess)
+                row = ("default", n, name, wall, np.max(np.abs(z - z_ref)), np.max(np.abs(z - z_fine)),
+                       abs(f - f_ref), note)
+            rows.append(row)
+            print(f"default {n:5d}  {name:28s}  wall {wall:8.2f} s  time err {row[4]:9.2e} m  total err {row[5]:9.2e} m"
+                  f"  |df| {row[6]:9.2e} Hz  {note}", flush=True)
+    mild = steady(base.with_values(MILD_SCENE), MILD_MODEL, grid=Grid.uniform(MILD_SCENE["container.height"], MILD_CELLS))
+    op, y0 = perturbed(mild)
+    z_ref = run_ivp(op, y0, MILD_DURATION, "BDF", 1e-10, cap=1e9)
+    for name, func in mild_cases(op, y0):
+        z, wall, note = timed(func, 1 if ("RK45" in name or "py-pde" in name) else args.repeats)
+        err = np.max(np.abs(z - z_ref)) if z is not None else np.nan
+        rows.append(("mild", MILD_CELLS, name, wall, err, np.nan, np.nan, note))
+        print(f"mild    {MILD_CELLS:5d}  {name:28s}  wall {wall:8.2f} s  time err {err:9.2e} m  {note}", flush=True)
+    plot(rows, os.path.join(os.path.dirname(__file__), "results", "hydro_work_precision.png"))
+
+
+def plot(rows, out):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    for ax, (scene, column, label) in zip(axes, (("default", 5, "max |z_CM − z_ref,finest| (m)"),
+                                                 ("default", 6, "|f_LFO − f_ref| (Hz)"),
+                                                 ("mild", 4, "max |z_CM − z_ref| (m)"))):
+        for row in rows:
+            if row[0] == scene and np.isfinite(row[column]):
+                ax.loglog(row[3], max(row[column], 1e-16), "o")
+                ax.annotate(f"{row[2]} ({row[1]})", (row[3], max(row[column], 1e-16)), fontsize=5)
+        ax.set_xlabel("wall time (s), median")
+        ax.set_ylabel(label)
+        ax.set_title(f"{scene} scene")
     fig.tight_layout()
-    out = os.path.join(os.path.dirname(__file__), "results", "hydro_work_precision.png")
     fig.savefig(out, dpi=120)
     print(f"wrote {out}")
 

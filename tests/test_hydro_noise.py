@@ -98,7 +98,7 @@ def test_stationary_variance_against_lyapunov(theta, h):
 
 
 def test_colouring_separates_columns_sharing_a_row():
-    pattern = sp.diags([1, 1, 1], [-1, 0, 1], shape=(9, 9))
+    pattern = sp.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(9, 9))
     colour = colour_columns(pattern)
     assert colour.max() + 1 == 3
     dense = pattern.toarray().astype(bool)

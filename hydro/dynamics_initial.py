@@ -6,7 +6,8 @@
   (PHYSICS.md §4 at rest), marched upward from the plate, with n at the plate fixed by
   ∫ n dz = N/(Lx Ly). For e = 1 and no losses it is the equilibrium state; otherwise a start.
 - :func:`initial_state`: the steady state (:func:`hydro.steady.steady`) of the scene under the
-  model with the plate motion switched off, or the isothermal column when there is none.
+  model with the plate motion switched off (:func:`fixed_wall_model`), or the isothermal
+  column when there is none.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def initial_state(op: FVOperator) -> tuple[np.ndarray, str]:
     """(state, description): the scene's initial temperature if set, else the steady state.
 
     ``scene.run.initial_temperature`` > 0 gives the isothermal column at that T. Otherwise the
-    steady state of the model without plate motion on the same grid; if there is none
+    steady state of :func:`fixed_wall_model` on the same grid; if there is none
     (SolverError), the isothermal column at T = m (a0 ω0)², the naive plate temperature.
     """
     from hydro.steady import steady
@@ -75,10 +76,24 @@ def initial_state(op: FVOperator) -> tuple[np.ndarray, str]:
     if scene.run.initial_temperature > 0.0:
         T = scene.run.initial_temperature
         return isothermal_column(op, T), f"isothermal column at run.initial_temperature = {T:.4g} J"
-    model = dataclasses.replace(op.model, plate_motion=False)
+    model = fixed_wall_model(op.model)
     try:
         state = steady(scene, model, grid=op.grid)
-        return state.state.copy(), "steady state of the model without plate motion"
+        return state.state.copy(), f"steady state of the fixed-wall model (bottom = {model.bottom!r}, no plate motion)"
     except SolverError as exc:
         T = scene.mass * (scene.driving.amplitude * scene.omega0) ** 2
         return isothermal_column(op, T), f"isothermal column at T = m (a0 w0)^2 = {T:.4g} J (no steady state: {exc})"
+
+
+def fixed_wall_model(model):
+    """The model with the plate motion switched off: the steady counterpart of a time-resolved run.
+
+    The time-resolved plate (``plate_motion``) with an ``"inelastic"`` bottom gets its energy only
+    through the oscillating gravity; without the motion that wall feeds nothing and there is no
+    steady state. Its fixed-wall counterpart is the cycle-averaged input of the same plate at
+    finite speed, ``bottom = "kinetic"`` (:mod:`hydro.plate_input`, the a0 -> 0 limit at fixed a0 f0).
+    Any other bottom is kept.
+    """
+    if model.plate_motion and model.bottom == "inelastic":
+        return dataclasses.replace(model, plate_motion=False, bottom="kinetic")
+    return dataclasses.replace(model, plate_motion=False)

@@ -39,6 +39,12 @@ Integrators
   that many steps; ``heat_noise=False`` keeps only the stochastic stresses (and the plate's
   shot noise) of :mod:`hydro.noise`.
 
+Start-up of the time-resolved plate: ``ramp_periods`` > 0 (with ``model.plate_motion``) lets the
+plate's acceleration grow linearly from 0 to a0 ω0² over that many drive periods (a function of
+the absolute time, so a resumed run ramps alike); ``plate_z`` and z_CM,lab then use the ramped
+amplitude. Started from the fixed-wall steady state at full stroke, the default scene throws its
+gas against the top wall in the first strokes and loses positivity there (hydro.plate_frame).
+
 Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
 ``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
 ``stats/`` holds the integrator's cost: nfev/njev/nlu (solve_ivp) or steps, rejected steps,
@@ -67,6 +73,7 @@ from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.noise import LandauLifshitzNoise
+from hydro.plate_frame import PlateRamp
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.errors import RunFileError, SceneError, SolverError
 from lfo.runfile import RunFile, RunFileWriter, part_path
@@ -98,6 +105,7 @@ class Settings:
     refresh: int = 1              # theta route: Jacobian every `refresh` steps (hydro.dynamics)
     max_halvings: int = DEFAULT_MAX_HALVINGS   # theta route: bisection of rejected steps
     vacuum_grains: float = DEFAULT_VACUUM_GRAINS   # theta route: near-vacuum repair (hydro.positive_steps)
+    ramp_periods: float = 0.0     # plate_motion: the plate's acceleration ramped up over this many drive periods
 
     def check(self) -> None:
         if self.method not in METHODS:
@@ -115,6 +123,8 @@ class Settings:
             raise SceneError(f"column_height = {self.column_height!r} m is not allowed; use > 0 (or 0: the container's)")
         if not self.stretch >= 1.0:
             raise SceneError(f"stretch = {self.stretch!r} is not allowed; use >= 1")
+        if not self.ramp_periods >= 0.0:
+            raise SceneError(f"ramp_periods = {self.ramp_periods!r} is not allowed; use >= 0")
         if int(self.max_halvings) != self.max_halvings or self.max_halvings < 0:
             raise SceneError(f"max_halvings = {self.max_halvings!r} is not allowed; use an integer >= 0")
 
@@ -126,7 +136,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
              checkpoint_interval: float = 1.0, snapshot_interval: float = 0.02,
              refresh: int = 1, max_halvings: int = DEFAULT_MAX_HALVINGS,
              vacuum_grains: float = DEFAULT_VACUUM_GRAINS, heat_noise: bool = True,
-             column_height: float = 0.0, stretch: float = GRID_STRETCH,
+             column_height: float = 0.0, stretch: float = GRID_STRETCH, ramp_periods: float = 0.0,
              resume: bool = False, overwrite: bool = False, progress: bool = True,
              max_wall_time: float | None = None, initial: np.ndarray | None = None) -> Path:
     """Integrate the continuum of ``scene`` to ``duration`` s (default scene.run.duration); write ``out``.
@@ -153,7 +163,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
                             checkpoint_interval=checkpoint_interval, snapshot_interval=snapshot_interval,
                             seed=scene.run.seed, refresh=refresh, max_halvings=max_halvings,
                             vacuum_grains=vacuum_grains, heat_noise=heat_noise, column_height=column_height,
-                            stretch=stretch)
+                            stretch=stretch, ramp_periods=ramp_periods)
         settings.check()
         op = _operator(scene, model, settings)
         if initial is not None:
@@ -237,6 +247,7 @@ class _Run:
         self.fs = scene.run.sample_rate
         self.a0, self.omega = scene.driving.amplitude, scene.omega0
         self.plate_in_frame = model.plate_motion
+        self.ramp = integrator.ramp
         self.snapshot_every = max(1, int(round(settings.snapshot_interval * self.fs)))
 
     def advance(self, t: float, y: np.ndarray, progress: bool) -> None:
@@ -259,7 +270,7 @@ class _Run:
     def _write(self, k, times, states, y_end):
         op = self.op
         z_frame = np.array([op.z_cm(s) for s in states])
-        plate = self.a0 * np.sin(self.omega * times)
+        plate = self.a0 * np.array([self.ramp.factor(t) for t in times]) * np.sin(self.omega * times)
         z_lab = z_frame + plate if self.plate_in_frame else z_frame
         snap = np.flatnonzero(k % self.snapshot_every == 0)
         if snap.size:
@@ -308,6 +319,7 @@ class _SolveIvp:
 
     def __init__(self, op, settings: Settings, y0, scale):
         self.op, self.settings, self.scale = op, settings, scale
+        self.ramp = _ramp(op, settings)
         self.atol = settings.atol_scale * scale
         self.sparsity = op.jac_sparsity()
         self.check = _Positivity(op)
@@ -317,6 +329,7 @@ class _SolveIvp:
     def _rhs(self, t, y):
         """op.rhs, remembering the first trial state at which it is not finite (for the message)."""
         _check_deadline(self.deadline, t)
+        self.ramp.apply(t)
         f = self.op.rhs(t, y)
         if self.first_invalid is None and not np.all(np.isfinite(f)):
             self.first_invalid = f"at t = {t:.6g} s the integrator tried a state with {self.check.problem(y)}"
@@ -361,6 +374,7 @@ class _FixedStep:
 
     def __init__(self, op, settings: Settings, rng, y0, scale):
         self.op, self.settings, self.rng, self.scale = op, settings, rng, scale
+        self.ramp = _ramp(op, settings)
         fs = op.scene.run.sample_rate
         dt = settings.dt if settings.dt > 0.0 else _default_step(op)
         self.substeps = max(1, int(math.ceil((1.0 / fs) / dt - 1e-9)))
@@ -383,6 +397,7 @@ class _FixedStep:
             for s in range(self.substeps):
                 t = (k0 + j + s / self.substeps) / fs
                 _check_deadline(self.deadline, t)
+                self.ramp.apply(t)
                 y = self.steps.advance(t, y, self.h)
             states[j] = y
         return states, y.copy()
@@ -394,6 +409,11 @@ class _FixedStep:
         return {"steps": self.steps.substeps, "step_s": self.h, "rejected_steps": self.steps.rejected,
                 "smallest_step_s": self.steps.smallest, "jacobians": self.stepper.evaluations,
                 "vacuum_repairs": self.steps.repairs, "vacuum_repaired_grains": self.steps.repaired_grains}
+
+
+def _ramp(op, settings: Settings) -> PlateRamp:
+    """The start-up ramp of the plate's acceleration (none without plate motion or with ramp_periods = 0)."""
+    return PlateRamp(op, settings.ramp_periods if op.model.plate_motion and op.scene.driving.frequency > 0 else 0.0)
 
 
 def _check_deadline(deadline, t):

@@ -4,6 +4,15 @@
                   [--theta 0.6] [--dt 2e-3] [--refresh 8] [--column-height 0.03] [--stretch 1]
                   [--noise-amplitude 0.005] [--no-heat-noise]
     lfo hydro run --resume RUN.h5 [--duration T]
+    lfo hydro run [SCENE] --plate-frame --method theta --dt 2.8e-4 --column-height 0.04 --stretch 3 ...
+
+``--plate-frame`` integrates the main job's closures with the time-resolved plate
+(hydro.plate_frame.plate_frame_model(lfo.routes.main_job_model()): plate frame, oscillating
+gravity, inelastic plate, upwind advection), from the fixed-wall steady state with the plate's
+acceleration ramped up over ``--ramp-periods`` (default 10) drive periods; with the θ scheme
+at ≈ 64 steps per drive period on a column cut at 40 mm it runs the default scene
+(benchmarks/results/plate_frame_lfo.md); the full 150 mm column loses positivity in the first
+strokes (the gas thrown against the lid) and stops with a SolverError.
 
 The main job's noise-driven run (lfo.routes.NOISE_RUN) on the default scene is
 ``--noise --cells 100 --column-height 0.0299 --stretch 1 --dt 2e-3 --theta 0.6 --refresh 8
@@ -52,6 +61,12 @@ def register_run(hydro_subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--noise-amplitude", type=float, default=1.0,
                         help="factor on the fluctuating-hydrodynamics noise (default 1)")
     parser.add_argument("--no-heat-noise", action="store_true", help="no stochastic heat flux")
+    parser.add_argument("--plate-frame", action="store_true",
+                        help="the main job's closures with the time-resolved plate (plate frame, inelastic "
+                             "plate); use with --method theta, --dt of ~1/64 drive period and --column-height 0.04")
+    parser.add_argument("--ramp-periods", type=float, default=None, metavar="K",
+                        help="time-resolved plate: ramp the plate's acceleration up over K drive periods "
+                             "(default 10 with --plate-frame, else 0)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run file")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=_run)
@@ -71,9 +86,17 @@ def _run(args: argparse.Namespace) -> int:
         if args.out is None:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
         scene = load_scene(args.scene)
-        path = simulate(scene, out=args.out, duration=args.duration, noise=args.noise,
+        model, ramp = None, args.ramp_periods if args.ramp_periods is not None else 0.0
+        if args.plate_frame:
+            ramp = args.ramp_periods if args.ramp_periods is not None else 10.0
+            from hydro.plate_frame import plate_frame_model
+            from lfo.routes import main_job_model
+
+            model = plate_frame_model(main_job_model())
+        path = simulate(scene, out=args.out, duration=args.duration, noise=args.noise, model=model,
                         cells=args.cells, method=args.method, dt=args.dt, theta=args.theta,
                         refresh=args.refresh, column_height=args.column_height, stretch=args.stretch,
+                        ramp_periods=ramp,
                         noise_amplitude=args.noise_amplitude, heat_noise=not args.no_heat_noise,
                         overwrite=args.force, progress=not args.quiet)
     print(f"wrote {path}")

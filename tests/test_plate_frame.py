@@ -1,0 +1,138 @@
+"""The time-resolved plate on the default scene (hydro.plate_frame, issue 7).
+
+Default scene (a0 = 4 mm, f0 = 55.7 Hz, Γ ≈ 50) with the main job's closures
+(inelasticity = "effective") and the time-resolved plate (plate frame, inelastic wall):
+the period map runs from the fixed-wall steady state without losing positivity, conserves the
+grains to round-off (the mass rows telescope in every step), and reaches a periodic state —
+z_CM at a fixed drive phase converges. Independent physics checks:
+
+- the period mean of z_CM,lab = z_CM,plate + a0 sin(ω0 t) equals that of z_CM,plate (the
+  plate's mean position is its rest position), checked on the lab-frame series of the run file;
+- in the periodic state the walls carry the column's weight on average: the column's momentum
+  (not part of the convergence test, which looks at n and E) returns to itself over a period,
+  so the time-averaged momentum flux into the plate minus that into the lid (the first and last
+  cells' p + m n u² − σ, from the operator's diagnostics) equals the period mean of the discrete
+  weight g_eff m Σ n_f h on the momentum faces, to O(h) of the scheme; that weight is m g N/A
+  up to the half cells at the walls, whose correlation with g_eff (a0 ω0² ≈ 50 g) makes it
+  differ by up to ≈ 10 % on this coarse grid;
+- the run-file route (hydro.simulate with the θ-method) of the same model gives the same
+  periodic state (its z_CM series sampled at 500 Hz against the phase-locked map).
+"""
+
+import numpy as np
+import pytest
+
+from hydro.fv_operator import P_G, P_PLATE_ACC
+from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_model, plate_frame_operator
+from hydro.simulate import simulate
+from lfo.errors import SceneError
+from lfo.routes import main_job_model
+from lfo.runfile import RunFile
+from lfo.scene import Scene
+
+BASE = Scene.default()
+
+
+def coarse_periodic_state(cells=40, steps=32, column_height=0.04, periods=150):
+    op = plate_frame_operator(BASE, main_job_model(), cells, column_height, 3.0)
+    period_map = PeriodMap(op, steps)
+    return op, period_map, periodic_state(period_map, tolerance=1e-8, max_periods=periods, progress=False)
+
+
+def momentum_flux(op, y, d, i):
+    """p + (m n u) u_c − σ at the centre of cell i, as the upwind operator takes it (u_c the mean face velocity)."""
+    N = op.n_cells
+    u_lo, u_hi = d["u_faces"][i], d["u_faces"][i + 1]
+    u_c = 0.5 * (u_lo + u_hi)
+    k = i if u_c > 0.0 else i + 1                                     # upstream face; walls carry no momentum
+    advected = y[N + k - 1] if 0 < k < N else 0.0
+    return d["p"][i] + advected * u_c - d["visc"][i] * (u_hi - u_lo) / op.grid.widths[i]
+
+
+def weight_balance(op, y, period_map):
+    """Period means (Pa) of the momentum flux into the plate minus that into the lid, and of the
+    discrete weight g_eff(t) m Σ_k h_k n_f,k on the momentum faces (g_eff at each step's midpoint)."""
+    N, m, w = op.n_cells, op.scene.mass, op.grid.weights
+    carried, weight = [], []
+    for j in range(period_map.steps_per_period):
+        t = (j + 0.5) * period_map.h
+        d = op.diagnostics(t, y)
+        carried.append(momentum_flux(op, y, d, 0) - momentum_flux(op, y, d, N - 1))
+        g_eff = op.params[P_G] - op.params[P_PLATE_ACC] * np.sin(op.scene.omega0 * t)
+        weight.append(g_eff * m * np.dot(w * y[: N - 1] + (1.0 - w) * y[1:N], op.grid.spacings))
+        y = period_map.step(y, j)
+    return float(np.mean(carried)), float(np.mean(weight))
+
+
+def test_default_scene_reaches_a_periodic_state_conserving_mass():
+    op, period_map, periodic = coarse_periodic_state()
+    y = periodic.state
+    assert periodic.converged and periodic.periods < 150
+    assert np.all(np.isfinite(y)) and np.all(y[op.n_slice] > 0) and np.all(y[op.energy_slice] > 0)
+    assert abs(op.mass(y) / op.mass_per_area - 1.0) < 1e-12
+    strobe = periodic.strobe_z_cm
+    assert abs(strobe[-1] - strobe[-2]) < 1e-7 * strobe[-1]            # z_CM at a fixed phase converged
+    assert np.ptp(periodic.cycle_z_cm) > 1e-4                            # the plate moves the column (> 0.1 mm)
+    # plate and lid carry the weight on average
+    carried, weight = weight_balance(op, y, period_map)
+    assert carried == pytest.approx(weight, rel=2e-2)
+    assert weight == pytest.approx(op.mass_per_area * op.scene.mass * op.params[P_G], rel=0.2)
+
+
+def test_run_file_route_reaches_the_same_periodic_state(tmp_path):
+    op, period_map, periodic = coarse_periodic_state()
+    model = plate_frame_model(main_job_model())
+    f0 = BASE.driving.frequency
+    path = simulate(BASE, tmp_path / "plate.h5", duration=0.4, model=model, cells=40, method="theta",
+                    dt=1.0 / (32 * f0), column_height=0.04, stretch=3.0, progress=False,
+                    initial=periodic.state, checkpoint_interval=0.2)
+    with RunFile(path) as rf:
+        z_lab, z_frame, plate = rf.timeseries("z_cm"), rf.timeseries("z_cm_plate_frame"), rf.timeseries("plate_z")
+        assert abs(rf.stats["mass_drift"]) < 1e-12
+    np.testing.assert_allclose(z_lab, z_frame + plate, rtol=0, atol=1e-15)
+    whole = int(round(0.4 * f0)) * BASE.run.sample_rate / f0           # samples in whole periods
+    mean = np.mean(z_frame[: int(whole)])
+    assert mean == pytest.approx(periodic.z_cm_mean, rel=5e-3)             # 500 Hz sampling vs the map's steps
+
+
+def test_period_map_refuses_a_fixed_plate():
+    from hydro.fv_operator import FVOperator
+
+    with pytest.raises(SceneError, match="plate_motion"):
+        PeriodMap(FVOperator(BASE, main_job_model(), cells=20), 32)
+
+
+def test_cli_hydro_run_plate_frame(tmp_path):
+    import json
+
+    from lfo.cli import main
+
+    out = tmp_path / "plate.h5"
+    assert main(["hydro", "run", "--plate-frame", "--method", "theta", "--dt", str(1.0 / (32 * BASE.driving.frequency)),
+                 "--column-height", "0.04", "--stretch", "3", "--cells", "40", "--duration", "0.1",
+                 "--out", str(out), "--quiet"]) == 0
+    with RunFile(out) as rf:
+        model = json.loads(rf.provenance["model"])
+        assert model["plate_motion"] and model["bottom"] == "inelastic" and model["inelasticity"] == "effective"
+        assert json.loads(rf.provenance["settings"])["ramp_periods"] == 10.0
+        plate, t = rf.timeseries("plate_z"), np.arange(1, 51) / BASE.run.sample_rate
+        a0, f0 = BASE.driving.amplitude, BASE.driving.frequency
+        np.testing.assert_allclose(plate, a0 * np.minimum(1.0, t * f0 / 10.0) * np.sin(BASE.omega0 * t), atol=1e-15)
+        assert np.all(np.isfinite(rf.timeseries("z_cm"))) and abs(rf.stats["mass_drift"]) < 1e-12
+
+
+def test_transfer_state_keeps_the_mass_and_the_profile():
+    """Grid sequencing: an isothermal hydrostatic column (exact on each grid) moved from 60 to 100 cells
+    keeps the column's mass exactly, its temperature, and z_CM to the coarse grid's interpolation error."""
+    from hydro.dynamics_initial import isothermal_column
+    from hydro.plate_frame import transfer_state
+
+    coarse = plate_frame_operator(BASE, main_job_model(), 60, 0.04, 3.0)
+    fine = plate_frame_operator(BASE, main_job_model(), 100, 0.04, 3.0)
+    T = 20.0 * BASE.mass * BASE.driving.gravity * BASE.grains.diameter
+    y = transfer_state(isothermal_column(coarse, T), coarse, fine)
+    assert fine.mass(y) == pytest.approx(fine.mass_per_area, rel=1e-14)
+    np.testing.assert_allclose(fine.fields(y)[2], T, rtol=1e-12)
+    assert fine.z_cm(y) == pytest.approx(fine.z_cm(isothermal_column(fine, T)), rel=1e-2)
+    with pytest.raises(SceneError, match="height"):
+        transfer_state(y, fine, plate_frame_operator(BASE, main_job_model(), 100, 0.05, 3.0))

@@ -23,6 +23,7 @@ Periodic states are cached in ``--cache`` (npz per configuration): a rerun resum
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import platform
 import sys
@@ -31,7 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hydro.grid import plug_grid
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator, transfer_state
+from hydro.steady import steady
 from lfo.errors import SolverError
 from lfo.routes import main_job_model
 from lfo.scene import Scene
@@ -49,6 +52,8 @@ STUDY = ({"theta": 1.0}, {"theta": 1.0, "steps": 128}, {"theta": 1.0, "steps": 2
          {"cells": 60}, {"cells": 150}, {"cells": 200}, {"column_height": 0.05}, {"column_height": 0.06},
          {"theta": 1.0, "column_height": 0.05}, {"theta": 1.0, "column_height": 0.06})
 COST_REPEATS, COST_PERIODS = 3, 5
+PLUG_CELLS = 3000
+"""The full model's fixed-wall steady state needs the plug grid (hydro.grid.plug_grid)."""
 
 
 def _cached(path: Path, op, period_map, y0, ramp, progress):
@@ -64,17 +69,24 @@ def _cached(path: Path, op, period_map, y0, ramp, progress):
     return state, total
 
 
-def periodic(scene, config, cache: Path, progress: bool):
+def closures(label: str):
+    """The continuum closures of ``--model``: "main" (the main job's) or "full" (+ contact friction, TC)."""
+    main = main_job_model()
+    return main if label == "main" else dataclasses.replace(main, contact_friction=True, tc_model=True)
+
+
+def periodic(scene, label, config, cache: Path, progress: bool):
     """(PeriodMap, PeriodicState, periods of its own map) of ``config``, reached through the REACH map (cached)."""
     def build(c):
-        op = plate_frame_operator(scene, main_job_model(), c["cells"], c["column_height"], c["stretch"])
+        op = plate_frame_operator(scene, closures(label), c["cells"], c["column_height"], c["stretch"])
         return op, PeriodMap(op, c["steps"], theta=c["theta"])
 
     def solve(c, start, start_op, ramp):
         op, period_map = build(c)
         y0 = None if start is None else (transfer_state(start, start_op, op) if start_op.n_cells != op.n_cells
                                          else start)
-        name = f"a0{scene.driving.amplitude}_f{scene.driving.frequency}_" + "_".join(f"{k}{v}" for k, v in sorted(c.items()))
+        name = (f"{label}_a0{scene.driving.amplitude}_f{scene.driving.frequency}_"
+                + "_".join(f"{k}{v}" for k, v in sorted(c.items())))
         state, periods = _cached(cache / f"{name}.npz", op, period_map, y0, ramp, progress)
         return op, period_map, state, periods
 
@@ -98,9 +110,9 @@ def cost_per_simulated_second(period_map, y) -> float:
     return float(np.median(times))
 
 
-def measure(a0, f0, config, cache, progress):
+def measure(label, a0, f0, config, cache, progress):
     scene = Scene.default().with_values({"driving.amplitude": a0, "driving.frequency": f0})
-    period_map, state, periods = periodic(scene, config, cache, progress)
+    period_map, state, periods = periodic(scene, label, config, cache, progress)
     per_second = cost_per_simulated_second(period_map, state.state)
     floquet = floquet_modes(period_map, state.state, krylov=30)
     ring = ring_down(period_map, state.state, periods=max(60, int(round(0.6 * f0))))
@@ -117,9 +129,11 @@ def measure(a0, f0, config, cache, progress):
             "rejected": period_map.cost()["rejected_steps"]}
 
 
-def fixed_wall(a0, f0):
+def fixed_wall(label, a0, f0):
     scene = Scene.default().with_values({"driving.amplitude": a0, "driving.frequency": f0})
-    cm = continuum_modes(scene, main_job_model(), cells=400)
+    model = closures(label)
+    grid = None if label == "main" else plug_grid(scene, PLUG_CELLS)
+    cm = continuum_modes(scene, model, cells=400, steady=steady(scene, model, cells=400, grid=grid))
     return cm.lfo.frequency, cm.lfo.decay_time, 1e3 * cm.steady.operator.z_cm(cm.steady.state)
 
 
@@ -140,42 +154,51 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", action="store_true", help="also the step, grid and column-height study")
     parser.add_argument("--cache", default="out/plate_frame_cache", help="directory of cached periodic states")
-    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "plate_frame_lfo.md"))
+    parser.add_argument("--out", help="table file (default results/plate_frame_lfo.md, or plate_frame_lfo_full.md)")
     parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--model", choices=("main", "full"), default="main",
+                        help="closures: the main job's, or full (+ contact friction, TC; measured with θ = 1, "
+                             "since θ = 1/2 loses positivity at its plug's edge)")
+    parser.add_argument("--steps", type=int, default=None, help="steps per drive period (default 64)")
     args = parser.parse_args(argv)
+    base = {**BASE_CONFIG, **({"theta": 1.0} if args.model == "full" else {}),
+            **({"steps": args.steps} if args.steps else {})}
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
     command = "OMP_NUM_THREADS=1 python benchmarks/plate_frame_lfo.py " + " ".join(argv if argv is not None else sys.argv[1:])
     machine = f"{platform.node()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}"
-    lines = [f"# Plate-frame continuum: periodic state and Floquet LFO\n", f"Command: `{command}`  ", f"Machine: {machine}\n",
+    lines = [f"# Plate-frame continuum ({args.model!r} closures): periodic state and Floquet LFO\n",
+             f"Command: `{command}`  ", f"Machine: {machine}\n",
              HEADER]
     results = []
     for a0, f0 in CASES:
-        r = measure(a0, f0, BASE_CONFIG, cache, not args.quiet)
+        r = measure(args.model, a0, f0, base, cache, not args.quiet)
         results.append(r)
         lines.append(row(r))
         print(lines[-1], flush=True)
     if args.study:
         for change in STUDY:
-            config = {**BASE_CONFIG, **change}
+            config = {**base, **change}
             try:
-                lines.append(row(measure(*CASES[0], config, cache, not args.quiet)))
+                lines.append(row(measure(args.model, *CASES[0], config, cache, not args.quiet)))
             except SolverError as exc:
                 lines.append(f"| 4 mm, 55.7 Hz | {config['cells']} | {config['steps']} | {config['theta']:g} | "
                              f"{1e3 * config['column_height']:g} | failed: {exc} |")
             print(lines[-1], flush=True)
-    lines += ["", "Beside the particles and the fixed-wall continuum (main-job model: ε_eff(T), kinetic plate input, "
-              "steady state and its eigenmode, 400 cells, full column):", "",
+    lines += ["", f"Beside the particles and the fixed-wall continuum (the same closures, model {args.model!r}, with the "
+              "kinetic plate input: steady state and its eigenmode, full column; 400 cells, or the plug grid for 'full'):", "",
               "| case | z_CM (mm) particles / fixed wall / plate frame | f_LFO (Hz) particles / fixed wall / plate frame | "
               "τ (s) particles / fixed wall / plate frame |", "| --- | --- | --- | --- |"]
     for r in results:
         fp, tp, zp = PARTICLES[r["a0_mm"] / 1e3]
-        ff, tf, zf = fixed_wall(r["a0_mm"] / 1e3, r["f0"])
+        ff, tf, zf = fixed_wall(args.model, r["a0_mm"] / 1e3, r["f0"])
         lines.append(f"| {r['a0_mm']:g} mm, {r['f0']:g} Hz | {zp:.2f} / {zf:.2f} / {r['z_cm_mm']:.2f} | "
                      f"{fp:.2f} / {ff:.2f} / {r['f_lfo']:.2f} | {tp:.3f} / {tf:.3f} / {r['tau']:.3f} |")
         print(lines[-1], flush=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
-    print(f"wrote {args.out}")
+    out = args.out or str(Path(__file__).parent / "results" /
+                          ("plate_frame_lfo.md" if args.model == "main" else "plate_frame_lfo_full.md"))
+    Path(out).write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
     return 0
 
 

@@ -347,6 +347,15 @@ class RunFile:
                                f"{', '.join(series) or 'none'}")
         return series[name][()]
 
+    def required_timeseries(self, names) -> dict[str, np.ndarray]:
+        """The named series; one RunFileError naming all that are missing (a run written by an
+        older engine: run it again)."""
+        missing = [name for name in names if name not in self.timeseries_names]
+        if missing:
+            raise RunFileError(f"{str(self.path)!r} has no {', '.join(missing)} series (written by an older "
+                               "engine); run it again with `lfo particles`")
+        return {name: self.timeseries(name) for name in names}
+
     @property
     def snapshot_times(self) -> np.ndarray:
         snaps = self._h5["snapshots"]

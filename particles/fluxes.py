@@ -101,11 +101,7 @@ def run_fluxes(path, transient: float | None = None) -> WallFluxes:
         if scene.container.kind != "column":
             raise RunFileError(f"{str(rf.path)!r} is a {scene.container.kind!r} run; plate and "
                                "wall fluxes need a column scene")
-        missing = [name for name in FLUX_NAMES if name not in rf.timeseries_names]
-        if missing:
-            raise RunFileError(f"{str(rf.path)!r} has no {', '.join(missing)} series (written by "
-                               "an older engine); run it again with `lfo particles`")
-        series = {name: rf.timeseries(name) for name in FLUX_NAMES}
+        series = rf.required_timeseries(FLUX_NAMES)
         fs = rf.fs
     cut = scene.run.transient if transient is None else transient
     return wall_fluxes(series, fs, scene, cut)

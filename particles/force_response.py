@@ -109,11 +109,7 @@ def run_force_response(path, transient: float | None = None, band=DEFAULT_BAND) 
         if scene.container.kind != "column" or scene.container.lateral != "walls":
             raise RunFileError(f"{str(rf.path)!r} has no side walls (a {scene.container.kind!r} run with "
                                f"lateral = {scene.container.lateral!r}); the force response needs them")
-        missing = [name for name in SERIES if name not in rf.timeseries_names]
-        if missing:
-            raise RunFileError(f"{str(rf.path)!r} has no {', '.join(missing)} series (written by an older "
-                               "engine); run it again with `lfo particles`")
-        series = {name: rf.timeseries(name) for name in SERIES}
+        series = rf.required_timeseries(SERIES)
         fs = rf.fs
     return force_response(series, fs, scene.mass * scene.n_particles,
                           scene.run.transient if transient is None else transient, band)

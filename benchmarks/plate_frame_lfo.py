@@ -41,8 +41,8 @@ from lfo.scene import Scene
 from linear_stability.floquet import CONVERGED_RESIDUAL, floquet_modes, ring_down
 from linear_stability.modes import continuum_modes
 
-PARTICLES = {0.004: (11.77, 0.258, 11.84), 0.002: (11.19, 0.101, 10.4), 0.001: (10.38, 0.051, 9.25)}
-"""a0 (m) -> particles' f_LFO (Hz), τ (s), z_CM (mm) at a0 f0 = 0.2228 m/s (the lead's particle runs, session 3)."""
+PARTICLES = {0.004: (11.77, 0.258, 11.84), 0.002: (11.14, 0.094, 10.34), 0.001: (10.66, 0.053, 9.25)}
+"""a0 (m) -> particles' f_LFO (Hz), τ (s), z_CM (mm) at a0 f0 = 0.2228 m/s (60 s runs, results/stroke_dependence.md)."""
 CASES = ((0.004, 55.7), (0.001, 222.8))
 BASE_CONFIG = {"cells": 100, "steps": 64, "theta": 0.5, "column_height": 0.04, "stretch": 3.0}
 REACH = {"cells": 100, "steps": 64, "theta": 1.0}

@@ -9,7 +9,7 @@ total force is −γ_w M u with
     γ_w / μ_w = Σ_k h_k (P/A) p_k s'_k / Σ_k h_k m n_k        (1/s),
 
 h_k the face spacings and M u the column's momentum per area. It is what
-:func:`particles.wall_response.wall_response` measures on the particles (γ_w), so
+:func:`particles.force_response.force_response` measures on the particles (γ_walls), so
 μ_w = γ_w,particles / (γ_w / μ_w) is the kinetic-form coefficient that reproduces the
 particles' measured wall stress against the slip velocity.
 """

@@ -44,7 +44,7 @@ def add_ingredient_arguments(parser) -> None:
     parser.add_argument("--wall-friction", default=None, metavar="MU",
                         help="side-wall Coulomb friction mu_w in its kinetic form (a momentum sink of motion); "
                              "'measured' (lfo compare): the mu_w that gives the particle run's measured wall "
-                             "friction rate (particles.wall_response)")
+                             "friction rate (particles.force_response)")
     parser.add_argument("--plug-grid", type=int, default=None, metavar="N",
                         help="N equal cells up to 3 packed heights, growing above (hydro.grid.plug_grid; "
                              "the frictional models' sharp plug edge needs about 3000)")
@@ -84,19 +84,26 @@ def with_ingredients(model, args, measured_wall_friction=None):
                 raise UserError(f"--{option.replace('_', '-')} needs the scene's own contact laws; add --main-model")
             changes[option] = True
     model = dataclasses.replace(model, **changes)
-    mu = args.wall_friction
+    mu = wall_friction_choice(args)
     if mu == "measured":
         if measured_wall_friction is None:
             raise UserError("--wall-friction measured needs a particle run to measure; use it with lfo compare")
         mu = measured_wall_friction(model)
-    elif mu is not None:
-        try:
-            mu = float(mu)
-        except ValueError:
-            raise UserError(f"--wall-friction {mu!r} is not allowed; use a number mu_w >= 0 or 'measured'") from None
-        if not mu >= 0.0:
-            raise UserError(f"--wall-friction {mu} is not allowed; use mu_w >= 0 or 'measured'")
     return model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
+
+
+def wall_friction_choice(args):
+    """--wall-friction as None, "measured" or a float μ_w >= 0 (UserError for anything else)."""
+    mu = args.wall_friction
+    if mu is None or mu == "measured":
+        return mu
+    try:
+        value = float(mu)
+    except ValueError:
+        raise UserError(f"--wall-friction {mu!r} is not allowed; use a number mu_w >= 0 or 'measured'") from None
+    if not value >= 0.0:
+        raise UserError(f"--wall-friction {mu} is not allowed; use mu_w >= 0 or 'measured'")
+    return value
 
 
 def grid_from_arguments(scene, args):

@@ -11,7 +11,7 @@ there yet, resumed if interrupted). The continuum side is the main job's model (
 own contact laws as eps_eff(T), the finite-speed plate input) on ``--cells`` cells;
 ``--contact-friction``, ``--tc-model``, ``--wall-friction MU`` add issue 9's further ingredients
 (the frictional ones need ``--plug-grid 3000``); ``--wall-friction measured`` takes the μ_w whose
-friction rate on the column's momentum is the one the run's side walls show (particles.wall_response).
+friction rate on the column's momentum is the one the run's side walls show (particles.force_response).
 ``--plot`` draws phi(z), T(z) of both and the particles' PSD against the predicted spectrum.
 """
 
@@ -21,7 +21,7 @@ import argparse
 from pathlib import Path
 
 from lfo.commands.common import (add_ingredient_arguments, add_scene_argument, grid_from_arguments, load_scene,
-                                 print_json, with_ingredients)
+                                 print_json, wall_friction_choice, with_ingredients)
 from lfo.errors import SceneError
 
 
@@ -51,6 +51,7 @@ def run(args) -> int:
 
     if args.cells is not None and args.cells < 20:
         raise SceneError(f"--cells = {args.cells} is too few; allowed: at least 20 (default 800)")
+    wall_friction_choice(args)                     # a bad value stops before any particle run
     if args.run is not None:
         if args.scene is not None:
             raise SceneError("give either SCENE or --run RUN.h5 (the run file holds its own scene), not both")

@@ -66,6 +66,7 @@ from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
 from lfo.errors import SolverError
+from lfo.routes import full_model
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -142,8 +143,7 @@ def calibrated_plate_row(scene, tc_row: dict, target: float, grid, tolerance: fl
         return None
 
     def model(c):
-        return ContinuumModel(inelasticity="effective", bottom="kinetic", contact_friction=True, tc_model=True,
-                              plate_contact_factor=c)
+        return dataclasses.replace(full_model(), plate_contact_factor=c)
 
     points = [(0.0, math.log(tc_row["plate_flux_W_m2"] / target))]
     log_c = math.log(target / tc_row["plate_flux_W_m2"])          # the flux is nearly ∝ c
@@ -253,7 +253,7 @@ def table(rows: dict) -> str:
 
 def sink_section(args, grid) -> str:
     """The sink table: each particle run's profile and the continuum's own "+ TC model" state (same F)."""
-    model = ContinuumModel(inelasticity="effective", bottom="kinetic", contact_friction=True, tc_model=True)
+    model = full_model()
     base = Scene.default()
     entries = []
     for path in args.particle_runs:

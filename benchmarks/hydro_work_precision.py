@@ -41,7 +41,6 @@ import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 from scipy.optimize import curve_fit  # noqa: E402
 
-from hydro.dynamics import LinearlyImplicitStepper  # noqa: E402
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.positive_steps import PositiveSteps  # noqa: E402
@@ -95,9 +94,7 @@ def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP):
 def run_theta(op, y0, duration, dt, theta, refresh=1):
     """The θ-method as hydro.simulate runs it: steps that would leave n or E ≤ 0 (or the linear
     solve singular) are redone in halves (hydro.positive_steps)."""
-    stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), op.state_scale(y0), theta=theta,
-                                      colours=op._fd.colours, linear_rows=np.arange(op.n_cells), refresh=refresh)
-    steps = PositiveSteps(op, stepper, vacuum_grains=NOISE_RUN["vacuum_grains"])
+    steps = PositiveSteps(op, op.theta_stepper(op.state_scale(y0), theta, refresh), vacuum_grains=NOISE_RUN["vacuum_grains"])
     per = int(round(1.0 / (FS * dt)))
     h, y, z = 1.0 / (FS * per), y0.copy(), []
     for k in range(sample_times(duration).size):

@@ -23,7 +23,6 @@ Periodic states are cached in ``--cache`` (npz per configuration): a rerun resum
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import platform
 import sys
@@ -32,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-from hydro.grid import plug_grid
+from hydro.grid import PLUG_FINE_CELLS, plug_grid
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator, transfer_state
 from hydro.steady import steady
 from lfo.errors import SolverError
-from lfo.routes import main_job_model
+from lfo.routes import full_model, main_job_model
 from lfo.scene import Scene
 from linear_stability.floquet import CONVERGED_RESIDUAL, floquet_modes, ring_down
 from linear_stability.modes import continuum_modes
@@ -52,8 +51,7 @@ STUDY = ({"theta": 1.0}, {"theta": 1.0, "steps": 128}, {"theta": 1.0, "steps": 2
          {"cells": 60}, {"cells": 150}, {"cells": 200}, {"column_height": 0.05}, {"column_height": 0.06},
          {"theta": 1.0, "column_height": 0.05}, {"theta": 1.0, "column_height": 0.06})
 COST_REPEATS, COST_PERIODS = 3, 5
-PLUG_CELLS = 3000
-"""The full model's fixed-wall steady state needs the plug grid (hydro.grid.plug_grid)."""
+
 
 
 def _cached(path: Path, op, period_map, y0, ramp, progress):
@@ -71,8 +69,7 @@ def _cached(path: Path, op, period_map, y0, ramp, progress):
 
 def closures(label: str):
     """The continuum closures of ``--model``: "main" (the main job's) or "full" (+ contact friction, TC)."""
-    main = main_job_model()
-    return main if label == "main" else dataclasses.replace(main, contact_friction=True, tc_model=True)
+    return main_job_model() if label == "main" else full_model()
 
 
 def periodic(scene, label, config, cache: Path, progress: bool):
@@ -132,7 +129,7 @@ def measure(label, a0, f0, config, cache, progress):
 def fixed_wall(label, a0, f0):
     scene = Scene.default().with_values({"driving.amplitude": a0, "driving.frequency": f0})
     model = closures(label)
-    grid = None if label == "main" else plug_grid(scene, PLUG_CELLS)
+    grid = None if label == "main" else plug_grid(scene, PLUG_FINE_CELLS)
     cm = continuum_modes(scene, model, cells=400, steady=steady(scene, model, cells=400, grid=grid))
     return cm.lfo.frequency, cm.lfo.decay_time, 1e3 * cm.steady.operator.z_cm(cm.steady.state)
 

@@ -31,17 +31,15 @@ import platform
 import time
 from pathlib import Path
 
-from hydro.grid import plug_grid
+from hydro.grid import PLUG_FINE_CELLS, plug_grid
 from lfo.compare import compare, measured_wall_friction
 from lfo.errors import UserError
-from lfo.routes import main_job_model, particle_run
+from lfo.routes import full_model, main_job_model, particle_run
 from lfo.scene import Scene
 from particles.force_response import run_force_response
 
 REFERENCE_AMPLITUDE = 4e-3
 """m; the default scene's a0, whose f0 (55.7 Hz) fixes a0 f0."""
-PLUG_CELLS = 3000
-"""Fine cells of the frictional models' plug grid (hydro.grid.plug_grid)."""
 ROWS = ("z_cm", "phi_max", "T_at_max", "plate_flux", "plate_stiffness", "wall_stiffness", "wall_friction_rate",
         "f_lfo", "tau", "tau_spectral")
 
@@ -61,8 +59,8 @@ def measure(scene: Scene, workdir: Path, duration: float) -> dict:
     """Particle and continuum values of ``scene`` (lfo.compare rows), keyed by route and row."""
     run, _ = particle_run(scene, workdir, duration)
     main = main_job_model()
-    full = dataclasses.replace(main, contact_friction=True, tc_model=True)
-    plug = plug_grid(scene, PLUG_CELLS)
+    full = full_model()
+    plug = plug_grid(scene, PLUG_FINE_CELLS)
     out = {}
     for label, model, grid in (("main", main, None), ("full", full, plug), ("full + walls", full, plug)):
         try:

@@ -84,6 +84,7 @@ import scipy.sparse as sp
 from numba import njit
 
 from hydro import closures as cl
+from hydro.dynamics import LinearlyImplicitStepper
 from hydro.grid import Grid
 from hydro import tc_model as tc
 from hydro.inelasticity_table import (ROW_PARTICLE, ROW_PARTICLE_FRICTION, ROW_WALL, ROW_WALL_FRICTION,
@@ -433,9 +434,7 @@ class FVOperator:
         if u_faces is None:
             y[self.momentum_slice] = 0.0
         else:
-            w = self.grid.weights
-            nf = w * y[: N - 1] + (1.0 - w) * y[1:N]
-            y[self.momentum_slice] = self.scene.mass * nf * np.asarray(u_faces)
+            y[self.momentum_slice] = self.scene.mass * self.grid.to_faces(y[:N]) * np.asarray(u_faces)
         return y
 
     def fields(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -509,14 +508,18 @@ class FVOperator:
         """Boolean CSC pattern (n_state × n_state) containing every non-zero of ∂f/∂y."""
         return self._pattern.copy()
 
+    def theta_stepper(self, scale: np.ndarray, theta: float, refresh: int = 1):
+        """The linearly implicit θ-method of :mod:`hydro.dynamics` on this operator (its sparsity,
+        colouring, and the mass rows, which are linear in the state)."""
+        return LinearlyImplicitStepper(self.rhs, self.jac_sparsity(), scale, theta=theta, colours=self._fd.colours,
+                                       linear_rows=np.arange(self.n_cells), refresh=refresh)
+
     def state_scale(self, y: np.ndarray) -> np.ndarray:
         """Typical size of each state component (for difference steps and tolerances)."""
         scale = np.abs(y).copy()
         n = y[self.n_slice]
         T = y[self.energy_slice] / (1.5 * n)
-        w = self.grid.weights
-        nf = w * n[:-1] + (1.0 - w) * n[1:]
-        Tf = w * T[:-1] + (1.0 - w) * T[1:]
+        nf, Tf = self.grid.to_faces(n), self.grid.to_faces(T)
         scale[self.momentum_slice] = np.maximum(scale[self.momentum_slice],
                                                 self.scene.mass * nf * np.sqrt(Tf / self.scene.mass))
         return scale

@@ -35,6 +35,8 @@ from lfo.errors import SceneError
 MIN_CELLS = 8
 PLUG_TOP_CELLS = 200
 """Cells of :meth:`Grid.plug` above its fine part."""
+PLUG_FINE_CELLS = 3000
+"""Fine cells of :func:`plug_grid` that the frictional models' plug edge needs (≈ d/80 on the default scene)."""
 PLUG_PACKED_HEIGHTS = 3.0
 """:func:`plug_grid`'s fine part reaches this many packed heights (the grains at φ = 1/2)."""
 
@@ -120,6 +122,10 @@ class Grid:
     def height(self) -> float:
         """H, the position of the top face (m)."""
         return float(self.faces[-1])
+
+    def to_faces(self, f_cells: np.ndarray) -> np.ndarray:
+        """Cell values at the interior faces 1 … N−1: w_k f[k−1] + (1 − w_k) f[k] (the operator's interpolation)."""
+        return self.weights * f_cells[:-1] + (1.0 - self.weights) * f_cells[1:]
 
     def integrate(self, f_cells: np.ndarray) -> float:
         """∫₀^H f dz of a cell-centred field (midpoint rule, exact for the FV cell averages)."""

@@ -64,7 +64,6 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from hydro.dynamics import LinearlyImplicitStepper
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import P_PLATE_ACC, FVOperator
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
@@ -124,9 +123,7 @@ class PeriodMap:
             op = self.op
             if self._scale is None:
                 self._scale = op.state_scale(y)
-            stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), self._scale, theta=self.theta,
-                                              colours=op._fd.colours, linear_rows=np.arange(op.n_cells),
-                                              refresh=self.refresh)
+            stepper = op.theta_stepper(self._scale, self.theta, self.refresh)
             self._steps = PositiveSteps(op, stepper, max_halvings=self.max_halvings,
                                         vacuum_grains=self.vacuum_grains)
         return self._steps

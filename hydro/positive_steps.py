@@ -90,12 +90,13 @@ class PositiveSteps:
         return self._step(t, y, h, xi, 0)
 
     def _step(self, t, y, h, xi, depth):
+        solver_failed = False
         try:
             y_new = self.stepper.step(t, y, h, drive=self._drive(t, y, h, xi))
             problem = _first_nonpositive(self.op, y_new)
         except SolverError:                      # a singular or overflowing linear system
-            problem = ("a finite state", 0)
-        if problem is not None and problem[0] != "a finite state":
+            solver_failed, problem = True, ("a finite state", 0)
+        if problem is not None and not solver_failed:
             repaired = self._repair_vacuum(y, y_new)
             if repaired is not None:
                 y_new, problem = repaired, None

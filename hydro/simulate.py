@@ -67,7 +67,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from tqdm import tqdm
 
-from hydro.dynamics import LinearlyImplicitStepper
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
@@ -379,10 +378,7 @@ class _FixedStep:
         dt = settings.dt if settings.dt > 0.0 else _default_step(op)
         self.substeps = max(1, int(math.ceil((1.0 / fs) / dt - 1e-9)))
         self.h = 1.0 / (fs * self.substeps)
-        N = op.n_cells
-        self.stepper = LinearlyImplicitStepper(op.rhs, op.jac_sparsity(), scale, theta=settings.theta,
-                                               colours=op._fd.colours, linear_rows=np.arange(N),
-                                               refresh=settings.refresh)
+        self.stepper = op.theta_stepper(scale, settings.theta, settings.refresh)
         noise = (LandauLifshitzNoise(op, rng, amplitude=settings.noise_amplitude, min_grains=settings.noise_min_grains,
                                      heat_noise=settings.heat_noise) if settings.noise else None)
         self.steps = PositiveSteps(op, self.stepper, noise, rng, max_halvings=settings.max_halvings,

@@ -186,8 +186,7 @@ class SteadyResidual:
         self._evaluate(x)
         diag = self._diag
         n = density(x[:N], op)
-        w = op.grid.weights
-        nf = w * n[:-1] + (1.0 - w) * n[1:]
+        nf = op.grid.to_faces(n)
         g = op.scene.driving.gravity
         q = np.abs(diag[D_Q, : N + 1])
         widths = op.grid.widths

@@ -27,16 +27,11 @@ def friction_rate_per_mu(op, y: np.ndarray) -> float:
     """γ_w / μ_w (1/s) of the state y (e.g. a steady state's) on the operator ``op`` (its grid and
     friction form; 0 without side walls)."""
     d = op.diagnostics(0.0, y)
-    w = op.grid.weights
-    n = y[op.n_slice]
-
-    def at_faces(cells):
-        return w * cells[:-1] + (1.0 - w) * cells[1:]
-
+    at_faces = op.grid.to_faces
     m, h = op.scene.mass, op.grid.spacings
     if op.model.friction_form == "kinetic":
         sign_slope = np.sqrt(2.0 * m / (math.pi * at_faces(d["T"])))
     else:
         sign_slope = 1.0 / op.params[P_USLIP]
     slope = op.params[P_WALLS_PA] * at_faces(d["p"]) * sign_slope
-    return float(np.dot(h, slope) / np.dot(h, m * at_faces(n)))
+    return float(np.dot(h, slope) / np.dot(h, m * at_faces(y[op.n_slice])))

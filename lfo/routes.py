@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo.analysis import analyze
-from lfo.errors import AnalysisError, RunFileError, SolverError
+from lfo.errors import AnalysisError, RunFileError, SceneError, SolverError
 from lfo.result import LFOResult
 from lfo.runfile import RunFile, part_path
 from lfo.scene import Scene
@@ -66,6 +66,7 @@ def particle_run(scene: Scene, workdir: Path, duration: float, progress: bool = 
     """
     from particles.simulate import simulate
 
+    check_duration(scene, duration)
     workdir.mkdir(parents=True, exist_ok=True)
     path = workdir / run_file_name(scene, "particles", duration)
     snapshots_every = max(1, round(scene.run.sample_rate / SNAPSHOT_RATE))
@@ -73,6 +74,13 @@ def particle_run(scene: Scene, workdir: Path, duration: float, progress: bool = 
                                                   snapshots_every=snapshots_every, progress=progress),
                       resume=lambda: simulate(resume=path, progress=progress))
     return path, done
+
+
+def check_duration(scene: Scene, duration: float) -> None:
+    """SceneError unless a run of ``duration`` s outlasts the scene's transient (what is analysed)."""
+    if not duration > scene.run.transient:
+        raise SceneError(f"--duration = {duration!r} s must exceed the scene's run.transient = "
+                         f"{scene.run.transient!r} s")
 
 
 def cached_run(path: Path, make, resume) -> str:
@@ -141,6 +149,14 @@ def main_job_model():
     from hydro.model import ContinuumModel
 
     return ContinuumModel(inelasticity="effective", bottom="kinetic")
+
+
+def full_model():
+    """:func:`main_job_model` with the scene's tangential friction and TC model in the sinks (issue 9's
+    "full" continuum); its steady state needs the plug grid (``hydro.grid.plug_grid(scene, PLUG_FINE_CELLS)``)."""
+    import dataclasses
+
+    return dataclasses.replace(main_job_model(), contact_friction=True, tc_model=True)
 
 
 def continuum_route(scene: Scene):

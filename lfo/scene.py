@@ -37,11 +37,11 @@ from lfo.errors import SceneError
 #: Packing fraction above which a random hard-sphere state cannot be prepared reliably.
 MAX_PACKING_FRACTION = 0.58
 #: A periodic direction must be at least this many diameters long (minimum image and the
-#: event engine's neighbour lists, which need three cells of at least d + the smallest skin,
-#: particles.system.MIN_SKIN_REL = 0.01 d).
+#: event engine's neighbour lists, which need three cells of d + skin; particles.system.skin_for
+#: shrinks the skin down to 0.01 d for the narrowest).
 PERIODIC_CELLS = 3.03
 #: Largest number of grains a scene may hold.
-MAX_PARTICLES = 10_000_000
+MAX_PARTICLES = 10_000_000   # < 2**26: the event engine's neighbour-list entries are int32 (j << 5 | image)
 
 
 # --------------------------------------------------------------------------------------

@@ -77,8 +77,7 @@ class FVLinearisation:
         op = self.op
         dy = self.state_perturbation(vector)
         n0, _, T0 = op.fields(self.y0)
-        w = op.grid.weights
-        nf = w * n0[:-1] + (1 - w) * n0[1:]
+        nf = op.grid.to_faces(n0)
         dn = dy[op.n_slice]
         return {"z_cells": op.grid.centres, "z_faces": op.grid.faces[1:-1], "n": dn,
                 "u": dy[op.momentum_slice] / (op.scene.mass * nf),

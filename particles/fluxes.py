@@ -31,11 +31,10 @@ import numpy as np
 
 from lfo.errors import RunFileError
 from lfo.runfile import RunFile
+from particles.simulate import FLUX_SERIES
 
 #: Run-file series that :func:`run_fluxes` reads (docs/interfaces.md, particles).
-FLUX_NAMES = ("plate_energy_in", "wall_energy_loss", "lid_energy_loss", "pair_energy_loss",
-              "plate_impulse_z", "wall_impulse_z", "lid_impulse_z", "momentum_z",
-              "kinetic_energy", "z_cm")
+FLUX_NAMES = (*FLUX_SERIES, "momentum_z", "kinetic_energy", "z_cm")
 
 
 @dataclass

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from particles.cells import cell_coord, insert, remove
-from particles.system import (F_CSX, F_CSY, F_CSZ, F_DIAM, F_LX, F_LY, F_LZ, F_SKIN, F_Z0,
+from particles.system import (F_CSX, F_CSY, F_CSZ, F_DIAM, F_LX, F_SKIN, F_Z0,
                               I_NCX, I_NCY, I_NCZ, I_PERIODIC_X, I_PERIODIC_Y, I_PERIODIC_Z)
 
 CODE_BITS = 5

@@ -68,10 +68,6 @@ COLLAPSE_STREAK = 2000
 PLATE_MAXIT = 64
 #: Neighbour-list skin in diameters (benchmarks/results/particles_reference.md, session 3).
 SKIN_REL = 0.6
-#: The smallest skin (in d) a narrow periodic direction may force (it needs 3 cells of d + skin).
-MIN_SKIN_REL = 0.01
-#: Neighbour-list entries are int32 ``j << 5 | image code`` (particles.neighbours).
-MAX_PARTICLES = 2**26
 
 
 def cells_along(length: float, width: float) -> int:
@@ -140,22 +136,11 @@ def system_from_scene(scene, skin_rel: float = SKIN_REL) -> System:
     ``skin_rel`` d, 0 < skin_rel <= 1; the default is the measured optimum)."""
     if not 0.0 < skin_rel <= 1.0:
         raise SceneError(f"neighbour-list skin = {skin_rel!r} diameters; allowed: 0 < skin <= 1")
-    if scene.n_particles >= MAX_PARTICLES:
-        raise SceneError(f"{scene.n_particles} grains; the particle engine allows fewer than "
-                         f"{MAX_PARTICLES} (neighbour-list entries are 32-bit)")
     c, dr = scene.container, scene.driving
     d = scene.grains.diameter
     box = c.kind == "periodic-box"
     periodic_xy = box or c.lateral == "periodic"
-    factor = 3.0 * (1.0 + MIN_SKIN_REL)
-    least = factor * d
-    for key, width in (("width_x", c.width_x), ("width_y", c.width_y)):
-        if periodic_xy and width < least:
-            raise SceneError(f"container.{key} = {width!r} m with periodic sides; the particle "
-                             f"engine needs width >= {factor:g} * diameter = {least!r} m")
-    if box and c.height < least:
-        raise SceneError(f"container.height = {c.height!r} m in a periodic box; the particle "
-                         f"engine needs height >= {factor:g} * diameter = {least!r} m")
+    # the Scene keeps periodic lengths >= lfo.scene.PERIODIC_CELLS d, so the skin stays >= 0.01 d
     periodic_lengths = [c.width_x, c.width_y] * periodic_xy + [c.height] * box
     skin = skin_for(d, periodic_lengths, skin_rel)
     a0 = 0.0 if box else dr.amplitude

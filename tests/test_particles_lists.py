@@ -13,8 +13,10 @@ import numpy as np
 import pytest
 
 from lfo.scene import Scene
+from particles import event_loop as el
 from particles.engine import Engine
 from particles.initial_state import initial_state
+from particles.neighbours import CODE_BITS, CODE_MASK
 from particles.system import F_SKIN, system_from_scene
 from test_particles_scenes import box_scene
 
@@ -67,7 +69,7 @@ def test_lists_give_the_brute_force_trajectory(skin):
     engine.run(t_end)
     pos, vel = engine.positions_at(t_end)
     ref_pos, ref_vel, collisions = brute_force_box(pos0, vel0, d, side, t_end)
-    assert collisions == engine.counts[0] and collisions > 3 * 40
+    assert collisions == engine.counts[el.EV_PAIR] and collisions > 3 * 40
     gap = np.mod(pos - ref_pos + side / 2, side) - side / 2
     assert np.abs(gap).max() < 1e-5 * d
     np.testing.assert_allclose(vel, ref_vel, atol=1e-5)
@@ -80,7 +82,7 @@ def test_lists_are_symmetric_and_complete_after_many_updates():
     scene = box_scene(n=300, phi=0.45, seed=4)
     engine = Engine(system_from_scene(scene), *initial_state(scene))
     engine.run(math.inf, max_events=100_000)
-    assert engine.counts[4] > 5_000                       # many list updates happened
+    assert engine.counts[el.EV_LIST] > 5_000                       # many list updates happened
     d, skin = scene.grains.diameter, engine.system.fp[F_SKIN]
     side = scene.container.width_x
     cen = engine.cen
@@ -94,15 +96,15 @@ def test_lists_are_symmetric_and_complete_after_many_updates():
     found = set()
     for i in range(len(cen)):
         for entry in engine.nbr[i, :engine.nnbr[i]]:
-            j, code = int(entry) >> 5, int(entry) & 31
+            j, code = int(entry) >> CODE_BITS, int(entry) & CODE_MASK
             found.add((i, j))
             shifted = cen[i] - cen[j] - engine.image[code]
             assert np.sum(shifted**2) < (d + skin) ** 2 * (1 + 1e-9)
     for i in range(len(cen)):                              # back slots point at each other
         for k in range(engine.nnbr[i]):
-            j, q = engine.nbr[i, k] >> 5, engine.back[i, k]
-            assert engine.nbr[j, q] >> 5 == i and engine.back[j, q] == k
-            assert (engine.nbr[j, q] & 31) == 26 - (engine.nbr[i, k] & 31)
+            j, q = engine.nbr[i, k] >> CODE_BITS, engine.back[i, k]
+            assert engine.nbr[j, q] >> CODE_BITS == i and engine.back[j, q] == k
+            assert (engine.nbr[j, q] & CODE_MASK) == 26 - (engine.nbr[i, k] & CODE_MASK)
     assert found == expected
     # every grain is still within skin/2 of its list centre
     pos, _ = engine.positions_at(engine.next_event_time)
@@ -124,7 +126,7 @@ def test_column_trajectory_does_not_depend_on_the_skin():
         engine.run(0.02)
         states.append((engine.positions_at(0.02), engine.counts.copy()))
     ((pos_a, vel_a), counts_a), ((pos_b, vel_b), counts_b) = states
-    assert counts_a[0] == counts_b[0] and counts_a[0] > 10 * scene.n_particles
-    assert counts_a[4] > 5 * counts_b[4]                 # the tiny skin updates far more often
+    assert counts_a[el.EV_PAIR] == counts_b[el.EV_PAIR] and counts_a[el.EV_PAIR] > 10 * scene.n_particles
+    assert counts_a[el.EV_LIST] > 5 * counts_b[el.EV_LIST]                 # the tiny skin updates far more often
     assert np.abs(pos_a - pos_b).max() < 1e-4 * scene.grains.diameter
     np.testing.assert_allclose(vel_a, vel_b, atol=1e-4)

@@ -77,7 +77,4 @@ def _main_job_run(scene, workdir: Path, duration: float, progress: bool) -> Path
     """The main job's particle run of ``scene`` (made, resumed or reused), as ``lfo run`` keeps it."""
     from lfo.routes import particle_run
 
-    if not duration > scene.run.transient:
-        raise SceneError(f"--duration = {duration!r} s must exceed the scene's run.transient = "
-                         f"{scene.run.transient!r} s")
     return particle_run(scene, workdir, duration, progress=progress)[0]

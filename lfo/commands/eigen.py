@@ -67,9 +67,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.sweep:
         return _sweep(args, scene, model)
     grid = grid_from_arguments(scene, args)
-    cm = continuum_modes(scene, model, cells=args.cells or DEFAULT_CELLS,
-                         guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
-                         steady=None if grid is None else steady(scene, model, grid=grid))
+    cm = continuum_modes(scene, model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
+                         steady=steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid))
     out = cm.summary(args.modes)
     if args.spectrum:
         spec = predicted_spectrum(cm)
@@ -87,6 +86,7 @@ def _sweep(args: argparse.Namespace, scene, model) -> int:
     import platform
     import time
 
+    from lfo.compare import describe_model
     from linear_stability.sweep import fit_scalings, markdown_report, paper_design, run_sweep
 
     cells = args.cells or 400
@@ -101,8 +101,7 @@ def _sweep(args: argparse.Namespace, scene, model) -> int:
     if args.report:
         header = (f"# Eigen-mode scaling sweep (issue 8 item 5)\n\nmachine: {platform.node()} {platform.machine()}, "
                   f"{os.cpu_count()} cores; command: `lfo eigen {' '.join(sys.argv[2:])}`; model: "
-                  f"{', '.join(f'{k}={v}' for k, v in vars(model).items() if v != getattr(type(model)(), k))} "
-                  f"(others default); {cells} stretched cells (twice that where the steady solve fails); "
+                  f"{describe_model(model)}; {cells} stretched cells (twice that where the steady solve fails); "
                   f"compute time of the points {sum(r.get('seconds', 0.0) for r in rows):.0f} s (wall, summed; "
                   f"load average {os.getloadavg()[0]:.1f} at the end); this invocation {time.time() - start:.0f} s.")
         try:

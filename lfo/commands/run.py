@@ -49,9 +49,7 @@ def run(args) -> int:
 
     scene = load_scene(args.scene)
     chosen = _parse_routes(args.routes)
-    if not args.duration > scene.run.transient:
-        raise SceneError(f"--duration = {args.duration!r} s must exceed the scene's run.transient = "
-                         f"{scene.run.transient!r} s")
+    routes.check_duration(scene, args.duration)
     print(f"scene: {args.scene or 'built-in default scene (paper Fig. 8)'}")
     print(format_derived(scene))
     summaries = []

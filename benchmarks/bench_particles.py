@@ -13,8 +13,9 @@ For the boxes also the CPU time of one event prediction (``Engine.predict_all`` 
 state synchronised at the end of the run, which is what a checkpoint rebuild does).
 
 Events are collisions, neighbour-list updates, plate re-checks and stale pair events
-popped; how many list updates a collision costs depends on the engine's skin, so compare
-engines by collisions or simulated seconds per CPU-second.
+popped; how many list updates a collision costs depends on the engine's skin, and a stale
+event mostly costs a re-selection among the kept candidates instead of a prediction
+(particles.event_loop), so compare engines by collisions or simulated seconds per CPU-second.
 
 CPU time is time.process_time() of this process around the jitted loop only (compilation
 and setup excluded). Other processes on the machine share its cores: the script prints

@@ -45,7 +45,7 @@ from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
-from hydro.simulate import continuum_scene  # noqa: E402
+from hydro.run_column import continuum_scene  # noqa: E402
 from lfo.routes import NOISE_RUN, main_job_model, noise_run_grid  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 from linear_stability.modes import continuum_modes  # noqa: E402

@@ -7,7 +7,8 @@ Equations (PHYSICS.md §4), conservative form, z upward from the plate (plate fr
     ∂_t E            = −∂_z (E u + q) − p ∂_z u + σ ∂_z u − (3/2) n ζ T − Q_side,   E = (3/2) n T
     σ = (4η/3 + γ_b) ∂_z u,    q = −κ ∂_z T − μ ∂_z n,
     g_eff(t) = g − a0 ω0² sin(ω0 t) if ``model.plate_motion`` else g   (t absolute, s),
-    f_wall = (P/A) μ_w p tanh(u/u_s) or (P/A) μ_w p erf(u/√(2T/m))   (side-wall friction, off by default).
+    f_wall = (P/A) μ_w p tanh(w/u_s) or (P/A) μ_w p erf(w/√(2T/m))   (side-wall friction, off by default),
+    w = u the slip past the side walls, which stand still in the lab: w = u + a0 ω0 cos(ω0 t) in the plate frame.
 
 Restitution: constant e, e_w (``par[P_E]``, ``par[P_EW]``), or with ``inelasticity = "effective"``
 e = √(1 − s ε_eff(T)) and e_w = √(1 − s ε_eff,wall(T)) at each cell's T (the plate's T_w at the
@@ -211,6 +212,9 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
 
     # ---- momentum on interior faces: cell stresses first (σ, m n u_c²), then differences
     g_eff = par[P_G] - par[P_MOTION] * par[P_PLATE_ACC] * math.sin(par[P_OMEGA] * t)
+    # the side walls stand still in the lab (as in particles/): in the plate frame the gas
+    # slips past them at u + dz0/dt, z0 = a0 sin(ω0 t)
+    v_walls = par[P_MOTION] * par[P_VPLATE] * math.cos(par[P_OMEGA] * t)
     upwind = par[P_UPWIND] != 0.0
     for k in range(1, N):
         flux_hi = _momentum_flux(k, y, dz, diag, extra_stress, m, upwind)
@@ -219,10 +223,11 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         friction = 0.0
         if par[P_FRICTION] != 0.0:
             pf = w[k - 1] * diag[D_P, k - 1] + (1.0 - w[k - 1]) * diag[D_P, k]
+            slip = diag[D_U, k] + v_walls
             if par[P_FRICTION_KINETIC] != 0.0:
-                sign = math.erf(diag[D_U, k] / math.sqrt(2.0 * diag[D_T_F, k] / m))
+                sign = math.erf(slip / math.sqrt(2.0 * diag[D_T_F, k] / m))
             else:
-                sign = math.tanh(diag[D_U, k] / par[P_USLIP])
+                sign = math.tanh(slip / par[P_USLIP])
             friction = par[P_FRICTION] * pf * sign
         out[i_mom + k - 1] = -(flux_hi - flux_lo) / h[k - 1] - m * nf * g_eff - friction
 
@@ -463,7 +468,8 @@ class FVOperator:
 
     def diagnostics(self, t: float, y: np.ndarray) -> dict[str, np.ndarray]:
         """Named fields at (t, y): cell T, p, visc (4η/3+γ_b), kappa, mu, dissipation, side_loss, e, e_w,
-        loss_per_collision ε, loss_per_wall_impact ε_w (units of T), tc_inelastic_share f;
+        loss_per_collision ε, loss_per_wall_impact ε_w (units of T), tc_inelastic_share f,
+        momentum_flux Π = p + m n u u_c − σ (Pa; Π_0 is the plate's force per area on the column);
         face q (N+1, with the wall flux at face 0), u_faces (N+1) and the f(t, y) as ``rhs``."""
         out = np.empty(self.n_state)
         diag = np.zeros((N_DIAG, self.n_cells + 1))
@@ -475,6 +481,9 @@ class FVOperator:
         result = {name: diag[row, :N].copy() for name, row in names.items()}
         result["q"] = diag[D_Q].copy()
         result["u_faces"] = diag[D_U].copy()
+        upwind = self.params[P_UPWIND] != 0.0
+        result["momentum_flux"] = np.array([_momentum_flux(i, y, self.grid.widths, diag, self._zero_stress,
+                                                           self.scene.mass, upwind) for i in range(N)])
         result["rhs"] = out
         return result
 

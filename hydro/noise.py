@@ -266,11 +266,13 @@ class LandauLifshitzNoise:
             L[1, 1] = math.sqrt(max(cov[1, 1] - L[1, 0] ** 2, 0.0))
         return L
 
-    def fluxes(self, y: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """One draw for a step of dt seconds at y: (σ̃ at cells in Pa, q̃ at interior faces in W/m²,
-        the plate's energy noise q̃_w in W/m²). σ̃ holds −F̃ in the wall cells with the plate shot noise."""
+    def fluxes(self, y: np.ndarray, dt: float, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """The noise fluxes of a step of dt seconds at y for the step's standard normals ξ
+        (:attr:`n_sources` of them: cell stresses, interior faces, the two plate sources):
+        (σ̃ at cells in Pa, q̃ at interior faces in W/m², the plate's energy noise q̃_w in W/m²),
+        σ̃_i = std(σ̃_i) ξ_i, q̃_k = std(q̃_k) ξ_{N+k}, (F̃, q̃_w) = L (ξ_{2N−1}, ξ_{2N}).
+        σ̃ holds −F̃ in the wall cells with the plate shot noise."""
         s_std, q_std = self.standard_deviations(y, dt)
-        xi = self.rng.standard_normal(self.n_sources)
         N = self.operator.n_cells
         stress = s_std * xi[:N]
         heat = q_std * xi[N:2 * N - 1]
@@ -280,8 +282,9 @@ class LandauLifshitzNoise:
         return stress, heat, float(plate_heat)
 
     def increment(self, t: float, y: np.ndarray, dt: float) -> np.ndarray:
-        """ΔN = dt [f(t, y; σ̃, q̃) − f(t, y; 0, 0)] + dt q̃_w/Δz_0 on E_0: the stochastic change over one step."""
-        stress, heat, plate_heat = self.fluxes(y, dt)
+        """ΔN = dt [f(t, y; σ̃, q̃) − f(t, y; 0, 0)] + dt q̃_w/Δz_0 on E_0: the stochastic change over one
+        step, for normals ξ drawn from ``rng``."""
+        stress, heat, plate_heat = self.fluxes(y, dt, self.rng.standard_normal(self.n_sources))
         op = self.operator
         out = dt * (op.rhs(t, y, extra_stress=stress, extra_heat_flux=heat) - op.rhs(t, y))
         out[op.energy_slice.start] += dt * plate_heat / op.grid.widths[0]
@@ -289,7 +292,7 @@ class LandauLifshitzNoise:
 
     def forcing_matrix(self, y: np.ndarray, t: float = 0.0) -> np.ndarray:
         """B (n_state × n_sources, dense, state units per √s): ΔN = √Δt B ξ exactly for a step Δt at y,
-        ξ the step's standard normals in the order :meth:`fluxes` draws them. Q = B Bᵀ is the
+        ξ the step's standard normals in the order :meth:`fluxes` takes them. Q = B Bᵀ is the
         white-noise covariance rate of the state.
 
         f is affine in the noise fluxes and each one reaches only its own stencil (a cell stress:

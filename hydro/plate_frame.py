@@ -67,6 +67,7 @@ from tqdm import tqdm
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import P_PLATE_ACC, FVOperator
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
+from hydro.run_column import continuum_scene, run_grid
 from lfo.errors import SceneError, SolverError
 
 DEFAULT_STEPS_PER_PERIOD = 64
@@ -285,9 +286,7 @@ def transfer_state(y: np.ndarray, source: FVOperator, target: FVOperator) -> np.
 
 
 def plate_frame_operator(scene, model, cells: int, column_height: float, stretch: float) -> FVOperator:
-    """The operator of a plate-frame run: ``plate_frame_model(model)`` on the run grid of :mod:`hydro.simulate`."""
-    from hydro.simulate import continuum_scene, run_grid
-
+    """The operator of a plate-frame run: ``plate_frame_model(model)`` on the run grid of :mod:`hydro.run_column`."""
     return FVOperator(continuum_scene(scene, column_height), plate_frame_model(model),
                       run_grid(scene, cells, stretch, column_height))
 

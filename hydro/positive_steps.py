@@ -48,18 +48,6 @@ DEFAULT_VACUUM_GRAINS = 1e-3
 """Cells holding fewer grains than this (n A Δz) count as vacuum and are repaired, not bisected."""
 
 
-class _Normals:
-    """Stands in for the noise's random generator during one step: yields the given normals."""
-
-    def __init__(self, values: np.ndarray):
-        self.values = values
-
-    def standard_normal(self, size):
-        if size != self.values.size:
-            raise ValueError(f"noise asked for {size} normals, {self.values.size} prepared")
-        return self.values.copy()
-
-
 class PositiveSteps:
     """Advance the FV state by steps h that keep n > 0 and E > 0 everywhere.
 
@@ -150,16 +138,11 @@ class PositiveSteps:
         ΔN is the increment of :meth:`hydro.noise.LandauLifshitzNoise.increment`,
         h [f(y; σ̃, q̃) − f(y; 0, 0)] + h q̃_w/Δz_0 on E_0; f is affine in (σ̃, q̃) and t enters it
         only through g_eff(t), so h f(t + h/2, y) + ΔN = h f(t + h/2, y; σ̃, q̃) + h q̃_w/Δz_0 on E_0.
-        The noise draws (σ̃, q̃, q̃_w) from its ``rng``, here standing in for ξ.
+        (σ̃, q̃, q̃_w) are :meth:`hydro.noise.LandauLifshitzNoise.fluxes` for ξ.
         """
         if xi is None:
             return h * self.op.rhs(t + 0.5 * h, y)
-        rng = self.noise.rng
-        self.noise.rng = _Normals(xi)
-        try:
-            stress, heat, plate_heat = self.noise.fluxes(y, h)
-        finally:
-            self.noise.rng = rng
+        stress, heat, plate_heat = self.noise.fluxes(y, h, xi)
         drive = h * self.op.rhs(t + 0.5 * h, y, extra_stress=stress, extra_heat_flux=heat)
         drive[self.op.energy_slice.start] += h * plate_heat / self.op.grid.widths[0]
         return drive

@@ -69,16 +69,14 @@ from tqdm import tqdm
 
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import FVOperator
-from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.noise import LandauLifshitzNoise
 from hydro.plate_frame import PlateRamp
+from hydro.run_column import DEFAULT_CELLS, GRID_STRETCH, continuum_scene, run_grid
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.errors import RunFileError, SceneError, SolverError
 from lfo.runfile import RunFile, RunFileWriter, part_path
 
-DEFAULT_CELLS = 100
-GRID_STRETCH = 20.0
 METHODS = ("BDF", "Radau", "theta")
 
 
@@ -199,27 +197,6 @@ def _operator(scene, model: ContinuumModel, settings: Settings) -> FVOperator:
     """The operator on the run's grid; with ``column_height`` the continuum's column ends there."""
     return FVOperator(continuum_scene(scene, settings.column_height), model,
                       run_grid(scene, settings.cells, settings.stretch, settings.column_height))
-
-
-def continuum_scene(scene, column_height: float = 0.0):
-    """The scene the continuum integrates: ``scene`` with its container cut at ``column_height`` (m; 0: not cut).
-
-    Cutting the column is a modelling choice for speed: over a lifted plug the density falls by
-    tens of decades; a reflecting top in that near-vacuum leaves the dynamics unchanged while the
-    cells above it cost time (default scene, main-job model: the LFO mode is 7.690 Hz / 0.264 s on
-    the full 150 mm column on 800 cells and 7.695 Hz / 0.254 s cut at 30 mm on 100 cells).
-    """
-    if column_height <= 0.0 or column_height == scene.container.height:
-        return scene
-    if column_height > scene.container.height:
-        raise SceneError(f"column_height = {column_height!r} m is not allowed; use <= container.height = "
-                         f"{scene.container.height!r} m")
-    return scene.with_values({"container.height": column_height})
-
-
-def run_grid(scene, cells: int = DEFAULT_CELLS, stretch: float = GRID_STRETCH, column_height: float = 0.0) -> Grid:
-    """The stretched grid of a run (on the cut column if ``column_height`` > 0)."""
-    return Grid.stretched(continuum_scene(scene, column_height).container.height, cells, stretch)
 
 
 def _reopen(out):

@@ -90,11 +90,15 @@ def describe_model(model) -> str:
     return f"ContinuumModel({', '.join(changed)})"
 
 
-def compare(run_path: str | Path, model=None, cells: int | None = None, grid=None) -> Comparison:
+def compare(run_path: str | Path, model=None, cells: int | None = None, grid=None,
+            plate_frame: str | None = None) -> Comparison:
     """Compare the particle run ``run_path`` (with snapshots) with the continuum of its scene.
 
     ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default,
     ``grid`` (a :class:`hydro.grid.Grid`, e.g. ``Grid.plug`` for the frictional models) overrides it.
+    ``plate_frame``: also the same closures with the time-resolved plate
+    (:mod:`linear_stability.plate_frame_lfo`; rows "plate frame: …"), with ``model``'s wall friction
+    ("model") or with μ_w calibrated on the run's measured γ_walls ("measured").
     A run too short for the LFO analysis leaves the particles' LFO rows empty and says why in
     the notes. Raises RunFileError (unreadable run, no snapshots) or SolverError (no continuum
     steady state, an unstable one) with one clear message.
@@ -158,6 +162,9 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
         Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), continuum_lfo.i_lfo),
         Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), continuum_lfo.v_t2),
     ]
+    if plate_frame is not None:
+        pf_rows, pf_notes = _plate_frame_rows(scene, model, plate_frame, forces, particle_lfo, z_cm)
+        rows += pf_rows
     notes = [f"continuum: {state.operator.grid.cells} cells, {describe_model(model)}",
              f"particles: {profiles.snapshots} snapshots and {data.signals[0].size / data.fs:.4g} s of z_CM "
              f"after the {scene.run.transient:g} s transient",
@@ -179,9 +186,48 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     else:
         notes += [f"particles: {n}" for n in particle_lfo.notes]
     notes += [f"continuum: {n}" for n in continuum_lfo.notes]
+    if plate_frame is not None:
+        notes += pf_notes
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
                       particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
                       run_path=run_path, notes=notes)
+
+
+PLATE_FRAME_CHOICES = ("model", "measured")
+
+
+def _plate_frame_rows(scene, model, choice, forces, particle_lfo, z_cm):
+    """The plate-frame continuum's rows and notes (``compare``'s ``plate_frame``)."""
+    from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
+
+    if choice not in PLATE_FRAME_CHOICES:
+        raise AnalysisError(f"plate_frame = {choice!r} is not allowed; use one of {', '.join(PLATE_FRAME_CHOICES)}")
+    if choice == "measured" and (forces is None or not forces.walls.rate > 0.0):
+        raise AnalysisError("the plate frame's wall friction cannot be calibrated: the run gives no damping "
+                            "side-wall response (particles.force_response)")
+    base = dataclasses.replace(model, wall_friction=0.0) if choice == "measured" else model
+    pf = plate_frame_lfo(scene, base, gamma_walls=forces.walls.rate if choice == "measured" else None)
+    tau_p = _lfo_value(particle_lfo, "tau_s")
+    walls_p = None if forces is None else forces.walls.rate
+    rows = [
+        Row("pf_z_cm", "plate frame: <z_CM> above the plate", "mm", 1e3 * z_cm, 1e3 * pf.state.z_cm_mean, TARGETS["z_cm"]),
+        Row("pf_f_lfo", "plate frame: f_LFO (Floquet)", "Hz", _lfo_value(particle_lfo, "f_lfo_hz"), pf.lfo.frequency,
+            TARGETS["f_lfo"]),
+        Row("pf_tau", "plate frame: tau (Floquet)", "s", tau_p, pf.lfo.decay_time, TARGETS["tau"]),
+        Row("pf_plate_stiffness", "plate frame: k_plate/M", "1/s^2",
+            None if forces is None else forces.plate.stiffness / forces.mass, pf.forces.plate[0]),
+        Row("pf_wall_friction_rate", "plate frame: side walls' friction rate", "1/s", walls_p, pf.forces.walls[1]),
+        Row("pf_plate_gas_rate", "plate frame: plate + gas remove (2/tau - walls)", "1/s",
+            None if tau_p is None or walls_p is None else 2.0 / tau_p - walls_p, pf.forces.plate[1] + pf.forces.lid[1]),
+    ]
+    config = ", ".join(f"{k} {v:g}" for k, v in DEFAULTS.items())
+    notes = [f"plate frame: {describe_model(pf.model)}; {config}; periodic after {len(pf.state.change)} periods"
+             f"{'' if pf.state.converged else ' (NOT converged)'}; LFO multiplier |mu| {abs(pf.floquet.lfo_multiplier):.4f}; "
+             f"band forces' Newton residual {pf.forces.newton_residual:.1%} (linear_stability.mode_forces.floquet_response)"]
+    if choice == "measured":
+        notes.append(f"plate frame: mu_w = {pf.model.wall_friction:.4g} calibrated on the run's gamma_walls "
+                     f"{walls_p:.4g} 1/s (period mean of the wall friction rate, hydro.wall_friction)")
+    return rows, notes
 
 
 def _force_response(run_path: Path):

@@ -26,7 +26,7 @@ from lfo.errors import AnalysisError, RunFileError, SceneError, SolverError
 from lfo.result import LFOResult
 from lfo.runfile import RunFile, part_path
 from lfo.scene import Scene
-from lfo.signal_io import mean_height_above_plate, read_acquisitions
+from lfo.signal_io import first_sample_after, mean_height_above_plate, read_acquisitions
 
 
 #: Snapshots per simulated second of the main job's particle run (for the height profiles).
@@ -104,38 +104,46 @@ def particle_route(scene: Scene, workdir: Path, duration: float, progress: bool 
     summary = RouteSummary("particles (event-driven)")
     if done != "simulated":
         summary.notes.append(f"{done} {path}")
-    with RunFile(path) as rf:
-        z = rf.timeseries("z_cm")
-        stats = rf.stats
-        z_cm = mean_height_above_plate(rf, scene.run.transient)
-    keep = slice(int(round(scene.run.transient * scene.run.sample_rate)), None)
-    cpu = float(stats["cpu_seconds"])
-    summary.values.update({
-        "z_cm_mean_m": z_cm,
-        "z_cm_std_m": float(np.std(z[keep])),
-        "simulated_s": len(z) / scene.run.sample_rate,
-        "events_per_cpu_s": float(stats["events_per_cpu_second"]),
-        "simulated_s_per_cpu_s": len(z) / scene.run.sample_rate / max(cpu, 1e-9),
-        "tc_elastic_fraction": float(stats["tc_elastic_fraction"]),
-    })
     try:
         prof = run_profiles(path)
         summary.values.update({"z_density_max_m": prof.z_density_max, "phi_max": prof.phi_max})
         summary.notes.append("density inversion (Leidenfrost): " + ("yes" if prof.is_leidenfrost else "no"))
     except RunFileError as exc:
         summary.notes.append(f"no profiles: {exc}")
-    _analyze_run(summary, path, scene, "particles")
+    stats = _measure_run(summary, path, scene, "particles", mean_height_above_plate)
+    summary.values.update({
+        "events_per_cpu_s": float(stats["events_per_cpu_second"]),
+        "simulated_s_per_cpu_s": summary.values["simulated_s"] / max(float(stats["cpu_seconds"]), 1e-9),
+        "tc_elastic_fraction": float(stats["tc_elastic_fraction"]),
+    })
     summary.notes.append(f"run file {path}")
     return summary
 
 
-def _analyze_run(summary: RouteSummary, path: Path, scene: Scene, route: str) -> None:
-    """The analysis pipeline on the run file's z_CM into ``summary.lfo``, or a note saying why not."""
+def _measure_run(summary: RouteSummary, path: Path, scene: Scene, route: str, mean_height) -> dict:
+    """The run file's z_CM(t) into ``summary``: its mean height above the plate after the scene's
+    transient (``mean_height(run, transient)``, m), its standard deviation there (m), the simulated
+    time (s), and the LFO of the analysis pipeline (``summary.lfo``, or a note saying why not).
+    Returns the run's stats (its cost)."""
+    with RunFile(path) as rf:
+        z = rf.timeseries("z_cm")
+        stats = rf.stats
+        z_cm = mean_height(rf, scene.run.transient)
+    keep = slice(first_sample_after(scene.run.transient, scene.run.sample_rate), None)
+    summary.values.update({"z_cm_mean_m": z_cm, "z_cm_std_m": float(np.std(z[keep])),
+                           "simulated_s": len(z) / scene.run.sample_rate})
     data = read_acquisitions([path])
     try:
         summary.lfo = analyze(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names, route=route)
     except AnalysisError as exc:
         summary.notes.append(f"no LFO analysis: {exc}")
+    return stats
+
+
+def _mean_height_in_plate_frame(run, transient: float) -> float:
+    """⟨z_CM⟩ (m) of a continuum run's plate-frame series after ``transient`` s: the height above the plate
+    (z = 0 in that frame; the run's ``z_cm`` itself when the model does not resolve the plate's motion)."""
+    return float(np.mean(run.timeseries("z_cm_plate_frame")[first_sample_after(transient, run.fs):]))
 
 
 def main_job_model():
@@ -223,7 +231,8 @@ def continuum_noise_route(scene: Scene, workdir: Path, duration: float, steady_s
     """
     from hydro.dynamics import effective_eigenvalue
     from hydro.grid import Grid
-    from hydro.simulate import continuum_scene, simulate
+    from hydro.run_column import continuum_scene
+    from hydro.simulate import simulate
     from hydro.steady import steady
     from linear_stability.modes import continuum_modes
 
@@ -247,14 +256,8 @@ def continuum_noise_route(scene: Scene, workdir: Path, duration: float, steady_s
                       resume=lambda: simulate(None, path, duration=duration, resume=True, progress=progress))
     if done != "simulated":
         summary.notes.append(f"{done} {path}")
-    with RunFile(path) as rf:
-        z = rf.timeseries("z_cm")
-        stats = rf.stats
-    keep = slice(int(round(scene.run.transient * scene.run.sample_rate)), None)
-    summary.values.update({"z_cm_mean_m": float(np.mean(z[keep])), "z_cm_std_m": float(np.std(z[keep])),
-                           "simulated_s": len(z) / scene.run.sample_rate,
-                           "simulated_s_per_wall_s": len(z) / scene.run.sample_rate / float(stats["wall_time_s"])})
-    _analyze_run(summary, path, scene, "hydro-noise")
+    stats = _measure_run(summary, path, scene, "hydro-noise", _mean_height_in_plate_frame)
+    summary.values["simulated_s_per_wall_s"] = summary.values["simulated_s"] / float(stats["wall_time_s"])
     h, theta = NOISE_RUN["dt"], NOISE_RUN["theta"]
     stepped = effective_eigenvalue(mode.eigenvalue, h, theta)
     expected = LFOResult.from_langevin(abs(stepped), -2.0 * stepped.real, 0.0, scene=scene, route="linear")

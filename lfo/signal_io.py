@@ -78,9 +78,15 @@ def read_acquisitions(paths, fs: float | None = None, f0: float | None = None,
     return Acquisitions(signals, names, rates[0], drive, scene, route)
 
 
+def first_sample_after(transient: float, fs: float) -> int:
+    """Index of the first sample at or after ``transient`` s of a series sampled at ``fs`` Hz from t = 0
+    (the one cut every reader of a run applies; a product t·fs within 1e-9 of an integer counts as it)."""
+    return int(math.ceil(transient * fs - 1e-9))
+
+
 def mean_height_above_plate(run, transient: float) -> float:
     """⟨z_CM − ⟨z_plate⟩⟩ (m) after ``transient`` s: the centre of mass above the plate's mean position."""
-    keep = slice(int(round(transient * run.fs)), None)
+    keep = slice(first_sample_after(transient, run.fs), None)
     z = run.timeseries("z_cm")[keep]
     plate = run.timeseries("plate_z")[keep]
     return float(np.mean(z) - np.mean(plate))
@@ -97,7 +103,7 @@ def _read_run_file(path: Path, transient: float | None):
     with RunFile(path) as rf:
         z, fs, scene, route = rf.timeseries("z_cm"), rf.fs, rf.scene, rf.route
     cut = scene.run.transient if transient is None else transient
-    skip = round(cut * fs)
+    skip = first_sample_after(cut, fs)
     if skip >= len(z):
         raise AnalysisError(f"{path} holds {len(z) / fs:.4g} s of z_cm, all within the transient of {cut:g} s "
                             "that is discarded (scene run.transient, or --transient)")

@@ -51,6 +51,7 @@ from tqdm import tqdm
 
 from lfo.errors import SceneError, SolverError
 from linear_stability.eigen import Mode, lfo_mode
+from linear_stability.fv_linearised import velocity_kick, zcm_functional
 
 DEFAULT_KRYLOV = 40
 """Arnoldi steps (one-period integrations) of :func:`floquet_modes`."""
@@ -85,20 +86,6 @@ class FloquetModes:
         return {"lfo": self.lfo.summary(), "lfo_multiplier_abs": abs(self.lfo_multiplier),
                 "lfo_multiplier_arg": float(np.angle(self.lfo_multiplier)), "krylov": self.krylov,
                 "modes": [m.summary() for m in self.modes[:count]]}
-
-
-def zcm_functional(op) -> np.ndarray:
-    """c with δz_CM = c · δy (m per state unit): the linearised ∫ z n dz / ∫ n dz at fixed mass."""
-    c = np.zeros(op.n_state)
-    c[op.n_slice] = op.grid.centres * op.grid.widths / (op.mass_per_area)
-    return c
-
-
-def velocity_kick(op, y: np.ndarray) -> np.ndarray:
-    """δy of a uniform upward velocity δu = 1 m/s on the interior faces at fixed n, T (m/s⁻¹ units)."""
-    n = y[op.n_slice]
-    T = y[op.energy_slice] / (1.5 * n)
-    return op.state(n, T, np.ones(op.n_cells - 1)) - op.state(n, T)
 
 
 class MonodromyProducts:

@@ -84,6 +84,19 @@ class FVLinearisation:
                 "T": (dy[op.energy_slice] - 1.5 * T0 * dn) / (1.5 * n0)}
 
 
+def zcm_functional(op) -> np.ndarray:
+    """c with δz_CM = c · δy (m per state unit): the linearised ∫ z n dz / ∫ n dz at fixed mass."""
+    c = np.zeros(op.n_state)
+    c[op.n_slice] = op.grid.centres * op.grid.widths / op.mass_per_area
+    return c
+
+
+def velocity_kick(op, y: np.ndarray) -> np.ndarray:
+    """δy of a uniform upward velocity δu = 1 m/s on the interior faces at fixed n, T (per m/s)."""
+    n, _, T = op.fields(y)
+    return op.state(n, T, np.ones(op.n_cells - 1)) - op.state(n, T)
+
+
 def fv_linear_system(op, y0: np.ndarray, vacuum_cutoff: float = DEFAULT_VACUUM_CUTOFF) -> FVLinearisation:
     """``dx/dt = A_eff x`` of the FV operator ``op`` (:class:`hydro.fv_operator.FVOperator`) at ``y0``."""
     if not 0.0 <= vacuum_cutoff < 1.0:
@@ -110,10 +123,7 @@ def fv_linear_system(op, y0: np.ndarray, vacuum_cutoff: float = DEFAULT_VACUUM_C
                               f"singular ({exc}); try more cells or another vacuum cut-off") from None
         slaved[:, coupled] = fast_lu.solve(A_fa[:, coupled].toarray())
         A_eff = A_eff - sp.csr_matrix(coupling @ slaved)
-    zcm = np.zeros(op.n_state)
-    zcm[op.n_slice] = op.grid.centres * op.grid.widths / op.mass(y0)
-    n_c, _, T_c = op.fields(y0)
-    kick = op.state(n_c, T_c, np.ones(N - 1)) - op.state(n_c, T_c)
+    zcm, kick = zcm_functional(op), velocity_kick(op, y0)
     system = LinearSystem(A=sp.csc_matrix(A_eff), zcm=(zcm * scale)[keep], kick=(kick / scale)[keep])
     return FVLinearisation(system=system, op=op, y0=y0, keep=keep, fast=fast, slaved=slaved,
                            coupling=coupling, fast_lu=fast_lu, scale=scale, top_cell=top, z_top=float(op.grid.faces[top + 1]))

@@ -13,9 +13,15 @@ k_plate / M (1/s²) compares directly with the particles' (the noise is uncorrel
 γ_plate is the continuum's deterministic damping by the gas and the plate (the particles' γ is
 net of their noise, see particles.force_response). δΠ_0 is a central difference of the
 operator's cell-0 stress along the mode, with δz_CM = ``STEP`` m.
+
+With the time-resolved plate (:mod:`hydro.plate_frame`) the LFO is a Floquet mode of a periodic
+state, and :func:`floquet_response` makes the same split of its band component, for the plate,
+the side walls and the lid.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,11 +29,9 @@ STEP = 1e-7
 """m; the z_CM amplitude of the difference along the mode."""
 
 
-def plate_stress(op, y: np.ndarray) -> float:
-    """Π_0 = p_0 − σ_0 (Pa) of state y: the momentum flux at the plate's cell (u² terms are second order)."""
-    d = op.diagnostics(0.0, y)
-    u = d["u_faces"]
-    return float(d["p"][0] - d["visc"][0] * (u[1] - u[0]) / op.grid.widths[0])
+def plate_stress(op, y: np.ndarray, t: float = 0.0) -> float:
+    """Π_0 (Pa) of state y at time t: the momentum flux at the plate's cell, the plate's force per area."""
+    return float(op.diagnostics(t, y)["momentum_flux"][0])
 
 
 def plate_response(cm) -> tuple[float, float]:
@@ -45,3 +49,74 @@ def plate_response(cm) -> tuple[float, float]:
     lam = mode.eigenvalue
     rate = -ratio.imag / (mass * lam.imag)
     return float(-ratio.real / mass - rate * lam.real), float(rate)
+
+
+@dataclass(frozen=True)
+class FloquetForces:
+    """The boundary forces of a Floquet mode in the LFO band, split as F_b = −γ_b P − k_b δz_CM.
+
+    ``plate``, ``walls``, ``lid``: (k_b / M in 1/s², γ_b in 1/s). ``newton_residual``:
+    |λ P̂ − Σ_b F̂_b − Ŵ| / |λ P̂| of the band components (module docstring of
+    :func:`floquet_response`), a check of the bookkeeping.
+    """
+
+    plate: tuple[float, float]
+    walls: tuple[float, float]
+    lid: tuple[float, float]
+    newton_residual: float
+
+
+def floquet_response(period_map, y_star: np.ndarray, mode, epsilon: float = 1e-4) -> FloquetForces:
+    """The LFO-band boundary forces of the Floquet ``mode`` of the periodic state y* (drive phase 0).
+
+    A Floquet mode is δX(t) = e^{λt} X̃(t) with X̃ periodic; what a band-pass below the drive keeps
+    of it (the particles' fit, :mod:`particles.force_response`) is the zeroth harmonic
+    X̂ = ⟨δX(t_j) e^{−λ t_j}⟩ over the period's steps t_j. Each quantity — the plate's force per
+    area Π_0, the lid's −Π_{N−1}, the side walls' Σ_k h_k (friction rows), the column's momentum
+    per area P = Σ_k h_k G_k and z_CM — is differenced along the mode's real and imaginary parts
+    (central differences of the period map's steps, size ``epsilon`` in the scaled variables of
+    :class:`linear_stability.floquet.MonodromyProducts`); then F̂_b = −γ_b P̂ − k_b ẑ is two real
+    equations for γ_b and k_b. Newton's law for the band components: λ P̂ = Σ_b F̂_b + Ŵ, Ŵ the
+    oscillating weight's part, −⟨g_eff(t) Σ_k h_k m δn_f e^{−λt}⟩, which the plate's large
+    acceleration makes nonzero.
+    """
+    import dataclasses
+
+    from hydro.fv_operator import P_G, P_MOTION, P_OMEGA, P_PLATE_ACC, FVOperator
+
+    op = period_map.op
+    h, mom, m = op.grid.spacings, op.momentum_slice, op.scene.mass
+    free = (FVOperator(op.scene, dataclasses.replace(op.model, wall_friction=0.0), op.grid)
+            if op.model.wall_friction > 0.0 else None)
+    scale = period_map.scale if period_map.scale is not None else op.state_scale(y_star)
+    times = np.arange(period_map.steps_per_period) * period_map.h
+
+    def quantities(t, y):
+        d = op.diagnostics(t, y)
+        walls = float(np.dot(h, (d["rhs"] - free.rhs(t, y))[mom])) if free is not None else 0.0
+        g_eff = op.params[P_G] - op.params[P_MOTION] * op.params[P_PLATE_ACC] * np.sin(op.params[P_OMEGA] * t)
+        weight = -g_eff * m * float(np.dot(h, op.grid.to_faces(y[op.n_slice])))
+        return np.array([d["momentum_flux"][0], -d["momentum_flux"][-1], walls, weight,
+                         float(np.dot(h, y[mom])), op.z_cm(y)])
+
+    def along(part):
+        step = epsilon / np.linalg.norm(part / scale)
+        up, down = y_star + step * part, y_star - step * part
+        rows = []
+        for j, t in enumerate(times):
+            rows.append((quantities(t, up) - quantities(t, down)) / (2.0 * step))
+            up, down = period_map.step(up, j), period_map.step(down, j)
+        return np.array(rows)
+
+    lam = mode.eigenvalue
+    delta = along(mode.vector.real) + 1j * along(mode.vector.imag)
+    plate, lid, walls, weight, momentum, z = (delta * np.exp(-lam * times)[:, None]).mean(axis=0)
+    column_mass = m * op.mass(y_star)                      # kg per m² of cross-section
+    design = np.array([[-momentum.real, -z.real], [-momentum.imag, -z.imag]])
+
+    def split(force):
+        rate, stiffness = np.linalg.solve(design, [force.real, force.imag])
+        return float(stiffness / column_mass), float(rate)
+
+    residual = abs(lam * momentum - (plate + lid + walls + weight)) / abs(lam * momentum)
+    return FloquetForces(plate=split(plate), walls=split(walls), lid=split(lid), newton_residual=float(residual))

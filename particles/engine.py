@@ -45,7 +45,10 @@ class Engine:
         #: set by the caller when simulated time stopped advancing (see particles.simulate)
         self.stalled = False
         self.tloc = np.full(n, self.t)
-        self.ncoll = np.zeros(n, np.int64)
+        # event stamps and kept candidates of the lazy invalidation (particles.event_loop)
+        self.stamp = np.zeros(n, np.int64)
+        self.pstamp = np.zeros(n, np.int64)
+        self.serial = np.zeros(1, np.int64)
         self.cen = np.zeros((n, 3))
         self.image = image_table(system.lengths)
         self.cell = np.zeros(n, np.int64)
@@ -58,10 +61,14 @@ class Engine:
         self.nbr = np.zeros((n, system.list_capacity), np.int32)
         self.back = np.zeros((n, system.list_capacity), np.int32)
         self.nnbr = np.zeros(n, np.int64)
+        self.cand_s = np.zeros((n, system.list_capacity))
+        self.cand_j = np.zeros((n, system.list_capacity), np.int32)
+        self.ncand = np.zeros(n, np.int64)
+        self.own_s = np.zeros((n, el.N_OWN))
+        self.own_ev = np.zeros((n, el.N_OWN), np.int64)
         self.times, self.tree = new_queue(n)
         self.ev_type = np.full(n, el.EV_NONE, np.int64)
         self.ev_partner = np.zeros(n, np.int64)
-        self.ev_pcount = np.zeros(n, np.int64)
         self.rebuild()
 
     # ------------------------------------------------------------------ state
@@ -77,7 +84,8 @@ class Engine:
             if periodic:
                 self.pos[:, axis] = np.mod(self.pos[:, axis], lengths[axis])
         self.tloc[:] = self.t
-        self.ncoll[:] = 0
+        self.stamp[:] = 0
+        self.serial[0] = 0
         build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image, self.cell,
                     self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr)
         self.times[:] = np.inf
@@ -87,8 +95,9 @@ class Engine:
     def predict_all(self) -> None:
         """Predict every particle's next event from the common time self.t (after rebuild)."""
         el.predict_all(self.t, self.system.fp, self.system.ip, self.pos, self.vel, self.tloc,
-                       self.ncoll, self.cen, self.image, self.cxyz, self.nbr, self.nnbr,
-                       self.times, self.tree, self.ev_type, self.ev_partner, self.ev_pcount)
+                       self.stamp, self.pstamp, self.cen, self.image, self.cxyz, self.nbr,
+                       self.nnbr, self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev,
+                       self.times, self.tree, self.ev_type, self.ev_partner)
 
     def checkpoint_boundary(self, t: float) -> None:
         """Move all particles to local time t, shift the clock by whole periods, rebuild."""
@@ -125,11 +134,11 @@ class Engine:
         s = self.system
         status, done, events = el.run_chunk(
             s.fp, s.ip, s.contact_pp, s.contact_pw, self.pos, self.vel, self.omega, self.tloc,
-            self.tlast, self.ncoll, self.streak, self.cen, self.image, self.cell, self.cxyz,
-            self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr, self.times, self.tree,
-            self.ev_type, self.ev_partner, self.ev_pcount,
-            self.counts, self.acc, float(t_stop), int(max_events), sample_t, z, vz, v2, w2, cnt,
-            acc, self.friction)
+            self.tlast, self.stamp, self.pstamp, self.serial, self.streak, self.cen, self.image,
+            self.cell, self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr,
+            self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev, self.times, self.tree,
+            self.ev_type, self.ev_partner, self.counts, self.acc, float(t_stop), int(max_events),
+            sample_t, z, vz, v2, w2, cnt, acc, self.friction)
         self.last_events = int(events)
         return int(status), {"z_sum": z[:done], "vz_sum": vz[:done], "v2_sum": v2[:done],
                              "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}

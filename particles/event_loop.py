@@ -1,13 +1,26 @@
 """The jitted event loop: predict each particle's next event, pop the earliest, apply it.
 
-One event per particle (DESIGN.md): ``times[i]``, ``ev_type[i]``, ``ev_partner[i]`` and,
-for a pair event, ``ev_pcount[i]`` = the partner's collision counter when the event was
-predicted. A pair event whose partner has collided since is stale and only triggers a new
-prediction (lazy invalidation). Positions are updated lazily: particle i's ``pos``/``vel``
-hold at its own clock ``tloc[i]`` and move on a parabola (PHYSICS.md §3) until its next event.
+One event per particle (DESIGN.md): ``times[i]``, ``ev_type[i]``, ``ev_partner[i]``.
+Positions are updated lazily: particle i's ``pos``/``vel`` hold at its own clock ``tloc[i]``,
+the time of its last prediction, and move on a parabola (PHYSICS.md §3) until its next event.
 A prediction tests the grains of i's neighbour list only (:mod:`particles.neighbours`); its
 candidate events are the pairs, the side walls, the plate, the lid and leaving the skin
 around the list centre (``EV_LIST``, which rebuilds the list).
+
+Lazy invalidation with event stamps: events are numbered as they are processed (``serial``);
+``stamp[j]`` is the number of the event that last changed j's motion (a collision) and
+``pstamp[i]`` the number of the event after which i was last predicted. A pair candidate
+(i, j) of that prediction is valid while stamp[j] <= pstamp[i]. A queued pair event whose
+partner has collided since is stale. A prediction keeps all its candidates: the time of
+each pair (``cand_s[i, :ncand[i]]``, partners ``cand_j``, s after ``tloc[i]``) and the
+earliest of i's own events (list, walls, lid, plate: ``own_s``, ``own_ev``). When a stale
+event pops, i's next event is the earliest candidate that is still valid (re-selection,
+:func:`reselect`), without a new prediction: i has not changed since, so neither have its
+own events nor its pairs with unchanged partners, and a partner that has collided since has
+predicted itself again with i among its candidates, so an earlier event with i is in that
+partner's slot (and a grain that joined i's list since has predicted itself at the list
+update). The plate root finder stops at the earliest event (``best``), so the plate is only
+known to be clear up to ``own_s[i, OWN_CLEAR]``; a later re-selection predicts again.
 
 :func:`run_chunk` processes events until the next one lies at or after ``t_stop`` or
 ``max_events`` have been processed, recording the samples that fall before each event on
@@ -23,12 +36,13 @@ with status :data:`STATUS_COLLAPSE`; the pair and the time are left in ``counts`
 
 import math
 
+import numpy as np
 from numba import njit
 
 from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall
 from particles.neighbours import CODE_BITS, CODE_MASK, relist
-from particles.predict import (INF, linear_wall_time, lid_time, pair_time, plate_time,
-                               skin_exit_time)
+from particles.predict import (INF, linear_wall_time, lid_time, pair_time, plate_clear_time,
+                               plate_time, skin_exit_time)
 from particles.scheduler import update
 from particles.system import (F_A0, F_COLLAPSE_DT, F_CURV, F_DIAM, F_G, F_LX, F_LY, F_LZ,
                               F_OMEGA0, F_PLATE_TOL, F_RADIUS, F_SKIN, F_TC_PP, F_TC_PW,
@@ -44,6 +58,12 @@ EV_LIST = 4      # neighbour-list update: the grain leaves the skin around its l
 EV_RECHECK = 5   # plate root finder stopped at its iteration cap: predict again
 EV_NONE = 6
 EVENT_NAMES = ("pair", "wall", "plate", "lid", "list", "recheck")
+# ---- columns of ``own_s`` (s after the prediction) and ``own_ev``: i's earliest own event
+OWN_TIME = 0         # its time
+OWN_CLEAR = 1        # no plate event before this time
+OWN_TYPE = 0
+OWN_PARTNER = 1
+N_OWN = 2
 # ---- further counters
 C_INVALID = 6        # stale pair events popped
 C_TC_ELASTIC = 7     # collisions made elastic by the TC model
@@ -68,6 +88,12 @@ N_ACC = 9
 WALL_ENERGY_SLOT = (A_WALL_LOSS, A_PLATE_ENERGY, A_LID_LOSS)
 WALL_ENERGY_SIGN = (-1.0, 1.0, -1.0)
 WALL_IMPULSE_SLOT = (A_WALL_IMPULSE, A_PLATE_IMPULSE, A_LID_IMPULSE)
+
+#: fastmath flags of the event loop: only "contract", which lets the compiler fuse a * b + c
+#: into one fused multiply-add (one rounding instead of two: round-off changes, the physics
+#: does not); inf and NaN keep their IEEE meaning, which the predictors rely on
+#: (measured: 1.05-1.06x the events per CPU-s on the phi = 0.5 box).
+FASTMATH = {"contract"}
 
 STATUS_DONE = 0      # the next event is at or after t_stop
 STATUS_MAX_EVENTS = 1
@@ -97,12 +123,66 @@ def _side_wall_time(c, nc, x, v, length, radius):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
-            times, tree, ev_type, ev_partner, ev_pcount):
-    """Find particle i's next event from time t (i must be at t) and queue it."""
+def _pair_candidates(i, t, best, btype, bpart, g, diam2, pos, vel, tloc, image, nbr, nnbr,
+                     cand_s, cand_j, ncand):
+    """Store the time (s after t) of i's pair event with each grain of its neighbour list,
+    at its periodic image, in cand_s[i], the grain in cand_j[i] (i must be at t); return
+    the earliest of them and (best, btype, bpart) (the first one on a tie)."""
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
+    n = nnbr[i]
+    for k in range(n):
+        # unsigned: the indices below then need no wraparound for negative values
+        entry = np.uint32(nbr[i, k])
+        j = entry >> np.uint32(CODE_BITS)
+        code = entry & np.uint32(CODE_MASK)
+        dt = t - tloc[j]
+        vzj = vel[j, 2] - g * dt
+        # horizon INF: each candidate's root is then independent of ``best``,
+        # so the CPU overlaps their square roots and divisions
+        s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + image[code, 0]),
+                      yi - (pos[j, 1] + vel[j, 1] * dt + image[code, 1]),
+                      zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + image[code, 2]),
+                      vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
+        cand_s[i, k] = s
+        cand_j[i, k] = j
+        if s < best:
+            best, btype, bpart = s, EV_PAIR, np.int64(j)
+    ncand[i] = n
+    return best, btype, bpart
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _earliest(i, best, btype, bpart, stamp, pstamp, cand_s, cand_j, ncand):
+    """The earliest of (best, btype, bpart) and i's valid pair candidates (the first one on
+    a tie): (s, type, partner)."""
+    e = pstamp[i]
+    kb = -1
+    for k in range(ncand[i]):
+        s = cand_s[i, k]
+        if (s < best) & (stamp[np.uint32(cand_j[i, k])] <= e):   # no branch: unpredictable
+            best, kb = s, k
+    if kb >= 0:
+        return best, EV_PAIR, np.int64(cand_j[i, kb])
+    return best, btype, bpart
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner):
+    """Queue i's event at time t + best (s)."""
+    times[i] = t + best
+    ev_type[i] = btype if best < INF else EV_NONE
+    ev_partner[i] = bpart
+    update(times, tree, i)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def predict(i, t, serial, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+            cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
+    """Find particle i's next event from time t (i must be at t), after event number
+    ``serial``; keep its candidates (module docstring) and queue the earliest."""
     g = fp[F_G]
     radius = fp[F_RADIUS]
-    diam2 = fp[F_DIAM] * fp[F_DIAM]
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
     cx, cy, cz = cxyz[i, 0], cxyz[i, 1], cxyz[i, 2]
@@ -125,46 +205,55 @@ def predict(i, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
         s = lid_time(fp[F_LZ] - radius - zi, vzi, g)
         if s < best:
             best, btype, bpart = s, EV_LID, 0
+    own, otype, opart = best, btype, bpart
 
-    # ---- pairs: the grains of i's neighbour list, each at its periodic image
-    for k in range(nnbr[i]):
-        entry = nbr[i, k]
-        j = entry >> CODE_BITS
-        code = entry & CODE_MASK
-        dt = t - tloc[j]
-        vzj = vel[j, 2] - g * dt
-        # horizon INF: each candidate's root is then independent of ``best``,
-        # so the CPU overlaps their square roots and divisions
-        s = pair_time(xi - (pos[j, 0] + vel[j, 0] * dt + image[code, 0]),
-                      yi - (pos[j, 1] + vel[j, 1] * dt + image[code, 1]),
-                      zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + image[code, 2]),
-                      vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
-        if s < best:
-            best, btype, bpart = s, EV_PAIR, j
+    # ---- pairs: the grains of i's neighbour list
+    best, btype, bpart = _pair_candidates(i, t, best, btype, bpart, g, fp[F_DIAM] * fp[F_DIAM],
+                                          pos, vel, tloc, image, nbr, nnbr, cand_s, cand_j,
+                                          ncand)
+    pstamp[i] = serial
 
     # ---- the plate, last: its root finder stops at the best time found so far
+    clear = INF
     if ip[I_PLATE] != 0:
         s, found = plate_time(zi, vzi, t, best, g, fp[F_A0], fp[F_OMEGA0], radius,
                               fp[F_CURV], fp[F_PLATE_TOL], ip[I_PLATE_MAXIT])
         if found != 0 and s <= best:
             best, btype, bpart = s, (EV_PLATE if found == 1 else EV_RECHECK), 0
+            own, otype, opart = best, btype, bpart
+        else:
+            clear = max(best, plate_clear_time(zi, vzi, g, radius, fp[F_A0], fp[F_PLATE_TOL]))
 
-    if best == INF:
-        btype = EV_NONE
-    times[i] = t + best
-    ev_type[i] = btype
-    ev_partner[i] = bpart
-    ev_pcount[i] = ncoll[bpart] if btype == EV_PAIR else 0
-    update(times, tree, i)
+    own_s[i, OWN_TIME] = own
+    own_s[i, OWN_CLEAR] = clear
+    own_ev[i, OWN_TYPE] = otype
+    own_ev[i, OWN_PARTNER] = opart
+    _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
-def predict_all(t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
-                times, tree, ev_type, ev_partner, ev_pcount):
-    """Predict every particle's next event from the common time t (a fresh queue)."""
+@njit(cache=True, inline="always", error_model="numpy")
+def reselect(i, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev, times, tree,
+             ev_type, ev_partner):
+    """After i's queued pair event turned out stale, queue i's earliest valid candidate of
+    its last prediction (module docstring); returns False, queueing nothing, when that is
+    not before the time up to which the plate is known to be clear (the plate would win a
+    tie): i must then be predicted again."""
+    best, btype, bpart = _earliest(i, own_s[i, OWN_TIME], own_ev[i, OWN_TYPE],
+                                   own_ev[i, OWN_PARTNER], stamp, pstamp, cand_s, cand_j, ncand)
+    if best >= own_s[i, OWN_CLEAR]:
+        return False
+    _queue(i, tloc[i], best, btype, bpart, times, tree, ev_type, ev_partner)
+    return True
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, fastmath=FASTMATH)
+def predict_all(t, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+                cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
+    """Predict every particle's next event from the common time t (a fresh queue, event
+    number 0, every stamp 0)."""
     for i in range(pos.shape[0]):
-        predict(i, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
-                times, tree, ev_type, ev_partner, ev_pcount)
+        predict(i, t, 0, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+                cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -224,10 +313,10 @@ def sample_state(ts, g, pos, vel, omega, tloc, friction):
 # _nrt=False: no reference counting of the arrays (nothing is allocated here); with it,
 # numba increfs/decrefs the arrays handed to the inlined helpers on every event (measured:
 # 15 % of the run time in NRT_incref/NRT_decref).
-@njit(cache=True, error_model="numpy", _nrt=False)
-def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, image, cell,
-              cxyz, head, nxt, prv, nbr, back, nnbr, times, tree, ev_type, ev_partner, ev_pcount,
-              counts, acc,
+@njit(cache=True, error_model="numpy", _nrt=False, fastmath=FASTMATH)
+def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, stamp, pstamp, serial, streak, cen,
+              image, cell, cxyz, head, nxt, prv, nbr, back, nnbr, cand_s, cand_j, ncand, own_s,
+              own_ev, times, tree, ev_type, ev_partner, counts, acc,
               t_stop, max_events, sample_t, out_z, out_vz, out_v2, out_w2, out_counts, out_acc,
               friction):
     """Process events up to t_stop (local clock, s) or max_events; record samples.
@@ -236,6 +325,7 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, 
     ``out_z[k]`` = sum of z (m), ``out_vz[k]`` = sum of v_z (m/s), ``out_v2[k]`` = sum
     |v|^2 (m^2/s^2), ``out_w2[k]`` = sum |omega|^2 (only with friction), ``out_counts[k]``
     and ``out_acc[k]`` = ``counts`` and ``acc`` at that time.
+    ``serial[0]``: the number of the last event processed (module docstring).
     Returns (status, samples recorded, events processed).
     """
     g = fp[F_G]
@@ -252,6 +342,7 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, 
     n_samples = sample_t.shape[0]
     ks = 0
     n_events = 0
+    number = serial[0]           # of the last event processed
     while True:
         i = tree[1]
         t = times[i]
@@ -267,52 +358,59 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, 
                 out_acc[ks, q] = acc[q]
             ks += 1
         if t >= t_stop:
+            serial[0] = number
             return STATUS_DONE, ks, n_events
         if n_events >= max_events:
+            serial[0] = number
             return STATUS_MAX_EVENTS, ks, n_events
         n_events += 1
+        number += 1
         etype = ev_type[i]
+        if etype == EV_PAIR and stamp[ev_partner[i]] > pstamp[i]:
+            # stale: the partner has collided since i's prediction
+            counts[C_INVALID] += 1
+            if reselect(i, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev, times,
+                        tree, ev_type, ev_partner):
+                continue
+            etype = EV_NONE          # nothing to apply: predict i again
         second = -1          # the partner of a pair collision, predicted after i
         collapsed = False
         advance(i, t, g, pos, vel, tloc)
 
         if etype == EV_PAIR:
             j = ev_partner[i]
-            if ncoll[j] != ev_pcount[i]:
-                counts[C_INVALID] += 1
-            else:
-                second = j
-                advance(j, t, g, pos, vel, tloc)
-                dx = _minimum_image(pos[i, 0] - pos[j, 0], px, lengths[0])
-                dy = _minimum_image(pos[i, 1] - pos[j, 1], py, lengths[1])
-                dz = _minimum_image(pos[i, 2] - pos[j, 2], pz, lengths[2])
-                inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-                nx, ny, nz = dx * inv, dy * inv, dz * inv
-                elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
-                v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
-                v1x, v1y, v1z = vel[j, 0], vel[j, 1], vel[j, 2]
-                if friction:
-                    w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
-                    w1x, w1y, w1z = omega[j, 0], omega[j, 1], omega[j, 2]
-                collide_pair(vel, omega, i, j, nx, ny, nz, radius, pp, elastic)
-                acc[A_VIRIAL] += diam * ((vel[i, 0] - v0x) * nx + (vel[i, 1] - v0y) * ny
-                                         + (vel[i, 2] - v0z) * nz)
-                acc[A_PAIR_LOSS] -= (
-                    _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
-                    + _energy_change(j, vel, omega, v1x, v1y, v1z, w1x, w1y, w1z, rot, friction))
-                if elastic:
-                    counts[C_TC_ELASTIC] += 1
-                counts[EV_PAIR] += 1
-                si = _collapsing(i, t, tlast, streak, limit_dt)
-                sj = _collapsing(j, t, tlast, streak, limit_dt)
-                tlast[i] = t
-                tlast[j] = t
-                ncoll[i] += 1
-                ncoll[j] += 1
-                if si > max_streak or sj > max_streak:
-                    collapsed = True
-                    counts[C_COLLAPSE_I] = i
-                    counts[C_COLLAPSE_J] = j
+            second = j
+            advance(j, t, g, pos, vel, tloc)
+            dx = _minimum_image(pos[i, 0] - pos[j, 0], px, lengths[0])
+            dy = _minimum_image(pos[i, 1] - pos[j, 1], py, lengths[1])
+            dz = _minimum_image(pos[i, 2] - pos[j, 2], pz, lengths[2])
+            inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+            nx, ny, nz = dx * inv, dy * inv, dz * inv
+            elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
+            v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
+            v1x, v1y, v1z = vel[j, 0], vel[j, 1], vel[j, 2]
+            if friction:
+                w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
+                w1x, w1y, w1z = omega[j, 0], omega[j, 1], omega[j, 2]
+            collide_pair(vel, omega, i, j, nx, ny, nz, radius, pp, elastic)
+            acc[A_VIRIAL] += diam * ((vel[i, 0] - v0x) * nx + (vel[i, 1] - v0y) * ny
+                                     + (vel[i, 2] - v0z) * nz)
+            acc[A_PAIR_LOSS] -= (
+                _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
+                + _energy_change(j, vel, omega, v1x, v1y, v1z, w1x, w1y, w1z, rot, friction))
+            if elastic:
+                counts[C_TC_ELASTIC] += 1
+            counts[EV_PAIR] += 1
+            si = _collapsing(i, t, tlast, streak, limit_dt)
+            sj = _collapsing(j, t, tlast, streak, limit_dt)
+            tlast[i] = t
+            tlast[j] = t
+            stamp[i] = number
+            stamp[j] = number
+            if si > max_streak or sj > max_streak:
+                collapsed = True
+                counts[C_COLLAPSE_I] = i
+                counts[C_COLLAPSE_J] = j
         elif etype == EV_LIST:
             relist(i, fp, ip, pos, vel, cen, image, cell, cxyz, head, nxt, prv, nbr, back, nnbr)
             counts[EV_LIST] += 1
@@ -350,7 +448,7 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, 
             counts[etype] += 1
             si = _collapsing(i, t, tlast, streak, limit_dt)
             tlast[i] = t
-            ncoll[i] += 1
+            stamp[i] = number
             if si > max_streak:
                 collapsed = True
                 counts[C_COLLAPSE_I] = i
@@ -359,11 +457,12 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, ncoll, streak, cen, 
         # one (inlined) prediction site: i, then the partner of a pair collision
         k = i
         while k >= 0:
-            predict(k, t, fp, ip, pos, vel, tloc, ncoll, cen, image, cxyz, nbr, nnbr,
-                    times, tree, ev_type, ev_partner, ev_pcount)
+            predict(k, t, number, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+                    cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
             k = second if k == i else -1
         if collapsed:
             acc[A_COLLAPSE_T] = t
+            serial[0] = number
             return STATUS_COLLAPSE, ks, n_events
 
 

@@ -33,6 +33,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from lfo.errors import AnalysisError, RunFileError
 from lfo.runfile import RunFile
+from lfo.signal_io import first_sample_after
 
 DEFAULT_BAND = (2.0, 30.0)
 """Hz; the LFO band of the fit."""
@@ -74,7 +75,7 @@ def force_response(series: dict, fs: float, mass: float, transient: float, band=
     lo, hi = band
     if not 0.0 < lo < hi < 0.5 * fs:
         raise AnalysisError(f"force response band {lo:g}–{hi:g} Hz is not allowed; need 0 < low < high < fs/2 = {fs / 2:g} Hz")
-    start = int(np.ceil(transient * fs))
+    start = first_sample_after(transient, fs)
     n = len(series["z_cm"]) - start
     if n < blocks * fs / lo:
         raise AnalysisError(f"{n / fs:.3g} s after the transient are too short for the force response: "

@@ -121,6 +121,20 @@ def plate_time(z, vz, t, horizon, g, a0, omega0, radius, curv, tol, maxit):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def plate_clear_time(z, vz, g, radius, a0, tol):
+    """A time s (s) before which the sphere cannot meet the plate: until its bottom comes
+    down to the plate's highest position a0 + tol (m), the descending root of
+    h + vz s - g s^2/2 = 0 with h = z - R - a0 - tol (0 if h <= 0; inf if it never comes down),
+    in the form without cancellation for either sign of vz.
+    """
+    h = z - radius - a0 - tol
+    if h <= 0.0:
+        return 0.0
+    q = math.sqrt(vz * vz + 2.0 * g * h)
+    return 2.0 * h / (q - vz) if vz < 0.0 else (vz + q) / g
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _line_exit_time(dx, dy, dz, vx, vy, vz, radius):
     """Time until dr + v s leaves the ball |.| < radius around 0 (s; 0 if outside, inf if v = 0).
 

@@ -97,12 +97,13 @@ def height_profiles(positions: np.ndarray, velocities: np.ndarray, scene,
     edges = np.arange(-scene.driving.amplitude, top + dz, dz)
     index = np.clip(np.searchsorted(edges, z, side="right") - 1, 0, len(edges) - 2)
     bins = len(edges) - 1
-    count = np.bincount(index, minlength=bins).astype(float)
-    snapshot = np.repeat(np.arange(k), positions.shape[1])
-    local = _fluctuation_sums(snapshot * bins + index, v, k * bins).reshape(k, bins, 3).sum(axis=0)
-    degrees = count - np.bincount(np.unique(snapshot * bins + index) % bins, minlength=bins)
+    group = np.repeat(np.arange(k), positions.shape[1]) * bins + index      # (snapshot, bin)
+    n_k = np.bincount(group, minlength=k * bins).astype(float)              # grains of each bin in each snapshot
+    count = n_k.reshape(k, bins).sum(axis=0)
+    degrees = count - np.count_nonzero(n_k.reshape(k, bins), axis=0)        # Σ (n_k − 1) over the occupied k
+    local = _fluctuation_sums(group, v, n_k).reshape(k, bins, 3).sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):       # empty bins: NaN
-        total = _fluctuation_sums(index, v, bins) / count[:, None]
+        total = _fluctuation_sums(index, v, count) / count[:, None]
         local /= degrees[:, None]
     m = scene.mass
     phi = count / k * (math.pi * d**3 / 6.0) / (scene.area * dz)
@@ -112,9 +113,12 @@ def height_profiles(positions: np.ndarray, velocities: np.ndarray, scene,
                     plate_top=scene.driving.amplitude, diameter=d, mgd=m * scene.driving.gravity * d)
 
 
-def _fluctuation_sums(group: np.ndarray, v: np.ndarray, groups: int) -> np.ndarray:
-    """Per group and component, the sum of (v − the group's mean velocity)^2: (groups, 3)."""
-    count = np.bincount(group, minlength=groups).astype(float)
+def _fluctuation_sums(group: np.ndarray, v: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Per group and component, the sum of (v − the group's mean velocity)^2 (m²/s²): (groups, 3).
+
+    ``count`` holds the members of each group 0 … groups − 1 (float), i.e. ``np.bincount(group)``.
+    """
+    groups = count.size
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.stack([np.bincount(group, v[:, a], minlength=groups) for a in range(3)], axis=1) / count[:, None]
     return np.stack([np.bincount(group, (v[:, a] - mean[group, a]) ** 2, minlength=groups) for a in range(3)],

@@ -1,24 +1,32 @@
-"""Event queue: a tournament tree over one event time per particle (DESIGN.md, scheduling).
+"""Event queue: a 4-ary tournament tree over one event time per particle (DESIGN.md, scheduling).
 
-``n_leaves`` = the next power of two >= N. Node c of the tree (1 <= c < 2 n_leaves; leaf
-of particle i: c = n_leaves + i) holds in ``tree[c]`` the particle with the earliest time
-in its subtree, so ``tree[1]`` is the next event, and that time in ``times[c ^ n_leaves]``.
-The xor maps the leaves to ``times[0:n_leaves]`` (``times[i]`` is particle i's event time;
-slots beyond N hold +inf) and the internal nodes to ``times[n_leaves + 1:]``. Keeping each
-node's time next to its sibling's makes a match one load of two adjacent times instead of
-two dependent loads (winner index, then its time). Changing one particle's time costs at
-most log2(n_leaves) matches. Ties go to the lower index, which keeps runs deterministic.
-Stale events are not removed: the event loop checks them against collision counters
-(lazy invalidation) when they reach the top.
+``n_leaves`` = the next power of four >= N. The leaf of particle i is node n_leaves + i; the
+children of node c are 4c, ..., 4c + 3, so the nodes of level k are 4^k, ..., 2 4^k - 1 (the
+numbers in between are unused), the root is node 1 and the leaves are level log4(n_leaves).
+Node c holds in ``tree[c]`` the particle with the earliest time in its subtree, so
+``tree[1]`` is the next event, and that time in ``times[c ^ n_leaves]``. The xor maps the
+leaves to ``times[0:n_leaves]`` (``times[i]`` is particle i's event time; slots beyond N hold
++inf) and the internal nodes to ``times[n_leaves + 1:]``; it keeps four siblings' times next
+to each other, so a match is one load of four adjacent times. Changing one particle's time
+costs at most log4(n_leaves) matches, half the levels of a binary tree (measured on 4000
+particles, an update alone: 35-39 ns against 50-57 ns for the binary tree). Ties go to the
+lower index, which keeps runs deterministic (the same winner as a binary tree's). Stale
+events are not removed: the event loop checks them when they reach the top (lazy
+invalidation).
 """
 
 import numpy as np
 from numba import njit
 
+ARITY = 4            # children per node; _match and update are written for four
+
 
 def leaves_for(n: int) -> int:
-    """Number of leaves: the next power of two >= max(n, 2)."""
-    return 1 << max(1, int(n - 1).bit_length())
+    """Number of leaves: the next power of four >= max(n, ARITY)."""
+    leaves = ARITY
+    while leaves < n:
+        leaves *= ARITY
+    return leaves
 
 
 def new_queue(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -31,14 +39,23 @@ def new_queue(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _match(times, tree, k, n_leaves):
-    """Winner of node k's two children: (particle, time); the left one on a tie."""
-    a = 2 * k
-    ta = times[a ^ n_leaves]
-    tb = times[(a + 1) ^ n_leaves]
-    if ta <= tb:
-        return tree[a], ta
-    return tree[a + 1], tb
+def _match(times, tree, c, n_leaves):
+    """Winner of node c's four children: (particle, time); the leftmost one on a tie.
+
+    Two matches of two, then one of their winners; the times by min and the winning child
+    as a small offset, so that the compiled code has no branch (which child wins is
+    unpredictable) and loads one winner (selecting among the four loaded winners instead
+    compiled to branches and was 1.5x slower than the binary tree).
+    """
+    a = 4 * c
+    s = a ^ n_leaves                  # the children's times are times[s:s + 4]
+    t0, t1, t2, t3 = times[s], times[s + 1], times[s + 2], times[s + 3]
+    k01 = 0 if t0 <= t1 else 1
+    t01 = min(t0, t1)
+    k23 = 2 if t2 <= t3 else 3
+    t23 = min(t2, t3)
+    k = k01 if t01 <= t23 else k23
+    return tree[a + k], min(t01, t23)
 
 
 @njit(cache=True, error_model="numpy")
@@ -47,10 +64,13 @@ def build(times, tree):
     n_leaves = times.shape[0] >> 1
     for i in range(n_leaves):
         tree[n_leaves + i] = i
-    for k in range(n_leaves - 1, 0, -1):
-        w, tw = _match(times, tree, k, n_leaves)
-        tree[k] = w
-        times[k ^ n_leaves] = tw
+    level = n_leaves // ARITY          # first node of the lowest internal level
+    while level >= 1:
+        for c in range(level, 2 * level):
+            w, tw = _match(times, tree, c, n_leaves)
+            tree[c] = w
+            times[c ^ n_leaves] = tw
+        level //= ARITY
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -61,11 +81,11 @@ def update(times, tree, i):
     earliest time is then the same as before, and so is everything above it.
     """
     n_leaves = times.shape[0] >> 1
-    k = (n_leaves + i) >> 1
-    while k >= 1:
-        w, tw = _match(times, tree, k, n_leaves)
-        if w == tree[k] and w != i:
+    c = (n_leaves + i) >> 2
+    while c >= 1:
+        w, tw = _match(times, tree, c, n_leaves)
+        if w == tree[c] and w != i:
             return
-        tree[k] = w
-        times[k ^ n_leaves] = tw
-        k >>= 1
+        tree[c] = w
+        times[c ^ n_leaves] = tw
+        c >>= 2

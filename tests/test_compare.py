@@ -36,10 +36,17 @@ def wall_run(tmp_path_factory):
     return _run(tmp_path_factory, 5.5)
 
 
-def _run(tmp_path_factory, duration):
+@pytest.fixture(scope="module")
+def default_layer_run(tmp_path_factory):
+    """The default 12-layer column for 5.5 s: heavy enough for the time-resolved plate on its 40 mm column
+    (with the main job's closures an 8-layer one throws its gas to the top wall in the first strokes)."""
+    return _run(tmp_path_factory, 5.5, layers=12)
+
+
+def _run(tmp_path_factory, duration, layers=4):
     from particles.simulate import simulate
 
-    scene = Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0})
+    scene = Scene.default().with_values({"grains.layers": layers, "run.transient": 1.0})
     path = tmp_path_factory.mktemp("compare") / "run.h5"
     simulate(scene, out=path, duration=duration, snapshots_every=25, progress=False)
     return path
@@ -108,3 +115,25 @@ def test_compare_user_errors(short_run, tmp_path, capsys):
     assert main(["compare", "--run", str(short_run), "--wall-friction", "lots"]) == 2
     assert "--wall-friction 'lots'" in capsys.readouterr().err
     assert not np.any([p.suffix == ".png" for p in tmp_path.iterdir()])
+
+
+def test_plate_frame_rows_with_walls_calibrated_on_the_run(default_layer_run):
+    """The time-resolved plate's rows: the particle side is the fixed-wall rows' own; the plate
+    frame's μ_w makes the period-mean wall friction rate the run's γ_walls (to the calibration's
+    2 %); the band forces obey Newton's law (mode_forces.floquet_response) to O(λ h)."""
+    from hydro.wall_friction import period_friction_rate_per_mu
+    from lfo.routes import main_job_model
+    from linear_stability.plate_frame_lfo import plate_frame_lfo
+
+    c = compare(default_layer_run, plate_frame="measured")
+    forces = run_force_response(default_layer_run)
+    assert c.row("pf_z_cm").particles == c.row("z_cm").particles
+    assert c.row("pf_f_lfo").particles == c.row("f_lfo").particles
+    assert c.row("pf_wall_friction_rate").particles == forces.walls.rate
+    assert c.row("pf_plate_stiffness").continuum > 0.0
+    pf = plate_frame_lfo(RunFile(default_layer_run).scene, main_job_model(), gamma_walls=forces.walls.rate)
+    assert c.row("pf_f_lfo").continuum == pytest.approx(pf.lfo.frequency, rel=1e-9)
+    rate = pf.model.wall_friction * period_friction_rate_per_mu(pf.period_map, pf.state.state)
+    assert rate == pytest.approx(forces.walls.rate, rel=0.02)
+    assert pf.forces.newton_residual < 0.05
+    assert any(note.startswith("plate frame: mu_w") for note in c.notes)

@@ -22,24 +22,27 @@ from hydro.dynamics import effective_eigenvalue
 from hydro.fv_operator import FVOperator
 from hydro.model import ContinuumModel
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
-from hydro.simulate import continuum_scene, run_grid
+from hydro.run_column import continuum_scene, run_grid
 from hydro.steady import steady
 from lfo.errors import SceneError
 from lfo.routes import main_job_model
 from lfo.scene import Scene
 from linear_stability.floquet import damped_modes, floquet_modes, ring_down
+from linear_stability.mode_forces import floquet_response, plate_response
 from linear_stability.modes import continuum_modes
 
 BASE = Scene.default()
 
 
-def mild_case(gamma, cells=40, steps=32):
-    """Γ = a0 ω0²/g at the default f0, a thermal wall at a fixed T0 = 40 m g d, e = 0.98, a 50 mm column."""
+def mild_case(gamma, cells=40, steps=32, wall_friction=0.0):
+    """Γ = a0 ω0²/g at the default f0, a thermal wall at a fixed T0 = 40 m g d, e = 0.98, a 50 mm column
+    (kinetic side-wall friction μ_w = ``wall_friction``)."""
     a0 = gamma * BASE.driving.gravity / BASE.omega0 ** 2
     scene = continuum_scene(BASE.with_values({"driving.amplitude": a0}), 0.05)
     T0 = 40.0 * scene.mass * scene.driving.gravity * scene.grains.diameter
     model = ContinuumModel(restitution=0.98, wall_restitution=0.98, bottom="thermal",
-                           thermal_prefactor=T0 / (scene.mass * (a0 * scene.omega0) ** 2), plate_motion=True)
+                           thermal_prefactor=T0 / (scene.mass * (a0 * scene.omega0) ** 2), plate_motion=True,
+                           wall_friction=wall_friction, friction_form="kinetic")
     grid = run_grid(scene, cells, 3.0)
     fixed = dataclasses.replace(model, plate_motion=False)
     state = steady(scene, fixed, grid=grid)
@@ -59,6 +62,28 @@ def test_floquet_lfo_tends_to_the_fixed_wall_mode_as_the_stroke_vanishes():
     ringdown = ring_down(period_map, periodic.state, periods=60)
     assert abs(ringdown.lfo.eigenvalue - floquet.lfo.eigenvalue) < 2e-3 * abs(expected)
     assert ringdown.lfo.zcm_weight == pytest.approx(floquet.lfo.zcm_weight, rel=2e-2)
+
+
+def test_floquet_forces_tend_to_the_fixed_wall_split_as_the_stroke_vanishes():
+    """The band component of the Floquet LFO's plate force (time domain, the period map's steps)
+    against the fixed-wall eigenmode's (its eigenvector, mode_forces.plate_response) at Γ = 0.01;
+    and Newton's law λ P̂ = Σ F̂ of the band components to O(λ h) of the steps (|λ| h ≈ 0.03)."""
+    state, fixed_modes, period_map = mild_case(0.01)
+    periodic = periodic_state(period_map, y0=state.state, max_periods=5, ramp_periods=0, progress=False)
+    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state, krylov=30).lfo)
+    stiffness, rate = plate_response(fixed_modes)
+    assert forces.plate[0] == pytest.approx(stiffness, rel=3e-3)
+    assert forces.plate[1] == pytest.approx(rate, rel=3e-3)
+    assert forces.walls == (0.0, 0.0)
+    assert forces.newton_residual < 0.03
+
+
+def test_floquet_forces_obey_newton_with_wall_friction():
+    state, _, period_map = mild_case(0.01, wall_friction=0.05)
+    periodic = periodic_state(period_map, y0=state.state, max_periods=5, ramp_periods=0, progress=False)
+    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state, krylov=30).lfo)
+    assert forces.walls[1] > 0.0                     # the walls damp the LFO
+    assert forces.newton_residual < 0.03
 
 
 def test_matrix_pencil_recovers_damped_oscillations():

@@ -124,3 +124,27 @@ def test_a_run_without_side_walls_is_refused(tmp_path):
     path = simulate(scene, out=tmp_path / "p.h5", duration=0.2, progress=False)
     with pytest.raises(RunFileError, match="side walls"):
         run_force_response(path)
+
+
+@pytest.mark.parametrize("form", ["kinetic", "regularised"])
+def test_plate_frame_rate_is_the_slope_at_the_walls_slip(form):
+    """In the plate frame the gas slips past the walls (at rest in the lab) at u + dz0/dt: a slow
+    rigid δu changes the summed momentum rows by −μ_w γ_w(t)/μ_w M δu, with the slope of the
+    friction law at that slip — smaller than at rest, where the law saturates."""
+    from hydro.plate_frame import plate_frame_operator
+
+    scene, mu, du = Scene.default(), 0.05, 1e-6
+    model = main_job_model()
+    ops = [plate_frame_operator(scene, dataclasses.replace(model, wall_friction=w, friction_form=form), 40, 0.04, 3.0)
+           for w in (0.0, mu)]
+    grid = ops[0].grid
+    n = 1e8 * np.exp(-grid.centres / 0.005) + 1e3
+    T = np.full(n.size, 10 * scene.mass * 9.81 * scene.grains.diameter)
+    t = 0.3 / scene.driving.frequency
+    y0, y1 = (ops[1].state(n, T, np.full(n.size - 1, u)) for u in (0.0, du))
+    force = np.dot(grid.spacings, (ops[1].rhs(t, y1) - ops[0].rhs(t, y1) - ops[1].rhs(t, y0) + ops[0].rhs(t, y0))
+                   [ops[0].momentum_slice])
+    momentum = np.dot(grid.spacings, scene.mass * grid.to_faces(n)) * du
+    rate = friction_rate_per_mu(ops[1], y0, t)
+    assert force == pytest.approx(-mu * rate * momentum, rel=1e-4)
+    assert rate < friction_rate_per_mu(ops[1], y0, 0.25 / scene.driving.frequency)   # cos = 0: no slip

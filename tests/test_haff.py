@@ -2,7 +2,12 @@
 box (PHYSICS.md §3), run through the particle engine.
 
 Against collisions per particle s = 2 N_coll / N, T = T0 exp(−(1 − e²) s / 3) holds
-whatever the pair correlation χ is (each collision removes (1 − e²) T on average); against
+whatever the pair correlation χ is (each collision removes (1 − e²) T on average in a
+Maxwellian gas). The homogeneous cooling state is not quite Maxwellian: with its Sonine
+coefficient a2 (van Noije & Ernst, Granular Matter 1, 57 (1998); Brilliantov & Pöschel,
+Kinetic Theory of Granular Gases (2004), ch. 7) the cooling rate is ζ_M (1 + 3 a2/16) and the
+collision frequency ω_M (1 − a2/16), so a collision removes (1 − e²)(1 + a2/4) T to first
+order in a2 (a2 = −0.0122 at e = 0.93: cooling 0.3 % slower per collision); against
 time, T = T0 / (1 + t/t0)² with t0 = 3 / [2 √π (1 − e²) χ n d² √(T0/m)] and the
 Carnahan–Starling χ. Boxes stay small (L ≈ 17 d) so that the homogeneous state does not
 cluster within a decade of cooling.
@@ -89,8 +94,14 @@ def cool(n, seed, t_end, n_samples=101, restitution=None, thermal_speed=THERMAL_
     return t, temperature / temperature[0], per_particle
 
 
+def sonine_a2(e):
+    """The homogeneous cooling state's a2 in 3-D (van Noije & Ernst 1998, first Sonine order)."""
+    return 16 * (1 - e) * (1 - 2 * e ** 2) / (81 - 17 * e + 30 * e ** 2 * (1 - e))
+
+
 def check_haff(n, seeds, decades):
-    """Mean of ln T over seeds against Haff in s (2 %) and in t (5 %) over `decades`."""
+    """Mean of ln T over seeds against Haff in s with the Sonine correction (2 %) and in t (5 %)
+    over `decades`. A single seed of 1000 grains scatters by ≈ 1.2 % (std) at the end of a decade."""
     t0 = haff_time(PHI, E, DIAMETER, THERMAL_SPEED)
     t_end = t0 * (10 ** (decades / 2) - 1)          # T(t_end) = T0 10^(−decades)
     runs = [cool(n, seed, t_end) for seed in seeds]
@@ -98,20 +109,28 @@ def check_haff(n, seeds, decades):
     log_ratio = np.mean([np.log(r[1]) for r in runs], axis=0)
     s = np.mean([r[2] for r in runs], axis=0)
     assert log_ratio[-1] < math.log(10 ** -(decades - 0.1))     # it did cool that far
-    vs_collisions = np.exp(log_ratio + (1 - E ** 2) * s / 3)
+    vs_collisions = np.exp(log_ratio + (1 - E ** 2) * (1 + sonine_a2(E) / 4) * s / 3)
     vs_time = np.exp(log_ratio) * (1 + t / t0) ** 2
     np.testing.assert_allclose(vs_collisions, 1.0, atol=0.02)
     np.testing.assert_allclose(vs_time, 1.0, atol=0.05)
 
 
+def test_sonine_coefficient_matches_the_published_value():
+    """a2 = −0.0122 at e = 0.93 and a2 = 0 at e = 1/√2 and e = 1 (the formula's zeros)."""
+    assert sonine_a2(0.93) == pytest.approx(-0.0122, abs=1e-4)
+    assert sonine_a2(1 / math.sqrt(2)) == pytest.approx(0.0, abs=1e-15)
+    assert sonine_a2(1.0) == 0.0
+
+
 def test_haff_law_one_decade():
-    check_haff(n=1000, seeds=[1, 2], decades=1.0)
+    """Four seeds: their mean scatters by ≈ 0.6 % (std), a third of the 2 % tolerance."""
+    check_haff(n=1000, seeds=[1, 2, 3, 4], decades=1.0)
 
 
 @pytest.mark.slow
 def test_haff_law_many_seeds_one_and_a_half_decades():
-    """16 seeds: T(s) ends ≈ 1.5 % above exp(−ε s/3) (cooling ≈ 0.6 % slower per collision,
-    of the order of the homogeneous cooling state's a2 ≈ −0.012 at e = 0.93)."""
+    """16 seeds over 1.5 decades (without the Sonine correction T(s) ends ≈ 1.5 % above
+    exp(−ε s/3): cooling ≈ 0.4 % slower per collision, where a2/4 gives 0.3 %)."""
     check_haff(n=1000, seeds=range(1, 17), decades=1.5)
 
 

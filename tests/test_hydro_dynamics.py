@@ -292,10 +292,8 @@ def test_rejected_step_is_bisected_with_the_same_wiener_increment():
 
     class Noise:                   # σ̃ and the plate's q̃_w, each 0.1 ξ/√h: ΔN_E = 0.1 √h (ξ0 + ξ1)
         n_sources = 2
-        rng = None
 
-        def fluxes(self, y, h):
-            xi = self.rng.standard_normal(2)
+        def fluxes(self, y, h, xi):
             return np.array([0.1 * xi[0] / np.sqrt(h)]), np.zeros(0), 0.1 * xi[1] / np.sqrt(h)
 
     calls = []

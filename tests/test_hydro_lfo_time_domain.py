@@ -20,7 +20,8 @@ from scipy.optimize import curve_fit
 
 from hydro.dynamics import effective_eigenvalue
 from hydro.grid import Grid
-from hydro.simulate import continuum_scene, simulate
+from hydro.run_column import continuum_scene
+from hydro.simulate import simulate
 from hydro.steady import steady
 from lfo.analysis import analyze
 from lfo.result import LFOResult

@@ -20,22 +20,37 @@ def test_main_job_on_a_small_scene(tmp_path, capsys):
     assert "reused" in capsys.readouterr().out
 
 
-def test_continuum_noise_route_runs_reuses_and_reports_its_linear_mode(tmp_path):
-    """The noise-driven continuum route on the default scene, 3 s (too short for an LFO: said,
-    not faked); its run file is reused by a second call; the linear mode of its own grid is given."""
-    from hydro.grid import Grid
-    from hydro.simulate import continuum_scene
+def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path):
+    """The noise-driven continuum route keeps its docstring's promise: the f_LFO and τ that the
+    analysis pipeline measures on its z_CM(t) agree, within their error bars, with the LFO mode of
+    the same model on the same grid as the θ-method propagates it (``mode_f_lfo_hz``,
+    ``mode_tau_s``: ARPACK on the linearised operator, then hydro.dynamics.effective_eigenvalue);
+    its run file is reused by a second call.
+
+    Scene: the default one at a0 = 2 mm, whose LFO (τ ≈ 0.11 s, ≈ 10 Hz) is broad enough for the
+    pipeline to resolve in 17 s of analysed signal (Welch bins of 0.98 Hz need ≥ 16.4 s; the default
+    scene's 1.1 Hz wide peak needs the 0.49 Hz bins of ≥ 33 s). Error bars: the jackknife's
+    standard errors over n_blocks blocks, as a 99 % Student-t interval (n_blocks − 1 degrees of
+    freedom; 8 blocks here: 3.5 standard errors). Measured over seeds 1–5 of this scene (18 s):
+    |f_LFO − mode| ≤ 1.4 standard errors, |τ − mode| ≤ 3.2. In 34 s runs f_LFO sits 1.1–3.1
+    standard errors (≈ 2 %) below the mode in all five: a bias that longer runs would resolve."""
+    from scipy.stats import t as student_t
+
     from hydro.steady import steady
     from lfo.routes import continuum_noise_route, main_job_model, noise_run_grid
 
-    scene = Scene.default().with_values({"run.transient": 1.0})
-    rough = steady(continuum_scene(scene, 0.03), main_job_model(), grid=Grid.stretched(0.03, 100, 1.0))
-    height, cells = noise_run_grid(scene, rough.z_cm)
-    assert cells * 0.3 * scene.grains.diameter >= height > 2.5 * rough.z_cm
-    summary = continuum_noise_route(scene, tmp_path, 3.0, steady_state=rough, progress=False)
-    assert abs(summary.values["z_cm_mean_m"] - rough.z_cm) < 1e-3           # the noise is weak
-    assert 7.0 < summary.values["mode_f_lfo_hz"] < 8.5                       # the grid's LFO mode
-    assert summary.lfo is None and any("too short" in note for note in summary.notes)
+    scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0})
+    state = steady(scene, main_job_model())
+    height, cells = noise_run_grid(scene, state.z_cm)
+    assert cells * 0.3 * scene.grains.diameter >= height > 2.5 * state.z_cm
+    summary = continuum_noise_route(scene, tmp_path, 18.0, steady_state=state, progress=False)
+    assert abs(summary.values["z_cm_mean_m"] - state.z_cm) < 1e-3           # the noise is weak
+    measured = summary.lfo
+    assert measured is not None and measured.peak_found, summary.notes
+    interval = student_t.ppf(0.995, measured.n_blocks - 1)
+    f_mode, tau_mode = summary.values["mode_f_lfo_hz"], summary.values["mode_tau_s"]
+    assert abs(measured.f_lfo_hz - f_mode) < interval * measured.f_lfo_err_hz, (measured.f_lfo_hz, f_mode)
+    assert abs(measured.tau_s - tau_mode) < interval * measured.tau_err_s, (measured.tau_s, tau_mode)
     assert len(list(tmp_path.glob("hydro-noise-*.h5"))) == 1
-    again = continuum_noise_route(scene, tmp_path, 3.0, steady_state=rough, progress=False)
+    again = continuum_noise_route(scene, tmp_path, 18.0, steady_state=state, progress=False)
     assert any(note.startswith("reused") for note in again.notes)

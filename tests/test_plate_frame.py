@@ -136,3 +136,28 @@ def test_transfer_state_keeps_the_mass_and_the_profile():
     assert fine.z_cm(y) == pytest.approx(fine.z_cm(isothermal_column(fine, T)), rel=1e-2)
     with pytest.raises(SceneError, match="height"):
         transfer_state(y, fine, plate_frame_operator(BASE, main_job_model(), 100, 0.05, 3.0))
+
+
+@pytest.mark.parametrize("form", ["kinetic", "regularised"])
+def test_side_walls_rub_against_the_lab_velocity_in_the_plate_frame(form):
+    """The side walls stand still in the lab (as in the particle engine), so a gas at rest in the
+    lab — in the plate frame u = −dz0/dt = −a0 ω0 cos(ω0 t) — feels no wall friction, whatever
+    μ_w; a gas at rest in the plate frame is dragged along by the walls, which move at −dz0/dt there."""
+    import dataclasses
+
+    frictional = dataclasses.replace(main_job_model(), wall_friction=0.05, friction_form=form)
+    ops = [plate_frame_operator(BASE, model, 30, 0.04, 3.0) for model in (main_job_model(), frictional)]
+    z = ops[0].grid.centres
+    n = 1e8 * np.exp(-z / 0.005) + 1e3                                # m^-3, a barometric column
+    T = np.full_like(z, 10 * BASE.mass * 9.81 * BASE.grains.diameter)  # J
+    a0, omega = BASE.driving.amplitude, 2 * np.pi * BASE.driving.frequency
+    t = 0.3 / BASE.driving.frequency                                   # cos(ω0 t) = cos(0.6π) < 0
+    plate_velocity = a0 * omega * np.cos(omega * t)                    # dz0/dt (m/s): the walls move at −dz0/dt
+    faces = ops[0].grid.faces[1:-1]
+    at_rest_in_lab = [op.rhs(t, op.state(n, T, np.full(faces.size, -plate_velocity))) for op in ops]
+    at_rest_in_plate = [op.rhs(t, op.state(n, T, np.zeros(faces.size))) for op in ops]
+    mom = ops[0].momentum_slice
+    np.testing.assert_allclose(at_rest_in_lab[1][mom], at_rest_in_lab[0][mom], rtol=1e-12, atol=0)
+    rubbed = at_rest_in_plate[1][mom] - at_rest_in_plate[0][mom]
+    assert np.all(np.sign(rubbed) == np.sign(-plate_velocity))         # dragged along with the walls' motion
+    assert np.all(rubbed != 0.0)

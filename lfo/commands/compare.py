@@ -1,4 +1,4 @@
-"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [--cells N] [INGREDIENTS] [--json] [--plot OUT.png]``.
+"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [--cells N] [INGREDIENTS] [--plate-frame] [--json] [--plot OUT.png]``.
 
 Particles against continuum on one scene (issue 9, lfo.compare): z_CM, the height and
 value of the density maximum, the plate's energy flux, the side walls' share of the
@@ -12,6 +12,9 @@ own contact laws as eps_eff(T), the finite-speed plate input) on ``--cells`` cel
 ``--contact-friction``, ``--tc-model``, ``--wall-friction MU`` add issue 9's further ingredients
 (the frictional ones need ``--plug-grid 3000``); ``--wall-friction measured`` takes the μ_w whose
 friction rate on the column's momentum is the one the run's side walls show (particles.force_response).
+``--plate-frame`` adds the same closures with the time-resolved plate (plate frame, Floquet LFO, about a
+minute): its z_CM, f_LFO, tau, gas spring and the damping split, with ``--wall-friction measured`` its
+own μ_w calibrated on the run's γ_walls (the plate's motion changes the walls' slip).
 ``--plot`` draws phi(z), T(z) of both and the particles' PSD against the predicted spectrum.
 """
 
@@ -39,6 +42,8 @@ def register(subparsers) -> None:
     parser.add_argument("--out", default="out", metavar="DIR", help="folder of the main job's run files")
     parser.add_argument("--cells", type=int, metavar="N", help="continuum cells (default: hydro.steady's)")
     add_ingredient_arguments(parser)
+    parser.add_argument("--plate-frame", action="store_true",
+                        help="also the time-resolved plate's continuum (linear_stability.plate_frame_lfo)")
     parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the profiles and the spectra")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -61,7 +66,8 @@ def run(args) -> int:
     grid = grid_from_arguments(run_scene(path), args)
     model = with_ingredients(main_job_model(), args,
                              measured_wall_friction=lambda m: measured_wall_friction(path, m, args.cells, grid))
-    result = compare(path, model=model, cells=args.cells, grid=grid)
+    plate_frame = None if not args.plate_frame else "measured" if args.wall_friction == "measured" else "model"
+    result = compare(path, model=model, cells=args.cells, grid=grid, plate_frame=plate_frame)
     if args.plot:
         from lfo.compare_plot import plot_comparison  # matplotlib only when asked for
 

@@ -1,0 +1,89 @@
+"""The LFO of a scene's plate-frame continuum: periodic state, Floquet LFO and its band forces (issue 9).
+
+The time-resolved plate (:mod:`hydro.plate_frame`: plate frame, oscillating gravity, an inelastic
+plate) is iterated to its periodic state from the fixed-wall steady state with the plate ramped up;
+its LFO is the Floquet mode of :mod:`linear_stability.floquet` and the LFO's band forces are split
+as the particles' are (:func:`linear_stability.mode_forces.floquet_response`). Given the particles'
+measured γ_walls, the side-wall friction μ_w is calibrated on it
+(:func:`hydro.wall_friction.calibrated_wall_friction`; each solve starts from the previous one's
+periodic state).
+
+Defaults (:data:`DEFAULTS`): 100 cells stretched 3× towards the plate on a column cut at 40 mm, and
+the L-stable θ = 1 map at 64 steps per period — the configuration of
+``benchmarks/results/plate_frame_lfo_full.md``, where the LFO at twice the steps from the same state
+moves by 2–7 % in f_LFO and 4–17 % in τ (while a mode at the plug's upper edge grows there at F = 12
+and 16: the finer map has no stable period-1 state).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
+from hydro.wall_friction import calibrated_wall_friction
+from linear_stability.floquet import floquet_modes
+from linear_stability.mode_forces import floquet_response
+
+DEFAULTS = {"cells": 100, "steps": 64, "theta": 1.0, "column_height": 0.04, "stretch": 3.0}
+KRYLOV = 30
+"""Arnoldi steps (two periods each) for the Floquet LFO."""
+
+
+@dataclass(frozen=True)
+class PlateFrameLFO:
+    """The plate-frame continuum's periodic state and its LFO (SI); ``model`` with the μ_w used."""
+
+    model: object
+    period_map: PeriodMap
+    state: object                # hydro.plate_frame.PeriodicState
+    floquet: object              # linear_stability.floquet.FloquetModes
+    forces: object               # linear_stability.mode_forces.FloquetForces
+
+    @property
+    def lfo(self):
+        return self.floquet.lfo
+
+    def summary(self) -> dict:
+        return {"z_cm_mean_m": self.state.z_cm_mean, "f_lfo_hz": self.lfo.frequency, "tau_s": self.lfo.decay_time,
+                "lfo_multiplier_abs": abs(self.floquet.lfo_multiplier), "wall_friction": self.model.wall_friction,
+                "plate_stiffness_per_mass": self.forces.plate[0], "plate_rate": self.forces.plate[1],
+                "walls_rate": self.forces.walls[1], "lid_rate": self.forces.lid[1],
+                "newton_residual": self.forces.newton_residual, "periods": len(self.state.change),
+                "converged": self.state.converged}
+
+
+def plate_frame_lfo(scene, model, gamma_walls: float | None = None, progress: bool = False, **config) -> PlateFrameLFO:
+    """The plate-frame LFO of ``scene`` under the closures of ``model`` (its ``plate_frame_model`` is taken).
+
+    ``gamma_walls`` (1/s): calibrate the kinetic-form side-wall friction on it; otherwise ``model``'s own
+    wall friction. ``config``: any of :data:`DEFAULTS`. Raises SceneError for a bad configuration and
+    SolverError when the periodic state loses positivity.
+    """
+    from lfo.errors import SceneError
+
+    unknown = set(config) - set(DEFAULTS)
+    if unknown:
+        raise SceneError(f"plate-frame option(s) {sorted(unknown)} are not allowed; use {sorted(DEFAULTS)}")
+    c = {**DEFAULTS, **config}
+    starts = []
+
+    def solve(mu):
+        frictional = model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
+        op = plate_frame_operator(scene, frictional, c["cells"], c["column_height"], c["stretch"])
+        period_map = PeriodMap(op, c["steps"], theta=c["theta"])
+        if starts:                               # on from the last solve's periodic state
+            state = periodic_state(period_map, y0=starts[-1].state, ramp_periods=0, progress=progress)
+        else:                                    # from the fixed-wall steady state, the plate ramped up
+            state = periodic_state(period_map, progress=progress)
+        starts.append(state)
+        return period_map, state.state
+
+    if gamma_walls is None:
+        period_map, _ = solve(None)
+    else:
+        _, (period_map, _) = calibrated_wall_friction(solve, gamma_walls)
+    state = starts[-1]
+    floquet = floquet_modes(period_map, state.state, krylov=KRYLOV)
+    forces = floquet_response(period_map, state.state, floquet.lfo)
+    return PlateFrameLFO(model=period_map.op.model, period_map=period_map, state=state, floquet=floquet, forces=forces)

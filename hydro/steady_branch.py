@@ -114,6 +114,17 @@ class ArclengthPath:
         self.path.op_at(math.exp(lam))
         self.res.set_weights(x)
 
+    def follow(self, lam_max: float, step: float, max_points: int, progress=None) -> Branch:
+        """The branch from (x0, λ0) towards larger λ until λ >= ``lam_max`` or back below λ0, by
+        :func:`hydro.continuation.arclength` (first step ``step``, at most 10× that; a stalled corrector
+        ends it with the reason in ``Branch.stalled``); ``progress(x, λ)`` at each accepted point,
+        default :meth:`accept`."""
+        lam0 = self.lam0
+        return arclength(self.residual, self.jacobian, self.x0, lam0, direction=1.0, step=step, max_step=10 * step,
+                         stop=lambda x, lam: lam >= lam_max or lam < lam0 - 1e-9, max_points=max_points,
+                         progress=self.accept if progress is None else progress, tol=STALL_TOLERANCE,
+                         fold_tolerance=1e-3, on_stall="return")
+
 
 def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, s_max: float = 2.0,
                   step: float = 5.0, max_points: int = 400, progress: bool = True) -> SteadyBranch:
@@ -142,10 +153,7 @@ def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, 
         bar.set_postfix(s=f"{math.exp(lam):.4g}", z_cm_mm=f"{1e3 * zcm[-1]:.2f}")
 
     record(x0, lam0)
-    branch: Branch = arclength(problem.residual, problem.jacobian, x0, lam0, direction=1.0, step=step, max_step=10 * step,
-                               stop=lambda x, lam: lam >= math.log(s_max) or lam < lam0 - 1e-9,
-                               max_points=max_points, progress=record, tol=STALL_TOLERANCE, fold_tolerance=1e-3,
-                               on_stall="return")
+    branch = problem.follow(math.log(s_max), step, max_points, progress=record)
     bar.close()
     s = np.exp(branch.parameters)
     eps = path.eps

@@ -38,10 +38,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from hydro.continuation import arclength
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from hydro.steady import DEFAULT_STRETCH, STALL_TOLERANCE, _build, _NewtonFailure, newton, steady
+from hydro.steady import DEFAULT_STRETCH, _build, _NewtonFailure, newton, steady
 from hydro.steady_branch import ArclengthPath
 from lfo.errors import SceneError, SolverError, UserError
 from lfo.scene import Scene
@@ -103,11 +102,7 @@ def steady_by_arclength(scene, model: ContinuumModel, cells: int, max_points: in
     elastic start (the path of :func:`hydro.steady.steady`; :mod:`hydro.steady_branch` follows
     the same branch). Raises SolverError at a fold before s = 1 or when the corrector stalls."""
     problem = ArclengthPath(scene, model, Grid.stretched(scene.container.height, cells, DEFAULT_STRETCH))
-    x0, lam0 = problem.x0, problem.lam0
-    branch = arclength(problem.residual, problem.jacobian, x0, lam0, direction=1.0, step=ARCLENGTH_STEP,
-                       max_step=10 * ARCLENGTH_STEP, stop=lambda x, lam: lam >= 0.0 or lam < lam0 - 1e-9,
-                       max_points=max_points, progress=problem.accept, tol=STALL_TOLERANCE, fold_tolerance=1e-3,
-                       on_stall="return")
+    branch = problem.follow(0.0, ARCLENGTH_STEP, max_points)
     x, lam = branch.points[-1]
     if lam < 0.0:
         why = branch.stalled or (f"the branch folds at s = {math.exp(branch.folds[0].parameter):.4g}"

@@ -175,6 +175,7 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
 
 def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every, duration,
          cpu_before, progress):
+    engine.run(-np.inf)    # processes nothing: compiles the event loop before the run's CPU clock starts
     cpu_start = time.process_time()
     events_start = engine.events
     bar = tqdm(total=round(n_total / fs, 6), initial=round(next_sample / fs, 6), unit="s sim",

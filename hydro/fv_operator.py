@@ -99,13 +99,14 @@ from lfo.errors import SceneError
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
     P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
-    P_PLATE_CONTACT, N_PAR = range(28)
+    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, N_PAR = range(30)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
 lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
 ``contact_friction``; P_TC_PAIR, P_TC_WALL: t_c (s) of the pair and wall laws with ``tc_model``
 (else 0); P_WALLS_PA: P/A of the lateral walls (m⁻¹; 0 if periodic), for the wall impact rate;
-P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density)."""
+P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density); P_VISC_SCALE,
+P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ)."""
 BOTTOM_CODE = {"adiabatic": 0, "thermal": 1, "flux": 2, "inelastic": 3, "kinetic": 4}
 
 # ------------------------------------------------------------------ diagnostic rows
@@ -158,10 +159,12 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         k0 = 3.75 / m * et0
         diag[D_T, i] = T
         diag[D_P, i] = p
-        diag[D_VISC, i] = et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c) + cl.gamma_star_scalar(phi, e, c))
-        diag[D_KAPPA, i] = k0 * cl.kappa_star_scalar(phi, e, c)
+        diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c)
+                                                      + cl.gamma_star_scalar(phi, e, c))
+        diag[D_KAPPA, i] = par[P_COND_SCALE] * k0 * cl.kappa_star_scalar(phi, e, c)
         if par[P_MU_ON] != 0.0:
-            diag[D_MU, i] = T * k0 / n * cl.mu_star_scalar(phi, e, c, cl.dchi_dphi_scalar(phi, phi_f, phi_c), par[P_MU_LN])
+            diag[D_MU, i] = par[P_COND_SCALE] * T * k0 / n * cl.mu_star_scalar(
+                phi, e, c, cl.dchi_dphi_scalar(phi, phi_f, phi_c), par[P_MU_LN])
         else:
             diag[D_MU, i] = 0.0
         eps, eps_w, f_pair = _losses_per_collision(n, T, p, c, e, e_w, par, table)
@@ -378,6 +381,8 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_TC_PAIR] = scene.contacts.particle.tc if model.tc_model else 0.0
     par[P_TC_WALL] = scene.contacts.wall.tc if model.tc_model else 0.0
     par[P_WALLS_PA] = perimeter_over_area if walls else 0.0
+    par[P_VISC_SCALE] = model.viscosity_scale
+    par[P_COND_SCALE] = model.conduction_scale
     par[P_PLATE_CONTACT] = model.plate_contact_factor
     return par
 

@@ -64,6 +64,10 @@ wall_friction : float (default 0.0)
       small-u slope from √(2/π) to √(π/8) in units of √(m/T)); both make it an upper bound.
     At u = 0 both vanish: friction does not carry weight in the steady state (the static
     Janssen indeterminacy is not modelled); it damps motion, i.e. it enters the linear modes.
+viscosity_scale, conduction_scale : float (default 1.0)
+    Multiply the closures' 4η/3 + γ_b and the heat-flux coefficients κ, μ. For sensitivity
+    studies only (``benchmarks/gas_damping_sensitivity.py``: which transport damps the LFO); every
+    route uses 1, and any other value is not a closure.
 bottom : "flux" (default) | "kinetic" | "thermal" | "inelastic" | "adiabatic"
     The plate (z = 0, u = 0):
     - "flux": the small-amplitude vibrating-wall energy flux J(n_w, T_w) of PHYSICS.md §4;
@@ -119,6 +123,8 @@ class ContinuumModel:
     wall_friction: float = 0.0
     friction_speed: float = 1e-3
     friction_form: str = "regularised"
+    viscosity_scale: float = 1.0
+    conduction_scale: float = 1.0
     bottom: str = "flux"
     thermal_prefactor: float = 1.0
     plate_motion: bool = False
@@ -152,6 +158,9 @@ class ContinuumModel:
             raise SceneError(f"model.friction_speed = {self.friction_speed!r} m/s is not allowed; use > 0")
         if not self.plate_contact_factor > 0.0:
             raise SceneError(f"model.plate_contact_factor = {self.plate_contact_factor!r} is not allowed; use > 0")
+        for name in ("viscosity_scale", "conduction_scale"):
+            if not getattr(self, name) > 0.0:
+                raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed; use > 0")
         if self.thermal_prefactor <= 0.0:
             raise SceneError(f"model.thermal_prefactor = {self.thermal_prefactor!r} is not allowed; use > 0")
 

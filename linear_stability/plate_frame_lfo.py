@@ -53,12 +53,15 @@ class PlateFrameLFO:
                 "converged": self.state.converged}
 
 
-def plate_frame_lfo(scene, model, gamma_walls: float | None = None, progress: bool = False, **config) -> PlateFrameLFO:
+def plate_frame_lfo(scene, model, gamma_walls: float | None = None, start=None, progress: bool = False,
+                    **config) -> PlateFrameLFO:
     """The plate-frame LFO of ``scene`` under the closures of ``model`` (its ``plate_frame_model`` is taken).
 
     ``gamma_walls`` (1/s): calibrate the kinetic-form side-wall friction on it; otherwise ``model``'s own
-    wall friction. ``config``: any of :data:`DEFAULTS`. Raises SceneError for a bad configuration and
-    SolverError when the periodic state loses positivity.
+    wall friction. ``start``: a state at drive phase 0 on the same grid to iterate from (e.g. another
+    model's periodic state), instead of the fixed-wall steady state with the plate ramped up.
+    ``config``: any of :data:`DEFAULTS`. Raises SceneError for a bad configuration and SolverError when
+    the periodic state loses positivity.
     """
     from lfo.errors import SceneError
 
@@ -72,8 +75,9 @@ def plate_frame_lfo(scene, model, gamma_walls: float | None = None, progress: bo
         frictional = model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
         op = plate_frame_operator(scene, frictional, c["cells"], c["column_height"], c["stretch"])
         period_map = PeriodMap(op, c["steps"], theta=c["theta"])
-        if starts:                               # on from the last solve's periodic state
-            state = periodic_state(period_map, y0=starts[-1].state, ramp_periods=0, progress=progress)
+        y0 = starts[-1].state if starts else start
+        if y0 is not None:                       # on from a periodic state
+            state = periodic_state(period_map, y0=y0, ramp_periods=0, progress=progress)
         else:                                    # from the fixed-wall steady state, the plate ramped up
             state = periodic_state(period_map, progress=progress)
         starts.append(state)

@@ -383,3 +383,23 @@ def test_plate_contact_factor_scales_the_plate_flux(bottom):
     assert scaled.diagnostics(0.0, y)["q"][0] == pytest.approx(0.6 * one.diagnostics(0.0, y)["q"][0], rel=1e-12)
     with pytest.raises(SceneError, match="plate_contact_factor"):
         ContinuumModel(plate_contact_factor=0.0)
+
+
+def test_transport_scales_multiply_the_closures_and_nothing_else():
+    """viscosity_scale and conduction_scale (sensitivity knobs) multiply 4η/3 + γ_b and κ, μ of the
+    closures; the pressure, the sinks and a u = 0 state's momentum rows do not change."""
+    scene = Scene.default()
+    grid = Grid.stretched(scene.container.height, 40, 5.0)
+    z = grid.centres
+    n, T = 1e8 * np.exp(-z / 0.01) + 1e5, 2e-7 * (1.0 + z / 0.05)   # m^-3, J
+    plain = FVOperator(scene, ContinuumModel(), grid)
+    scaled = FVOperator(scene, ContinuumModel(viscosity_scale=0.5, conduction_scale=3.0), grid)
+    d0, d1 = (op.diagnostics(0.0, op.state(n, T)) for op in (plain, scaled))
+    np.testing.assert_allclose(d1["visc"], 0.5 * d0["visc"], rtol=1e-14)
+    np.testing.assert_allclose(d1["kappa"], 3.0 * d0["kappa"], rtol=1e-14)
+    np.testing.assert_allclose(d1["mu"], 3.0 * d0["mu"], rtol=1e-14)
+    for name in ("p", "dissipation", "side_loss"):
+        np.testing.assert_array_equal(d1[name], d0[name])
+    np.testing.assert_array_equal(d1["rhs"][plain.momentum_slice], d0["rhs"][plain.momentum_slice])
+    with pytest.raises(SceneError, match="conduction_scale"):
+        ContinuumModel(conduction_scale=0.0)

@@ -66,7 +66,7 @@ from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
 from lfo.errors import SolverError
-from lfo.routes import full_model
+from lfo.routes import full_model, main_job_model
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -98,7 +98,7 @@ def ingredients(scene) -> list[tuple[str, ContinuumModel, bool]]:
 
 def sensitivities(scene) -> list[tuple[str, ContinuumModel]]:
     """(label, model): one option changed from eps_eff + kinetic plate."""
-    plate = ContinuumModel(inelasticity="effective", bottom="kinetic")
+    plate = main_job_model()
     return [(f"eps_eff + kinetic plate, {what}", dataclasses.replace(plate, **change)) for what, change in (
         ("mu_term off", {"mu_term": False}), ("mu_form mfix", {"mu_form": "mfix"}),
         ("chi Carnahan-Starling", {"chi_form": "carnahan-starling"}), ("no side-wall loss", {"side_walls": False}))]
@@ -132,8 +132,7 @@ def thermal_check(scene, tc_row: dict) -> ContinuumModel | None:
     if "T_plate_J" not in tc_row:
         return None
     prefactor = tc_row["T_plate_J"] / (scene.mass * (scene.driving.amplitude * scene.omega0) ** 2)
-    return ContinuumModel(inelasticity="effective", bottom="thermal", thermal_prefactor=prefactor,
-                          contact_friction=True, tc_model=True)
+    return dataclasses.replace(full_model(), bottom="thermal", thermal_prefactor=prefactor)
 
 
 def calibrated_plate_row(scene, tc_row: dict, target: float, grid, tolerance: float = 2e-3) -> dict | None:

@@ -58,7 +58,7 @@ def main(argv=None) -> int:
             start = state.state
         lines.append(f"| {visc:g} | {cond:g} | {1e3 * state.z_cm_mean:.2f} | {lfo.frequency:.3f} | {lfo.decay_time:.4f} | "
                      f"{forces.plate[0]:.0f} | {forces.plate[1] + forces.lid[1]:+.1f} | {forces.walls[1]:.1f} | "
-                     f"{len(state.change)}{'' if state.converged else ' (not conv.)'} | {time.perf_counter() - began:.0f} |")
+                     f"{state.periods}{'' if state.converged else ' (not conv.)'} | {time.perf_counter() - began:.0f} |")
         print(lines[-1], flush=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")

@@ -49,9 +49,10 @@ from pathlib import Path
 import numpy as np
 
 from hydro.grid import PLUG_FINE_CELLS, plug_grid
-from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator, transfer_state
+from hydro.plate_frame import DEFAULT_RAMP_PERIODS, PeriodMap, periodic_state, plate_frame_operator, transfer_state
 from hydro.steady import steady
 from hydro.wall_friction import calibrated_wall_friction
+from lfo.commands.common import wall_friction_choice
 from lfo.errors import SolverError
 from lfo.routes import full_model, main_job_model
 from lfo.scene import Scene
@@ -117,7 +118,7 @@ def periodic(scene, label, wall_friction, config, cache: Path, progress: bool):
         return op, period_map, state, periods
 
     base = {**config, **REACH}
-    op, period_map, state, periods = solve(base, None, None, 10)      # from the fixed-wall start, ramped
+    op, period_map, state, periods = solve(base, None, None, DEFAULT_RAMP_PERIODS)   # the fixed-wall start, ramped
     if config["cells"] != base["cells"]:                               # the θ = 1 map on the config's grid
         op, period_map, state, periods = solve({**base, "cells": config["cells"]}, state.state, op, 0)
     if config["steps"] != REACH["steps"] or config["theta"] != REACH["theta"]:
@@ -169,7 +170,7 @@ def measure(label, case, config, cache, progress, wall_friction, refine):
         mu = float(wall_friction)
         period_map, state, periods = periodic(scene, label, mu, config, cache, progress)
     per_second = cost_per_simulated_second(period_map, state.state)
-    floquet = floquet_modes(period_map, state.state, krylov=30)
+    floquet = floquet_modes(period_map, state.state)
     ring = ring_down(period_map, state.state, periods=max(60, int(round(0.6 * f0))))
     lfo = floquet.lfo
     forces = floquet_response(period_map, state.state, lfo)
@@ -198,10 +199,10 @@ def fixed_wall(label, case):
     model = closures(label)
     grid = None if label == "main" else plug_grid(scene, PLUG_FINE_CELLS)
     try:
-        cm = continuum_modes(scene, model, cells=400, steady=steady(scene, model, cells=400, grid=grid))
+        cm = continuum_modes(scene, model, steady=steady(scene, model, cells=400, grid=grid))
     except SolverError:
         return None
-    return cm.lfo.frequency, cm.lfo.decay_time, 1e3 * cm.steady.operator.z_cm(cm.steady.state)
+    return cm.lfo.frequency, cm.lfo.decay_time, 1e3 * cm.steady.z_cm
 
 
 def case_label(r) -> str:
@@ -244,12 +245,7 @@ def main(argv=None) -> int:
     parser.add_argument("--refine", action="store_true", help="also the Floquet modes at twice the steps per period")
     parser.add_argument("--steps", type=int, default=None, help="steps per drive period (default 64)")
     args = parser.parse_args(argv)
-    if args.wall_friction != "measured":
-        try:
-            if float(args.wall_friction) < 0.0:
-                raise ValueError
-        except ValueError:
-            parser.error(f"--wall-friction {args.wall_friction!r} is not allowed; use a number >= 0 or 'measured'")
+    wall_friction = wall_friction_choice(args)          # a number >= 0 or "measured" (UserError otherwise)
     base = {**BASE_CONFIG, **({"theta": 1.0} if args.model == "full" else {}),
             **({"steps": args.steps} if args.steps else {})}
     cache = Path(args.cache)
@@ -260,7 +256,7 @@ def main(argv=None) -> int:
              f"Command: `{command}`  ", f"Machine: {machine}\n", header(args.refine)]
     results = []
     for case in CASES[args.cases]:
-        r = measure(args.model, case, base, cache, not args.quiet, args.wall_friction, args.refine)
+        r = measure(args.model, case, base, cache, not args.quiet, wall_friction, args.refine)
         results.append(r)
         lines.append(row(r))
         print(lines[-1], flush=True)
@@ -269,7 +265,7 @@ def main(argv=None) -> int:
         for change in STUDY:
             config = {**base, **change}
             try:
-                lines.append(row(measure(args.model, case, config, cache, not args.quiet, args.wall_friction, False)))
+                lines.append(row(measure(args.model, case, config, cache, not args.quiet, wall_friction, False)))
             except SolverError as exc:
                 lines.append(f"| F = {case[0]}, {1e3 * case[1]:g} mm, {case[2]:g} Hz | {config['cells']} | {config['steps']} | "
                              f"{config['theta']:g} | {1e3 * config['column_height']:g} | failed: {exc} |")

@@ -12,7 +12,7 @@ sets the particles (``lfo compare``'s rows) beside two continua on the same scen
   grid (``hydro.grid.plug_grid``: 3000 equal cells up to 3 packed heights) that its sharp plug
   edge needs;
 - "full + walls": full + side-wall friction in the kinetic form with the μ_w that gives the run's
-  own measured wall friction rate (``lfo.compare.measured_wall_friction``: calibrated on the
+  own measured wall friction rate (``lfo.compare.compare(..., measured_walls=True)``: calibrated on the
   walls' momentum flux against the column's momentum, not on f_LFO or τ).
 
 Command (machine and load are printed; the particle runs are cached and resumed in ``--out``)::
@@ -24,7 +24,6 @@ Command (machine and load are printed; the particle runs are cached and resumed 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import os
 import platform
@@ -32,7 +31,7 @@ import time
 from pathlib import Path
 
 from hydro.grid import PLUG_FINE_CELLS, plug_grid
-from lfo.compare import compare, measured_wall_friction
+from lfo.compare import compare
 from lfo.errors import UserError
 from lfo.routes import full_model, main_job_model, particle_run
 from lfo.scene import Scene
@@ -61,25 +60,23 @@ def measure(scene: Scene, workdir: Path, duration: float) -> dict:
     main = main_job_model()
     full = full_model()
     plug = plug_grid(scene, PLUG_FINE_CELLS)
-    out = {}
-    for label, model, grid in (("main", main, None), ("full", full, plug), ("full + walls", full, plug)):
+    forces = run_force_response(run)
+    out = {"particle_errors": {"wall_friction_rate": forces.walls.rate_err,
+                               "plate_stiffness": forces.plate.stiffness_err / forces.mass,
+                               "wall_stiffness": forces.walls.stiffness_err / forces.mass}}
+    for label, model, grid, walls in (("main", main, None, False), ("full", full, plug, False),
+                                      ("full + walls", full, plug, True)):
         try:
-            if label == "full + walls":
-                model = dataclasses.replace(full, wall_friction=measured_wall_friction(run, full, grid=plug),
-                                            friction_form="kinetic")
-            c = compare(run, model=model, grid=grid)
+            c = compare(run, model=model, grid=grid, measured_walls=walls)
         except UserError as exc:
             out[label] = {"error": str(exc)}
             continue
         out.setdefault("particles", {k: c.row(k).particles for k in ROWS})
         lfo = c.particle_lfo
-        forces = run_force_response(run)
-        out["particle_errors"] = {"wall_friction_rate": forces.walls.rate_err,
-                                  "plate_stiffness": forces.plate.stiffness_err / forces.mass,
-                                  "wall_stiffness": forces.walls.stiffness_err / forces.mass}
         if lfo is not None:
             out["particle_errors"].update(f_lfo=lfo.f_lfo_err_hz, tau=lfo.tau_err_s, tau_spectral=lfo.tau_spectral_err_s)
-        out[label] = {k: c.row(k).continuum for k in ROWS} | {"mu_w": model.wall_friction}
+        out[label] = ({k: c.row(k).continuum for k in ROWS}
+                      | {"mu_w": c.continuum_state.operator.model.wall_friction})
     return out
 
 

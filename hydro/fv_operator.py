@@ -111,13 +111,14 @@ BOTTOM_CODE = {"adiabatic": 0, "thermal": 1, "flux": 2, "inelastic": 3, "kinetic
 
 # ------------------------------------------------------------------ diagnostic rows
 D_T, D_P, D_VISC, D_KAPPA, D_MU, D_DISS, D_SIDE, D_Q, D_KAPPA_F, D_T_F, D_U, D_N_F, D_E, D_EW, \
-    D_EPS, D_EPS_W, D_TC_PAIR, N_DIAG = range(18)
+    D_EPS, D_EPS_W, D_TC_PAIR, D_PI, N_DIAG = range(19)
 """Rows of ``diag`` (length N+1 each; cell rows use [0:N], face rows [0:N+1]):
 T (J), p (Pa), 4η/3 + γ_b (Pa s), κ (m⁻¹ s⁻¹), μ (W m² per unit n-gradient), dissipation (3/2) n ζ T
 (W/m³), Q_side (W/m³) in cells; total heat flux q incl. the extra one (W/m², faces 0 … N; face 0 is
 the wall flux), κ, T, u (m/s) and n at faces (interpolated; the wall faces hold the cell-0 /
 cell-(N−1) values for κ, T, n and u = 0); e and e_w used in each cell; the loss per collision ε and
-per wall impact ε_w (in units of T, TC share included) and the TC model's inelastic pair share f."""
+per wall impact ε_w (in units of T, TC share included), the TC model's inelastic pair share f, and the
+momentum flux Π = p + m n u u_c − σ at cell centres (Pa)."""
 
 STENCIL_REACH = 2
 """Every component of f at position r (cell i or face k ↦ position i or k) depends on state
@@ -219,9 +220,11 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
     # slips past them at u + dz0/dt, z0 = a0 sin(ω0 t)
     v_walls = par[P_MOTION] * par[P_VPLATE] * math.cos(par[P_OMEGA] * t)
     upwind = par[P_UPWIND] != 0.0
+    for i in range(N):
+        diag[D_PI, i] = _momentum_flux(i, y, dz, diag, extra_stress, m, upwind)
     for k in range(1, N):
-        flux_hi = _momentum_flux(k, y, dz, diag, extra_stress, m, upwind)
-        flux_lo = _momentum_flux(k - 1, y, dz, diag, extra_stress, m, upwind)
+        flux_hi = diag[D_PI, k]
+        flux_lo = diag[D_PI, k - 1]
         nf = diag[D_N_F, k]
         friction = 0.0
         if par[P_FRICTION] != 0.0:
@@ -486,9 +489,7 @@ class FVOperator:
         result = {name: diag[row, :N].copy() for name, row in names.items()}
         result["q"] = diag[D_Q].copy()
         result["u_faces"] = diag[D_U].copy()
-        upwind = self.params[P_UPWIND] != 0.0
-        result["momentum_flux"] = np.array([_momentum_flux(i, y, self.grid.widths, diag, self._zero_stress,
-                                                           self.scene.mass, upwind) for i in range(N)])
+        result["momentum_flux"] = diag[D_PI, :N].copy()
         result["rhs"] = out
         return result
 

@@ -59,14 +59,13 @@ lab frame) z_CM,lab = z_CM,plate + a0 sin(ω0 t). Over one period of equally spa
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 from tqdm import tqdm
 
 from hydro.dynamics_initial import initial_state
-from hydro.fv_operator import P_PLATE_ACC, FVOperator
-from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
+from hydro.fv_operator import P_PLATE_ACC, P_VPLATE, FVOperator
+from hydro.positive_steps import PositiveSteps
 from hydro.run_column import continuum_scene, run_grid
 from lfo.errors import SceneError, SolverError
 
@@ -91,17 +90,14 @@ class PeriodMap:
     ----------
     op : :class:`hydro.fv_operator.FVOperator` with ``model.plate_motion`` and a driving frequency > 0.
     steps_per_period : fixed θ-steps per period P = 1/f0 (step h = P / steps_per_period, s).
-    theta, refresh : of :class:`hydro.dynamics.LinearlyImplicitStepper`. With ``refresh`` = 1 (the
-        default) every call is a function of y alone; a larger ``refresh`` carries a Jacobian over
-        from the previous call (cheaper, but then Φ is not a map of y alone: not for Floquet modes).
-    scale : typical size of each state component (finite-difference steps of the Jacobian);
-        default ``op.state_scale`` of the first state mapped.
-    max_halvings, vacuum_grains : of :class:`hydro.positive_steps.PositiveSteps`.
+    theta : of :class:`hydro.dynamics.LinearlyImplicitStepper`, with a fresh Jacobian every step, so
+        that every call is a function of y alone (what the Floquet modes need).
+    The finite-difference scale of the Jacobians is ``op.state_scale`` of the first state mapped (or
+    of the state given to :meth:`fix_scale`); the steps are those of
+    :class:`hydro.positive_steps.PositiveSteps` with its defaults.
     """
 
-    def __init__(self, op: FVOperator, steps_per_period: int = DEFAULT_STEPS_PER_PERIOD, theta: float = 1.0,
-                 refresh: int = 1, scale: np.ndarray | None = None, max_halvings: int = DEFAULT_MAX_HALVINGS,
-                 vacuum_grains: float = DEFAULT_VACUUM_GRAINS):
+    def __init__(self, op: FVOperator, steps_per_period: int = DEFAULT_STEPS_PER_PERIOD, theta: float = 1.0):
         if not op.model.plate_motion:
             raise SceneError("the period map needs model.plate_motion = True (the plate frame)")
         f0 = op.scene.driving.frequency
@@ -113,20 +109,21 @@ class PeriodMap:
         self.period = 1.0 / f0
         self.steps_per_period = int(steps_per_period)
         self.h = self.period / self.steps_per_period
-        self.theta, self.refresh = float(theta), int(refresh)
-        self.max_halvings, self.vacuum_grains = max_halvings, vacuum_grains
-        self._scale = scale
+        self.theta = float(theta)
+        self._scale = None
         self._steps = None
         self.periods = 0
 
+    def fix_scale(self, y: np.ndarray) -> np.ndarray:
+        """The Jacobians' component scale: ``op.state_scale(y)`` unless a state was mapped (or fixed) before."""
+        if self._scale is None:
+            self._scale = self.op.state_scale(y)
+        return self._scale
+
     def _positive_steps(self, y: np.ndarray) -> PositiveSteps:
         if self._steps is None:
-            op = self.op
-            if self._scale is None:
-                self._scale = op.state_scale(y)
-            stepper = op.theta_stepper(self._scale, self.theta, self.refresh)
-            self._steps = PositiveSteps(op, stepper, max_halvings=self.max_halvings,
-                                        vacuum_grains=self.vacuum_grains)
+            stepper = self.op.theta_stepper(self.fix_scale(y), self.theta, 1)
+            self._steps = PositiveSteps(self.op, stepper)
         return self._steps
 
     @property
@@ -162,27 +159,30 @@ class PeriodMap:
 
 
 class PlateRamp:
-    """The plate's acceleration a0 ω0² grown linearly from 0 over ``periods`` drive periods (start-up).
+    """The plate's stroke a0 grown linearly from 0 over ``periods`` drive periods (start-up).
 
-    ``apply(t)`` sets the operator's acceleration amplitude to factor(t) a0 ω0², factor(t) =
-    min(1, t f0 / periods) (t the absolute time, s; 1 for ``periods`` = 0); ``restore()`` puts
-    the full value back. Shared by :func:`periodic_state` and :func:`hydro.simulate.simulate`.
+    ``apply(t)`` sets the operator's plate acceleration a0 ω0² and plate speed a0 ω0 (with which the
+    gas slips past the side walls) to factor(t) times their values, factor(t) = min(1, t f0 / periods)
+    (t the absolute time, s; 1 for ``periods`` = 0); ``restore()`` puts the full values back. Shared
+    by :func:`periodic_state` and :func:`hydro.simulate.simulate`.
     """
+
+    RAMPED = (P_PLATE_ACC, P_VPLATE)
 
     def __init__(self, op: FVOperator, periods: float):
         if not periods >= 0.0:
             raise SceneError(f"ramp_periods = {periods!r} is not allowed; use >= 0")
-        self.op, self.full = op, float(op.params[P_PLATE_ACC])
+        self.op, self.full = op, op.params[list(self.RAMPED)].copy()
         self.duration = periods / op.scene.driving.frequency if periods > 0.0 else 0.0
 
     def factor(self, t: float) -> float:
         return 1.0 if self.duration == 0.0 else min(1.0, max(t, 0.0) / self.duration)
 
     def apply(self, t: float) -> None:
-        self.op.params[P_PLATE_ACC] = self.full * self.factor(t)
+        self.op.params[list(self.RAMPED)] = self.full * self.factor(t)
 
     def restore(self) -> None:
-        self.op.params[P_PLATE_ACC] = self.full
+        self.op.params[list(self.RAMPED)] = self.full
 
 
 @dataclasses.dataclass
@@ -201,8 +201,6 @@ class PeriodicState:
     mean_z_cm: np.ndarray
     change: np.ndarray
     converged: bool
-    wall_time: float
-    cost: dict
 
     @property
     def z_cm_mean(self) -> float:
@@ -224,8 +222,7 @@ def period_change(op: FVOperator, y_old: np.ndarray, y_new: np.ndarray) -> float
 
 
 def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, tolerance: float = DEFAULT_TOLERANCE,
-                   max_periods: int = DEFAULT_MAX_PERIODS, min_periods: int = 1,
-                   ramp_periods: int = DEFAULT_RAMP_PERIODS, progress: bool = True) -> PeriodicState:
+                   max_periods: int = DEFAULT_MAX_PERIODS, ramp_periods: int = DEFAULT_RAMP_PERIODS, progress: bool = True) -> PeriodicState:
     """Iterate Φ from ``y0`` (default: the fixed-wall steady state) until a period changes < ``tolerance``.
 
     Over the first ``ramp_periods`` periods the plate's acceleration a0 ω0² grows linearly to
@@ -240,7 +237,6 @@ def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, toleranc
     op = period_map.op
     ramp = PlateRamp(op, ramp_periods)
     y = initial_state(op)[0] if y0 is None else np.array(y0, dtype=float)
-    started = time.perf_counter()
     strobe, mean, change = [], [], []
     z_cycle = np.empty(0)
     converged = False
@@ -257,14 +253,13 @@ def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, toleranc
             y = y_next
             bar.update(1)
             bar.set_postfix(change=f"{change[-1]:.1e}", z_cm=f"{1e3 * mean[-1]:.3f} mm")
-            if k + 1 >= max(min_periods, ramp_periods + 1) and change[-1] < tolerance:
+            if k + 1 > ramp_periods and change[-1] < tolerance:
                 converged = True
                 break
     if not np.all(np.isfinite(y)):
         raise SolverError("the periodic-state iteration produced a non-finite state")
     return PeriodicState(state=y, cycle_z_cm=z_cycle, strobe_z_cm=np.array(strobe), mean_z_cm=np.array(mean),
-                         change=np.array(change), converged=converged, wall_time=time.perf_counter() - started,
-                         cost=period_map.cost())
+                         change=np.array(change), converged=converged)
 
 
 def transfer_state(y: np.ndarray, source: FVOperator, target: FVOperator) -> np.ndarray:

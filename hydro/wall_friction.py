@@ -56,27 +56,28 @@ def period_friction_rate_per_mu(period_map, y: np.ndarray) -> float:
     return float(np.mean(rates))
 
 
-CALIBRATION_START = 0.05
-"""μ_w of the first solve of :func:`calibrated_wall_friction`."""
+CALIBRATION_START, CALIBRATION_TOLERANCE, CALIBRATION_SOLVES = 0.05, 0.02, 4
+"""μ_w of the first solve of :func:`calibrated_wall_friction`, the relative change of μ_w that ends it, and
+the most solves it makes."""
 
 
-def calibrated_wall_friction(solve, gamma_walls: float, start: float = CALIBRATION_START, tolerance: float = 0.02,
-                             solves: int = 4):
+def calibrated_wall_friction(solve, gamma_walls: float):
     """The μ_w of the plate-frame continuum whose period-mean wall friction rate is ``gamma_walls`` (1/s, e.g.
     the particles' measured γ_walls): the fixed point μ_w = γ_walls / (γ_w/μ_w)(periodic state at μ_w).
 
     ``solve(mu)`` returns (period map, periodic state y at drive phase 0) at μ_w = mu. The rate per μ_w
     changes little with μ_w (the friction shifts the state a little), so two or three solves settle it to
-    ``tolerance`` (relative). Returns (μ_w, what ``solve`` returned for it); SolverError if ``solves`` do
-    not settle it.
+    CALIBRATION_TOLERANCE. Returns (μ_w, what ``solve`` returned for it); SolverError if CALIBRATION_SOLVES
+    do not settle it.
     """
     if not gamma_walls > 0.0:
         raise SolverError(f"a wall friction rate of {gamma_walls:.4g} 1/s cannot be calibrated; it must be > 0")
-    mu = start
-    for _ in range(solves):
+    mu = CALIBRATION_START
+    for _ in range(CALIBRATION_SOLVES):
         solved = solve(mu)
         new = gamma_walls / period_friction_rate_per_mu(*solved)
-        if abs(new / mu - 1.0) < tolerance:
+        if abs(new / mu - 1.0) < CALIBRATION_TOLERANCE:
             return mu, solved
         mu = new
-    raise SolverError(f"the wall friction's calibration did not settle in {solves} solves (last μ_w {mu:.4g})")
+    raise SolverError(f"the wall friction's calibration did not settle in {CALIBRATION_SOLVES} solves "
+                      f"(last μ_w {mu:.4g})")

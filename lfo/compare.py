@@ -69,6 +69,7 @@ class Comparison:
     continuum_state: object             # hydro.steady.SteadyState
     predicted_spectrum: object          # linear_stability.spectrum.PredictedSpectrum
     run_path: Path
+    plate_frame: object = None          # linear_stability.plate_frame_lfo.PlateFrameLFO, when asked for
     notes: list[str] = field(default_factory=list)
 
     def row(self, key: str) -> Row:
@@ -91,11 +92,13 @@ def describe_model(model) -> str:
 
 
 def compare(run_path: str | Path, model=None, cells: int | None = None, grid=None,
-            plate_frame: str | None = None) -> Comparison:
+            plate_frame: str | None = None, measured_walls: bool = False) -> Comparison:
     """Compare the particle run ``run_path`` (with snapshots) with the continuum of its scene.
 
     ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default,
     ``grid`` (a :class:`hydro.grid.Grid`, e.g. ``Grid.plug`` for the frictional models) overrides it.
+    ``measured_walls``: ``model`` with the kinetic-form side-wall friction μ_w of
+    :func:`measured_wall_friction`, calibrated on this run's walls and the continuum's own steady state.
     ``plate_frame``: also the same closures with the time-resolved plate
     (:mod:`linear_stability.plate_frame_lfo`; rows "plate frame: …"), with ``model``'s wall friction
     ("model") or with μ_w calibrated on the run's measured γ_walls ("measured").
@@ -103,6 +106,7 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     the notes. Raises RunFileError (unreadable run, no snapshots) or SolverError (no continuum
     steady state, an unstable one) with one clear message.
     """
+    from hydro.fv_operator import FVOperator
     from hydro.steady import DEFAULT_CELLS, steady
     from lfo.analysis import analyze_with_curves
     from lfo.routes import main_job_model
@@ -131,6 +135,10 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
         analysis_failure = str(exc)
 
     state = steady(scene, model, cells=cells, grid=grid)
+    if measured_walls:          # μ_w acts on motion only: the steady state is that of every μ_w
+        model = dataclasses.replace(model, friction_form="kinetic",
+                                    wall_friction=measured_wall_friction(run_path, model, state=state, forces=forces))
+        state = dataclasses.replace(state, operator=FVOperator(scene, model, state.operator.grid))
     modes = continuum_modes(scene, model, cells=cells, steady=state)
     spectrum = predicted_spectrum(modes)
     continuum_lfo = predicted_result(modes, spectrum)
@@ -162,8 +170,9 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
         Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), continuum_lfo.i_lfo),
         Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), continuum_lfo.v_t2),
     ]
+    pf = None
     if plate_frame is not None:
-        pf_rows, pf_notes = _plate_frame_rows(scene, model, plate_frame, forces, particle_lfo, z_cm)
+        pf, pf_rows, pf_notes = _plate_frame_rows(scene, model, plate_frame, forces, particle_lfo, z_cm)
         rows += pf_rows
     notes = [f"continuum: {state.operator.grid.cells} cells, {describe_model(model)}",
              f"particles: {profiles.snapshots} snapshots and {data.signals[0].size / data.fs:.4g} s of z_CM "
@@ -190,23 +199,22 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
         notes += pf_notes
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
                       particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
-                      run_path=run_path, notes=notes)
+                      run_path=run_path, plate_frame=pf, notes=notes)
 
 
 PLATE_FRAME_CHOICES = ("model", "measured")
 
 
 def _plate_frame_rows(scene, model, choice, forces, particle_lfo, z_cm):
-    """The plate-frame continuum's rows and notes (``compare``'s ``plate_frame``)."""
+    """The plate-frame continuum (PlateFrameLFO), its rows and notes (``compare``'s ``plate_frame``)."""
     from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
 
     if choice not in PLATE_FRAME_CHOICES:
         raise AnalysisError(f"plate_frame = {choice!r} is not allowed; use one of {', '.join(PLATE_FRAME_CHOICES)}")
-    if choice == "measured" and (forces is None or not forces.walls.rate > 0.0):
-        raise AnalysisError("the plate frame's wall friction cannot be calibrated: the run gives no damping "
-                            "side-wall response (particles.force_response)")
-    base = dataclasses.replace(model, wall_friction=0.0) if choice == "measured" else model
-    pf = plate_frame_lfo(scene, base, gamma_walls=forces.walls.rate if choice == "measured" else None)
+    if choice == "measured" and forces is None:
+        raise AnalysisError("the plate frame's wall friction cannot be calibrated: the run gives no side-wall "
+                            "response (particles.force_response)")
+    pf = plate_frame_lfo(scene, model, gamma_walls=forces.walls.rate if choice == "measured" else None)
     tau_p = _lfo_value(particle_lfo, "tau_s")
     walls_p = None if forces is None else forces.walls.rate
     rows = [
@@ -221,13 +229,13 @@ def _plate_frame_rows(scene, model, choice, forces, particle_lfo, z_cm):
             None if tau_p is None or walls_p is None else 2.0 / tau_p - walls_p, pf.forces.plate[1] + pf.forces.lid[1]),
     ]
     config = ", ".join(f"{k} {v:g}" for k, v in DEFAULTS.items())
-    notes = [f"plate frame: {describe_model(pf.model)}; {config}; periodic after {len(pf.state.change)} periods"
+    notes = [f"plate frame: {describe_model(pf.model)}; {config}; periodic after {pf.state.periods} periods"
              f"{'' if pf.state.converged else ' (NOT converged)'}; LFO multiplier |mu| {abs(pf.floquet.lfo_multiplier):.4f}; "
              f"band forces' Newton residual {pf.forces.newton_residual:.1%} (linear_stability.mode_forces.floquet_response)"]
     if choice == "measured":
         notes.append(f"plate frame: mu_w = {pf.model.wall_friction:.4g} calibrated on the run's gamma_walls "
                      f"{walls_p:.4g} 1/s (period mean of the wall friction rate, hydro.wall_friction)")
-    return rows, notes
+    return pf, rows, notes
 
 
 def _force_response(run_path: Path):
@@ -240,23 +248,29 @@ def _force_response(run_path: Path):
         return None, str(exc)
 
 
-def measured_wall_friction(run_path: str | Path, model, cells: int | None = None, grid=None) -> float:
+def measured_wall_friction(run_path: str | Path, model, cells: int | None = None, grid=None, state=None,
+                           forces=None) -> float:
     """The kinetic-form μ_w under which ``model``'s continuum removes momentum at the rate the
     particle run's side walls do (:mod:`particles.force_response`, :mod:`hydro.wall_friction`):
     μ_w = γ_w,particles / (γ_w / μ_w)_continuum on the steady state (which μ_w does not change).
-    Raises AnalysisError when the run gives no wall response or the walls do not damp (γ_w ≤ 0).
+    ``state``: that steady state if solved already (else solved on ``cells`` or ``grid``); ``forces``:
+    the run's force response if fitted already. Raises AnalysisError when the run gives no wall
+    response or the walls do not damp (γ_w ≤ 0).
     """
+    from hydro.fv_operator import FVOperator
     from hydro.steady import DEFAULT_CELLS, steady
     from hydro.wall_friction import friction_rate_per_mu
     from particles.force_response import run_force_response
 
-    rate = run_force_response(run_path).walls.rate
+    rate = (run_force_response(run_path) if forces is None else forces).walls.rate
     if not rate > 0.0:
         raise AnalysisError(f"the particles' side walls do not damp the column (friction rate "
                             f"{rate:.3g} 1/s): there is no wall friction to calibrate")
     kinetic = dataclasses.replace(model, friction_form="kinetic")
-    state = steady(run_scene(run_path), kinetic, cells=DEFAULT_CELLS if cells is None else cells, grid=grid)
-    return rate / friction_rate_per_mu(state.operator, state.state)
+    if state is None:
+        state = steady(run_scene(run_path), kinetic, cells=DEFAULT_CELLS if cells is None else cells, grid=grid)
+    op = FVOperator(state.operator.scene, kinetic, state.operator.grid)
+    return rate / friction_rate_per_mu(op, state.state)
 
 
 def run_scene(run_path: str | Path):

@@ -14,11 +14,10 @@ nothing below f0/2, and f_LFO ≈ 8–12 Hz on the default scene at f0 = 55.7 Hz
 
 Two independent measurements:
 
-- :func:`floquet_modes`: Arnoldi on DΦ(y*) without forming it. Each product DΦ v is a
-  finite difference of two one-period integrations, (Φ(y* + ε S v) − Φ(y*)) / ε in the scaled
-  variables x = S⁻¹ δy (S the operator's ``state_scale``), ε = ``epsilon``; Arnoldi with full
-  (twice repeated Gram–Schmidt) re-orthogonalisation. Central differences by default
-  (Φ(y* + εSv) − Φ(y* − εSv))/2ε, two periods per product. ε must not be small: with upwind
+- :func:`floquet_modes`: Arnoldi on DΦ(y*) without forming it, with full (twice repeated
+  Gram–Schmidt) re-orthogonalisation. Each product DΦ v is a central difference of two one-period
+  integrations, (Φ(y* + εSv) − Φ(y* − εSv))/2ε in the scaled variables x = S⁻¹ δy (S the
+  operator's ``state_scale``), ε = ``epsilon``. ε must not be small: with upwind
   advection Φ is only piecewise smooth (the upwind branch, and with it the step's difference
   Jacobian, switches where a face velocity changes sign), with jumps far above round-off.
   Measured on the default scene (100 cells, 64 steps per period, 40 mm column): ε = 1e-7 gives
@@ -53,7 +52,7 @@ from lfo.errors import SceneError, SolverError
 from linear_stability.eigen import Mode, lfo_mode
 from linear_stability.fv_linearised import velocity_kick, zcm_functional
 
-DEFAULT_KRYLOV = 40
+DEFAULT_KRYLOV = 30
 """Arnoldi steps (one-period integrations) of :func:`floquet_modes`."""
 DEFAULT_EPSILON = 1e-4
 """Relative size of the finite-difference perturbation of DΦ v (module docstring: why not smaller)."""
@@ -82,24 +81,15 @@ class FloquetModes:
         """μ = exp(λ_LFO / f0)."""
         return complex(np.exp(self.lfo.eigenvalue / self.frequency))
 
-    def summary(self, count: int = 6) -> dict:
-        return {"lfo": self.lfo.summary(), "lfo_multiplier_abs": abs(self.lfo_multiplier),
-                "lfo_multiplier_arg": float(np.angle(self.lfo_multiplier)), "krylov": self.krylov,
-                "modes": [m.summary() for m in self.modes[:count]]}
-
 
 class MonodromyProducts:
-    """v ↦ S⁻¹ DΦ(y*) S v by finite differences of the period map (module docstring)."""
+    """v ↦ S⁻¹ DΦ(y*) S v by central differences of the period map (module docstring)."""
 
-    def __init__(self, period_map, y_star: np.ndarray, epsilon: float = DEFAULT_EPSILON, central: bool = True):
+    def __init__(self, period_map, y_star: np.ndarray, epsilon: float = DEFAULT_EPSILON):
         if not 0.0 < epsilon < 1e-2:
             raise SceneError(f"epsilon = {epsilon!r} is not allowed; use 0 < epsilon < 1e-2")
         self.period_map, self.y_star, self.epsilon = period_map, np.asarray(y_star, dtype=float), epsilon
-        self.central = central
-        self.image = None if central else period_map(self.y_star)
-        if period_map.scale is None:
-            period_map(self.y_star)
-        self.scale = period_map.scale
+        self.scale = period_map.fix_scale(self.y_star)
         self.products = 0
 
     def __call__(self, v: np.ndarray) -> np.ndarray:
@@ -108,23 +98,19 @@ class MonodromyProducts:
             return np.zeros_like(v)
         step = self.epsilon / size
         up = self.period_map(self.y_star + step * self.scale * v)
-        self.products += 1
-        if not self.central:
-            return (up - self.image) / (step * self.scale)
         down = self.period_map(self.y_star - step * self.scale * v)
+        self.products += 1
         return (up - down) / (2.0 * step * self.scale)
 
 
 def floquet_modes(period_map, y_star: np.ndarray, krylov: int = DEFAULT_KRYLOV, epsilon: float = DEFAULT_EPSILON,
-                  central: bool = True, progress: bool = False) -> FloquetModes:
-    """Floquet multipliers of the periodic state y* (at drive phase 0) by Arnoldi on DΦ(y*).
-
-    ``central``: products by central differences (two periods each; see the module docstring).
-    """
+                  progress: bool = False) -> FloquetModes:
+    """Floquet multipliers of the periodic state y* (at drive phase 0) by Arnoldi on DΦ(y*)
+    (products by central differences, two periods each; see the module docstring)."""
     op = period_map.op
     if int(krylov) != krylov or krylov < 4:
         raise SceneError(f"krylov = {krylov!r} is not allowed; use an integer >= 4")
-    products = MonodromyProducts(period_map, y_star, epsilon, central)
+    products = MonodromyProducts(period_map, y_star, epsilon)
     S = products.scale
     kick = velocity_kick(op, y_star) / S
     beta = np.linalg.norm(kick)
@@ -136,8 +122,9 @@ def floquet_modes(period_map, y_star: np.ndarray, krylov: int = DEFAULT_KRYLOV, 
     coords = np.linalg.solve(Y, np.eye(m)[:, 0]) * beta        # the kick on the Ritz vectors
     c_scaled = zcm_functional(op) * S
     f0 = op.scene.driving.frequency
+    order = np.argsort(-np.abs(theta))
     modes = []
-    for j in np.argsort(-np.abs(theta)):
+    for j in order:
         if theta[j].imag < 0.0 or theta[j] == 0.0:
             continue
         v = V[:, :m] @ Y[:, j]
@@ -146,7 +133,6 @@ def floquet_modes(period_map, y_star: np.ndarray, krylov: int = DEFAULT_KRYLOV, 
         modes.append(Mode(eigenvalue=complex(f0 * np.log(theta[j])), vector=vector,
                           zcm_weight=float(abs(zv * coords[j])), residual=float(residuals[j])))
     modes.sort(key=lambda md: -md.zcm_weight)
-    order = np.argsort(-np.abs(theta))
     return FloquetModes(multipliers=theta[order], residuals=residuals[order], modes=modes, lfo=lfo_mode(modes),
                         frequency=f0, krylov=m)
 

@@ -29,9 +29,9 @@ STEP = 1e-7
 """m; the z_CM amplitude of the difference along the mode."""
 
 
-def plate_stress(op, y: np.ndarray, t: float = 0.0) -> float:
-    """Π_0 (Pa) of state y at time t: the momentum flux at the plate's cell, the plate's force per area."""
-    return float(op.diagnostics(t, y)["momentum_flux"][0])
+def plate_stress(op, y: np.ndarray) -> float:
+    """Π_0 (Pa) of a fixed-wall state y: the momentum flux at the plate's cell, the plate's force per area."""
+    return float(op.diagnostics(0.0, y)["momentum_flux"][0])
 
 
 def plate_response(cm) -> tuple[float, float]:
@@ -88,7 +88,7 @@ def floquet_response(period_map, y_star: np.ndarray, mode, epsilon: float = 1e-4
     h, mom, m = op.grid.spacings, op.momentum_slice, op.scene.mass
     free = (FVOperator(op.scene, dataclasses.replace(op.model, wall_friction=0.0), op.grid)
             if op.model.wall_friction > 0.0 else None)
-    scale = period_map.scale if period_map.scale is not None else op.state_scale(y_star)
+    scale = period_map.fix_scale(y_star)
     times = np.arange(period_map.steps_per_period) * period_map.h
 
     def quantities(t, y):

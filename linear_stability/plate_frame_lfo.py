@@ -20,37 +20,35 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
+from hydro.plate_frame import (DEFAULT_RAMP_PERIODS, DEFAULT_STEPS_PER_PERIOD, PeriodMap, periodic_state,
+                               plate_frame_operator)
+from hydro.run_column import DEFAULT_CELLS
 from hydro.wall_friction import calibrated_wall_friction
+from lfo.errors import SceneError
 from linear_stability.floquet import floquet_modes
 from linear_stability.mode_forces import floquet_response
 
-DEFAULTS = {"cells": 100, "steps": 64, "theta": 1.0, "column_height": 0.04, "stretch": 3.0}
-KRYLOV = 30
-"""Arnoldi steps (two periods each) for the Floquet LFO."""
+DEFAULTS = {"cells": DEFAULT_CELLS, "steps": DEFAULT_STEPS_PER_PERIOD, "theta": 1.0, "column_height": 0.04,
+            "stretch": 3.0}
 
 
 @dataclass(frozen=True)
 class PlateFrameLFO:
-    """The plate-frame continuum's periodic state and its LFO (SI); ``model`` with the μ_w used."""
+    """The plate-frame continuum's periodic state and its LFO (SI)."""
 
-    model: object
     period_map: PeriodMap
     state: object                # hydro.plate_frame.PeriodicState
     floquet: object              # linear_stability.floquet.FloquetModes
     forces: object               # linear_stability.mode_forces.FloquetForces
 
     @property
+    def model(self):
+        """The model solved, with the μ_w used."""
+        return self.period_map.op.model
+
+    @property
     def lfo(self):
         return self.floquet.lfo
-
-    def summary(self) -> dict:
-        return {"z_cm_mean_m": self.state.z_cm_mean, "f_lfo_hz": self.lfo.frequency, "tau_s": self.lfo.decay_time,
-                "lfo_multiplier_abs": abs(self.floquet.lfo_multiplier), "wall_friction": self.model.wall_friction,
-                "plate_stiffness_per_mass": self.forces.plate[0], "plate_rate": self.forces.plate[1],
-                "walls_rate": self.forces.walls[1], "lid_rate": self.forces.lid[1],
-                "newton_residual": self.forces.newton_residual, "periods": len(self.state.change),
-                "converged": self.state.converged}
 
 
 def plate_frame_lfo(scene, model, gamma_walls: float | None = None, start=None, progress: bool = False,
@@ -63,31 +61,26 @@ def plate_frame_lfo(scene, model, gamma_walls: float | None = None, start=None, 
     ``config``: any of :data:`DEFAULTS`. Raises SceneError for a bad configuration and SolverError when
     the periodic state loses positivity.
     """
-    from lfo.errors import SceneError
-
     unknown = set(config) - set(DEFAULTS)
     if unknown:
         raise SceneError(f"plate-frame option(s) {sorted(unknown)} are not allowed; use {sorted(DEFAULTS)}")
     c = {**DEFAULTS, **config}
-    starts = []
+    last = None                                  # the latest solve's periodic state
 
     def solve(mu):
+        nonlocal last
         frictional = model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
         op = plate_frame_operator(scene, frictional, c["cells"], c["column_height"], c["stretch"])
         period_map = PeriodMap(op, c["steps"], theta=c["theta"])
-        y0 = starts[-1].state if starts else start
-        if y0 is not None:                       # on from a periodic state
-            state = periodic_state(period_map, y0=y0, ramp_periods=0, progress=progress)
-        else:                                    # from the fixed-wall steady state, the plate ramped up
-            state = periodic_state(period_map, progress=progress)
-        starts.append(state)
-        return period_map, state.state
+        y0 = last.state if last is not None else start
+        last = periodic_state(period_map, y0=y0, ramp_periods=0 if y0 is not None else DEFAULT_RAMP_PERIODS,
+                              progress=progress)
+        return period_map, last.state
 
     if gamma_walls is None:
         period_map, _ = solve(None)
     else:
         _, (period_map, _) = calibrated_wall_friction(solve, gamma_walls)
-    state = starts[-1]
-    floquet = floquet_modes(period_map, state.state, krylov=KRYLOV)
-    forces = floquet_response(period_map, state.state, floquet.lfo)
-    return PlateFrameLFO(model=period_map.op.model, period_map=period_map, state=state, floquet=floquet, forces=forces)
+    floquet = floquet_modes(period_map, last.state)
+    forces = floquet_response(period_map, last.state, floquet.lfo)
+    return PlateFrameLFO(period_map=period_map, state=last, floquet=floquet, forces=forces)

@@ -64,7 +64,7 @@ class Engine:
         self.cand_s = np.zeros((n, system.list_capacity))
         self.cand_j = np.zeros((n, system.list_capacity), np.int32)
         self.ncand = np.zeros(n, np.int64)
-        self.own_s = np.zeros((n, el.N_OWN))
+        self.own_s = np.zeros(n)
         self.own_ev = np.zeros((n, el.N_OWN), np.int64)
         self.times, self.tree = new_queue(n)
         self.ev_type = np.full(n, el.EV_NONE, np.int64)
@@ -95,7 +95,7 @@ class Engine:
     def predict_all(self) -> None:
         """Predict every particle's next event from the common time self.t (after rebuild)."""
         el.predict_all(self.t, self.system.fp, self.system.ip, self.pos, self.vel, self.tloc,
-                       self.stamp, self.pstamp, self.cen, self.image, self.cxyz, self.nbr,
+                       self.pstamp, self.cen, self.image, self.cxyz, self.nbr,
                        self.nnbr, self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev,
                        self.times, self.tree, self.ev_type, self.ev_partner)
 

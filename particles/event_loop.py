@@ -13,14 +13,16 @@ Lazy invalidation with event stamps: events are numbered as they are processed (
 (i, j) of that prediction is valid while stamp[j] <= pstamp[i]. A queued pair event whose
 partner has collided since is stale. A prediction keeps all its candidates: the time of
 each pair (``cand_s[i, :ncand[i]]``, partners ``cand_j``, s after ``tloc[i]``) and the
-earliest of i's own events (list, walls, lid, plate: ``own_s``, ``own_ev``). When a stale
+earliest of i's own events (list, walls, lid, plate: time ``own_s[i]``, kind and partner ``own_ev[i]``). When a stale
 event pops, i's next event is the earliest candidate that is still valid (re-selection,
 :func:`reselect`), without a new prediction: i has not changed since, so neither have its
 own events nor its pairs with unchanged partners, and a partner that has collided since has
 predicted itself again with i among its candidates, so an earlier event with i is in that
 partner's slot (and a grain that joined i's list since has predicted itself at the list
 update). The plate root finder stops at the earliest event (``best``), so the plate is only
-known to be clear up to ``own_s[i, OWN_CLEAR]``; a later re-selection predicts again.
+known to be clear until the grain can first come down to its highest position
+(:func:`particles.predict.plate_clear_time`, from the same position and velocity as the prediction,
+which a stale pop leaves unchanged); a re-selection at or after that predicts again.
 
 :func:`run_chunk` processes events until the next one lies at or after ``t_stop`` or
 ``max_events`` have been processed, recording the samples that fall before each event on
@@ -58,9 +60,8 @@ EV_LIST = 4      # neighbour-list update: the grain leaves the skin around its l
 EV_RECHECK = 5   # plate root finder stopped at its iteration cap: predict again
 EV_NONE = 6
 EVENT_NAMES = ("pair", "wall", "plate", "lid", "list", "recheck")
-# ---- columns of ``own_s`` (s after the prediction) and ``own_ev``: i's earliest own event
-OWN_TIME = 0         # its time
-OWN_CLEAR = 1        # no plate event before this time
+# ---- columns of ``own_ev``: the kind and the partner of i's earliest own event (its time, s after
+# the prediction, is ``own_s[i]``)
 OWN_TYPE = 0
 OWN_PARTNER = 1
 N_OWN = 2
@@ -177,7 +178,7 @@ def _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def predict(i, t, serial, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+def predict(i, t, serial, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
             cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
     """Find particle i's next event from time t (i must be at t), after event number
     ``serial``; keep its candidates (module docstring) and queue the earliest."""
@@ -214,45 +215,45 @@ def predict(i, t, serial, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxy
     pstamp[i] = serial
 
     # ---- the plate, last: its root finder stops at the best time found so far
-    clear = INF
     if ip[I_PLATE] != 0:
         s, found = plate_time(zi, vzi, t, best, g, fp[F_A0], fp[F_OMEGA0], radius,
                               fp[F_CURV], fp[F_PLATE_TOL], ip[I_PLATE_MAXIT])
         if found != 0 and s <= best:
             best, btype, bpart = s, (EV_PLATE if found == 1 else EV_RECHECK), 0
             own, otype, opart = best, btype, bpart
-        else:
-            clear = max(best, plate_clear_time(zi, vzi, g, radius, fp[F_A0], fp[F_PLATE_TOL]))
 
-    own_s[i, OWN_TIME] = own
-    own_s[i, OWN_CLEAR] = clear
+    own_s[i] = own
     own_ev[i, OWN_TYPE] = otype
     own_ev[i, OWN_PARTNER] = opart
     _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def reselect(i, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev, times, tree,
-             ev_type, ev_partner):
+def reselect(i, fp, ip, pos, vel, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev,
+             times, tree, ev_type, ev_partner):
     """After i's queued pair event turned out stale, queue i's earliest valid candidate of
     its last prediction (module docstring); returns False, queueing nothing, when that is
     not before the time up to which the plate is known to be clear (the plate would win a
-    tie): i must then be predicted again."""
-    best, btype, bpart = _earliest(i, own_s[i, OWN_TIME], own_ev[i, OWN_TYPE],
-                                   own_ev[i, OWN_PARTNER], stamp, pstamp, cand_s, cand_j, ncand)
-    if best >= own_s[i, OWN_CLEAR]:
+    tie): i must then be predicted again. The re-selected time is never before the
+    prediction's earliest one, up to which the plate's root finder searched."""
+    otype = own_ev[i, OWN_TYPE]
+    best, btype, bpart = _earliest(i, own_s[i], otype, own_ev[i, OWN_PARTNER], stamp, pstamp,
+                                   cand_s, cand_j, ncand)
+    if (ip[I_PLATE] != 0 and otype != EV_PLATE and otype != EV_RECHECK
+            and best >= plate_clear_time(pos[i, 2], vel[i, 2], fp[F_G], fp[F_RADIUS], fp[F_A0],
+                                         fp[F_PLATE_TOL])):
         return False
     _queue(i, tloc[i], best, btype, bpart, times, tree, ev_type, ev_partner)
     return True
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, fastmath=FASTMATH)
-def predict_all(t, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+def predict_all(t, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
                 cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
     """Predict every particle's next event from the common time t (a fresh queue, event
     number 0, every stamp 0)."""
     for i in range(pos.shape[0]):
-        predict(i, t, 0, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+        predict(i, t, 0, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
                 cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
 
 
@@ -369,8 +370,8 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, stamp, pstamp, seria
         if etype == EV_PAIR and stamp[ev_partner[i]] > pstamp[i]:
             # stale: the partner has collided since i's prediction
             counts[C_INVALID] += 1
-            if reselect(i, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev, times,
-                        tree, ev_type, ev_partner):
+            if reselect(i, fp, ip, pos, vel, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s,
+                        own_ev, times, tree, ev_type, ev_partner):
                 continue
             etype = EV_NONE          # nothing to apply: predict i again
         second = -1          # the partner of a pair collision, predicted after i
@@ -457,7 +458,7 @@ def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, stamp, pstamp, seria
         # one (inlined) prediction site: i, then the partner of a pair collision
         k = i
         while k >= 0:
-            predict(k, t, number, fp, ip, pos, vel, tloc, stamp, pstamp, cen, image, cxyz, nbr, nnbr,
+            predict(k, t, number, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
                     cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
             k = second if k == i else -1
         if collapsed:

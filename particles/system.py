@@ -81,7 +81,7 @@ def cells_along(length: float, width: float) -> int:
     return max(1, int(math.floor(length / width * (1.0 + 1e-12))))
 
 
-def skin_for(d: float, periodic_lengths, skin_rel: float = SKIN_REL) -> float:
+def skin_for(d: float, periodic_lengths, skin_rel: float) -> float:
     """The neighbour-list skin (m): skin_rel d, less where a periodic length L (m) needs it
     so that L holds three cells of d + skin (the minimum image of a list entry is unique)."""
     return min([skin_rel * d] + [length / 3.0 - d for length in periodic_lengths])

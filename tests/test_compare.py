@@ -95,6 +95,19 @@ def test_measured_wall_friction_gives_the_particles_rate(wall_run):
     assert c.row("z_cm").continuum == pytest.approx(plain.row("z_cm").continuum, rel=1e-12)
 
 
+def test_measured_walls_calibrate_on_compares_own_steady_state(wall_run):
+    """compare(..., measured_walls=True) reuses its steady state for the calibration: the same μ_w as
+    measured_wall_friction's own solve, and the run's wall friction rate."""
+    from lfo.routes import main_job_model
+
+    c = compare(wall_run, cells=200, measured_walls=True)
+    model = c.continuum_state.operator.model
+    assert model.friction_form == "kinetic"
+    assert model.wall_friction == pytest.approx(measured_wall_friction(wall_run, main_job_model(), cells=200),
+                                                rel=1e-9)
+    assert c.row("wall_friction_rate").continuum == pytest.approx(c.row("wall_friction_rate").particles, rel=1e-9)
+
+
 def test_compare_command(short_run, tmp_path, capsys):
     out = tmp_path / "cmp.png"
     assert main(["compare", "--run", str(short_run), "--cells", "200", "--plot", str(out)]) == 0
@@ -122,8 +135,6 @@ def test_plate_frame_rows_with_walls_calibrated_on_the_run(default_layer_run):
     frame's μ_w makes the period-mean wall friction rate the run's γ_walls (to the calibration's
     2 %); the band forces obey Newton's law (mode_forces.floquet_response) to O(λ h)."""
     from hydro.wall_friction import period_friction_rate_per_mu
-    from lfo.routes import main_job_model
-    from linear_stability.plate_frame_lfo import plate_frame_lfo
 
     c = compare(default_layer_run, plate_frame="measured")
     forces = run_force_response(default_layer_run)
@@ -131,7 +142,7 @@ def test_plate_frame_rows_with_walls_calibrated_on_the_run(default_layer_run):
     assert c.row("pf_f_lfo").particles == c.row("f_lfo").particles
     assert c.row("pf_wall_friction_rate").particles == forces.walls.rate
     assert c.row("pf_plate_stiffness").continuum > 0.0
-    pf = plate_frame_lfo(RunFile(default_layer_run).scene, main_job_model(), gamma_walls=forces.walls.rate)
+    pf = c.plate_frame
     assert c.row("pf_f_lfo").continuum == pytest.approx(pf.lfo.frequency, rel=1e-9)
     rate = pf.model.wall_friction * period_friction_rate_per_mu(pf.period_map, pf.state.state)
     assert rate == pytest.approx(forces.walls.rate, rel=0.02)

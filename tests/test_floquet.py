@@ -13,12 +13,11 @@ Independent checks:
 - The matrix-pencil fit recovers the exponents of a synthetic sum of damped oscillations.
 """
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from hydro.dynamics import effective_eigenvalue
+from hydro.dynamics_initial import fixed_wall_model
 from hydro.fv_operator import FVOperator
 from hydro.model import ContinuumModel
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
@@ -44,7 +43,7 @@ def mild_case(gamma, cells=40, steps=32, wall_friction=0.0):
                            thermal_prefactor=T0 / (scene.mass * (a0 * scene.omega0) ** 2), plate_motion=True,
                            wall_friction=wall_friction, friction_form="kinetic")
     grid = run_grid(scene, cells, 3.0)
-    fixed = dataclasses.replace(model, plate_motion=False)
+    fixed = fixed_wall_model(model)
     state = steady(scene, fixed, grid=grid)
     period_map = PeriodMap(FVOperator(scene, model, grid), steps)
     return state, continuum_modes(scene, fixed, steady=state), period_map
@@ -54,7 +53,7 @@ def test_floquet_lfo_tends_to_the_fixed_wall_mode_as_the_stroke_vanishes():
     state, fixed_modes, period_map = mild_case(0.01)
     periodic = periodic_state(period_map, y0=state.state, max_periods=5, ramp_periods=0, progress=False)
     assert periodic.z_cm_mean == pytest.approx(state.operator.z_cm(state.state), rel=1e-5)
-    floquet = floquet_modes(period_map, periodic.state, krylov=30)
+    floquet = floquet_modes(period_map, periodic.state)
     expected = effective_eigenvalue(fixed_modes.lfo.eigenvalue, period_map.h, 1.0)
     assert abs(floquet.lfo.eigenvalue - expected) < 1e-3 * abs(expected)
     assert floquet.lfo.residual < 1e-6
@@ -70,7 +69,7 @@ def test_floquet_forces_tend_to_the_fixed_wall_split_as_the_stroke_vanishes():
     and Newton's law λ P̂ = Σ F̂ of the band components to O(λ h) of the steps (|λ| h ≈ 0.03)."""
     state, fixed_modes, period_map = mild_case(0.01)
     periodic = periodic_state(period_map, y0=state.state, max_periods=5, ramp_periods=0, progress=False)
-    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state, krylov=30).lfo)
+    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state).lfo)
     stiffness, rate = plate_response(fixed_modes)
     assert forces.plate[0] == pytest.approx(stiffness, rel=3e-3)
     assert forces.plate[1] == pytest.approx(rate, rel=3e-3)
@@ -81,7 +80,7 @@ def test_floquet_forces_tend_to_the_fixed_wall_split_as_the_stroke_vanishes():
 def test_floquet_forces_obey_newton_with_wall_friction():
     state, _, period_map = mild_case(0.01, wall_friction=0.05)
     periodic = periodic_state(period_map, y0=state.state, max_periods=5, ramp_periods=0, progress=False)
-    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state, krylov=30).lfo)
+    forces = floquet_response(period_map, periodic.state, floquet_modes(period_map, periodic.state).lfo)
     assert forces.walls[1] > 0.0                     # the walls damp the LFO
     assert forces.newton_residual < 0.03
 
@@ -106,7 +105,7 @@ def default_lfo(cells, steps, column_height, periods):
     period_map = PeriodMap(op, steps)
     periodic = periodic_state(period_map, tolerance=1e-8, max_periods=periods, progress=False)
     assert periodic.converged
-    return floquet_modes(period_map, periodic.state, krylov=30), ring_down(period_map, periodic.state, periods=60)
+    return floquet_modes(period_map, periodic.state), ring_down(period_map, periodic.state, periods=60)
 
 
 def test_default_scene_floquet_lfo_agrees_with_its_ring_down_coarse():
@@ -129,7 +128,7 @@ def test_default_scene_floquet_lfo_agrees_with_its_ring_down_and_is_converged_in
         periodic = periodic_state(period_map, y0=reached.state, tolerance=1e-8, max_periods=300, ramp_periods=0,
                                   progress=False)
         assert periodic.converged
-        floquet = floquet_modes(period_map, periodic.state, krylov=30)
+        floquet = floquet_modes(period_map, periodic.state)
         ringdown = ring_down(period_map, periodic.state, periods=60)
         assert floquet.lfo.residual < 1e-6
         assert abs(ringdown.lfo.eigenvalue - floquet.lfo.eigenvalue) < 0.01 * abs(floquet.lfo.eigenvalue)

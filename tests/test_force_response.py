@@ -106,9 +106,8 @@ def test_continuum_rate_is_what_the_momentum_equation_does_to_a_slow_rigid_motio
                           state.operator.grid) for w in (0.0, mu)]
         n = state.n
         y = ops[0].state(n, state.T, np.full(n.size - 1, u))
-        w = ops[0].grid.weights
         h = ops[0].grid.spacings
-        momentum = np.dot(h, scene.mass * (w * n[:-1] + (1 - w) * n[1:])) * u
+        momentum = np.dot(h, scene.mass * ops[0].grid.to_faces(n)) * u
         rows = [op.rhs(0.0, y)[op.momentum_slice] for op in ops]
         force = np.dot(h, rows[1] - rows[0])
         assert force == pytest.approx(-mu * friction_rate_per_mu(ops[1], y) * momentum, rel=1e-5), form

@@ -115,8 +115,9 @@ def check_haff(n, seeds, decades):
     np.testing.assert_allclose(vs_time, 1.0, atol=0.05)
 
 
-def test_sonine_coefficient_matches_the_published_value():
-    """a2 = −0.0122 at e = 0.93 and a2 = 0 at e = 1/√2 and e = 1 (the formula's zeros)."""
+def test_sonine_coefficient_formula():
+    """The formula's zeros, a2 = 0 at e = 1/√2 and e = 1 (the factors (1 − e)(1 − 2e²) of van Noije &
+    Ernst's numerator), and its value at e = 0.93 that the module docstring quotes, −0.0122."""
     assert sonine_a2(0.93) == pytest.approx(-0.0122, abs=1e-4)
     assert sonine_a2(1 / math.sqrt(2)) == pytest.approx(0.0, abs=1e-15)
     assert sonine_a2(1.0) == 0.0

@@ -11,7 +11,7 @@ z_CM at a fixed drive phase converges. Independent physics checks:
 - in the periodic state the walls carry the column's weight on average: the column's momentum
   (not part of the convergence test, which looks at n and E) returns to itself over a period,
   so the time-averaged momentum flux into the plate minus that into the lid (the first and last
-  cells' p + m n u² − σ, from the operator's diagnostics) equals the period mean of the discrete
+  cells' p + m n u u_c − σ, the operator's ``momentum_flux``) equals the period mean of the discrete
   weight g_eff m Σ n_f h on the momentum faces, to O(h) of the scheme; that weight is m g N/A
   up to the half cells at the walls, whose correlation with g_eff (a0 ω0² ≈ 50 g) makes it
   differ by up to ≈ 10 % on this coarse grid;
@@ -39,27 +39,17 @@ def coarse_periodic_state(cells=40, steps=32, column_height=0.04, periods=150):
     return op, period_map, periodic_state(period_map, tolerance=1e-8, max_periods=periods, progress=False)
 
 
-def momentum_flux(op, y, d, i):
-    """p + (m n u) u_c − σ at the centre of cell i, as the upwind operator takes it (u_c the mean face velocity)."""
-    N = op.n_cells
-    u_lo, u_hi = d["u_faces"][i], d["u_faces"][i + 1]
-    u_c = 0.5 * (u_lo + u_hi)
-    k = i if u_c > 0.0 else i + 1                                     # upstream face; walls carry no momentum
-    advected = y[N + k - 1] if 0 < k < N else 0.0
-    return d["p"][i] + advected * u_c - d["visc"][i] * (u_hi - u_lo) / op.grid.widths[i]
-
-
 def weight_balance(op, y, period_map):
     """Period means (Pa) of the momentum flux into the plate minus that into the lid, and of the
     discrete weight g_eff(t) m Σ_k h_k n_f,k on the momentum faces (g_eff at each step's midpoint)."""
-    N, m, w = op.n_cells, op.scene.mass, op.grid.weights
+    m = op.scene.mass
     carried, weight = [], []
     for j in range(period_map.steps_per_period):
         t = (j + 0.5) * period_map.h
         d = op.diagnostics(t, y)
-        carried.append(momentum_flux(op, y, d, 0) - momentum_flux(op, y, d, N - 1))
+        carried.append(d["momentum_flux"][0] - d["momentum_flux"][-1])
         g_eff = op.params[P_G] - op.params[P_PLATE_ACC] * np.sin(op.scene.omega0 * t)
-        weight.append(g_eff * m * np.dot(w * y[: N - 1] + (1.0 - w) * y[1:N], op.grid.spacings))
+        weight.append(g_eff * m * np.dot(op.grid.to_faces(y[op.n_slice]), op.grid.spacings))
         y = period_map.step(y, j)
     return float(np.mean(carried)), float(np.mean(weight))
 

@@ -69,11 +69,11 @@ def model_from_arguments(args):
     return with_ingredients(model, args)
 
 
-def with_ingredients(model, args, measured_wall_friction=None):
+def with_ingredients(model, args, calibrates_walls: bool = False):
     """``model`` with :func:`add_ingredient_arguments`' options switched on.
 
-    ``measured_wall_friction(model)``: the μ_w that ``--wall-friction measured`` stands for (commands
-    with a particle run); without it that choice is a UserError.
+    ``--wall-friction measured`` leaves the wall friction to the caller when it ``calibrates_walls`` on a
+    particle run (lfo compare); elsewhere it is a UserError.
     """
     import dataclasses
 
@@ -86,9 +86,9 @@ def with_ingredients(model, args, measured_wall_friction=None):
     model = dataclasses.replace(model, **changes)
     mu = wall_friction_choice(args)
     if mu == "measured":
-        if measured_wall_friction is None:
+        if not calibrates_walls:
             raise UserError("--wall-friction measured needs a particle run to measure; use it with lfo compare")
-        mu = measured_wall_friction(model)
+        return model
     return model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
 
 

@@ -51,7 +51,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from lfo.compare import compare, format_comparison, measured_wall_friction, run_scene
+    from lfo.compare import compare, format_comparison, run_scene
     from lfo.routes import main_job_model
 
     if args.cells is not None and args.cells < 20:
@@ -64,10 +64,10 @@ def run(args) -> int:
     else:
         path = _main_job_run(load_scene(args.scene), Path(args.out), args.duration, not args.quiet)
     grid = grid_from_arguments(run_scene(path), args)
-    model = with_ingredients(main_job_model(), args,
-                             measured_wall_friction=lambda m: measured_wall_friction(path, m, args.cells, grid))
-    plate_frame = None if not args.plate_frame else "measured" if args.wall_friction == "measured" else "model"
-    result = compare(path, model=model, cells=args.cells, grid=grid, plate_frame=plate_frame)
+    measured = args.wall_friction == "measured"          # calibrated inside compare, on its own steady state
+    model = with_ingredients(main_job_model(), args, calibrates_walls=True)
+    plate_frame = None if not args.plate_frame else "measured" if measured else "model"
+    result = compare(path, model=model, cells=args.cells, grid=grid, plate_frame=plate_frame, measured_walls=measured)
     if args.plot:
         from lfo.compare_plot import plot_comparison  # matplotlib only when asked for
 

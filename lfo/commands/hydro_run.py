@@ -86,10 +86,12 @@ def _run(args: argparse.Namespace) -> int:
         if args.out is None:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
         scene = load_scene(args.scene)
-        model, ramp = None, args.ramp_periods if args.ramp_periods is not None else 0.0
+        from hydro.plate_frame import DEFAULT_RAMP_PERIODS, plate_frame_model
+
+        model = None
+        ramp = (args.ramp_periods if args.ramp_periods is not None
+                else DEFAULT_RAMP_PERIODS if args.plate_frame else 0.0)
         if args.plate_frame:
-            ramp = args.ramp_periods if args.ramp_periods is not None else 10.0
-            from hydro.plate_frame import plate_frame_model
             from lfo.routes import main_job_model
 
             model = plate_frame_model(main_job_model())

@@ -57,9 +57,8 @@ import numpy as np
 from scipy.special import erfc, roots_legendre
 
 from hydro.effective_inelasticity import SPEED_SCALE
+from lfo.contact_law import Q_INERTIA
 
-Q_INERTIA = 0.4
-"""I = q m R² for solid spheres (the particle engine's value)."""
 NODES = 96
 """Gauss–Legendre nodes on each of the two u-intervals."""
 _U_MAX = 8.0
@@ -69,8 +68,8 @@ _BISECTIONS = 60
 def _u_nodes(s, restitution):
     """Nodes u (len(s), 2 NODES) and collision weights 2u e^(−u²) du, split at the power law's cap."""
     u_cap = np.full_like(s, _U_MAX)
-    if restitution.law == "power" and restitution.r_min is not None:
-        g_cap = restitution.v_bar * ((1.0 - restitution.r_min) / (1.0 - restitution.r_bar)) ** (1.0 / restitution.exponent)
+    g_cap = restitution.cap_speed
+    if g_cap is not None:
         with np.errstate(divide="ignore"):
             u_cap = np.minimum(g_cap / s, _U_MAX)
     x, wq = roots_legendre(NODES)

@@ -30,8 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from lfo.contact_law import ContactLaw, Restitution
 from lfo.errors import SceneError
 
 #: Packing fraction above which a random hard-sphere state cannot be prepared reliably.
@@ -198,45 +197,6 @@ class Driving:
     amplitude: float = 4e-3
     frequency: float = 55.7
     gravity: float = 9.81
-
-
-@dataclass(frozen=True)
-class Restitution:
-    """Normal restitution law r(v_n) of PHYSICS.md §3.
-
-    ``constant``: r = r0. ``power``: r = max(r_min, 1 - (1 - r_bar) (v_n / v_bar)^exponent),
-    so that r(v_bar) = r_bar and r -> 1 as v_n -> 0. Parameters of the other law are None.
-    """
-
-    law: str = "power"
-    r0: float | None = None
-    r_bar: float | None = 0.93
-    v_bar: float | None = 0.3
-    exponent: float | None = 0.75
-    r_min: float | None = 0.5
-
-    def coefficient(self, v_n) -> np.ndarray:
-        """Normal restitution at normal impact speed ``v_n`` (m/s, >= 0), vectorised."""
-        v_n = np.asarray(v_n, dtype=float)
-        if self.law == "constant":
-            return np.full_like(v_n, self.r0)
-        r = 1.0 - (1.0 - self.r_bar) * (v_n / self.v_bar) ** self.exponent
-        return np.maximum(self.r_min, r)
-
-    @property
-    def nominal(self) -> float:
-        """The law's nominal coefficient: r0, or r_bar at the reference speed."""
-        return self.r0 if self.law == "constant" else self.r_bar
-
-
-@dataclass(frozen=True)
-class ContactLaw:
-    """Normal restitution, Coulomb friction with tangential restitution, TC model."""
-
-    restitution: Restitution = Restitution()
-    friction: float = 0.08
-    tangential_restitution: float = 0.4
-    tc: float = 1e-5
 
 
 @dataclass(frozen=True)

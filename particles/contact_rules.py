@@ -40,13 +40,9 @@ changed by J, so Δg_n = J_n/m, Δg_t = (1 + 1/q) J_t/m (reduced mass m instead 
 with the same β (the factor 2 cancels in |J_t| ≤ μ |J_n|). In the wall's frame the
 kinetic plus rotational energy does not increase for 0 ≤ e ≤ 1, −1 ≤ β ≤ 1.
 
-Normal restitution (PHYSICS.md §3, after McNamara & Falcon, PRE 71, 031302 (2005)),
-evaluated at the normal impact speed v_n = −g·n̂ > 0 (m/s):
-
-    constant: e(v_n) = r₀,
-    power:    e(v_n) = max(r_min, 1 − (1 − r̄)(v_n / v̄)^p),
-
-so e → 1 as v_n → 0 for the power law.
+Normal restitution: the law of :mod:`lfo.contact_law` (its one written form,
+:func:`~lfo.contact_law.power_restitution`, compiled here), evaluated at the normal impact
+speed v_n = −g·n̂ > 0 (m/s).
 
 TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): when the engine decides that
 either partner collided less than t_c ago it passes ``elastic=True``, which makes the
@@ -58,6 +54,7 @@ import math
 import numpy as np
 from numba import njit
 
+from lfo.contact_law import Q_INERTIA, power_restitution
 from lfo.errors import SceneError
 
 # Indices into a contact parameter row.
@@ -74,8 +71,6 @@ N_CONTACT_PARAMS = 9
 
 LAW_CONSTANT = 0.0
 LAW_POWER = 1.0
-
-Q_INERTIA = 0.4  # I = q m R² for solid spheres
 
 _LAW_CODES = {"constant": LAW_CONSTANT, "power": LAW_POWER}
 
@@ -106,13 +101,15 @@ def contact_params(contact_law):
     return p
 
 
+_power_restitution = njit(cache=True, inline="always")(power_restitution)
+
+
 @njit(cache=True, inline="always")
 def restitution(v_n, p):
     """Normal restitution e(v_n) (dimensionless) at normal impact speed v_n ≥ 0 (m/s)."""
     if p[LAW] == LAW_CONSTANT:
         return p[R0]
-    e = 1.0 - (1.0 - p[R_BAR]) * math.pow(v_n / p[V_BAR], p[EXPONENT])
-    return max(p[R_MIN], e)
+    return _power_restitution(v_n, p[R_BAR], p[V_BAR], p[EXPONENT], p[R_MIN])
 
 
 @njit(cache=True, inline="always")

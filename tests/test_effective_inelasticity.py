@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from hydro.contact_monte_carlo import collision_energy_changes
+from contact_monte_carlo import collision_energy_changes
 from hydro.effective_inelasticity import (effective_inelasticity,
                                           effective_inelasticity_quadrature,
                                           effective_restitution)

@@ -11,8 +11,8 @@ Sampling: velocities Gaussian with variance T/m per component, angular velocitie
 variance T_r/I = T_r/(q m R²); pairs: an isotropic contact normal; walls: the fixed normal x̂
 of a wall at rest. A sample counts when it approaches (v_n > 0), with weight v_n (the
 collision rate of a Maxwellian gas is proportional to the normal approach speed).
-Compiled with numba's cache, which is keyed on this file only: after editing
-particles/contact_rules.py clear NUMBA_CACHE_DIR before trusting a comparison (CI starts clean).
+It is the tests' independent oracle for the continuum's frictional closures, so it lives
+beside the tests and not in the continuum package (which never imports the particle engine).
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ import math
 import numpy as np
 from numba import njit
 
-from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall, contact_params
+from lfo.contact_law import Q_INERTIA
+from particles.contact_rules import collide_pair, collide_wall, contact_params
 
 
 @njit(cache=True)

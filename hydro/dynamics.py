@@ -36,9 +36,8 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.linalg.lapack import dgbtrf, dgbtrs
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from hydro.numerics.banded_lu import BandedLU, band_ordering, factor_storage
 from hydro.sparse_jacobian import ColouredDifferences
 from lfo.errors import SolverError
 
@@ -154,14 +153,14 @@ class BandedSystem:
 
     def __init__(self, pattern: sp.csc_matrix):
         n = pattern.shape[0]
-        perm = np.asarray(reverse_cuthill_mckee(sp.csr_matrix(pattern + pattern.T), symmetric_mode=True))
+        perm = band_ordering(pattern)
         inverse = np.empty(n, dtype=np.int64)
         inverse[perm] = np.arange(n)
         rows = inverse[pattern.indices]
         cols = inverse[np.repeat(np.arange(n), np.diff(pattern.indptr))]
         self.lower = int(max(0, np.max(rows - cols)))
         self.upper = int(max(0, np.max(cols - rows)))
-        # LAPACK band storage with room for the fill-in: row (lower + upper + r − c) of column c
+        # LAPACK factor storage: row (lower + upper + r − c) of column c
         self._entry_index = (self.lower + self.upper + rows - cols) * n + cols
         self._diag_index = (self.lower + self.upper) * n + np.arange(n)
         self._perm, self._inverse, self._n = perm, inverse, n
@@ -171,21 +170,18 @@ class BandedSystem:
         self._factors = None
 
     def solve_shifted(self, jac_values: np.ndarray, c: float, b: np.ndarray) -> np.ndarray:
+        """x of (I − c J) x = b, or NaNs when I − c J is singular."""
         n = self._n
         if self._factors is None or self._factors[0] != c:
-            band = np.zeros((2 * self.lower + self.upper + 1) * n)
+            band = factor_storage(self.lower, self.upper, n).ravel()
             band[self._entry_index] = -c * jac_values
             band[self._diag_index] += 1.0
-            lu, piv, info = dgbtrf(band.reshape(2 * self.lower + self.upper + 1, n), self.lower, self.upper)
-            if info != 0:
+            lu = BandedLU(band.reshape(2 * self.lower + self.upper + 1, n), self.lower, self.upper)
+            if lu.singular:
                 self._factors = None
                 return np.full(n, np.nan)
-            self._factors = (c, lu, piv)
-        _, lu, piv = self._factors
-        x, info = dgbtrs(lu, self.lower, self.upper, b[self._perm], piv)
-        if info != 0:
-            return np.full(n, np.nan)
-        return x[self._inverse]
+            self._factors = (c, lu)
+        return self._factors[1].solve(b[self._perm])[self._inverse]
 
 
 def effective_eigenvalue(eigenvalue: complex, h: float, theta: float) -> complex:

@@ -107,7 +107,10 @@ lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_F
 (else 0); P_WALLS_PA: P/A of the lateral walls (m⁻¹; 0 if periodic), for the wall impact rate;
 P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density); P_VISC_SCALE,
 P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ)."""
-BOTTOM_CODE = {"adiabatic": 0, "thermal": 1, "flux": 2, "inelastic": 3, "kinetic": 4}
+BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
+"""Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
+BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
+               "inelastic": BOTTOM_INELASTIC, "kinetic": BOTTOM_KINETIC}
 
 # ------------------------------------------------------------------ diagnostic rows
 D_T, D_P, D_VISC, D_KAPPA, D_MU, D_DISS, D_SIDE, D_Q, D_KAPPA_F, D_T_F, D_U, D_N_F, D_E, D_EW, \
@@ -197,9 +200,9 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
 
     # ---- bottom wall heat flux
     bottom = par[P_BOTTOM]
-    if bottom == 0.0:
+    if bottom == BOTTOM_ADIABATIC:
         q0 = 0.0
-    elif bottom == 1.0:
+    elif bottom == BOTTOM_THERMAL:
         q0 = (-diag[D_KAPPA, 0] * (diag[D_T, 0] - par[P_TWALL]) / zc[0]
               - diag[D_MU, 0] * (y[1] - y[0]) / h[0])
     else:
@@ -299,20 +302,20 @@ def _plate_flux(n_w, n_contact, T_w, chi_w, e_w, bottom, par, table):
     n_w: extrapolated density at the plate, n_contact = p_w/T_w its contact value (m⁻³), T_w (J).
     """
     m = par[P_MASS]
-    v_plate = par[P_VPLATE] if bottom != 3.0 else 0.0
-    if bottom == 4.0:
+    v_plate = par[P_VPLATE] if bottom != BOTTOM_INELASTIC else 0.0
+    if bottom == BOTTOM_KINETIC:
         q0 = kinetic_plate_flux_scalar(n_contact, T_w, m, e_w, v_plate)
     else:
         q0 = cl.plate_flux_scalar(n_contact, T_w, m, e_w, v_plate)
     if par[P_CONTACT_FRICTION] != 0.0:
-        rate_v = v_plate if bottom == 4.0 else 0.0
+        rate_v = v_plate if bottom == BOTTOM_KINETIC else 0.0
         eps_f = par[P_EPS_SCALE] * inelasticity_at(T_w / m, table, ROW_WALL_FRICTION)
         q0 -= plate_impact_rate_scalar(n_contact, T_w, m, rate_v) * eps_f * T_w
     if par[P_TC_WALL] != 0.0:
         rate = tc.collision_rate_scalar(n_w, T_w, m, par[P_DIAMETER], chi_w, n_contact / par[P_PLATE_CONTACT] * T_w,
                                      par[P_WALLS_PA])
         f_w = tc.inelastic_wall_fraction_scalar(rate, par[P_TC_WALL])
-        if bottom == 4.0:
+        if bottom == BOTTOM_KINETIC:
             elastic = kinetic_plate_flux_scalar(n_contact, T_w, m, 1.0, v_plate)
         else:
             elastic = cl.plate_flux_scalar(n_contact, T_w, m, 1.0, v_plate)

@@ -57,13 +57,13 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 from scipy.special import expit
-from scipy.linalg.lapack import dgbtrf as _dgbtrf, dgbtrs as _dgbtrs
 
 from hydro import closures as cl
-from hydro.fv_operator import (D_DISS, D_KAPPA, D_Q, D_SIDE, D_T, N_DIAG, P_E, P_EPS_SCALE, P_EW, FVOperator,
-                                evaluate)
+from hydro.fv_operator import (BOTTOM_FLUX, BOTTOM_KINETIC, BOTTOM_THERMAL, D_DISS, D_KAPPA, D_Q, D_SIDE, D_T,
+                                N_DIAG, P_E, P_EPS_SCALE, P_EW, FVOperator, evaluate)
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
+from hydro.numerics.banded_lu import BandedLU, factor_storage
 from hydro.plate_input import kinetic_plate_flux
 from hydro.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
 from lfo.errors import SolverError
@@ -278,19 +278,14 @@ def _band_layout(N: int) -> _BandLayout:
 
 
 def lu_banded_factor(ab: np.ndarray, lower: int, upper: int):
-    """LU of a banded matrix (LAPACK dgbtrf) and a solver for it (dgbtrs)."""
-    n = ab.shape[1]
-    storage = np.zeros((2 * lower + upper + 1, n))
+    """A solver of the band matrix ``ab`` (LAPACK band storage, ``lower`` + ``upper`` + 1 rows),
+    by :class:`hydro.numerics.banded_lu.BandedLU`; _NewtonFailure when it is singular."""
+    storage = factor_storage(lower, upper, ab.shape[1])
     storage[lower:, :] = ab
-    lu, piv, info = _dgbtrf(storage, lower, upper)
-    if info != 0:
-        raise _NewtonFailure(f"singular Jacobian (LAPACK dgbtrf info {info})", np.zeros(1))
-
-    def solve(r: np.ndarray) -> np.ndarray:
-        x, info_s = _dgbtrs(lu, lower, upper, r, piv)
-        return x
-
-    return solve
+    lu = BandedLU(storage, lower, upper)
+    if lu.singular:
+        raise _NewtonFailure(f"singular Jacobian (LAPACK dgbtrf info {lu.info})", np.zeros(1))
+    return lu.solve
 
 
 def newton(res: SteadyResidual, x0: np.ndarray, tol: float = TOLERANCE, max_iter: int = MAX_NEWTON):
@@ -383,13 +378,13 @@ def isothermal_guess(op: FVOperator) -> np.ndarray:
         loss = 1.5 * n * T * cl.cooling_rate(n, T, m, d, cl.zeta_star(e, c))
         loss = loss + cl.sidewall_loss(p, T, m, e_w, par[P_SIDE_PA])
         n_contact = n[0] * cl.pressure_star(phi[0], e, c[0])
-        flux = kinetic_plate_flux if par[P_BOTTOM] == 4.0 else cl.plate_flux
+        flux = kinetic_plate_flux if par[P_BOTTOM] == BOTTOM_KINETIC else cl.plate_flux
         gain = flux(n_contact, T, m, e_w, par[P_VPLATE])
         return math.log(max(gain, 1e-300)) - math.log(np.dot(loss, dz))
 
-    if par[P_BOTTOM] == 1.0:
+    if par[P_BOTTOM] == BOTTOM_THERMAL:
         T = par[P_TWALL]
-    elif par[P_BOTTOM] in (2.0, 4.0):
+    elif par[P_BOTTOM] in (BOTTOM_FLUX, BOTTOM_KINETIC):
         # coldest bracket end: the barometric layer no denser than phi = 0.1 at the plate
         lam_min = op.mass_per_area * math.pi * d ** 3 / 6.0 / 0.1
         lo = math.log(m * g * lam_min)

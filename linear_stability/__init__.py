@@ -4,7 +4,7 @@
 its z_CM weight) and ``predict_lfo(scene)`` (the route's LFOResult, with the z_CM spectrum
 driven by fluctuating-hydrodynamics noise) are the entry points; see
 :mod:`linear_stability.modes`. The modules: ``eigen`` (shift-invert eigenmodes of
-M dx/dt = A x), ``banded_lu`` (the banded factorisation it uses), ``fv_linearised`` (the
+M dx/dt = A x), ``fv_linearised`` (the
 shared FV operator's Jacobian, with the near vacuum eliminated quasi-statically),
 ``p2_linearised`` + ``continuum_medium`` (the independent P2 cross-check), ``spectrum`` and
 ``noise_covariance`` (predicted S(ω), I_LFO, V_T²), ``timescales``, ``sweep``.

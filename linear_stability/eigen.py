@@ -5,7 +5,7 @@ identity; a finite-element discretisation brings its own mass matrix). Its modes
 ``x(t) = v exp(λ t)`` solve the generalised eigenproblem ``A v = λ M v``. The modes near an
 expected frequency are found by shift-invert Arnoldi: for a shift ``s`` the operator
 ``(A − s M)⁻¹ M`` has eigenvalues ``μ = 1/(λ − s)``, so the λ closest to ``s`` come first.
-One banded LU per shift (:mod:`linear_stability.banded_lu`); complex shifts use complex ARPACK, which must run with
+One banded LU per shift (:mod:`hydro.numerics.banded_lu`); complex shifts use complex ARPACK, which must run with
 single-threaded BLAS (``OMP_NUM_THREADS=1``), it is ~30x slower threaded on this machine.
 
 Which mode is the LFO (DESIGN.md, "Linear modes"): the centre of mass is a linear
@@ -32,7 +32,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from lfo.errors import SolverError
-from linear_stability.banded_lu import BandedLU, BandedPencil
+from hydro.numerics.banded_lu import BandedPencil, ReorderedBandedLU
 
 #: |λ| below this fraction of the largest |λ| found marks a neutral (conservation) mode.
 NEUTRAL_TOLERANCE = 1e-6
@@ -142,7 +142,7 @@ class LinearSystem:
     def _pencil(self) -> BandedPencil:
         return BandedPencil(self.A, self.mass())
 
-    def shifted_lu(self, shift: complex) -> BandedLU:
+    def shifted_lu(self, shift: complex) -> ReorderedBandedLU:
         """Banded LU of A − shift·M (real arithmetic for a real shift)."""
         return self._pencil.factor(shift)
 

@@ -64,6 +64,8 @@ from hydro.fv_operator import (BOTTOM_FLUX, BOTTOM_KINETIC, BOTTOM_THERMAL, D_DI
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.numerics.banded_lu import BandedLU, factor_storage
+from hydro.numerics.newton import NewtonFailure
+from hydro.numerics.newton import newton as damped_newton
 from hydro.plate_input import kinetic_plate_flux
 from hydro.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
 from lfo.errors import SolverError
@@ -225,7 +227,7 @@ class SteadyResidual:
         b_unit = factor(unit)
         denominator = 1.0 + np.dot(w, b_unit)
         if not np.isfinite(denominator) or denominator == 0.0:
-            raise _NewtonFailure("singular Jacobian (mass row)", x)
+            raise NewtonFailure("singular Jacobian (mass row)", x)
 
         rows = layout.row_order
 
@@ -279,76 +281,18 @@ def _band_layout(N: int) -> _BandLayout:
 
 def lu_banded_factor(ab: np.ndarray, lower: int, upper: int):
     """A solver of the band matrix ``ab`` (LAPACK band storage, ``lower`` + ``upper`` + 1 rows),
-    by :class:`hydro.numerics.banded_lu.BandedLU`; _NewtonFailure when it is singular."""
+    by :class:`hydro.numerics.banded_lu.BandedLU`; NewtonFailure when it is singular."""
     storage = factor_storage(lower, upper, ab.shape[1])
     storage[lower:, :] = ab
     lu = BandedLU(storage, lower, upper)
     if lu.singular:
-        raise _NewtonFailure(f"singular Jacobian (LAPACK dgbtrf info {lu.info})", np.zeros(1))
+        raise NewtonFailure(f"singular Jacobian (LAPACK dgbtrf info {lu.info})", np.zeros(1))
     return lu.solve
 
 
 def newton(res: SteadyResidual, x0: np.ndarray, tol: float = TOLERANCE, max_iter: int = MAX_NEWTON):
-    """Damped Newton on ``res`` from x0. Returns (x, iterations, max-norm) or raises _NewtonFailure.
-
-    Globalisation by the affine-invariant natural monotonicity test (Deuflhard): a damped step
-    x + λΔx is accepted when the simplified Newton correction there, J(x)⁻¹F(x + λΔx), is
-    shorter than (1 − λ/4)|Δx|. Being independent of how the rows are scaled, it is not fooled
-    by the near-vacuum rows whose weighted residuals are hypersensitive. Converged when the
-    weighted max-norm is below ``tol`` (or below ``STALL_TOLERANCE`` once the corrections stall
-    at round-off).
-    """
-    x = x0.copy()
-    res.set_weights(x)
-    F = res.full(x)
-    norm = _norm(F)
-    if not math.isfinite(norm):
-        raise _NewtonFailure("residual not finite at the initial guess", x)
-    lam = 1.0
-    for it in range(1, max_iter + 1):
-        try:
-            solve = res.linearisation(x, F[:-1])
-        except _NewtonFailure as fail:
-            raise _NewtonFailure(str(fail), x) from None
-        dx = solve(-F)
-        if not np.all(np.isfinite(dx)):
-            raise _NewtonFailure("Newton step not finite (singular Jacobian)", x)
-        size = float(np.linalg.norm(dx))
-        if size < 1e-13 * max(1.0, float(np.linalg.norm(x))) and norm < STALL_TOLERANCE:
-            return x, it, norm
-        lam = min(1.0, 4.0 * lam, MAX_LOG_STEP / float(np.abs(dx).max()))
-        while True:
-            x_new = x + lam * dx
-            F_new = res.full(x_new)
-            if np.all(np.isfinite(F_new)):
-                correction = float(np.linalg.norm(solve(-F_new)))
-                if correction <= (1.0 - 0.25 * lam) * size or (correction <= size and lam < 1e-3):
-                    break
-            lam *= 0.5
-            if lam < 1e-8:
-                if norm < STALL_TOLERANCE:
-                    return x, it, norm
-                raise _NewtonFailure(f"damping failed (residual {norm:.3g})", x_new)
-        x = x_new
-        res.set_weights(x)
-        F = res.full(x)
-        norm = _norm(F)
-        if norm < tol:
-            return x, it, norm
-    if norm < STALL_TOLERANCE:
-        return x, max_iter, norm
-    raise _NewtonFailure(f"no convergence in {max_iter} iterations (residual {norm:.3g})", x)
-
-
-class _NewtonFailure(Exception):
-    def __init__(self, message: str, x: np.ndarray) -> None:
-        super().__init__(message)
-        self.x = x
-
-
-def _norm(F: np.ndarray) -> float:
-    """Max-norm (convergence test); inf when not finite."""
-    return float(np.max(np.abs(F))) if np.all(np.isfinite(F)) else math.inf
+    """:func:`hydro.numerics.newton.newton` with the steady solver's tolerances and step bound."""
+    return damped_newton(res, x0, tol, max_iter, STALL_TOLERANCE, MAX_LOG_STEP)
 
 
 def isothermal_guess(op: FVOperator) -> np.ndarray:
@@ -452,7 +396,7 @@ def _follow_path(scene, model: ContinuumModel, grid_for):
     x = isothermal_guess(path.op_at(s0))
     try:
         x, it, norm = newton(path.res, x, tol=TOLERANCE if s0 >= 1.0 else PATH_TOLERANCE)
-    except _NewtonFailure as fail:
+    except NewtonFailure as fail:
         raise _failure(path.op, fail, f"the nearly elastic start ({path.describe()})") from None
     iterations, steps = it, 0
     log_s = math.log(s0)
@@ -470,7 +414,7 @@ def _follow_path(scene, model: ContinuumModel, grid_for):
         try:
             x_new, it, norm = newton(path.res, profile(grid.centres), tol=TOLERANCE if last else PATH_TOLERANCE,
                                      max_iter=MAX_NEWTON if last else PATH_MAX_NEWTON)
-        except _NewtonFailure as fail:
+        except NewtonFailure as fail:
             step *= 0.5
             if step < MIN_LOG_STEP:
                 raise _failure(path.op, fail, f"continuation step {steps + 1} ({path.describe()}) on "
@@ -573,7 +517,7 @@ def _solve_from(scene, model: ContinuumModel, grid: Grid, initial: SteadyState):
     x0 = np.concatenate([density_unknown(n0, op), _interp_extrapolate(z, initial.z, np.log(initial.T))])
     try:
         x, it, norm = newton(res, x0)
-    except _NewtonFailure:
+    except NewtonFailure:
         return None
     return op, x, it, norm
 
@@ -622,7 +566,7 @@ def _interp_extrapolate(z: np.ndarray, zp: np.ndarray, fp: np.ndarray) -> np.nda
     return out
 
 
-def _failure(op: FVOperator, fail: _NewtonFailure, where: str) -> SolverError:
+def _failure(op: FVOperator, fail: NewtonFailure, where: str) -> SolverError:
     N = op.n_cells
     n = density(fail.x[:N], op)
     phi = math.pi * op.scene.grains.diameter ** 3 / 6.0 * n

@@ -27,8 +27,8 @@ from tqdm import tqdm
 from hydro.continuation import Branch, arclength
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from hydro.steady import (DEFAULT_STRETCH, STALL_TOLERANCE, _Continuation, _NewtonFailure, density,
-                          isothermal_guess, newton)
+from hydro.numerics.newton import NewtonFailure
+from hydro.steady import DEFAULT_STRETCH, STALL_TOLERANCE, _Continuation, density, isothermal_guess, newton
 from lfo.errors import SolverError
 
 S_END = 0.999
@@ -88,7 +88,7 @@ class ArclengthPath:
         self.lam0 = math.log(self.path.s_start)
         try:
             self.x0, _, _ = newton(self.res, isothermal_guess(self.path.op_at(self.path.s_start)))
-        except _NewtonFailure as fail:
+        except NewtonFailure as fail:
             raise SolverError(f"no steady state at the nearly elastic start of the branch: {fail}") from None
         path = self.path
         self.largest = (max(path.eps, path.eps_w) if not path.effective
@@ -104,7 +104,7 @@ class ArclengthPath:
         F = self.residual(x, lam)
         try:
             solve = self.res.linearisation(x, F[:-1])
-        except _NewtonFailure as fail:
+        except NewtonFailure as fail:
             raise np.linalg.LinAlgError(str(fail)) from None
         F_lam = (self.residual(x, lam + DLAMBDA) - F) / DLAMBDA
         self.path.op_at(math.exp(lam))

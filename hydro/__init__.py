@@ -1,4 +1,4 @@
-"""The 1-D (vertical) continuum model of the vibrated column (PHYSICS.md §4).
+"""The 1-D (vertical) continuum model of the vibrated column (docs/physics.md §4).
 
 - :mod:`hydro.closures`   constitutive closures (Enskog–Garzó–Dufty), numba ufuncs
 - :mod:`hydro.model`      :class:`ContinuumModel`, every modelling option in one place

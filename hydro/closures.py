@@ -1,6 +1,6 @@
 """Constitutive closures of the 1-D continuum: Enskog–Garzó–Dufty for inelastic hard spheres.
 
-This module is PHYSICS.md §4 written as code. Notation: ``phi`` packing fraction
+This module is docs/physics.md §4.2–4.5, §4.9 and the flux J of §4.10 written as code. Notation: ``phi`` packing fraction
 (π n d³/6), ``e`` normal restitution, ``chi`` pair correlation at contact, ``n`` number
 density (m⁻³), ``T`` granular temperature in energy units (J, T = m⟨c²⟩/3), ``m`` grain
 mass (kg), ``d`` diameter (m). Starred quantities are dimensionless (Garzó & Dufty,
@@ -9,7 +9,7 @@ PRE 59, 5895 (1999), "GD99"; MFIX's ``gt_pde_gd`` implementation was used to che
 Each closure exists twice, from one definition: ``name_scalar`` is the compiled float
 function (``@njit``; call it from jitted code — :mod:`hydro.fv_operator` does) and ``name``
 is its float64 numba ufunc for numpy arrays or floats from Python (broadcasting like any
-ufunc). Calling the ufuncs from jitted code also works but costs ≈ 0.3 µs per call. Nothing here clips: a
+ufunc). Calling the ufuncs from jitted code also works but costs more per call (docs/measurements.md §2.1). Nothing here clips: a
 packing fraction at or above φ_c gives χ = +inf (no state exists there) and the caller decides.
 
 Pair correlation χ(φ) — :func:`chi`:
@@ -23,7 +23,7 @@ Transport (all ∝ the dilute shear viscosity η₀ = (5/(16 d²))√(m T/π)):
     μ  = (T κ₀ / n) μ*      (heat flux q = −κ ∂_z T − μ ∂_z n)
     ζ  = ν₀ ζ*,  ν₀ = n T / η₀   (cooling rate, s⁻¹; energy loss (3/2) n ζ T per volume)
 
-The μ question (PHYSICS.md §4). GD99 write the density-gradient coefficient with
+The μ question (docs/physics.md §4.4). GD99 write the density-gradient coefficient with
 (1 + φ ∂_φ ln χ); MFIX's (commented-out) implementation uses (1 + φ dχ/dφ) in two of the
 three places. The logarithmic form is the one that follows from ∂(n χ)/∂n = χ(1 + φ ∂_φ ln χ)
 (the cooling rate and the collisional transfer are ∝ n χ), so it is the default here;
@@ -36,7 +36,7 @@ Walls (per unit volume of the column; ``perimeter_over_area`` is 2(1/L_x + 1/L_y
 a square column of width L):
     side-wall loss  Q_side = (P/A)(1 − e_w²) n_w T √(T/(2π m)),  n_w = p/T (hard-wall contact
                     theorem: the density in contact with a hard wall is p/T);
-    vibrating-plate flux J(n_w, T_w) of PHYSICS.md §4 (small amplitude, dilute gas at the wall):
+    vibrating-plate flux J(n_w, T_w) of docs/physics.md §4.10 (small amplitude, dilute gas at the wall):
                     J = n_w √(2 m T_w/π) V² (1 + e_w)(1 + 3 e_w)/8 − n_w (1 − e_w²) T_w √(T_w/(2π m)),
                     V = a₀ ω₀; the second term alone is the loss at a wall at rest.
 """
@@ -48,7 +48,7 @@ import math
 from numba import njit, vectorize
 
 PHI_FREEZE = 0.49
-"""φ_f: above it χ follows the Torquato form (PHYSICS.md §4)."""
+"""φ_f: above it χ follows the Torquato form (docs/physics.md §4.2)."""
 PHI_CLOSE = 0.64
 """φ_c: random close packing, where the Torquato χ diverges."""
 
@@ -137,7 +137,7 @@ def nu_kappa_star_scalar(e, chi_):
 
 @njit(cache=True, error_model="numpy")
 def kappa_k_star_scalar(phi, e, chi_):
-    """Kinetic part of the conductivity κ_k* (GD99; PHYSICS.md §4)."""
+    """Kinetic part of the conductivity κ_k* (GD99; docs/physics.md §4.3)."""
     cs = c_star_scalar(e)
     ps = pressure_star_scalar(phi, e, chi_)
     num = (2.0 / 3.0) * (1.0 + 0.5 * (1.0 + ps) * cs + 0.6 * phi * chi_ * (1.0 + e) ** 2

@@ -3,7 +3,7 @@
 - :func:`isothermal_column`: the exact discrete hydrostatic equilibrium of the operator at a
   uniform temperature T: u = 0 and, at every interior face k,
   −(p_k − p_{k−1})/h_k − m g (w_k n_{k−1} + (1 − w_k) n_k) = 0 with p = n T p*(φ)
-  (PHYSICS.md §4 at rest), marched upward from the plate, with n at the plate fixed by
+  (docs/physics.md §4.1 at rest), marched upward from the plate, with n at the plate fixed by
   ∫ n dz = N/(Lx Ly). For e = 1 and no losses it is the equilibrium state; otherwise a start.
 - :func:`initial_state`: the steady state (:func:`hydro.steady.steady`) of the scene under the
   model with the plate motion switched off (:func:`fixed_wall_model`), or the isothermal

@@ -1,5 +1,5 @@
 """Effective inelasticity ε_eff(T) of a velocity-dependent restitution law, averaged over
-the impact speeds of a Maxwellian gas, for the continuum's cooling (PHYSICS.md §4b).
+the impact speeds of a Maxwellian gas, for the continuum's cooling (docs/physics.md §4.6).
 
 Units: temperature T in J (energy units, T = m⟨c²⟩/3), grain mass m in kg, speeds in m/s;
 ε_eff is dimensionless. All functions are vectorised over ``temperature``.

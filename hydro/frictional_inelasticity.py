@@ -1,5 +1,5 @@
 """Frictional (tangential) part ε_f(T) of the effective inelasticity, for the scene's Walton
-contact rule averaged over a Maxwellian gas with rotation (issue 9; PHYSICS.md §3, §4b).
+contact rule averaged over a Maxwellian gas with rotation (docs/physics.md §3.3, §4.7).
 
 Units: T in J, grain mass m in kg, speeds in m/s; ε_f and the rotational-to-translational
 temperature ratio τ = T_r/T are dimensionless. Vectorised over ``temperature``.

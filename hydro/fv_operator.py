@@ -1,6 +1,6 @@
 """The finite-volume operator of the 1-D continuum: d/dt(state) = f(t, state). THE shared one.
 
-Equations (PHYSICS.md §4), conservative form, z upward from the plate (plate frame):
+Equations (docs/physics.md §4.1), conservative form, z upward from the plate (plate frame):
 
     ∂_t n            = −∂_z (n u)
     ∂_t (m n u)      = −∂_z (p + m n u² − σ) − m n g_eff(t) − f_wall
@@ -39,7 +39,7 @@ stay inside the stencil below.
 Bottom wall (face 0): wall values n_w, T_w are log-linear extrapolations from cells 0 and 1
 (second order, positive); the contact density is p_w/T_w = n_w p*(φ_w), times
 ``model.plate_contact_factor`` (1 by default).
-  "flux":      q(0) = J(p_w/T_w, T_w) of PHYSICS.md §4 with V = a0 ω0;
+  "flux":      q(0) = J(p_w/T_w, T_w) of docs/physics.md §4.10 with V = a0 ω0;
   "kinetic":   q(0) = the phase-averaged flux of :mod:`hydro.plate_input` at (p_w/T_w, T_w), V = a0 ω0;
   "thermal":   q(0) = −κ_0 (T_0 − T0)/z_c[0] − μ_0 (n_1 − n_0)/(z_c[1] − z_c[0]),  T0 = c m (a0ω0)²;
   "inelastic": q(0) = J with V = 0 (the loss at an inelastic wall at rest);

@@ -1,4 +1,4 @@
-"""ε_eff(T) tabulated once per scene for the numba operator (PHYSICS.md §4b, item 1 of issue 9).
+"""ε_eff(T) tabulated once per scene for the numba operator (docs/physics.md §4.6).
 
 :mod:`hydro.effective_inelasticity` gives the exact ε_eff(T) of a restitution law averaged
 over the impact speeds of a Maxwellian gas (particle–particle: speed scale s² = 4T/m; wall:

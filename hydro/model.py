@@ -1,6 +1,6 @@
 """The options of the 1-D continuum model, in one frozen dataclass.
 
-:class:`ContinuumModel` holds every modelling choice of PHYSICS.md §4 that is not a scene
+:class:`ContinuumModel` holds every modelling choice of docs/physics.md §4 that is not a scene
 value; the scene (:class:`lfo.scene.Scene`) gives the grains, the container and the drive.
 ``ContinuumModel()`` is the documented default; change one option with
 ``dataclasses.replace(model, bottom="thermal")`` or ``ContinuumModel(bottom="thermal")``.
@@ -18,7 +18,7 @@ inelasticity : "constant" (default) | "effective"
     - "constant": e = ``restitution`` (or the scene law's nominal value) in every closure, e_w
       likewise at the plate and the side walls;
     - "effective": the scene's own restitution laws, averaged over the impact speeds of a
-      Maxwellian gas at the local temperature (PHYSICS.md §4b, :mod:`hydro.effective_inelasticity`):
+      Maxwellian gas at the local temperature (docs/physics.md §4.6, :mod:`hydro.effective_inelasticity`):
       e(T) = √(1 − ε_eff(T)) of ``contacts.particle`` (pairs) in every closure (p*, η*, γ*,
       κ*, μ*, ζ*), e_w(T) = √(1 − ε_eff,wall(T)) of ``contacts.wall`` at the plate and the side
       walls, each at its own cell's (or the plate's) T; tabulated by :mod:`hydro.inelasticity_table`.
@@ -55,7 +55,7 @@ side_walls : bool (default True)
     with lateral walls (a laterally periodic scene never has it).
 wall_friction : float (default 0.0)
     Coulomb coefficient μ_w of the side-wall friction, a momentum sink −(P/A) μ_w p s(u, T)
-    (PHYSICS.md §4b); 0 switches it off. ``friction_form`` chooses the smoothed sign s:
+    (docs/physics.md §4.9); 0 switches it off. ``friction_form`` chooses the smoothed sign s:
     - "regularised" (default): s = tanh(u/u_s), u_s = ``friction_speed`` (default 1e-3 m/s);
     - "kinetic": s = erf(u/√(2T/m)), the mean of sign(c_z) over the Maxwellian grains hitting
       the wall (vertical velocity c_z = u + Gaussian of variance T/m; every impact sliding,
@@ -70,12 +70,12 @@ viscosity_scale, conduction_scale : float (default 1.0)
     route uses 1, and any other value is not a closure.
 bottom : "flux" (default) | "kinetic" | "thermal" | "inelastic" | "adiabatic"
     The plate (z = 0, u = 0):
-    - "flux": the small-amplitude vibrating-wall energy flux J(n_w, T_w) of PHYSICS.md §4;
+    - "flux": the small-amplitude vibrating-wall energy flux J(n_w, T_w) of docs/physics.md §4.10;
     - "kinetic": the phase-averaged first-impact flux of a plate moving at U = a0 ω0 cos θ into
       the Maxwellian gas at the plate, to all orders in a0 ω0 / √(T_w/m) (:mod:`hydro.plate_input`;
       J is its small-speed limit);
     - "thermal": T(0) = T0 = ``thermal_prefactor`` · m (a0 ω0)²  (prefactor default 1.0, the
-      naive estimate of PHYSICS.md §2);
+      naive estimate of docs/physics.md §2.6);
     - "inelastic": an impermeable inelastic wall at rest, q(0) = −(p_w/T_w)(1 − e_w²) T_w √(T_w/(2πm)),
       the choice for the time-resolved plate (``plate_motion=True``), where energy enters through
       the oscillating gravity;
@@ -83,7 +83,7 @@ bottom : "flux" (default) | "kinetic" | "thermal" | "inelastic" | "adiabatic"
 thermal_prefactor : float (default 1.0)
 plate_motion : bool (default False)
     Time-resolved plate in the plate's frame: gravity becomes g_eff(t) = g − a0 ω0² sin(ω0 t),
-    t the absolute time in s (PHYSICS.md §4). The steady state needs False.
+    t the absolute time in s (docs/physics.md §4.10). The steady state needs False.
 advection : "central" (default) | "upwind"
     Advected energy and momentum in :mod:`hydro.fv_operator`: linear interpolation (smooth, for
     steady states and linear modes) or first-order upwind (robust for violent transients).

@@ -23,10 +23,9 @@ and momentum and energy change only through fluxes.
 
 The plate: shot noise of the grain–plate collisions
 ---------------------------------------------------
-Why the Landau–Lifshitz stress cannot be used at the plate (measured on the default scene,
-``ContinuumModel(inelasticity="effective", bottom="kinetic")``: the predicted I_LFO doubled
-with every doubling of the cells, 1.36e-5 m² s on 400 cells, 2.76e-5 on 800, and > 95 % of
-it came from the stress noise of cells 0 and 1). z_CM responds to a momentum impulse at
+Why the Landau–Lifshitz stress cannot be used at the plate (with it, the predicted I_LFO grows
+in proportion to the number of cells and comes almost entirely from the stress noise of cells 0
+and 1: docs/measurements.md §2.5; docs/physics.md §4.11). z_CM responds to a momentum impulse at
 height z through the adjoint field ψ(z) (the z_CM response at the LFO frequency per unit
 impulse per area). Every plate law except the adiabatic one makes the plate's energy input
 a function of the gas state at the plate (the collision rate ∝ the contact density there),

@@ -1,13 +1,13 @@
 """The time-resolved plate over whole drive periods: the one-period map and the periodic state.
 
-In the plate's frame (PHYSICS.md §4, ``ContinuumModel(plate_motion=True)``) gravity is
+In the plate's frame (docs/physics.md §4.10, ``ContinuumModel(plate_motion=True)``) gravity is
 g_eff(t) = g − a0 ω0² sin(ω0 t) and the plate is an impermeable inelastic wall at z = 0
 (``bottom = "inelastic"``): energy enters only through the plate's motion, as the oscillating
 gravity throws the gas against the wall. The right-hand side is periodic in t with the drive
 period P = 1/f0, so the state after a whole number of periods defines the *period map*
 y ↦ Φ(y) (the state at phase ω0 t = 0 mod 2π one period later). The base state of a vibrated
 column is a fixed point of Φ, y* = Φ(y*) (periodic in time, not steady), and its linear modes
-are the eigenvalues of DΦ(y*), the Floquet multipliers (PHYSICS.md §4b,
+are the eigenvalues of DΦ(y*), the Floquet multipliers (docs/physics.md §5.2,
 :mod:`linear_stability.floquet`).
 
 Method. Φ is integrated with the linearly implicit θ-method of :mod:`hydro.dynamics` at
@@ -18,22 +18,20 @@ operator is the shared :class:`hydro.fv_operator.FVOperator`; ``advection = "upw
 (:func:`plate_frame_model`) keeps the gas slamming back into the plate, a shock once per cycle,
 free of the central scheme's overshoots. Because the steps are phase-locked, Φ is the same
 function in every period, so that its fixed point and its Jacobian are well defined at the
-scheme's own accuracy. Two θ, each for its job (measured on the default scene, 100 cells,
-40 mm column; ``benchmarks/results/plate_frame_lfo.md``):
+scheme's own accuracy. Two θ, each for its job (the measurements on the default scene are in
+docs/measurements.md §3.1 and ``benchmarks/results/plate_frame_lfo.md``):
 
 - θ = 1 (L-stable, the default) survives the start: from the fixed-wall steady state with the
-  plate ramped up over 10 periods (:class:`PlateRamp`) it reaches the periodic state with no
-  bisection and no repair. It is first order and damps an oscillation of angular frequency Ω by
-  ≈ Ω² h/2: its LFO converges slowly in the step (f_LFO 8.93 / 9.27 / 9.44 / 9.60 Hz and τ 0.082 /
-  0.098 / 0.103 / 0.107 s at 32 / 64 / 128 / 256 steps per period);
+  plate ramped up over ``DEFAULT_RAMP_PERIODS`` periods (:class:`PlateRamp`) it reaches the
+  periodic state with no bisection and no repair. It is first order and damps an oscillation of
+  angular frequency Ω by ≈ Ω² h/2 per step h: its LFO converges slowly in the step;
 - θ = 1/2 (second order, no numerical damping of oscillations), started from the θ = 1 periodic
-  state, is converged at 64 steps per period: f_LFO 9.774 / 9.756 / 9.755 Hz, τ 0.117 / 0.119 /
-  0.119 s, z_CM 13.31 / 13.32 / 13.33 mm at 64 / 128 / 256 steps (ring-downs). Started from
-  the fixed-wall state at full stroke, θ ≤ 0.6 loses positivity in the first strokes.
+  state, is converged at 64 steps per period. Started from the fixed-wall state at full stroke,
+  θ ≤ 0.6 loses positivity in the first strokes.
 
 The linearly implicit scheme was kept (rather than writing an explicit vacuum-capable HLL
-scheme) because, once started gently, it runs the default scene at ≈ 3–4 s of wall time per
-simulated second on 100 cells without any positivity repair.
+scheme) because, once started gently, it runs the default scene in a few seconds of wall time
+per simulated second on 100 cells without any positivity repair (docs/measurements.md §3.1).
 
 The periodic state (:func:`periodic_state`) is found by iterating Φ from the fixed-wall steady
 state (:func:`hydro.dynamics_initial.initial_state`) until one period moves less than
@@ -42,14 +40,10 @@ state (:func:`hydro.dynamics_initial.initial_state`) until one period moves less
 (whose barometric modes take minutes) does not hold it back.
 
 Column height: the open problem. The plate-frame state has a hot, dilute atmosphere over the
-plug that reaches the top of a cut column (φ ≈ 6e-3 at 40 mm), and its results depend on the
-cut. θ = 1, 64 steps, 100 cells: z_CM 13.72 / 14.23 mm and f_LFO 9.27 / 8.31 Hz at 40 / 50 mm;
-at 60 mm the LFO splits into two modes of nearly equal z_CM weight (6.88 Hz / 0.094 s and
-8.96 Hz / 0.082 s); at 80 mm no period-1 state is reached (z_CM at phase 0 keeps oscillating
-at ≈ 3.3 Hz between 13.9 and 14.8 mm over 300 periods); with θ ≤ 0.6 (less numerical damping)
-no period-1 state is reached at 50 or 60 mm within 200 periods. The full 150 mm column loses
-positivity in the first strokes, where the gas is thrown against the top wall (T ≤ 0 in a cell
-holding ≈ 10 grains), even with the ramp.
+plug that reaches the top of a cut column, and its results depend on the cut: z_CM rises and
+f_LFO falls as the cut is raised, higher still the LFO splits into two modes or no period-1
+state is reached, and the full 150 mm column loses positivity in the first strokes, where the
+gas is thrown against the top wall, even with the ramp (docs/measurements.md §3.2).
 
 z_CM: in the plate frame z_CM,plate = ∫ z n dz / ∫ n dz; above the plate's mean position (the
 lab frame) z_CM,lab = z_CM,plate + a0 sin(ω0 t). Over one period of equally spaced steps

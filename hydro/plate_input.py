@@ -1,5 +1,5 @@
 """Energy input of a sinusoidally vibrating plate into a Maxwellian gas, valid at any plate
-speed (the ``bottom = "kinetic"`` option of :class:`hydro.model.ContinuumModel`; issue 9 item 3).
+speed (the ``bottom = "kinetic"`` option of :class:`hydro.model.ContinuumModel`; docs/physics.md §4.10).
 
 Model (derived here; the phase-averaged first-impact flux of kinetic theory). The plate moves
 with U(θ) = V cos θ, V = a0 ω0, and meets a gas of density n_w (contact density, m⁻³) and
@@ -19,7 +19,7 @@ and the plate's energy flux into the gas is q(0) = ⟨Q(V cos θ)⟩ over θ uni
 Q is smooth and periodic in θ).
 
 Limits (tests/test_hydro_ingredients.py):
-- V/c → 0: the O(V²) expansion is the small-amplitude flux J of PHYSICS.md §4,
+- V/c → 0: the O(V²) expansion is the small-amplitude flux J of docs/physics.md §4.10,
   n_w √(2mT_w/π) V² (1 + e_w)(1 + 3e_w)/8 − n_w (1 − e_w²) T_w √(T_w/(2πm)) — so J is this
   model's small-*speed* limit (V ≪ √(T_w/m)), not a small-amplitude one;
 - V = 0: the loss at an inelastic wall at rest, exactly;

@@ -18,8 +18,8 @@ def continuum_scene(scene, column_height: float = 0.0):
 
     Cutting the column is a modelling choice for speed: over a lifted plug the density falls by
     tens of decades; a reflecting top in that near-vacuum leaves the dynamics unchanged while the
-    cells above it cost time (default scene, main-job model: the LFO mode is 7.690 Hz / 0.264 s on
-    the full 150 mm column on 800 cells and 7.695 Hz / 0.254 s cut at 30 mm on 100 cells).
+    cells above it cost time (on the default scene the LFO mode barely moves when the column is cut
+    at 30 mm: docs/measurements.md §2.2).
     """
     if column_height <= 0.0 or column_height == scene.container.height:
         return scene

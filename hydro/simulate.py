@@ -1,7 +1,7 @@
 """The time-dependent continuum: integrate the shared operator and write a run file.
 
 ``simulate(scene, out=RUN.h5, duration=..., noise=False, model=None, cells=100, method="BDF")``
-integrates :class:`hydro.fv_operator.FVOperator` (PHYSICS.md §4) from
+integrates :class:`hydro.fv_operator.FVOperator` (docs/physics.md §4.1) from
 :func:`hydro.dynamics_initial.initial_state` and writes, through
 :class:`lfo.runfile.RunFileWriter` (route ``"hydro"``), in the particles' layout:
 
@@ -28,8 +28,7 @@ Integrators
   the Landau–Lifshitz increments of :mod:`hydro.noise` when ``noise``. Default θ = 1
   (L-stable, weak order 1): with θ = 1/2 (weak order 2, equilibrium fluctuations exact for
   any dt in the linear limit) the undamped stiff modes of the near-vacuum cells — very
-  large conductivity and viscosity per grain — blow up once the heat noise is on (seen on a
-  16-cell stretched grid at dt = 1–5 ms). θ = 1 damps the variance of a mode with rate |λ|
+  large conductivity and viscosity per grain — blow up once the heat noise is on (docs/measurements.md §2.4). θ = 1 damps the variance of a mode with rate |λ|
   by ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO); a linear mode λ is propagated as
   exp(λ_eff t), λ_eff = :func:`hydro.dynamics.effective_eigenvalue`. Positivity
   (:mod:`hydro.positive_steps`): a failure confined to cells holding < ``vacuum_grains``

@@ -1,4 +1,4 @@
-"""The steady state of the continuum: u = 0, hydrostatic and energy balance (PHYSICS.md §4).
+"""The steady state of the continuum: u = 0, hydrostatic and energy balance (docs/physics.md §4.1).
 
 With u = 0 the operator of :mod:`hydro.fv_operator` reduces to
     momentum (interior faces):  −(p_k − p_{k−1})/Δz_k − m n_k g = 0,

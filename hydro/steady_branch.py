@@ -1,5 +1,5 @@
 """The branch of steady states against the inelasticity, by pseudo-arclength continuation:
-where does the Leidenfrost state cease to exist? (issue 9 item 4)
+where does the Leidenfrost state cease to exist?
 
 Parameter: λ = ln s, s the factor multiplying every inelasticity of the model — ε = 1 − e² and
 ε_w = 1 − e_w² for constant restitution, the whole ε_eff(T) laws for

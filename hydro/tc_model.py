@@ -1,5 +1,5 @@
 """The TC model of the particle engine in the continuum: the share of collisions that stay
-inelastic (issue 9; Luding & McNamara, Granular Matter 1, 113 (1998); PHYSICS.md §3).
+inelastic (Luding & McNamara, Granular Matter 1, 113 (1998); docs/physics.md §3.5, §4.8).
 
 Units: n in m⁻³, T in J, m in kg, d in m, p in Pa, perimeter_over_area in m⁻¹, t_c in s;
 rates in s⁻¹; fractions dimensionless.
@@ -24,7 +24,7 @@ exactly 1.
 
 The rate ν per grain is the Enskog pair rate plus the side-wall impact rate:
 
-    ω = 4 √π n d² χ √(T/m)                        (Enskog; PHYSICS.md §3, checked by the particle tests),
+    ω = 4 √π n d² χ √(T/m)                        (Enskog; docs/physics.md §3.6, checked by the particle tests),
     ν_side = (P/A) (p/(n T)) √(T/(2π m))           (the wall flux n_w √(T/(2πm)) with the contact
                                                     density n_w = p/T, over the wall area P dz
                                                     shared by the n A dz grains of a slab).

@@ -1,4 +1,4 @@
-"""The continuum's side-wall friction as a damping rate of the column's momentum (issue 9).
+"""The continuum's side-wall friction as a damping rate of the column's momentum (docs/physics.md §4.9).
 
 With ``wall_friction`` μ_w (:mod:`hydro.model`), the momentum equation at interior face k has
 the sink (P/A) μ_w p_k s(w_k, T_k) (N/m³; faces hold the cells' linear interpolations, as in

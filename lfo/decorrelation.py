@@ -16,12 +16,12 @@ with exp(-t0 / tau). Here:
   first cleared of white measurement noise: the filtered noise (floor = the white level of
   the spectrum fit, one-sided m^2/Hz) adds floor * int |H|^4 cos(2 pi f t0) df, which is
   subtracted. Left in, it would raise C(0) only, lower xi at every t0 > 0 by a common
-  factor and bias tau (about -1% at the test signal's 1% noise share). A free amplitude
+  factor and bias tau low (docs/measurements.md §5.1). A free amplitude
   would absorb this too but nearly doubles the scatter of tau;
 * extrema are used while they decrease and stay above 3 sigma_xi, sigma_xi^2 =
   sum_(k = -inf..inf) xi(k)^2 / n (Bartlett's large-lag variance of an estimated autocorrelation); each
   is weighted by its own Bartlett variance, which grows from 0 at t0 = 0 to sigma_xi^2
-  (weights a^2 alone give tau a 15% larger scatter on the test signal).
+  (weights a^2 alone give tau a larger scatter: docs/measurements.md §5.1).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 
 zeta = z_CM - <z_CM> (m), omega_lfo the oscillator frequency (rad/s), eta = 2/tau the
 damping (1/s), V_T^2 the centre-of-mass velocity variance (m^2/s^2). The relations below
-are exact (PHYSICS.md §5); none uses the small-eta approximation.
+are exact (docs/physics.md §6.1); none uses the small-eta approximation.
 
 PSD conventions (stated in every function that returns a density):
 

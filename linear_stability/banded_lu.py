@@ -3,8 +3,8 @@
 The 1-D operators here couple each unknown to a few neighbours, but their natural block
 layout ([n, u, T] blocks) spreads that band over the whole matrix. A reverse Cuthill–McKee
 ordering of the pattern brings it back to a bandwidth of ~10, where LAPACK's banded LU
-factors and solves in O(n · band²) — measured ≈20x faster per solve than SuperLU on the
-default column's 1640 unknowns. Solves with A, Aᵀ and Aᴴ are supported.
+factors and solves in O(n · band²), much faster per solve than SuperLU on the default
+column (docs/measurements.md §4.1). Solves with A, Aᵀ and Aᴴ are supported.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The P2 cross-check must linearise the same physics as the finite-volume operator but
 share none of its discretisation, so this module composes only the pointwise closures of
 :mod:`hydro.closures` with the options of :class:`hydro.model.ContinuumModel`
-(PHYSICS.md §4):
+(docs/physics.md §4):
 
     p    = n T p*(φ, e, χ)                               (Pa)
     μ_v  = 4η/3 + γ_b = η₀ (4η*/3 + γ*)                    (Pa s)

@@ -6,16 +6,16 @@ identity; a finite-element discretisation brings its own mass matrix). Its modes
 expected frequency are found by shift-invert Arnoldi: for a shift ``s`` the operator
 ``(A − s M)⁻¹ M`` has eigenvalues ``μ = 1/(λ − s)``, so the λ closest to ``s`` come first.
 One banded LU per shift (:mod:`linear_stability.banded_lu`); complex shifts use complex ARPACK, which must run with
-single-threaded BLAS (``OMP_NUM_THREADS=1``), it is ~30x slower threaded on this machine.
+single-threaded BLAS (``OMP_NUM_THREADS=1``): it is much slower threaded (docs/measurements.md §4.2).
 
-Which mode is the LFO (DESIGN.md, "Linear modes"): the centre of mass is a linear
+Which mode is the LFO (docs/physics.md §5.1): the centre of mass is a linear
 functional of the state, ``δz_CM = cᵀ x``. After an initial perturbation ``b`` (a kick),
 ``δz_CM(t) = Σ_j r_j exp(λ_j t)`` with the residues
 ``r_j = (cᵀ v_j)(w_jᴴ M b)/(w_jᴴ M v_j)`` (``w_j`` the left eigenvectors). The *z_CM weight*
 of a mode is ``|r_j|``, in metres per unit kick; the LFO is the oscillatory mode
 (Im λ > 0) with the largest weight.
 
-Predictions from a mode ``λ = −σ + iΩ`` (PHYSICS.md §5, damped oscillator):
+Predictions from a mode ``λ = −σ + iΩ`` (docs/physics.md §5.3, damped oscillator):
 ``f = Ω/2π`` (Hz), the PSD-peak frequency ``√(Ω² − σ²)/2π`` (0 when Ω ≤ σ: the PSD then
 peaks at zero frequency), ``τ = 1/σ`` (s), ``ω_LFO = |λ|``, ``η = 2σ`` and the quality
 factor ``Q = ω_LFO/η``.

@@ -1,7 +1,7 @@
 """Floquet modes of the plate-frame continuum's periodic state: the LFO as a pair of multipliers.
 
 With the time-resolved plate the base state is periodic, y* = Φ(y*) for the one-period map Φ of
-:class:`hydro.plate_frame.PeriodMap` (PHYSICS.md §4b). A small perturbation evolves, from one
+:class:`hydro.plate_frame.PeriodMap` (docs/physics.md §5.2). A small perturbation evolves, from one
 drive phase 0 to the next, as δy_{k+1} = DΦ(y*) δy_k; the eigenvalues μ_j of the monodromy
 map DΦ(y*) are the Floquet multipliers, and a mode of multiplier μ behaves as exp(λ t) at the
 stroboscopic times t = k/f0 with the Floquet exponent
@@ -20,10 +20,8 @@ Two independent measurements:
   operator's ``state_scale``), ε = ``epsilon``. ε must not be small: with upwind
   advection Φ is only piecewise smooth (the upwind branch, and with it the step's difference
   Jacobian, switches where a face velocity changes sign), with jumps far above round-off.
-  Measured on the default scene (100 cells, 64 steps per period, 40 mm column): ε = 1e-7 gives
-  10.2 Hz / 1.1 s (noise), 1e-6 gives 9.50 Hz / 0.108 s, and ε = 1e-5 … 3e-4 (one-sided or
-  central) 9.266 … 9.274 Hz / 0.0975 … 0.0979 s, where the ring-down gives 9.269 Hz / 0.0978 s for
-  kicks of 1e-4 … 1e-2 m/s. The Krylov space is started from the
+  On the default scene ε = 1e-7 gives noise, 1e-6 is not yet converged, and ε = 1e-5 … 3e-4
+  (one-sided or central) agrees with the ring-down (docs/measurements.md §3.3). The Krylov space is started from the
   kick b of :mod:`linear_stability.fv_linearised` (a uniform δu = 1 m/s), so the Ritz pairs
   give the z_CM residue of every mode after that kick (δz_CM(k/f0) = Σ_j r_j μ_j^k, r_j =
   (cᵀ v_j)(Y⁻¹ e₁)_j ‖b‖ for H = Y Θ Y⁻¹ the Arnoldi matrix): the mode's ``zcm_weight``, and the LFO

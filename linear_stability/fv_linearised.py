@@ -8,8 +8,8 @@ made dimensionless by the diagonal similarity x = y / s with s = ``op.state_scal
 The near vacuum. Above the plug the steady density falls by tens of decades (to 1e-26 of
 the plug's at the lid). There the linear operator's rates (viscous and conductive
 relaxation, ν/Δz² with ν = μ_v/(m n) while μ_v does not vanish as n → 0) reach 1e30 s⁻¹,
-and eigenpairs of the full column are round-off (measured: residuals up to 1e10, spurious
-growing modes). But those rates are 1e7 and more times the LFO's, so the near vacuum
+and eigenpairs of the full column are round-off (huge residuals, spurious growing modes;
+docs/measurements.md §4.4). But those rates are 1e7 and more times the LFO's, so the near vacuum
 (cells with n < ``vacuum_cutoff`` × max n) follows the rest quasi-statically:
 
 * its momentum and energy perturbations x_f are eliminated exactly in that limit,
@@ -18,10 +18,9 @@ growing modes). But those rates are 1e7 and more times the LFO's, so the near va
   the plug and the lid that drags on the plug, and an insulating one;
 * its density perturbations, carrying < 1e-6 of the mass, are held at zero.
 
-Measured (default column, e = 0.97, 200 cells): the LFO eigenvalue is
-−1.22753 + 25.21486i s⁻¹ for cutoffs 1e-6 … 1e-10 (5 digits), and the nonlinear FV
-ring-down of the whole column (BDF) gives −1.22751 + 25.21502i; holding the vacuum at rest
-instead (a wall at the cutoff) would give σ = 1.38 … 1.29 s⁻¹ depending on the cutoff.
+The LFO eigenvalue so obtained does not depend on the cutoff and agrees with the nonlinear FV
+ring-down of the whole column, while holding the vacuum at rest instead (a wall at the cutoff)
+makes σ depend on the cutoff (docs/measurements.md §4.4).
 
 The z_CM functional is δz_CM = Σ_i z_i Δz_i δn_i / Σ_i Δz_i n_i (mass being conserved), the
 kick a uniform δu = 1 m/s on the interior faces.

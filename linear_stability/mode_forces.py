@@ -1,4 +1,4 @@
-"""The plate's force in the continuum's LFO mode: the gas spring as the plate feels it (issue 9).
+"""The plate's force in the continuum's LFO mode: the gas spring as the plate feels it.
 
 In the finite-volume model the column's momentum per area Σ_k h_k G_k is exactly M ż_CM / A
 (mass conservation), and its rate of change is −(Π_{N−1} − Π_0) − g Σ_k h_k m n_k − friction,

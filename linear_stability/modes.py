@@ -33,9 +33,8 @@ GUESS_FREQUENCIES = (1.0, 3.0, 10.0, 30.0)
 MODES_PER_SHIFT = 8
 SLOW_WEIGHT_FRACTION = 1e-3
 """Slow modes are listed when their z_CM weight is at least this fraction of the LFO's: the
-near vacuum above the plug carries a cascade of very slow barometric modes (measured at
-e = 0.97: 77 s, 238 s, 720 s, … with z_CM weights 1e-11 … 1e-17 of a metre per m/s)
-that do not move the column."""
+near vacuum above the plug carries a cascade of very slow barometric modes of tiny z_CM
+weight that do not move the column (docs/measurements.md §4.3)."""
 
 
 @dataclass(frozen=True)

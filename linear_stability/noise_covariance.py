@@ -42,8 +42,7 @@ def fv_noise_covariance(lin: FVLinearisation, amplitude: float = 1.0, min_grains
 
     ``min_grains`` defaults to 0 (no taper): the taper of hydro.noise protects the nonlinear
     integration from negative densities, which the linear response does not need, and it
-    makes the intensity depend on the grid (measured, default scene, old stress model: I_LFO
-    1.28e-6 m² s on 800 cells vs 0.85e-6 on 1200 with a taper below 1 grain per cell).
+    makes the intensity depend on the grid (docs/measurements.md §4.5).
     ``plate_noise``: see :class:`hydro.noise.LandauLifshitzNoise`.
     """
     noise = LandauLifshitzNoise(lin.op, rng=None, amplitude=amplitude, min_grains=min_grains,

@@ -1,7 +1,7 @@
 """Independent P2 finite-element discretisation of the linearised 1-D continuum.
 
-This is the cross-check of the finite-volume eigenvalues (issue 8): the same equations
-(PHYSICS.md §4) linearised by hand around a steady profile ``n0(z), T0(z), u0 = 0`` and
+This is the cross-check of the finite-volume eigenvalues: the same equations
+(docs/physics.md §4.1) linearised by hand around a steady profile ``n0(z), T0(z), u0 = 0`` and
 discretised with continuous quadratic elements (scikit-fem), with no code shared with the
 finite-volume operator except the pointwise constitutive laws.
 

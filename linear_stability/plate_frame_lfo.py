@@ -1,4 +1,4 @@
-"""The LFO of a scene's plate-frame continuum: periodic state, Floquet LFO and its band forces (issue 9).
+"""The LFO of a scene's plate-frame continuum: periodic state, Floquet LFO and its band forces.
 
 The time-resolved plate (:mod:`hydro.plate_frame`: plate frame, oscillating gravity, an inelastic
 plate) is iterated to its periodic state from the fixed-wall steady state with the plate ramped up;
@@ -10,9 +10,8 @@ periodic state).
 
 Defaults (:data:`DEFAULTS`): 100 cells stretched 3× towards the plate on a column cut at 40 mm, and
 the L-stable θ = 1 map at 64 steps per period — the configuration of
-``benchmarks/results/plate_frame_lfo_full.md``, where the LFO at twice the steps from the same state
-moves by 2–7 % in f_LFO and 4–17 % in τ (while a mode at the plug's upper edge grows there at F = 12
-and 16: the finer map has no stable period-1 state).
+``benchmarks/results/plate_frame_lfo_full.md``; how far the LFO moves at twice the steps, and why the
+finer map is not the default, is in docs/measurements.md §3.4.
 """
 
 from __future__ import annotations

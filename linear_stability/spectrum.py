@@ -7,11 +7,11 @@ spectrum of z_CM is
     S(ω) = cᵀ G(ω) Q G(ω)ᴴ c,   G(ω) = (iω M − A)⁻¹,
 
 in the paper's normalisation: two-sided, per rad/s, with ``Var z_CM = ∫ S dω / 2π``
-(PHYSICS.md §5; for the Langevin oscillator ζ'' + η ζ' + ω_L² ζ = ξ, ⟨ξξ⟩ = 2ηV_T² δ, this is
+(docs/physics.md §5.4, §6.2; for the Langevin oscillator ζ'' + η ζ' + ω_L² ζ = ξ, ⟨ξξ⟩ = 2ηV_T² δ, this is
 S = 2ηV_T² / [(ω_L² − ω²)² + η²ω²]). Each frequency costs one sparse LU solve of
 ``(A − iωM)ᴴ y = c`` (banded LU), then ``S = yᴴ Q y``.
 
-I_LFO is the LFO peak of S (PHYSICS.md §5), located by bounded refinement of the
+I_LFO is the LFO peak of S (docs/physics.md §6.1), located by bounded refinement of the
 best grid point. V_T² is obtained from I_LFO with the mode's η and ω_LFO by the paper's
 eq. (12), I_LFO = 2V_T² / [η (ω_LFO² − η²/4)], i.e. as the particle route's Langevin
 reading of a measured peak would give it. (For the FV continuum, the noise at the plate is the

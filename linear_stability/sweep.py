@@ -49,8 +49,8 @@ from linear_stability.modes import continuum_modes
 ARCLENGTH_STEP = 5.0
 """First arclength step of :func:`steady_by_arclength` (the units of hydro.steady_branch)."""
 POINT_TIMEOUT = 120.0
-"""s; a point whose steady state and modes take longer is recorded as an error (measured: ARPACK
-at d = 2.5 mm, F = 4, S_d = 500 — 16 grains — did not return within 5 min)."""
+"""s; a point whose steady state and modes take longer is recorded as an error (ARPACK can take
+minutes on a column of very few grains: docs/measurements.md §4.6)."""
 
 
 class PointTimeout(SolverError):

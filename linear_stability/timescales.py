@@ -1,4 +1,4 @@
-"""The continuum's own time scales, estimated from its steady state (PHYSICS.md §4, paper §IV).
+"""The continuum's own time scales, estimated from its steady state (docs/physics.md §4.12, paper §III.D).
 
 At the plate (temperature T_w, density n_w, packing φ_w, χ_w):
 

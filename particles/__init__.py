@@ -1,4 +1,4 @@
-"""Event-driven hard-sphere simulation of a scene (issue 4; PHYSICS.md §3).
+"""Event-driven hard-sphere simulation of a scene (docs/physics.md §3).
 
 - :mod:`particles.system`        a scene as flat parameter arrays (geometry, cells, flags)
 - :mod:`particles.initial_state` packed bed / random gas, deterministic from the seed

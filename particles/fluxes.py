@@ -1,4 +1,4 @@
-"""Energy and momentum exchanged with the plate, the side walls and the lid (issue 9).
+"""Energy and momentum exchanged with the plate, the side walls and the lid.
 
 A particle run file holds, summed exactly over collisions by the event loop
 (:mod:`particles.simulate`), the cumulative energy given to the grains by the plate and
@@ -6,7 +6,7 @@ lost at the side walls, the lid and in pair collisions (J), and the vertical imp
 plate, the side walls and the lid (N s). Over a window [t0, t1] after the transient:
 
 - plate energy flux per unit plate area  J_plate = Δplate_energy_in / (Δt A), W/m^2,
-  A = Lx Ly: the bottom energy input a continuum model is held against (PHYSICS.md §4b);
+  A = Lx Ly: the bottom energy input a continuum model is held against (docs/physics.md §4.10);
 - side-wall dissipated power  P_wall = Δwall_energy_loss / Δt (W), and per unit length of
   the wall perimeter 2 (Lx + Ly): P_wall / perimeter = ∫ q_wall(z) dz (W/m), the height
   integral of the wall's loss per unit wall area; the continuum's Q_side per unit volume

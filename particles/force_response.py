@@ -1,4 +1,4 @@
-"""The forces of the plate and the side walls against the column's motion in the LFO band (issue 9).
+"""The forces of the plate and the side walls against the column's motion in the LFO band.
 
 Newton's law for the column's total vertical momentum P(t) (``momentum_z``, kg m/s) is exact:
 dP/dt = F_plate + F_walls + F_lid − M g, each force the time derivative of its cumulative

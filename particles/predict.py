@@ -1,4 +1,4 @@
-"""Event-time predictors: pair, side wall, lid, plate and leaving the skin (PHYSICS.md §3).
+"""Event-time predictors: pair, side wall, lid, plate and leaving the skin (docs/physics.md §3.1).
 
 Each function returns the time ``s >= 0`` (s) from "now" until the event, or ``inf`` if
 there is none. "Now" is the common time at which the given positions and velocities hold.

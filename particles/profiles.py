@@ -14,7 +14,7 @@ In the plate's mean frame (z = 0 at the plate's mean position), with bins of hei
 - the density maximum's height and value, and z_CM of the averaged profile.
 
 A profile with its maximum well above the plate over a dilute region is the granular
-Leidenfrost state (paper, section III; PHYSICS.md §2).
+Leidenfrost state (paper, section III; docs/physics.md §2).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Event queue: a 4-ary tournament tree over one event time per particle (DESIGN.md, scheduling).
+"""Event queue: a 4-ary tournament tree over one event time per particle.
 
 ``n_leaves`` = the next power of four >= N. The leaf of particle i is node n_leaves + i; the
 children of node c are 4c, ..., 4c + 3, so the nodes of level k are 4^k, ..., 2 4^k - 1 (the
@@ -8,8 +8,8 @@ Node c holds in ``tree[c]`` the particle with the earliest time in its subtree, 
 leaves to ``times[0:n_leaves]`` (``times[i]`` is particle i's event time; slots beyond N hold
 +inf) and the internal nodes to ``times[n_leaves + 1:]``; it keeps four siblings' times next
 to each other, so a match is one load of four adjacent times. Changing one particle's time
-costs at most log4(n_leaves) matches, half the levels of a binary tree (measured on 4000
-particles, an update alone: 35-39 ns against 50-57 ns for the binary tree). Ties go to the
+costs at most log4(n_leaves) matches, half the levels of a binary tree (and faster per update:
+docs/measurements.md §1.1). Ties go to the
 lower index, which keeps runs deterministic (the same winner as a binary tree's). Stale
 events are not removed: the event loop checks them when they reach the top (lazy
 invalidation).

@@ -4,8 +4,8 @@ A :class:`System` is what the jitted event loop needs from a :class:`lfo.scene.S
 SI units: two small arrays (``fp`` floats, ``ip`` integers, addressed by the constants
 below), the particle–particle and particle–wall contact rows of
 :mod:`particles.contact_rules`, and the particle count. Flags in ``ip`` decide which event
-sources and collision rules the loop runs (DESIGN.md, "a scene compiles in only the sources
-and rules it needs"): without friction no angular velocity is read or written, without a lid
+sources and collision rules the loop runs, so that a scene compiles in only the sources and rules
+it needs: without friction no angular velocity is read or written, without a lid
 no lid event is predicted, a periodic direction has no walls.
 
 Geometry (docs/interfaces.md, lfo/scene.py): a column has side walls at x = 0, width_x and
@@ -66,7 +66,7 @@ PLATE_TOL_REL = 1e-11
 COLLAPSE_DT_REL = 1e-9
 COLLAPSE_STREAK = 2000
 PLATE_MAXIT = 64
-#: Neighbour-list skin in diameters (benchmarks/results/particles_reference.md, session 3).
+#: Neighbour-list skin in diameters (benchmarks/results/particles_reference.md; docs/measurements.md §1.2).
 SKIN_REL = 0.6
 
 

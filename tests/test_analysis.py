@@ -1,6 +1,6 @@
 """The LFO analysis pipeline against signals whose LFO is known exactly.
 
-The test signal (issue 3): the Langevin oscillator sampled exactly (lfo.langevin), with
+The test signal: the Langevin oscillator sampled exactly (lfo.langevin), with
 omega_lfo = 2 pi 10 Hz and tau = 2/eta = 0.1 s, plus a drive at f0 = 55.7 Hz with two
 harmonics and white measurement noise; 5 acquisitions of 120 s at 500 Hz. The true values
 of what the pipeline reports follow from the exact Langevin relations, written out here:
@@ -173,7 +173,7 @@ def test_dimensionless_groups_follow_the_paper():
                   v_t2=4e-3, v_t2_err=6e-5)
     r.set_scene(scene)
     assert r.B == pytest.approx(a0f0 * layers / math.sqrt(g * 5e-3), rel=1e-9)
-    assert r.B == pytest.approx(12.07, abs=0.01)                     # PHYSICS.md §1
+    assert r.B == pytest.approx(12.07, abs=0.01)                     # docs/physics.md §1.4
     assert r.f_tilde == pytest.approx(9.7 * a0f0 / g, rel=1e-9)
     assert r.f_tilde_err == pytest.approx(0.03 * a0f0 / g, rel=1e-9)
     assert r.tau_over_tau_d == pytest.approx(0.1 / (a0f0 / (g * layers)), rel=1e-9)

@@ -1,5 +1,5 @@
 """Collision rules of particles/contact_rules.py against conservation laws, Coulomb's
-law and the restitution formulas of PHYSICS.md §3 (random states, many seeds)."""
+law and the restitution formulas of docs/physics.md §3.2–3.4 (random states, many seeds)."""
 
 import types
 

@@ -1,4 +1,4 @@
-"""Floquet modes of the plate-frame periodic state (linear_stability.floquet, issue 9).
+"""Floquet modes of the plate-frame periodic state (linear_stability.floquet).
 
 Independent checks:
 - a0 → 0 at fixed f0: the periodic state tends to the fixed-wall steady state and the Floquet

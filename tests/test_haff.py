@@ -1,5 +1,5 @@
 """Haff's law: a homogeneous granular gas with constant restitution cooling in a periodic
-box (PHYSICS.md §3), run through the particle engine.
+box (docs/physics.md §3.6), run through the particle engine.
 
 Against collisions per particle s = 2 N_coll / N, T = T0 exp(−(1 − e²) s / 3) holds
 whatever the pair correlation χ is (each collision removes (1 − e²) T on average in a
@@ -50,7 +50,7 @@ def haff_time(phi, e, diameter, thermal_speed):
 
 
 def test_haff_time_matches_reference_values():
-    """PHYSICS.md §3: n = 0.19099, chi = 1.3032, t0 = 25.17 for d = m = T0 = 1."""
+    """docs/physics.md §3.6: n = 0.19099, chi = 1.3032, t0 = 25.17 for d = m = T0 = 1."""
     assert 6 * PHI / math.pi == pytest.approx(0.19099, abs=1e-5)
     assert chi_carnahan_starling(PHI) == pytest.approx(1.3032, abs=1e-4)
     assert haff_time(PHI, E, 1.0, 1.0) == pytest.approx(25.17, abs=0.01)
@@ -141,7 +141,7 @@ def test_cooling_with_power_law_follows_effective_inelasticity():
     engine's power law and the closed form of ε_eff against each other.
 
     ln T is compared to 3 %: the gas cools about 1 % slower than the Maxwellian estimate
-    (measured over 8 seeds: T ends 2–3 % above it after ln T0/T = 2.4), as expected when
+    (docs/measurements.md §6.2), as expected when
     the fast grains, which lose most per collision, are depleted. Using the wall's speed
     scale (2T/m) or another exponent in ε_eff would be off by > 20 %.
     """

@@ -1,4 +1,4 @@
-"""Closures of hydro.closures against the published values and exact limits (PHYSICS.md §4)."""
+"""Closures of hydro.closures against the published values and exact limits (docs/physics.md §4.2–4.5)."""
 
 import math
 
@@ -16,7 +16,7 @@ def chi(phi):
 
 
 def test_tabulated_values_at_e093_phi03():
-    """GD99 coefficients at e = 0.93, φ = 0.3 (PHYSICS.md §4 table)."""
+    """GD99 coefficients at e = 0.93, φ = 0.3 (docs/physics.md §4.5)."""
     e, phi = 0.93, 0.3
     c = chi(phi)
     assert cl.c_star(e) == pytest.approx(-0.0244, abs=5e-5)
@@ -74,7 +74,7 @@ def test_chi_continuous_at_freezing_and_divergent_at_close_packing():
 
 
 def test_carnahan_starling_pressure_identity():
-    """Elastic Z = p/(nT) = 1 + 4φχ_CS equals the CS equation of state (PHYSICS.md §3 table)."""
+    """Elastic Z = p/(nT) = 1 + 4φχ_CS equals the CS equation of state (docs/physics.md §3.6)."""
     table = {0.1: 1.521, 0.2: 2.406, 0.3: 3.974, 0.4: 6.926, 0.45: 9.385}
     for phi, z in table.items():
         assert cl.pressure_star(phi, 1.0, chi(phi)) == pytest.approx(z, abs=1e-3)

@@ -3,7 +3,7 @@
 Manufactured solution (method of manufactured solutions): smooth fields n*, u*, T* that obey
 the wall conditions (u = 0 and ∂_z n = ∂_z T = 0 at both walls, so the adiabatic walls carry
 no heat flux), and the source s = ∂_t y* − F(y*) with F the CONTINUOUS equations of
-PHYSICS.md §4 written out point-wise below (closures from hydro.closures, derivatives of the
+docs/physics.md §4.1 written out point-wise below (closures from hydro.closures, derivatives of the
 analytic fields by a fourth-order difference with a tiny step). The discrete system
 dy/dt = f_h(y) + s then has y* as its solution up to the truncation error: O(Δz²) in space
 (BDF at tight tolerance), O(h²) (θ = 1/2) or O(h) (θ = 1) in time.

@@ -1,4 +1,4 @@
-"""Stiff and extreme scenes (issue 7, item 5): each run converges or stops with one clear SolverError.
+"""Stiff and extreme scenes: each run converges or stops with one clear SolverError.
 
 Contract checked for every scene, within a bounded wall time: the run either finishes with a
 finite z_CM and the mass conserved to round-off, or raises :class:`lfo.errors.SolverError`

@@ -1,4 +1,4 @@
-"""Issue 9's continuum ingredients: ε_eff(T) in the operator, kinetic side-wall friction,
+"""The continuum's further ingredients: ε_eff(T) in the operator, kinetic side-wall friction,
 contact friction and the TC model in the energy sinks, pseudo-arclength continuation.
 
 Independent references: the exact closed form of ε_eff (hydro.effective_inelasticity), the

@@ -9,7 +9,7 @@ must reproduce.
 
 - fast: the ring-down of a 5 % density perturbation (deterministic), fitted by a damped
   cosine plus a slow exponential: frequency and decay rate of λ_eff within 0.2 % and 0.5 %
-  (measured: 0.005 % and 0.08 %, also with the Jacobian reused over 8 steps);
+  (also with the Jacobian reused over 8 steps; the margin: docs/measurements.md §6.1);
 - slow: 60 s of the noise-driven run through lfo.analysis: f_LFO and τ within 2.5 standard
   errors of the Langevin oscillator with λ_eff.
 """

@@ -2,7 +2,7 @@
 
 Independent references: exact conservation laws (mass, global energy balance), a second
 discretisation (scipy's solve_bvp on the same equations written as a first-order ODE system),
-the dilute near-elastic limit T = √2 m (a0ω0)²/[π (1 − e²) F] (PHYSICS.md §3), grid
+the dilute near-elastic limit T = √2 m (a0ω0)²/[π (1 − e²) F] (docs/physics.md §3.6), grid
 convergence (Richardson), the dense finite-difference Jacobian, a second solution path of the
 same discrete equations (grid sequencing against the continuation on the grid itself), and
 exact properties of the solver's pieces (equidistribution, the vertex of a parabola).

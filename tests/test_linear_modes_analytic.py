@@ -8,7 +8,7 @@
 2. The z_CM residue of mode k after a uniform kick u(z, 0) = U: the operator is self-adjoint
    with weight n0, so u = Σ a_k u_k cos ω_k t with a_k = ∫n0 u_k / ∫n0 u_k², and
    δz_CM = Σ a_k (∫n0 u_k)/(N ω_k) sin ω_k t: residue modulus a_k ∫n0 u_k / (2 N ω_k) U.
-3. The Langevin oscillator (PHYSICS.md §5): S(ω) = 2ηV² / [(ω_L² − ω²)² + η²ω²],
+3. The Langevin oscillator (docs/physics.md §6.1): S(ω) = 2ηV² / [(ω_L² − ω²)² + η²ω²],
    I_LFO = 2V² / [η(ω_L² − η²/4)], Var = V²/ω_L².
 """
 

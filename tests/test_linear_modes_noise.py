@@ -1,4 +1,4 @@
-"""The noise-driven z_CM spectrum of the linear modes (issue 8 item 3).
+"""The noise-driven z_CM spectrum of the linear modes.
 
 Checks, each against an independent computation:
 - grid convergence of I_LFO and V_T² with the plate's collision shot noise (and the divergence,

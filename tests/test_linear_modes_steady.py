@@ -6,7 +6,7 @@ continuum has a Leidenfrost state there (plug at z ≈ 31–37 mm). Checks:
 
 1. the FV LFO eigenvalue converges under grid refinement at second order (observed order);
 2. it agrees with the independent P2 discretisation of the hand-linearised equations on the
-   same steady profile within 0.5% (the issue's tolerance);
+   same steady profile within 0.5%;
 3. it is independent of where the near vacuum starts to be treated as quasi-static;
 4. it agrees with the NONLINEAR ring-down of the whole column (the FV operator integrated
    by BDF after a small uniform kick, no linearisation, no vacuum treatment) within 1%.

@@ -1,4 +1,4 @@
-"""Elastic periodic box against exact hard-sphere results (PHYSICS.md §3).
+"""Elastic periodic box against exact hard-sphere results (docs/physics.md §3.6).
 
 Energy conservation, no overlap, the collision-virial pressure against Carnahan–Starling
 Z = (1 + φ + φ² − φ³)/(1 − φ)³, and the collision rate per particle against Enskog's
@@ -17,7 +17,7 @@ from particles.system import system_from_scene
 from particles import event_loop as el
 from test_particles_scenes import box_scene
 
-CS_Z = {0.1: 1.521, 0.3: 3.974, 0.45: 9.385}   # PHYSICS.md §3
+CS_Z = {0.1: 1.521, 0.3: 3.974, 0.45: 9.385}   # docs/physics.md §3.6
 
 
 def carnahan_starling(phi):

@@ -1,4 +1,4 @@
-"""One ball on the plate: exact bouncing against analytic results (PHYSICS.md §3)."""
+"""One ball on the plate: exact bouncing against analytic results (docs/physics.md §3.6)."""
 
 import dataclasses
 import math

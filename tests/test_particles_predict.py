@@ -1,4 +1,4 @@
-"""Event-time predictors against direct solutions and a brute-force scan (PHYSICS.md §3)."""
+"""Event-time predictors against direct solutions and a brute-force scan (docs/physics.md §3.1)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The time-resolved plate on the default scene (hydro.plate_frame, issue 7).
+"""The time-resolved plate on the default scene (hydro.plate_frame).
 
 Default scene (a0 = 4 mm, f0 = 55.7 Hz, Γ ≈ 50) with the main job's closures
 (inelasticity = "effective") and the time-resolved plate (plate frame, inelastic wall):

@@ -14,7 +14,7 @@ G = 9.81
 
 def test_default_scene_derived_groups_match_hand_computation():
     # Paper Fig. 8 scene; values computed by hand from a0 = 4 mm, f0 = 55.7 Hz, d = 1 mm,
-    # L = 5 mm, F = 12 (PHYSICS.md §1).
+    # L = 5 mm, F = 12 (docs/physics.md §1.4).
     d = Scene.default().derived()
     assert d["N"] == 300
     assert d["F"] == pytest.approx(12.0)

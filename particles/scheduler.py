@@ -45,7 +45,7 @@ def _match(times, tree, c, n_leaves):
     Two matches of two, then one of their winners; the times by min and the winning child
     as a small offset, so that the compiled code has no branch (which child wins is
     unpredictable) and loads one winner (selecting among the four loaded winners instead
-    compiled to branches and was 1.5x slower than the binary tree).
+    compiled to branches and was slower than the binary tree: docs/measurements.md §1.1).
     """
     a = 4 * c
     s = a ^ n_leaves                  # the children's times are times[s:s + 4]

@@ -206,8 +206,7 @@ def test_linearised_column_has_canonical_z_cm_variance(cells):
 def test_plate_shot_noise_leaves_the_equilibrium_column_canonical_in_the_limit():
     """The plate's collision shot noise in place of the wall cells' stress (an elastic wall at rest
     gives impulses only) breaks FDT in those two cells: Var z_CM misses the canonical value by
-    O(Δz) (measured: 9.6 %, 6.2 %, 3.2 % on 16, 32, 64 cells; with the impulse put into face 2
-    alone instead of extrapolated to the plate it was 187 %, 41 %, 8 %)."""
+    O(Δz) (docs/measurements.md §6.3: the figures, and what putting the impulse into face 2 alone did)."""
     misses = []
     for cells in (16, 32, 64):
         op, T0 = equilibrium_column(cells=cells)

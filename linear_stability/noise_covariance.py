@@ -13,18 +13,11 @@ system is dx/dt = A x + ξ(t) with ⟨ξ(t) ξ(t')ᵀ⟩ = Q δ(t − t'),
 onto the kept part, see :mod:`linear_stability.fv_linearised`), B taken at the steady state.
 
 Grid convergence (main-job model, ``min_grains = 0``). With the Landau–Lifshitz stress also in
-the wall cells (``plate_noise = "stress"``, the previous model) the predicted I_LFO grows ∝ the
+the wall cells (``plate_noise = "stress"``) the predicted I_LFO grows ∝ the
 number of cells: a white stress where the z_CM response jumps at the plate (see
 :mod:`hydro.noise`). With the plate's collision shot noise (the default) it converges at first
-order. Measured, I_LFO in m² s:
-
-    d = 0.5 mm, F = 4, S_d = 100:  100, 200, 400, 800, 1600 cells → 4.083, 4.143, 4.188, 4.214,
-        4.228 e-8 (differences shrink by 1.35, 1.73, 1.88; Richardson limit 4.244e-8); the
-        stress model gave 3.6e-7, 7.4e-7, 1.5e-6, 3.0e-6, 6.1e-6;
-    default scene (its steady state needs ≥ 400 cells): 400, 800, 1600 cells → 3.750, 3.779,
-        3.797 e-7 (observed order 0.66 on these three grids, 1.1 at S_d = 200 exactly; limit
-        ≈ 3.83e-7); the stress model gave 1.36e-5, 2.76e-5, 5.57e-5
-        (``benchmarks/bench_eigen.py --main-model --intensity-cells 400 800 1600``).
+order (the figures: docs/measurements.md §4.7; command
+``benchmarks/bench_eigen.py --main-model --intensity-cells 400 800 1600``).
 """
 
 from __future__ import annotations

@@ -40,10 +40,10 @@ def predicted(cm, **options):
 
 
 def test_intensity_converges_under_refinement(modes):
-    """Measured (this scene): I_LFO = 4.083, 4.143, 4.188, 4.214, 4.228 e-8 m² s on 100 … 1600
-    cells, successive differences shrinking by 1.35, 1.73, 1.88 (→ first order); Richardson
-    limit 4.244e-8, so 1.3 % short on 400 cells. The old stress noise at the plate doubled
-    I_LFO with every doubling of the cells (3.6e-7 … 6.1e-6)."""
+    """With the plate's shot noise I_LFO converges at first order in the cells (successive changes
+    below 1.5 % and shrinking); with the Landau–Lifshitz stress at the plate (``plate_noise =
+    "stress"``) it doubles with every doubling of the cells. The figures on this scene:
+    docs/measurements.md §4.7."""
     values = np.array([predicted(modes[c]) for c in (100, 200, 400)])
     for column in values.T:                       # I_LFO, then V_T²
         change = np.abs(np.diff(column)) / column[1:]

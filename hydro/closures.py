@@ -1,16 +1,17 @@
 """Constitutive closures of the 1-D continuum: Enskog–Garzó–Dufty for inelastic hard spheres.
 
-This module is docs/physics.md §4.2–4.5, §4.9 and the flux J of §4.10 written as code. Notation: ``phi`` packing fraction
-(π n d³/6), ``e`` normal restitution, ``chi`` pair correlation at contact, ``n`` number
-density (m⁻³), ``T`` granular temperature in energy units (J, T = m⟨c²⟩/3), ``m`` grain
-mass (kg), ``d`` diameter (m). Starred quantities are dimensionless (Garzó & Dufty,
+This module is docs/physics.md §4.2–4.5, §4.9 and the flux J of §4.10 written as code.
+Notation: ``phi`` packing fraction (π n d³/6), ``e`` normal restitution, ``chi`` pair
+correlation at contact, ``n`` number density (m⁻³), ``T`` granular temperature in energy
+units (J, T = m⟨c²⟩/3), ``m`` grain mass (kg), ``d`` diameter (m). Starred quantities are dimensionless (Garzó & Dufty,
 PRE 59, 5895 (1999), "GD99"; MFIX's ``gt_pde_gd`` implementation was used to check them).
 
 Each closure exists twice, from one definition: ``name_scalar`` is the compiled float
 function (``@njit``; call it from jitted code — :mod:`hydro.fv_operator` does) and ``name``
 is its float64 numba ufunc for numpy arrays or floats from Python (broadcasting like any
-ufunc). Calling the ufuncs from jitted code also works but costs more per call (docs/measurements.md §2.1). Nothing here clips: a
-packing fraction at or above φ_c gives χ = +inf (no state exists there) and the caller decides.
+ufunc). Calling the ufuncs from jitted code also works but costs more per call
+(docs/measurements.md §2.1). Nothing here clips: a packing fraction at or above φ_c gives
+χ = +inf (no state exists there) and the caller decides.
 
 Pair correlation χ(φ) — :func:`chi`:
     Carnahan–Starling χ_CS = (1 − φ/2)/(1 − φ)³ for φ < φ_f; above φ_f (the freezing point,

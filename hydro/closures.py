@@ -3,8 +3,9 @@
 This module is docs/physics.md §4.2–4.5, §4.9 and the flux J of §4.10 written as code.
 Notation: ``phi`` packing fraction (π n d³/6), ``e`` normal restitution, ``chi`` pair
 correlation at contact, ``n`` number density (m⁻³), ``T`` granular temperature in energy
-units (J, T = m⟨c²⟩/3), ``m`` grain mass (kg), ``d`` diameter (m). Starred quantities are dimensionless (Garzó & Dufty,
-PRE 59, 5895 (1999), "GD99"; MFIX's ``gt_pde_gd`` implementation was used to check them).
+units (J, T = m⟨c²⟩/3), ``m`` grain mass (kg), ``d`` diameter (m). Starred quantities are
+dimensionless (Garzó & Dufty, PRE 59, 5895 (1999), "GD99"; MFIX's ``gt_pde_gd``
+implementation was used to check them).
 
 Each closure exists twice, from one definition: ``name_scalar`` is the compiled float
 function (``@njit``; call it from jitted code — :mod:`hydro.fv_operator` does) and ``name``

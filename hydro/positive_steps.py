@@ -22,8 +22,8 @@ half takes its amplitudes at the mid state (Itô); the weak order stays 1.
 The near vacuum is repaired instead of bisected. Over a lifted plug the density falls by
 tens of decades (cells holding 1e-10 … 1e-20 grains); there the temperature is slaved to
 conduction at rates of 1e7–1e8 1/s, and one linearised step — a Newton step on that stiff
-nonlinear balance — can overshoot to E < 0 at any step size that is not ≪ 1e-7 s, and bisection does not help
-(docs/measurements.md §2.3). A failure
+nonlinear balance — can overshoot to E < 0 at any step size that is not ≪ 1e-7 s, and
+bisection does not help (docs/measurements.md §2.3). A failure
 confined to cells that held fewer than ``vacuum_grains`` grains (default 1e-3) before the
 step is repaired: such a cell gets its previous density and temperature back, and every n
 (and E, so T is unchanged) is then scaled by the one factor that restores the column's mass,

@@ -28,8 +28,9 @@ Integrators
   the Landau–Lifshitz increments of :mod:`hydro.noise` when ``noise``. Default θ = 1
   (L-stable, weak order 1): with θ = 1/2 (weak order 2, equilibrium fluctuations exact for
   any dt in the linear limit) the undamped stiff modes of the near-vacuum cells — very
-  large conductivity and viscosity per grain — blow up once the heat noise is on (docs/measurements.md §2.4). θ = 1 damps the variance of a mode with rate |λ|
-  by ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO); a linear mode λ is propagated as
+  large conductivity and viscosity per grain — blow up once the heat noise is on
+  (docs/measurements.md §2.4). θ = 1 damps the variance of a mode with rate |λ| by
+  ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO); a linear mode λ is propagated as
   exp(λ_eff t), λ_eff = :func:`hydro.dynamics.effective_eigenvalue`. Positivity
   (:mod:`hydro.positive_steps`): a failure confined to cells holding < ``vacuum_grains``
   grains is repaired (old n, T back, the column's mass restored exactly); any other step

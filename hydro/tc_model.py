@@ -24,7 +24,8 @@ exactly 1.
 
 The rate ν per grain is the Enskog pair rate plus the side-wall impact rate:
 
-    ω = 4 √π n d² χ √(T/m)                        (Enskog; docs/physics.md §3.6, checked by the particle tests),
+    ω = 4 √π n d² χ √(T/m)                        (Enskog, docs/physics.md §3.6; checked by the
+                                                    particle tests),
     ν_side = (P/A) (p/(n T)) √(T/(2π m))           (the wall flux n_w √(T/(2πm)) with the contact
                                                     density n_w = p/T, over the wall area P dz
                                                     shared by the n A dz grains of a slab).

@@ -7,9 +7,9 @@ spectrum of z_CM is
     S(ω) = cᵀ G(ω) Q G(ω)ᴴ c,   G(ω) = (iω M − A)⁻¹,
 
 in the paper's normalisation: two-sided, per rad/s, with ``Var z_CM = ∫ S dω / 2π``
-(docs/physics.md §5.4, §6.2; for the Langevin oscillator ζ'' + η ζ' + ω_L² ζ = ξ, ⟨ξξ⟩ = 2ηV_T² δ, this is
-S = 2ηV_T² / [(ω_L² − ω²)² + η²ω²]). Each frequency costs one sparse LU solve of
-``(A − iωM)ᴴ y = c`` (banded LU), then ``S = yᴴ Q y``.
+(docs/physics.md §5.4, §6.2; for the Langevin oscillator ζ'' + η ζ' + ω_L² ζ = ξ,
+⟨ξξ⟩ = 2ηV_T² δ, this is S = 2ηV_T² / [(ω_L² − ω²)² + η²ω²]). Each frequency costs one
+sparse LU solve of ``(A − iωM)ᴴ y = c`` (banded LU), then ``S = yᴴ Q y``.
 
 I_LFO is the LFO peak of S (docs/physics.md §6.1), located by bounded refinement of the
 best grid point. V_T² is obtained from I_LFO with the mode's η and ω_LFO by the paper's

@@ -23,9 +23,9 @@ Two independent measurements:
   On the default scene ε = 1e-7 gives noise, 1e-6 is not yet converged, and ε = 1e-5 … 3e-4
   (one-sided or central) agrees with the ring-down (docs/measurements.md §3.3). The Krylov
   space is started from the kick b of :mod:`linear_stability.fv_linearised` (a uniform
-  δu = 1 m/s), so the Ritz pairs give the z_CM residue of every mode after that kick (δz_CM(k/f0) = Σ_j r_j μ_j^k, r_j =
-  (cᵀ v_j)(Y⁻¹ e₁)_j ‖b‖ for H = Y Θ Y⁻¹ the Arnoldi matrix): the mode's ``zcm_weight``, and the LFO
-  is the oscillatory mode of largest weight (:func:`linear_stability.eigen.lfo_mode`), as for
+  δu = 1 m/s), so the Ritz pairs give the z_CM residue of every mode after that kick
+  (δz_CM(k/f0) = Σ_j r_j μ_j^k, r_j = (cᵀ v_j)(Y⁻¹ e₁)_j ‖b‖ for H = Y Θ Y⁻¹ the Arnoldi
+  matrix): the mode's ``zcm_weight``, and the LFO is the oscillatory mode of largest weight (:func:`linear_stability.eigen.lfo_mode`), as for
   the steady state's modes. The residual estimate |h_{m+1,m} e_mᵀ y_j| / |μ_j| says how well
   each Ritz value is converged.
 - :func:`ring_down`: the same kick, small, integrated for a number of periods; z_CM at phase 0

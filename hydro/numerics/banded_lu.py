@@ -5,7 +5,7 @@ pencils A − s M.
 The 1-D operators couple each unknown to a few neighbours, but their natural block layout
 ([n, u, T] blocks) spreads that band over the whole matrix. A reverse Cuthill–McKee ordering
 (:func:`band_ordering`) brings it back to a bandwidth of about 10, where the banded LU factors
-and solves in O(n · band²), far below a general sparse LU (benchmarks/bench_eigen.py).
+and solves in O(n · band²), much faster per solve than a general sparse LU (docs/measurements.md §4.1).
 
 Storage is LAPACK's for ?gbtrf: an array of shape (2 kl + ku + 1, n) with A[i, j] in row
 kl + ku + i − j of column j; the top kl rows are room for the fill-in.

@@ -1,5 +1,5 @@
 """The contact law of the grains, defined once for the particle engine, the continuum's
-closures and the Scene (docs/physics.md §3).
+closures and the Scene (docs/physics.md §3.2–3.5).
 
 A contact law is a normal restitution law e(v_n), Coulomb friction with a tangential
 restitution in the sticking limit (Walton's rule, Walton 1993; Luding et al., PRE 58,

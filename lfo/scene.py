@@ -11,7 +11,7 @@ Coordinates: ``z = 0`` is the plate's mean position; the plate moves as
 ``z = container.height``; side walls are the planes ``x = 0, width_x`` and
 ``y = 0, width_y``.
 
-Derived groups (paper sections II–III; ``../shared/PHYSICS.md`` §1), with
+Derived groups (paper sections II–III; docs/physics.md §1.3), with
 ``L = sqrt(width_x * width_y)`` (the square column's width):
 
 - ``F = N d^2 / L^2`` layers at rest, ``Gamma = a0 omega0^2 / g``,

@@ -9,7 +9,7 @@ entries are addressed by the module constants :data:`LAW`, :data:`R0`, ... .
 Units: SI. Velocities in m/s, angular velocities in rad/s, the radius in m; grain masses
 cancel (equal spheres, walls of infinite mass), so none is passed.
 
-Sources and derivations (PHYSICS.md §3; Walton, in *Particulate two-phase flow*, 1993;
+Sources and derivations (docs/physics.md §3.3–3.4; Walton, in *Particulate two-phase flow*, 1993;
 Luding, Huthmann, McNamara & Zippelius, PRE 58, 3416 (1998), eq. 2-7):
 
 Pair (equal spheres i, j, mass m, moment of inertia I = q m R², q = 2/5),
@@ -46,7 +46,7 @@ speed v_n = −g·n̂ > 0 (m/s).
 
 TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): when the engine decides that
 either partner collided less than t_c ago it passes ``elastic=True``, which makes the
-collision perfectly elastic and frictionless (e = 1, no tangential impulse).
+collision perfectly elastic and frictionless (e = 1, no tangential impulse; docs/physics.md §3.5).
 """
 
 import math

@@ -10,15 +10,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import platform
 import statistics
-import sys
 import time
 
 import numpy as np
 
-from lfo import synthetic
+from lfo import provenance, synthetic
 from lfo.analysis import analyze
 
 
@@ -26,6 +23,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
+    record = provenance.stamp()                          # the load before the runs
     fs, f0 = 500.0, 55.7
     rng = np.random.default_rng(0)
     signals = [synthetic.z_cm(60000, fs, 2 * math.pi * 10, 20.0, 4e-3, rng, f0=f0) for _ in range(5)]
@@ -35,12 +33,9 @@ def main() -> None:
         t = time.perf_counter()
         analyze(signals, fs, f0=f0)
         times.append(time.perf_counter() - t)
-    print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}, OMP_NUM_THREADS="
-          f"{os.environ.get('OMP_NUM_THREADS', 'unset')}")
-    print(f"command: {' '.join([sys.executable, *sys.argv])}")
+    print(provenance.markdown_stamp(record), end="")
     print(f"analyze(5 x 60000 samples): median {statistics.median(times):.3f} s over {len(times)} runs "
-          f"(min {min(times):.3f}, max {max(times):.3f})")
+          f"(min {min(times):.3f}, max {max(times):.3f}); load average after: {provenance.load_text()}")
 
 
 if __name__ == "__main__":

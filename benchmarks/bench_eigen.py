@@ -15,16 +15,14 @@ plate for comparison) with the observed order and the Richardson limit.
 """
 
 import argparse
-import os
-import platform
 import statistics
-import sys
 import time
 
 import numpy as np
 
 from hydro.model import ContinuumModel
 from hydro.steady import steady
+from lfo import provenance
 from lfo.scene import Scene
 from linear_stability.eigen import lfo_mode, modes_near
 from linear_stability.fv_linearised import fv_linear_system
@@ -60,9 +58,7 @@ def main():
     shifts = [2 * np.pi * f * (1j - 0.3) for f in GUESS_FREQUENCIES] + [-1.0 / scene.tau_heat]
     lin = fv_linear_system(st.operator, st.state)                  # compiles everything once
     modes_near(lin.system, shifts, k=MODES_PER_SHIFT)
-    print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}")
-    print(f"command: {' '.join(sys.argv)}")
+    print(provenance.markdown_stamp(), end="")
     print(f"scene: default (paper Fig. 8), model {opts or 'default'}, {args.cells} cells, "
           f"{lin.system.size} unknowns kept below z = {1e3 * lin.z_top:.1f} mm")
     t_lin = median_time(lambda: fv_linear_system(st.operator, st.state), args.repeats)
@@ -71,7 +67,7 @@ def main():
     t_one = median_time(lambda: modes_near(lin.system, [shifts[1]], k=MODES_PER_SHIFT), args.repeats)
     Q = fv_noise_covariance(lin)
     t_spec = median_time(lambda: predict_spectrum(lin.system, Q, lfo), max(3, args.repeats // 2))
-    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (other jobs inflate wall time; "
+    print(f"load average {provenance.load_text()} at the end (other jobs inflate wall time; "
           "CPU time is this process's)")
     for name, (med, lo, hi, cpu, _) in (("linearise (Jacobian, scale, truncate)", t_lin),
                                    (f"eigen-solve, {len(shifts)} shifts x {MODES_PER_SHIFT} modes", t_eig),

@@ -18,17 +18,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import sys
 import time
-
-import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import DEFAULT_CELLS, steady  # noqa: E402
+from lfo import provenance  # noqa: E402
 from lfo.errors import SolverError  # noqa: E402
 from lfo.routes import main_job_model  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
@@ -57,10 +55,6 @@ def _line(label, times):
           f"max {max(times):8.4f}   (n = {len(times)})")
 
 
-def _load() -> str:
-    return "load average " + " ".join(f"{v:.2f}" for v in os.getloadavg())
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -68,11 +62,7 @@ def main(argv=None) -> int:
     parser.add_argument("--layers", type=float, nargs="+", default=[12.0])
     parser.add_argument("--cells", type=int, default=DEFAULT_CELLS)
     args = parser.parse_args(argv)
-    print(f"machine: {platform.node()} {platform.machine()} {platform.processor() or ''} "
-          f"cpus={os.cpu_count()} python {platform.python_version()} numpy {np.__version__} "
-          f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
-    print(f"command: {' '.join([sys.executable] + sys.argv)}")
-    print(f"before: {_load()}")
+    print(provenance.markdown_stamp(), end="")
     base = Scene.default()
     for name in (MODELS if args.model == "both" else [args.model]):
         label, make = MODELS[name]
@@ -110,7 +100,7 @@ def main(argv=None) -> int:
         _line("100 x op.rhs", wall)
         wall, _, _ = _timed(lambda: op.jacobian(0.0, y), args.repeat)
         _line("op.jacobian (coloured FD, 15 evaluations)", wall)
-    print(f"after: {_load()}")
+    print(f"load average after: {provenance.load_text()}")
     return 0
 
 

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import platform
 import sys
 import time
 
@@ -35,6 +34,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from lfo import provenance  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 from particles import event_loop as el  # noqa: E402
 from particles.engine import Engine  # noqa: E402
@@ -42,20 +42,6 @@ from particles.initial_state import initial_state  # noqa: E402
 from particles.system import system_from_scene  # noqa: E402
 
 ELASTIC = {"restitution": {"law": "constant", "r0": 1.0}, "friction": 0.0, "tc": 0.0}
-
-
-def machine() -> str:
-    cpu = platform.processor() or "?"
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{platform.platform()}; {cpu}; {os.cpu_count()} logical CPUs; python {platform.python_version()}"
-
-
-def load() -> str:
-    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def box_scene(n: int, phi: float) -> Scene:
@@ -116,9 +102,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--events", type=int, default=2_000_000, help="events per repeat")
     args = parser.parse_args(argv)
-    print(f"command: {' '.join([os.path.basename(sys.executable)] + sys.argv)}")
-    print(f"machine: {machine()}")
-    print(f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', '')}; load average before: {load()}")
+    print(provenance.markdown_stamp(), end="")
     default = Scene.default()
     no_friction = default.with_values({"contacts.particle.friction": 0.0, "contacts.wall.friction": 0.0})
     constant = no_friction.with_values({
@@ -142,7 +126,7 @@ def main(argv=None) -> int:
         if scene.container.kind == "periodic-box":
             print(f"{'':40s} {prediction_cost(engine, args.repeats) * 1e6:.3f} µs CPU per "
                   "prediction (predict_all)", flush=True)
-    print(f"medians of {args.repeats} repeats of {args.events} events; load average after: {load()}")
+    print(f"medians of {args.repeats} repeats of {args.events} events; load average after: {provenance.load_text()}")
     return 0
 
 

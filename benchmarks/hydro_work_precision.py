@@ -18,20 +18,18 @@ Two scenes, each started from its steady state with a 5 % density perturbation a
   Runge–Kutta solver on the same semi-discrete equations (the FV right-hand side wrapped as a
   py-pde PDE on the state vector). Error against BDF at rtol = 1e-10.
 
-    OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/hydro_work_precision.py [--repeats 3]
+    OMP_NUM_THREADS=1 python benchmarks/hydro_work_precision.py [--repeats 3]
 
-Prints a table (median wall time over repeats, machine, command) and writes
-benchmarks/results/hydro_work_precision.png.
+Prints a table (median wall time over repeats) and writes it, stamped, to ``--out`` (default
+benchmarks/results/hydro_work_precision.md) with the plot beside it (.png).
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import sys
 import time
 import warnings
+from pathlib import Path
 
 import matplotlib
 
@@ -46,10 +44,12 @@ from hydro.model import ContinuumModel  # noqa: E402
 from hydro.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
 from hydro.run_column import continuum_scene  # noqa: E402
+from lfo import provenance  # noqa: E402
 from lfo.routes import NOISE_RUN, main_job_model, noise_run_grid  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 from linear_stability.modes import continuum_modes  # noqa: E402
 
+RESULTS = Path(__file__).resolve().parent / "results"
 FS = 500.0
 FIT_FROM = 0.1
 """s; the ring-down fit starts here (the fast modes have decayed)."""
@@ -186,10 +186,11 @@ def main():
     parser.add_argument("--refine", type=int, nargs="+", default=[1, 2, 4],
                         help="grid refinements of the noise run's grid")
     parser.add_argument("--duration", type=float, default=1.0, help="s of the default scene's ring-down")
+    parser.add_argument("--out", default=str(RESULTS / "hydro_work_precision.md"),
+                        help="table to write; the plot goes beside it as .png (default: %(default)s)")
     args = parser.parse_args()
-    print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"python {platform.python_version()}; load avg {os.getloadavg()[0]:.1f}")
-    print("command: " + " ".join(["OMP_NUM_THREADS=1", sys.executable] + sys.argv))
+    record = provenance.stamp()
+    print(provenance.markdown_stamp(record), end="")
     base, model = Scene.default(), main_job_model()
     height, coarse = noise_run_grid(base, steady(base, model).z_cm)
     scene = continuum_scene(base, height)
@@ -224,10 +225,38 @@ def main():
         err = np.max(np.abs(z - z_ref)) if z is not None else np.nan
         rows.append(("mild", MILD_CELLS, name, wall, err, np.nan, np.nan, note))
         print(f"mild    {MILD_CELLS:5d}  {name:28s}  wall {wall:8.2f} s  time err {err:9.2e} m  {note}", flush=True)
-    plot(rows, os.path.join(os.path.dirname(__file__), "results", "hydro_work_precision.png"))
+    png = Path(args.out).with_suffix(".png")
+    plot(rows, png, record)
+    provenance.write_markdown(args.out, "Work-precision of the time-dependent continuum",
+                              report(rows, cells, args, f_ref, guess, png.name), record)
+    print(f"wrote {args.out}")
 
 
-def plot(rows, out):
+def report(rows, cells, args, f_ref, guess, png_name) -> str:
+    """The two tables of ``rows`` (default scene, mild scene) as markdown."""
+    lines = [f"Wall times: medians of {args.repeats} runs (RK45 and py-pde: 1 run).\n",
+             f"**Default scene**, the main job's model (ε_eff(T), kinetic plate) on the noise run's column "
+             f"with {', '.join(map(str, cells))} uniform cells, {args.duration:g} s of the LFO's ring-down after a 5 % "
+             "density perturbation of the steady state, sampled at 500 Hz. Time error: max |z_CM − z_ref| against "
+             f"BDF at rtol = 1e-10 on the same grid; total error: against that reference on {cells[-1]} cells; |Δf|: "
+             f"the ring-down frequency fitted to z_CM(t) (t ≥ 0.1 s) against the same fit of the {cells[-1]}-cell "
+             f"reference, finest-grid reference f = {f_ref:.5f} Hz (eigenmode {guess:.5f} Hz).\n",
+             "| cells | integrator | wall (s) | time error (m) | total error (m) | abs(Δf_LFO) (Hz) |",
+             "| ---: | --- | ---: | ---: | ---: | ---: |"]
+    for scene, n, name, wall, err, total, df, note in rows:
+        if scene == "default":
+            lines.append(f"| {n} | {name} | {wall:.2f} | " + (f"{note} | | |" if not np.isfinite(err) else
+                                                               f"{err:.1e} | {total:.1e} | {df:.1e} |"))
+    lines += ["", f"**Mild scene** (what an explicit method can do): F = 2 layers in a 30 mm column, e = e_w = 0.98, "
+              f"thermal wall, {MILD_CELLS} equal cells, {MILD_DURATION:g} s. Error against BDF at rtol = 1e-10.\n",
+              "| integrator | wall (s) | max abs z_CM error (m) |", "| --- | ---: | ---: |"]
+    lines += [f"| {name} | {wall:.2f} | {err:.1e} {note} |" for scene, n, name, wall, err, *_, note in rows
+              if scene == "mild"]
+    lines += ["", f"Plot: `{png_name}` (total error, f_LFO error, mild-scene error against wall time)."]
+    return "\n".join(lines)
+
+
+def plot(rows, out, record):
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for ax, (scene, column, label) in zip(axes, (("default", 5, "max |z_CM − z_ref,finest| (m)"),
                                                  ("default", 6, "|f_LFO − f_ref| (Hz)"),
@@ -240,7 +269,7 @@ def plot(rows, out):
         ax.set_ylabel(label)
         ax.set_title(f"{scene} scene")
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
+    fig.savefig(out, dpi=120, metadata=provenance.png_metadata(record))
     print(f"wrote {out}")
 
 

@@ -76,6 +76,11 @@ def machine() -> dict:
             "os": platform.platform()}
 
 
+def load_text() -> str:
+    """The 1/5/15-minute load average now, as text (for a benchmark's "after" line)."""
+    return _load(machine()["load_average"])
+
+
 def command() -> str:
     """The command line that runs this process, with OMP_NUM_THREADS when it is set."""
     argv = [Path(sys.executable).name, *sys.argv] if sys.argv and sys.argv[0] else [Path(sys.executable).name]
@@ -90,9 +95,12 @@ def stamp() -> dict:
             "time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
 
 
+def _load(values) -> str:
+    return "/".join(f"{x:g}" for x in values) or "unknown"
+
+
 def _machine_text(m: dict) -> str:
-    load = "/".join(f"{x:g}" for x in m["load_average"]) or "unknown"
-    return f"{m['host']}, {m['cpu']}, {m['cores']} cores, load average {load} (1/5/15 min)"
+    return f"{m['host']}, {m['cpu']}, {m['cores']} cores, load average {_load(m['load_average'])} (1/5/15 min)"
 
 
 def markdown_stamp(record: dict | None = None) -> str:

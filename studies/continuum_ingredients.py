@@ -39,11 +39,12 @@ the energy goes — the continuum's sinks (bulk + side walls, "+ TC model" optio
 measured φ(z), T(z) (particles.profiles; bins of the plate's mean frame, z ≥ 0), with the share
 of the grains in each band. No fitted constant: the same closures judged on the particles' state.
 
-Each finished row is stored in benchmarks/results/continuum_ingredients.json, so an interrupted
-run resumes where it stopped (``--fresh`` starts over). Output: stdout and
-benchmarks/results/continuum_ingredients.md.
+Each finished row is stored, with the commit that computed it, in
+studies/results/continuum_ingredients.json, so an interrupted run resumes where it stopped
+(``--fresh`` starts over; the page names the commits its rows come from). Output: stdout and
+studies/results/continuum_ingredients.md.
 
-    cd /work/main && OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/continuum_ingredients.py
+    OMP_NUM_THREADS=1 python studies/continuum_ingredients.py [--cells 800 --fine-cells 3000 --fine-top 0.035]
 """
 
 from __future__ import annotations
@@ -52,8 +53,6 @@ import argparse
 import dataclasses
 import json
 import math
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -65,6 +64,7 @@ from hydro import closures as cl
 from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
+from lfo import provenance
 from lfo.errors import SolverError
 from lfo.routes import full_model, main_job_model
 from lfo.scene import Scene
@@ -74,14 +74,12 @@ RESULTS = Path(__file__).resolve().parent / "results"
 PARTICLES = {8: {"z_cm_mm": 10.82, "f_lfo_hz": 9.450, "tau_s": 0.123, "tc_elastic": 0.038},
              12: {"z_cm_mm": 11.84, "f_lfo_hz": 11.774, "tau_s": 0.258, "tc_elastic": 0.055},
              16: {"z_cm_mm": 12.66, "f_lfo_hz": 13.244, "tau_s": 0.232, "tc_elastic": 0.118}}
-"""Particle values (benchmarks/results/particles_reference.md, 60 s runs; τ from the ξ envelope, for
+"""Particle values (studies/results/particles_reference.md, 60 s runs; τ from the ξ envelope, for
 F = 16 — envelope fit failed — 2/η)."""
 PARTICLE_PLATE_FLUX = {8: 337.0, 12: 505.0, 16: 688.0}
 """The particles' plate energy input per plate area, W/m² (particles_reference.md, 20 s runs)."""
 CALIBRATED = "+ TC model, plate flux calibrated on the particles'"
 LAYERS = (12, 8, 16)
-ANALYSIS_MARKER = "<!-- analysis -->"
-"""Text from this line on in results/continuum_ingredients.md is kept when the table is rewritten."""
 def ingredients(scene) -> list[tuple[str, ContinuumModel, bool]]:
     """(label, model, needs the plug grid) with the ingredients switched on cumulatively."""
     base = ContinuumModel()
@@ -278,6 +276,7 @@ def main(argv=None) -> int:
     ap.add_argument("--fresh", action="store_true", help="ignore stored rows")
     ap.add_argument("--particle-runs", nargs="*", default=[], help="particle run files for the sink table")
     args = ap.parse_args(argv)
+    record = provenance.stamp()
     RESULTS.mkdir(exist_ok=True)
     store = RESULTS / "continuum_ingredients.json"
     rows = {} if args.fresh or not store.exists() else json.loads(store.read_text())
@@ -301,29 +300,23 @@ def main(argv=None) -> int:
         if label == CALIBRATED:
             row = calibrated_plate_row(scene, rows.get(f"{F}|+ TC model", {}), PARTICLE_PLATE_FLUX[F], grid)
             if row is not None:
-                rows[key] = row
+                rows[key] = {**row, "commit": record["commit"]}
                 store.write_text(json.dumps(rows, indent=1))
             continue
-        rows[key] = one_row(scene, model, args.cells, grid)
+        rows[key] = {**one_row(scene, model, args.cells, grid), "commit": record["commit"]}
         store.write_text(json.dumps(rows, indent=1))
     ordered = {f"{F}|{label}": rows[f"{F}|{label}"] for F, label, *_ in jobs if f"{F}|{label}" in rows}
-    header = (f"# Continuum ingredients (issue 9)\n\nmachine: {platform.node()} {platform.processor() or platform.machine()}, "
-              f"{os.cpu_count()} cores; command: `OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python "
-              f"benchmarks/continuum_ingredients.py --cells {args.cells} --fine-cells {args.fine_cells} --fine-top "
-              f"{args.fine_top}`; steady on {args.cells} stretched cells, or (cells ≠ {args.cells}) on the plug grid: "
+    commits = sorted({r.get("commit") or "before stamping" for r in ordered.values()})
+    header = (f"Steady on {args.cells} stretched cells, or (cells ≠ {args.cells}) on the plug grid: "
               f"{args.fine_cells} cells of {1e6 * args.fine_top / args.fine_cells:.1f} µm below {1e3 * args.fine_top:g} mm "
               f"and {PLUG_TOP_CELLS} growing ones above; "
               f"a0 = {base.driving.amplitude * 1e3:g} mm, f0 = {base.driving.frequency:g} Hz, d = "
-              f"{base.grains.diameter * 1e3:g} mm.\n\n")
+              f"{base.grains.diameter * 1e3:g} mm. Rows from the resume store computed at: {', '.join(commits)}.\n\n")
     text = header + table(ordered)
     if args.particle_runs:
         text += "\n" + sink_section(args, fine) + "\n"
     print(text)
-    out = RESULTS / "continuum_ingredients.md"
-    kept = out.read_text() if out.exists() else ""
-    if ANALYSIS_MARKER in kept:                      # the hand-written analysis below the table stays
-        text += "\n" + kept[kept.index(ANALYSIS_MARKER):]
-    out.write_text(text)
+    provenance.write_markdown(RESULTS / "continuum_ingredients.md", "Continuum ingredients", text, record)
     return 0
 
 

@@ -18,12 +18,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
-import platform
 import sys
 import time
 from pathlib import Path
 
+from lfo import provenance
 from lfo.routes import full_model
 from lfo.scene import Scene
 from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
@@ -36,16 +35,13 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--layers", type=int, default=12)
     parser.add_argument("--mu-w", type=float, default=0.0528, help="kinetic-form side-wall friction, held fixed")
-    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "gas_damping_sensitivity.md"))
+    parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "gas_damping_sensitivity.md"),
+                        help="table to write (default: %(default)s)")
     args = parser.parse_args(argv)
     scene = Scene.default().with_values({"grains.layers": args.layers})
     base = dataclasses.replace(full_model(), wall_friction=args.mu_w, friction_form="kinetic")
-    command = "OMP_NUM_THREADS=1 python benchmarks/gas_damping_sensitivity.py " + " ".join(
-        argv if argv is not None else sys.argv[1:])
-    lines = ["# Which transport damps the continuum's LFO (plate frame, full closures, walls)\n",
-             f"Command: `{command}`  ",
-             f"Machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}; "
-             f"F = {args.layers}, μ_w = {args.mu_w:g}, {DEFAULTS}\n",
+    record = provenance.stamp()
+    lines = [f"F = {args.layers}, μ_w = {args.mu_w:g}, {DEFAULTS}\n",
              "| viscosity × | conduction × | z_CM (mm) | f_LFO (Hz) | τ (s) | k_plate/M (1/s²) | γ_plate + γ_lid (1/s) | "
              "γ_walls (1/s) | periods | wall s |", "|---|---|---|---|---|---|---|---|---|---|"]
     start = None
@@ -60,7 +56,8 @@ def main(argv=None) -> int:
                      f"{forces.plate[0]:.0f} | {forces.plate[1] + forces.lid[1]:+.1f} | {forces.walls[1]:.1f} | "
                      f"{state.periods}{'' if state.converged else ' (not conv.)'} | {time.perf_counter() - began:.0f} |")
         print(lines[-1], flush=True)
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    provenance.write_markdown(args.out, "Which transport damps the continuum's LFO (plate frame, full closures, walls)",
+                              "\n".join(lines), record)
     print(f"wrote {args.out}")
     return 0
 

@@ -1,4 +1,4 @@
-"""Error against run time for the particle route (issue 5, item 5).
+"""Error against run time for the particle route.
 
 How precisely do f_LFO, τ and I_LFO come out of a particle simulation of a given length?
 One long run of a scene (default: the paper's Fig. 8 scene) is cut, after its transient,
@@ -14,10 +14,10 @@ analysed on its own by ``lfo.analysis.analyze``. For each D the table gives:
 A fit rel.SE = c / sqrt(D) of the scatter then says how long to simulate for a wanted
 precision. The PNG shows the relative errors against D (bottom axis) and CPU time (top).
 
-Usage (the run file is reused; an interrupted one, RUN.h5.part, is resumed)::
+Usage (the run file, default ``out/particles_error_vs_runtime.h5`` of the repository, is reused; an
+interrupted one, RUN.h5.part, is resumed; the plot and the table, stamped, go to studies/results/)::
 
-    OMP_NUM_THREADS=1 PYTHONPATH=. python benchmarks/particles_error_vs_runtime.py \\
-        --run particles_default.h5 --duration 1205 --png particles_error_vs_runtime.png
+    OMP_NUM_THREADS=1 python studies/particles_error_vs_runtime.py --duration 1205
 
 With ``--no-simulate`` an existing (possibly interrupted) run is analysed as it is.
 """
@@ -27,14 +27,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import platform
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from lfo import provenance
 from lfo.analysis import analyze
 from lfo.errors import AnalysisError
 from lfo.runfile import RunFile, final_path, part_path
@@ -53,18 +51,22 @@ MIN_PIECES = 3
 #: Rows where more pieces than this fraction gave no result are left out of the fit
 #: (the pieces that do give one are a biased selection).
 MAX_FAILED_FRACTION = 0.1
+RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def parse_args(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scene", help="scene TOML (default: the paper's Fig. 8 scene)")
-    parser.add_argument("--run", default="particles_error_vs_runtime.h5", help="run file (reused)")
+    parser.add_argument("--run", default=str(provenance.REPOSITORY / "out" / "particles_error_vs_runtime.h5"),
+                        help="run file (reused; default: %(default)s)")
     parser.add_argument("--duration", type=float, default=1205.0,
                         help="simulated s in total, transient included")
     parser.add_argument("--lengths", default=",".join(f"{d:g}" for d in DEFAULT_LENGTHS),
                         help="piece durations D in s, comma separated")
-    parser.add_argument("--png", default="particles_error_vs_runtime.png", help="plot to write")
-    parser.add_argument("--json", default=None, help="also write the table as JSON here")
+    parser.add_argument("--png", default=str(RESULTS / "particles_error_vs_runtime.png"),
+                        help="plot to write (default: %(default)s)")
+    parser.add_argument("--json", default=str(RESULTS / "particles_error_vs_runtime.json"),
+                        help="the table as JSON (default: %(default)s)")
     parser.add_argument("--no-simulate", action="store_true",
                         help="analyse the run file as it is (also an interrupted .part)")
     return parser.parse_args(argv)
@@ -137,12 +139,6 @@ def fit_inverse_sqrt(lengths, rel_errors):
     d, r = np.asarray(lengths), np.asarray(rel_errors)
     ok = np.isfinite(r) & (r > 0)
     return float(np.exp(np.mean(np.log(r[ok]) + 0.5 * np.log(d[ok])))) if ok.any() else math.nan
-
-
-def machine() -> str:
-    return (f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}, numpy {np.__version__}, "
-            f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
 
 
 def full_record_lines(z, fs, scene, stats, simulated):
@@ -235,7 +231,7 @@ def _duration(d, shortest, cpu_per_sim_s):
     return f"{d:.3g} s ({d * cpu_per_sim_s:.3g} CPU s)"
 
 
-def plot(rows, cpu_per_sim_s, png, title):
+def plot(rows, cpu_per_sim_s, png, title, record):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -268,7 +264,7 @@ def plot(rows, cpu_per_sim_s, png, title):
     top.set_xlabel("CPU time (s)")
     ax.legend(fontsize=7, loc="lower left")
     fig.tight_layout()
-    fig.savefig(png, dpi=130)
+    fig.savefig(png, dpi=130, metadata=provenance.png_metadata(record))
     plt.close(fig)
 
 
@@ -280,8 +276,8 @@ def main(argv=None) -> int:
         ensure_run(scene, path, args.duration)
     scene, fs, z, stats, simulated = read_run(path)
     cpu_per_sim_s = float(stats["cpu_seconds"]) / simulated
-    print(f"machine: {machine()}")
-    print(f"command: {' '.join([sys.executable] + sys.argv)}")
+    record = provenance.stamp()
+    print(provenance.markdown_stamp(record), end="")
     print(f"run file: {path} ({simulated:.1f} s simulated, transient {scene.run.transient:g} s, "
           f"fs = {fs:g} Hz, {cpu_per_sim_s:.3g} CPU s per simulated s)")
     lines, _ = full_record_lines(z, fs, scene, stats, simulated)
@@ -294,10 +290,11 @@ def main(argv=None) -> int:
         print(f"  {count} piece(s) without a result, e.g. {example}")
     print("\n".join(precision_lines(rows, cpu_per_sim_s)))
     plot(rows, cpu_per_sim_s, args.png,
-         f"particle route, {scene.n_particles} grains, S_d = {scene.S_d:.0f}: error vs run time")
+         f"particle route, {scene.n_particles} grains, S_d = {scene.S_d:.0f}: error vs run time", record)
     print(f"plot: {args.png}")
     if args.json:
-        Path(args.json).write_text(json.dumps({"rows": rows, "cpu_per_sim_s": cpu_per_sim_s}, indent=1))
+        Path(args.json).write_text(json.dumps({"provenance": record, "run": str(path), "rows": rows,
+                                               "cpu_per_sim_s": cpu_per_sim_s}, indent=1))
     return 0
 
 

@@ -31,17 +31,16 @@ its own map from there. ``--study`` adds the default scene at other θ, steps
 per period, cells and column heights.
 
     OMP_NUM_THREADS=1 python benchmarks/plate_frame_lfo.py [--model full] [--cases layers] [--wall-friction measured]
-        [--refine] [--study] [--cache DIR] [--out results/plate_frame_lfo.md]
+        [--refine] [--study] [--cache DIR] [--out studies/results/plate_frame_lfo.md]
 
-Periodic states are cached in ``--cache`` (npz per configuration): a rerun resumes from them.
+Periodic states are cached in ``--cache`` (npz per configuration; default ``out/plate_frame_cache`` of the
+repository): a rerun resumes from them.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -53,6 +52,7 @@ from hydro.plate_frame import DEFAULT_RAMP_PERIODS, PeriodMap, periodic_state, p
 from hydro.steady import steady
 from hydro.wall_friction import calibrated_wall_friction
 from lfo.commands.common import wall_friction_choice
+from lfo import provenance
 from lfo.errors import SolverError
 from lfo.routes import full_model, main_job_model
 from lfo.scene import Scene
@@ -60,6 +60,9 @@ from linear_stability.floquet import CONVERGED_RESIDUAL, floquet_modes, ring_dow
 from linear_stability.mode_forces import floquet_response
 from linear_stability.modes import continuum_modes
 
+RESULTS = Path(__file__).resolve().parent / "results"
+CACHE = provenance.REPOSITORY / "out" / "plate_frame_cache"
+"""Default cache of periodic states (git-ignored ``out/`` of the repository)."""
 PARTICLES = {(12, 0.004): (11.77, 0.258, 11.84, 6164, 14.57), (12, 0.002): (11.14, 0.094, 10.34, 5302, 16.5),
              (12, 0.001): (10.66, 0.053, 9.25, 5085, 24.1), (8, 0.004): (9.45, 0.123, 10.82, 4155, 12.39),
              (16, 0.004): (13.24, 0.232, 12.67, 8040, 17.76)}
@@ -234,7 +237,7 @@ def header(refine: bool) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", action="store_true", help="also the step, grid and column-height study")
-    parser.add_argument("--cache", default="out/plate_frame_cache", help="directory of cached periodic states")
+    parser.add_argument("--cache", default=str(CACHE), help="directory of cached periodic states (default: %(default)s)")
     parser.add_argument("--out", help="table file (default results/plate_frame_lfo.md, or plate_frame_lfo_full.md)")
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--model", choices=("main", "full"), default="main",
@@ -250,10 +253,8 @@ def main(argv=None) -> int:
             **({"steps": args.steps} if args.steps else {})}
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
-    command = "OMP_NUM_THREADS=1 python benchmarks/plate_frame_lfo.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    machine = f"{platform.node()}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}"
-    lines = [f"# Plate-frame continuum ({args.model!r} closures): periodic state and Floquet LFO\n",
-             f"Command: `{command}`  ", f"Machine: {machine}\n", header(args.refine)]
+    record = provenance.stamp()                        # the machine's load before the run
+    lines = [header(args.refine)]
     results = []
     for case in CASES[args.cases]:
         r = measure(args.model, case, base, cache, not args.quiet, wall_friction, args.refine)
@@ -287,9 +288,9 @@ def main(argv=None) -> int:
                      f"{tp:.3f} / {tf} / {r['tau']:.3f} | {kp:.0f} / {r['k_plate']:.0f} | "
                      f"{2 / tp - gp:+.1f} / {r['gamma_plate'] + r['gamma_lid']:+.1f} |")
         print(lines[-1], flush=True)
-    out = args.out or str(Path(__file__).parent / "results" /
-                          ("plate_frame_lfo.md" if args.model == "main" else "plate_frame_lfo_full.md"))
-    Path(out).write_text("\n".join(lines) + "\n")
+    out = args.out or str(RESULTS / ("plate_frame_lfo.md" if args.model == "main" else "plate_frame_lfo_full.md"))
+    provenance.write_markdown(out, f"Plate-frame continuum ({args.model!r} closures): periodic state and Floquet LFO",
+                              "\n".join(lines), record)
     print(f"wrote {out}")
     return 0
 

@@ -1,24 +1,27 @@
 """How much of the continuum's LFO frequency comes from the plate's energy input responding to the gas?
 
-Issue 9 diagnostic. The LFO mode of the main-job continuum (lfo.routes.main_job_model) is
+A diagnostic. The LFO mode of the main-job continuum (lfo.routes.main_job_model) is
 recomputed with the linearised plate input δq0 = (∂q0/∂y) δy changed in the energy row of
 the first cell, dE0/dt ∋ q0/Δz0: frozen (δq0 = 0), only its density part or only its energy
 part frozen, or its density part multiplied by k. ∂q0/∂y is a central difference of the
 operator's face-0 heat flux over the unknowns it depends on. The modified Jacobian is put in
 place of ``op.jacobian`` for one call of linear_stability.modes.continuum_modes (a diagnostic,
-not a model option). Prints f_LFO (PSD peak) and τ = 1/σ of each variant.
+not a model option). Prints f_LFO (PSD peak) and τ = 1/σ of each variant and writes them to
+``--out`` (default studies/results/plate_input_sensitivity.md).
 
-    OMP_NUM_THREADS=1 python benchmarks/plate_input_sensitivity.py [--layers 8 12 16]
+    OMP_NUM_THREADS=1 python studies/plate_input_sensitivity.py [--layers 8 12 16]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from hydro.steady import steady
+from hydro.steady import DEFAULT_CELLS, steady
+from lfo import provenance
 from lfo.routes import main_job_model
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
@@ -61,9 +64,13 @@ def mode_with(scene, model, state, change: np.ndarray):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--layers", type=int, nargs="+", default=[8, 12, 16])
+    parser.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "plate_input_sensitivity.md"),
+                        help="table to write (default: %(default)s)")
     args = parser.parse_args(argv)
-    print(f"command: python {' '.join(sys.argv)}")
+    record = provenance.stamp()
     model = main_job_model()
+    lines = [f"Model: `lfo.routes.main_job_model()`, {DEFAULT_CELLS} cells.\n",
+             "| F | plate input δq0 | f_LFO (Hz) | τ (s) |", "|---|---|---|---|"]
     for layers in args.layers:
         scene = Scene.default().with_values({"grains.layers": layers})
         state = steady(scene, model)
@@ -77,10 +84,12 @@ def main(argv=None) -> int:
         variants = [("as is", np.zeros_like(g)), ("input frozen", -g), ("density part frozen", -density),
                     ("energy part frozen", -energy)]
         variants += [(f"density part x {k:g}", (k - 1.0) * density) for k in FACTORS]
-        print(f"F = {layers}")
         for name, change in variants:
             m = mode_with(scene, model, state, change)
-            print(f"  {name:22s} f_LFO {m.psd_peak_frequency:7.3f} Hz   tau {1.0 / m.decay_rate:6.3f} s")
+            lines.append(f"| {layers} | {name} | {m.psd_peak_frequency:.3f} | {1.0 / m.decay_rate:.3f} |")
+            print(lines[-1], flush=True)
+    provenance.write_markdown(args.out, "Plate-input sensitivity of the continuum's LFO", "\n".join(lines), record)
+    print(f"wrote {args.out}")
     return 0
 
 

@@ -4,15 +4,14 @@ statement that the Leidenfrost state ceases to exist there.
 
 Prints, for the default scene's F = 12 and F = 16 (same a0, f0) and the model of each row,
 every fold and where the branch ends (e or s, φ_max, z_CM), with the run time; writes
-benchmarks/results/steady_branch_folds.md.
+studies/results/steady_branch_folds.md.
 
-    cd /work/main && OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/steady_branch_folds.py
+    OMP_NUM_THREADS=1 python studies/steady_branch_folds.py [--out FILE]
 """
 
 from __future__ import annotations
 
-import os
-import platform
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from tqdm import tqdm
 
 from hydro.model import ContinuumModel
 from hydro.steady_branch import steady_branch
+from lfo import provenance
 from lfo.scene import Scene
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -30,12 +30,13 @@ CASES = [(12, "constant e = 0.93", ContinuumModel(), 1.5, cells) for cells in (4
          for F in (12, 16)]
 
 
-def main() -> int:
-    RESULTS.mkdir(exist_ok=True)
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default=str(RESULTS / "steady_branch_folds.md"), help="table to write (default: %(default)s)")
+    args = parser.parse_args(argv)
+    record = provenance.stamp()
     base = Scene.default()
-    lines = [f"# Steady branch folds (issue 9)\n\nmachine: {platform.node()}, {os.cpu_count()} cores; command: "
-             "`OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/steady_branch_folds.py`; parameter s "
-             "multiplies every inelasticity (s = 1: the model).\n",
+    lines = ["Parameter s multiplies every inelasticity (s = 1: the model).\n",
              "| F | model | cells | s reached | result | seconds |", "|---|---|---|---|---|---|"]
     for F, label, model, s_max, cells in tqdm(CASES, desc="branches", file=sys.stderr):
         scene = base if F == base.layers else base.with_values({"grains.layers": F})
@@ -43,9 +44,8 @@ def main() -> int:
         branch = steady_branch(scene, model, cells=cells, s_max=s_max, progress=False)
         text = branch.describe().replace("\n", "<br>")
         lines.append(f"| {F} | {label} | {cells} | {branch.s.max():.4g} | {text} | {time.perf_counter() - start:.1f} |")
-    out = "\n".join(lines) + "\n"
-    print(out)
-    (RESULTS / "steady_branch_folds.md").write_text(out)
+    print("\n".join(lines))
+    print(f"wrote {provenance.write_markdown(args.out, 'Steady branch folds', chr(10).join(lines), record)}")
     return 0
 
 

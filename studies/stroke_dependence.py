@@ -15,22 +15,21 @@ sets the particles (``lfo compare``'s rows) beside two continua on the same scen
   own measured wall friction rate (``lfo.compare.compare(..., measured_walls=True)``: calibrated on the
   walls' momentum flux against the column's momentum, not on f_LFO or τ).
 
-Command (machine and load are printed; the particle runs are cached and resumed in ``--out``)::
+Command (the particle runs are cached and resumed in ``--out``, default ``out/stroke`` of the repository;
+the table goes to ``--report``, default ``studies/results/stroke_dependence.md``)::
 
-    OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/stroke_dependence.py \
-        --duration 60 --report benchmarks/results/stroke_dependence.md
+    OMP_NUM_THREADS=1 python studies/stroke_dependence.py --duration 60
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import os
-import platform
 import time
 from pathlib import Path
 
 from hydro.grid import PLUG_FINE_CELLS, plug_grid
+from lfo import provenance
 from lfo.compare import compare
 from lfo.errors import UserError
 from lfo.routes import full_model, main_job_model, particle_run
@@ -111,29 +110,27 @@ def table(results: list[tuple[Scene, dict]]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--amplitudes", type=float, nargs="+", default=[4.0, 2.0, 1.0, 0.5], metavar="MM",
                     help="plate amplitudes a0 in mm (f0 follows at fixed a0 f0)")
     ap.add_argument("--duration", type=float, default=60.0, help="simulated s per particle run")
-    ap.add_argument("--out", default="out/stroke", help="folder of the (cached, resumable) particle runs")
-    ap.add_argument("--report", help="write the table (markdown) to this file")
-    args = ap.parse_args()
+    ap.add_argument("--out", default=str(provenance.REPOSITORY / "out" / "stroke"),
+                    help="folder of the (cached, resumable) particle runs (default: %(default)s)")
+    ap.add_argument("--report", default=str(Path(__file__).resolve().parent / "results" / "stroke_dependence.md"),
+                    help="the table (markdown) to write (default: %(default)s)")
+    args = ap.parse_args(argv)
+    record = provenance.stamp()
     base = Scene.default()
     started = time.time()
     results = [(s, measure(s, Path(args.out), args.duration))
                for s in (stroke_scene(base, 1e-3 * a) for a in args.amplitudes)]
-    text = (f"machine: {platform.node()} {platform.machine()}, {os.cpu_count()} cores, load "
-            f"{os.getloadavg()[0]:.2f}; {args.duration:g} s particle runs (the scene's {base.run.transient:g} s "
+    text = (f"{args.duration:g} s particle runs (the scene's {base.run.transient:g} s "
             f"transient cut), a0 f0 = {REFERENCE_AMPLITUDE * base.driving.frequency:.4g} m/s fixed; "
             f"{time.time() - started:.0f} s wall\n\n" + table(results) + "\n")
     print(text)
-    if args.report:
-        Path(args.report).write_text("# The LFO against the plate's stroke at fixed a0 f0 (issue 9)\n\n"
-                                     "Command: `OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python "
-                                     "benchmarks/stroke_dependence.py --duration "
-                                     f"{args.duration:g} --report {args.report}`\n\n" + text)
-
+    provenance.write_markdown(args.report, "The LFO against the plate's stroke at fixed a0 f0", text, record)
+    print(f"wrote {args.report}")
 
 if __name__ == "__main__":
     main()

@@ -8,7 +8,8 @@ command:
 - :func:`markdown_stamp` — the same as a few markdown lines under the page's title;
 - :func:`write_markdown` — writes a page with its stamp and keeps the hand-written reading that
   follows :data:`READING_MARKER` in the file it replaces;
-- :func:`png_metadata` — for ``savefig(..., metadata=png_metadata())``.
+- :func:`png_metadata` — for ``savefig(..., metadata=png_metadata())``; :func:`stamp_png` adds it to a
+  PNG that a command wrote.
 
 The commit is ``git rev-parse HEAD`` of the source tree this module runs from, followed by
 ``dirty`` when ``git status`` lists a changed or new file outside the result folders
@@ -118,6 +119,17 @@ def png_metadata(record: dict | None = None) -> dict:
     return {"Description": f"commit {r['commit'] or 'unknown'}; command: {r['command']}; "
                            f"machine: {_machine_text(r['machine'])}; {r['time']}",
             "Software": f"granular-lfo, numba {r['numba']}, numpy {r['numpy']}, python {r['python']}"}
+
+
+def stamp_png(path: str | Path, record: dict | None = None) -> Path:
+    """Add the stamp's text chunks to a PNG that another program wrote (pixels unchanged)."""
+    import matplotlib.image as mpimg
+
+    path = Path(path)
+    part = path.with_name(path.name + ".part.png")
+    mpimg.imsave(part, mpimg.imread(path), metadata=png_metadata(record))
+    part.replace(path)
+    return path
 
 
 def write_markdown(path: str | Path, title: str, body: str, record: dict | None = None) -> Path:

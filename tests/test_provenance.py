@@ -69,3 +69,19 @@ def test_stamp_is_json_and_names_the_machine():
     assert record["machine"]["cpu"]
     meta = provenance.png_metadata(record)
     assert record["command"] in meta["Description"]
+
+
+def test_stamp_png_keeps_the_pixels(tmp_path):
+    import matplotlib.image as mpimg
+    import numpy as np
+    from PIL import Image
+
+    pixels = np.random.default_rng(0).integers(0, 256, (7, 5, 4)).astype(np.uint8)
+    path = tmp_path / "f.png"
+    Image.fromarray(pixels, "RGBA").save(path)
+    record = provenance.stamp()
+    provenance.stamp_png(path, record)
+    with Image.open(path) as im:
+        assert record["command"] in im.text["Description"]
+        assert np.array_equal(np.asarray(im.convert("RGBA")), pixels)
+    assert mpimg.imread(path).shape == (7, 5, 4)

@@ -1,0 +1,110 @@
+"""The particles' reference values for the continuum comparison: the LFO, the profiles and the plate and wall fluxes.
+
+The default scene (paper Fig. 8: a0 = 4 mm, f0 = 55.7 Hz, d = 1 mm, power-law restitution, μ = 0.08,
+TC model) with ``grains.layers`` = F, one event-driven run each, made as ``lfo compare`` and
+``lfo run`` make theirs (:func:`lfo.routes.particle_run`: ``--duration`` s with snapshots at 20 Hz,
+cached and resumed in ``--runs``). The scene's transient is cut. Per F:
+
+- the LFO of z_CM(t) (:func:`lfo.analysis.analyze`: f_LFO, τ from the ξ(t0) envelope, 2/η from the
+  spectrum fit, I_LFO, with their jackknife standard errors), the mean height of the centre of mass
+  above the plate's mean position, the height and value of the density maximum
+  (:mod:`particles.profiles`, grain centres in bins of d/4), the engine's events per CPU-second and its
+  share of TC-elastic collisions (the run's stats);
+- the time-averaged energy and momentum fluxes at the plate, the side walls and in pair collisions and
+  the residuals of both balances (:mod:`particles.fluxes`, exact sums over every collision).
+
+    OMP_NUM_THREADS=1 python studies/particles_reference.py [--layers 8 12 16] [--duration 60]
+
+``studies/compare_reference.py`` reads the same runs (same ``--runs``): run this one first, or either.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from lfo import provenance
+from lfo.analysis import analyze
+from lfo.errors import AnalysisError
+from lfo.result import format_value
+from lfo.routes import particle_run
+from lfo.runfile import RunFile
+from lfo.scene import Scene
+from lfo.signal_io import mean_height_above_plate, read_acquisitions
+from particles.fluxes import run_fluxes
+from particles.profiles import run_profiles
+
+RESULTS = Path(__file__).resolve().parent / "results"
+RUNS = provenance.REPOSITORY / "out" / "reference_runs"
+"""Default folder of the particle runs (git-ignored ``out/`` of the repository), shared with compare_reference.py."""
+
+
+def layer_scene(layers: int) -> Scene:
+    """The default scene with ``layers`` layers of grains."""
+    base = Scene.default()
+    return base if layers == base.layers else base.with_values({"grains.layers": layers})
+
+
+def lfo_row(layers: int, path: Path) -> str:
+    with RunFile(path) as run:
+        scene, stats = run.scene, run.stats
+        z_cm = mean_height_above_plate(run, scene.run.transient)
+    profiles = run_profiles(path)
+    data = read_acquisitions([path])
+    head = (f"| {layers} | {1e3 * z_cm:.2f} | {1e3 * profiles.z_density_max:.2f} | {profiles.phi_max:.3f} | ")
+    tail = (f"{float(stats['events_per_cpu_second']) / 1e6:.2f} M | {100 * float(stats['tc_elastic_fraction']):.1f} % |")
+    try:
+        r = analyze(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names)
+    except AnalysisError as exc:
+        return head + f"no LFO: {exc} | | | | " + tail
+    tau = format_value(r.tau_s, r.tau_err_s) if r.tau_s is not None else "— (envelope fit failed)"
+    return head + (f"{format_value(r.f_lfo_hz, r.f_lfo_err_hz)} | {tau} | "
+                   f"{format_value(r.tau_spectral_s, r.tau_spectral_err_s)} | {format_value(r.i_lfo, r.i_lfo_err)} | ") + tail
+
+
+def flux_row(layers: int, path: Path) -> str:
+    f = run_fluxes(path)
+    return (f"| {layers} | {1e3 * f.plate_power:.2f} | {f.plate_power_per_area:.0f} | {1e3 * f.wall_power:.3f} | "
+            f"{f.wall_power_per_perimeter:.4f} | {1e3 * f.pair_power:.2f} | {1e3 * f.lid_power:.3f} | "
+            f"{f.side_wall_share_of_dissipation:.3f} | {f.plate_weight_share:.3f} | {f.wall_weight_share:.3f} | "
+            f"{f.energy_residual:.1e} | {f.momentum_residual:.1e} |")
+
+
+def page(scene: Scene, duration: float, runs: dict[int, Path]) -> str:
+    lines = [f"{duration:g} s simulated per F (the scene's {scene.run.transient:g} s transient cut), snapshots at "
+             "20 Hz; the default scene with `grains.layers` = F. Run files: "
+             + ", ".join(f"`{p.name}`" for p in runs.values()) + ".\n",
+             "| F | ⟨z_CM⟩ above plate (mm) | density max at (mm) | φ_max | f_LFO (Hz) | τ, ξ envelope (s) | "
+             "2/η (s) | I_LFO (m² s) | events/CPU-s | TC-elastic |", "|---|---|---|---|---|---|---|---|---|---|"]
+    lines += [lfo_row(F, p) for F, p in runs.items()]
+    lines += ["", "φ is counted from grain centres in bins of d/4 (particles.profiles).", "",
+              "## Plate and wall fluxes", "",
+              "Time averages after the transient (`particles.fluxes`: cumulative sums over every collision in the run "
+              "file, so the averages are exact sums, not samples). Residuals: energy relative to the plate's input, "
+              "momentum relative to N m g × the duration.", "",
+              "| F | plate input (mW) | per plate area (W/m²) | side walls (mW) | per m of perimeter (W/m) | pairs (mW) | "
+              "lid (mW) | side walls' share of dissipation | weight share: plate | weight share: side walls | "
+              "energy residual | momentum residual |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += [flux_row(F, p) for F, p in runs.items()]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--layers", type=int, nargs="+", default=[8, 12, 16], help="F values")
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated s per run, transient included")
+    parser.add_argument("--runs", default=str(RUNS), help="folder of the cached, resumable runs (default: %(default)s)")
+    parser.add_argument("--out", default=str(RESULTS / "particles_reference.md"), help="page to write (default: %(default)s)")
+    args = parser.parse_args(argv)
+    record = provenance.stamp()
+    runs = {F: particle_run(layer_scene(F), Path(args.runs), args.duration)[0] for F in args.layers}
+    text = page(Scene.default(), args.duration, runs)
+    print(text)
+    provenance.write_markdown(args.out, "Particle reference values for the continuum comparison", text, record)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,4 +1,4 @@
-"""Time the LFO analysis (lfo.analysis.analyze) on the issue's test signal.
+"""Time the LFO analysis (lfo.analysis.analyze) on a synthetic test signal.
 
 5 acquisitions x 120 s at 500 Hz (the paper's acquisitions), exact Langevin LFO plus drive
 and noise. Prints the machine, the command and the median over repeated runs.

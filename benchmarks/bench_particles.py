@@ -1,4 +1,4 @@
-"""Speed of the event-driven engine (issue 4): events per CPU-second, medians of repeats.
+"""Speed of the event-driven engine: events per CPU-second, medians of repeats.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_particles.py [--repeats 5] [--events 2000000]
 

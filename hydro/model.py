@@ -66,7 +66,7 @@ wall_friction : float (default 0.0)
     Janssen indeterminacy is not modelled); it damps motion, i.e. it enters the linear modes.
 viscosity_scale, conduction_scale : float (default 1.0)
     Multiply the closures' 4η/3 + γ_b and the heat-flux coefficients κ, μ. For sensitivity
-    studies only (``benchmarks/gas_damping_sensitivity.py``: which transport damps the LFO); every
+    studies only (``studies/gas_damping_sensitivity.py``: which transport damps the LFO); every
     route uses 1, and any other value is not a closure.
 bottom : "flux" (default) | "kinetic" | "thermal" | "inelastic" | "adiabatic"
     The plate (z = 0, u = 0):

@@ -19,7 +19,7 @@ operator is the shared :class:`hydro.fv_operator.FVOperator`; ``advection = "upw
 free of the central scheme's overshoots. Because the steps are phase-locked, Φ is the same
 function in every period, so that its fixed point and its Jacobian are well defined at the
 scheme's own accuracy. Two θ, each for its job (measured on the default scene, 100 cells,
-40 mm column; ``benchmarks/results/plate_frame_lfo.md``):
+40 mm column; ``studies/results/plate_frame_lfo.md``):
 
 - θ = 1 (L-stable, the default) survives the start: from the fixed-wall steady state with the
   plate ramped up over 10 periods (:class:`PlateRamp`) it reaches the periodic state with no

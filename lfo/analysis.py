@@ -316,7 +316,7 @@ def _spectral_stage(signals, bounds, fs, f0, nperseg, line_halfwidth_hz, min_con
 
     A replicate keeps the masks and the fit window of the full data; repeating the whole
     procedure per replicate was tried and changed no error bar (100 seeds) at 2.4 times the
-    cost (benchmarks/analysis_calibration.py).
+    cost (studies/analysis_calibration.py).
     """
     f = spectrum.frequencies(fs, nperseg)
     per_block = [spectrum.segment_sums(signals[i][a:b], fs, nperseg) for i, a, b in bounds]

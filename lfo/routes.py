@@ -150,7 +150,7 @@ def main_job_model():
     """The continuum model of the main job: the scene's own contact laws, averaged over impact
     speeds (ε_eff(T)), and the plate's energy input at finite plate speed.
 
-    Of the models in benchmarks/results/continuum_ingredients.md this one is closest to the
+    Of the models in studies/results/continuum_ingredients.md this one is closest to the
     particles (z_CM within 10 % for F = 8, 12, 16); the constant-e ``ContinuumModel()`` stays
     the library default for comparison.
     """

@@ -10,7 +10,7 @@ periodic state).
 
 Defaults (:data:`DEFAULTS`): 100 cells stretched 3× towards the plate on a column cut at 40 mm, and
 the L-stable θ = 1 map at 64 steps per period — the configuration of
-``benchmarks/results/plate_frame_lfo_full.md``, where the LFO at twice the steps from the same state
+``studies/results/plate_frame_lfo_full.md``, where the LFO at twice the steps from the same state
 moves by 2–7 % in f_LFO and 4–17 % in τ (while a mode at the plug's upper edge grows there at F = 12
 and 16: the finer map has no stable period-1 state).
 """

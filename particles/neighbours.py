@@ -34,7 +34,7 @@ CODE_MASK = (1 << CODE_BITS) - 1
 #: A new list centre lies AHEAD * skin/2 ahead of its grain along the grain's velocity: a
 #: grain in free flight then crosses its ball instead of leaving it from the middle, which
 #: halves the list updates of a ballistic grain (measured in the dilute scenes: 10-20 % more
-#: collisions per CPU-s; no change in dense ones; benchmarks/results/particles_reference.md).
+#: collisions per CPU-s; no change in dense ones; benchmarks/particles_engine_log.md).
 AHEAD = 0.5
 
 

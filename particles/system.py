@@ -66,7 +66,7 @@ PLATE_TOL_REL = 1e-11
 COLLAPSE_DT_REL = 1e-9
 COLLAPSE_STREAK = 2000
 PLATE_MAXIT = 64
-#: Neighbour-list skin in diameters (benchmarks/results/particles_reference.md, session 3).
+#: Neighbour-list skin in diameters (benchmarks/particles_engine_log.md, session 3).
 SKIN_REL = 0.6
 
 

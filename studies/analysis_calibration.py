@@ -1,6 +1,6 @@
 """Bias, scatter and error-bar coverage of the LFO analysis over many seeds.
 
-The issue's test signal (exact Langevin oscillator with omega_lfo = 2 pi 10 Hz, tau = 0.1 s,
+The test signal of tests/test_analysis.py (exact Langevin oscillator with omega_lfo = 2 pi 10 Hz, tau = 0.1 s,
 V_T^2 = 4e-3 m^2/s^2, drive at 55.7 Hz with two harmonics, white noise; 5 x 120 s at
 500 Hz). For each reported quantity: mean and sd of the relative error, the mean and sd of
 z = (value - truth) / err, and the share of seeds with the truth inside +-2 err.

@@ -1,4 +1,4 @@
-"""Issue 9's table: how the continuum's steady z_CM and its LFO eigenmode (f_LFO, τ) move as
+"""How the continuum's steady z_CM and its LFO eigenmode (f_LFO, τ) move as
 each ingredient is switched on in turn, beside the particles' values.
 
 Ingredients (cumulative, :class:`hydro.model.ContinuumModel` options):
@@ -13,7 +13,7 @@ Ingredients (cumulative, :class:`hydro.model.ContinuumModel` options):
   +wall friction  wall_friction = μ of contacts.wall (0.08), friction_form = "kinetic" (momentum)
 
 and, from "+TC", a plate calibrated on the particles' measured plate energy flux (steady data,
-particles_reference.md, helper A's particles.fluxes): ``plate_contact_factor`` c found by a secant
+particles_reference.md, particles.fluxes): ``plate_contact_factor`` c found by a secant
 iteration in ln c until the steady plate flux equals the particles' (within 0.2 %), c named in
 the row; and one check of the plate law: a thermal plate held at the "+TC" row's own plate
 temperature (a constant calibrated on that steady state, not on the LFO) — a plate whose input

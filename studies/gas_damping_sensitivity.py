@@ -1,7 +1,7 @@
-"""Which transport in the continuum's gas damps the LFO (issue 9): f_LFO, τ and the band forces of the
+"""Which transport in the continuum's gas damps the LFO: f_LFO, τ and the band forces of the
 plate-frame Floquet LFO when the viscosity or the heat conduction is scaled.
 
-    OMP_NUM_THREADS=1 python benchmarks/gas_damping_sensitivity.py [--layers 12] [--mu-w 0.0528] [--out FILE]
+    OMP_NUM_THREADS=1 python studies/gas_damping_sensitivity.py [--layers 12] [--mu-w 0.0528] [--out FILE]
 
 The default scene (F layers, a0 = 4 mm) under the full closures (ε_eff(T), kinetic-plate laws in the
 plate frame, contact friction, TC model) with the time-resolved plate and the side-wall friction μ_w

@@ -142,7 +142,7 @@ def fit_inverse_sqrt(lengths, rel_errors):
 
 
 def full_record_lines(z, fs, scene, stats, simulated):
-    """The issue-5 report: the whole record's LFO and the engine's throughput."""
+    """The report of the whole record's LFO and the engine's throughput."""
     r = analyze(z, fs, scene=scene)
     cpu = float(stats["cpu_seconds"])
     lines = [f"whole record after the transient: {len(z) / fs:.1f} s"]

@@ -1,4 +1,4 @@
-"""The LFO of the time-resolved plate's periodic state (issues 7 and 9), beside the particles and the fixed wall.
+"""The LFO of the time-resolved plate's periodic state, beside the particles and the fixed wall.
 
 For each case (F layers; a0, f0) the plate-frame continuum (``plate_frame_model`` of the ``--model``
 closures: "main" = the main job's, ε_eff(T), an inelastic plate, oscillating gravity; "full" = + contact
@@ -30,7 +30,7 @@ other cells) from that state transferred to its grid (hydro.plate_frame.transfer
 its own map from there. ``--study`` adds the default scene at other θ, steps
 per period, cells and column heights.
 
-    OMP_NUM_THREADS=1 python benchmarks/plate_frame_lfo.py [--model full] [--cases layers] [--wall-friction measured]
+    OMP_NUM_THREADS=1 python studies/plate_frame_lfo.py [--model full] [--cases layers] [--wall-friction measured]
         [--refine] [--study] [--cache DIR] [--out studies/results/plate_frame_lfo.md]
 
 Periodic states are cached in ``--cache`` (npz per configuration; default ``out/plate_frame_cache`` of the

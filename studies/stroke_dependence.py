@@ -1,4 +1,4 @@
-"""Issue 9: how the LFO depends on the plate's stroke at a fixed plate speed a0 ω0.
+"""How the LFO depends on the plate's stroke at a fixed plate speed a0 ω0.
 
 Every fixed-wall continuum (the plate as a wall at z = 0 feeding an energy flux) sees the
 drive only through a0 ω0: at fixed a0 f0 it predicts the same z_CM, f_LFO and τ for any a0.

@@ -11,7 +11,7 @@
 gravity, inelastic plate, upwind advection), from the fixed-wall steady state with the plate's
 acceleration ramped up over ``--ramp-periods`` (default 10) drive periods; with the θ scheme
 at ≈ 64 steps per drive period on a column cut at 40 mm it runs the default scene
-(benchmarks/results/plate_frame_lfo.md); the full 150 mm column loses positivity in the first
+(studies/results/plate_frame_lfo.md); the full 150 mm column loses positivity in the first
 strokes (the gas thrown against the lid) and stops with a SolverError.
 
 The main job's noise-driven run (lfo.routes.NOISE_RUN) on the default scene is

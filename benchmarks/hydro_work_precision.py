@@ -250,7 +250,7 @@ def report(rows, cells, args, f_ref, guess, png_name) -> str:
     lines += ["", f"**Mild scene** (what an explicit method can do): F = 2 layers in a 30 mm column, e = e_w = 0.98, "
               f"thermal wall, {MILD_CELLS} equal cells, {MILD_DURATION:g} s. Error against BDF at rtol = 1e-10.\n",
               "| integrator | wall (s) | max abs z_CM error (m) |", "| --- | ---: | ---: |"]
-    lines += [f"| {name} | {wall:.2f} | {err:.1e} {note} |" for scene, n, name, wall, err, *_, note in rows
+    lines += [f"| {name} | {wall:.2f} | {err:.1e}{' ' + note if note else ''} |" for scene, n, name, wall, err, *_, note in rows
               if scene == "mild"]
     lines += ["", f"Plot: `{png_name}` (total error, f_LFO error, mild-scene error against wall time)."]
     return "\n".join(lines)

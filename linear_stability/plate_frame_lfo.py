@@ -10,7 +10,7 @@ periodic state).
 
 Defaults (:data:`DEFAULTS`): 100 cells stretched 3× towards the plate on a column cut at 40 mm, and
 the L-stable θ = 1 map at 64 steps per period — the configuration of
-``benchmarks/results/plate_frame_lfo_full.md``; how far the LFO moves at twice the steps, and why the
+``studies/results/plate_frame_lfo_full.md``; how far the LFO moves at twice the steps, and why the
 finer map is not the default, is in docs/measurements.md §3.4.
 """
 

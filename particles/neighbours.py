@@ -34,7 +34,7 @@ CODE_MASK = (1 << CODE_BITS) - 1
 #: A new list centre lies AHEAD * skin/2 ahead of its grain along the grain's velocity: a
 #: grain in free flight then crosses its ball instead of leaving it from the middle, which
 #: halves the list updates of a ballistic grain (faster in dilute scenes, neutral in dense ones:
-#: docs/measurements.md §1.2).
+#: docs/measurements.md §1.2, benchmarks/particles_engine_log.md).
 AHEAD = 0.5
 
 

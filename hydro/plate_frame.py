@@ -61,13 +61,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from tqdm import tqdm
 
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import P_PLATE_ACC, P_VPLATE, FVOperator
 from hydro.positive_steps import PositiveSteps
 from hydro.run_column import continuum_scene, run_grid
 from lfo.errors import SceneError, SolverError
+from lfo.progress import progress_bar
 
 DEFAULT_STEPS_PER_PERIOD = 64
 """Fixed steps per drive period (0.28 ms on the default scene)."""
@@ -240,7 +240,7 @@ def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, toleranc
     strobe, mean, change = [], [], []
     z_cycle = np.empty(0)
     converged = False
-    with tqdm(total=max_periods, unit="period", disable=not progress, desc="periodic state") as bar:
+    with progress_bar(total=max_periods, unit="period", disable=not progress, desc="periodic state") as bar:
         for k in range(max_periods):
             ramp.apply((k + 1) * period_map.period)             # constant over each period of the ramp
             try:

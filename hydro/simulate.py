@@ -65,7 +65,6 @@ from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from tqdm import tqdm
 
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import FVOperator
@@ -75,6 +74,7 @@ from hydro.plate_frame import PlateRamp
 from hydro.run_column import DEFAULT_CELLS, GRID_STRETCH, continuum_scene, run_grid
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.errors import RunFileError, SceneError, SolverError
+from lfo.progress import progress_bar
 from lfo.runfile import RunFile, RunFileWriter, part_path
 
 METHODS = ("BDF", "Radau", "theta")
@@ -230,8 +230,8 @@ class _Run:
         n_done = self.writer.n_samples
         n_total = int(math.floor(self.duration * self.fs + 1e-9))
         per_chunk = max(1, int(round(self.settings.checkpoint_interval * self.fs)))
-        with tqdm(total=round(self.duration, 6), initial=round(t, 6), unit="s", disable=not progress,
-                  desc="hydro", bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]") as bar:
+        with progress_bar(total=round(self.duration, 6), initial=round(t, 6), unit="s", disable=not progress,
+                          desc="hydro", bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]") as bar:
             while n_done < n_total:
                 k = np.arange(n_done + 1, min(n_done + per_chunk, n_total) + 1)
                 times = k / self.fs

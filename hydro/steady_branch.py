@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm import tqdm
 
 from hydro.continuation import Branch, arclength
 from hydro.grid import Grid
@@ -30,6 +29,7 @@ from hydro.model import ContinuumModel
 from hydro.steady import (DEFAULT_STRETCH, STALL_TOLERANCE, _Continuation, _NewtonFailure, density,
                           isothermal_guess, newton)
 from lfo.errors import SolverError
+from lfo.progress import progress_bar
 
 S_END = 0.999
 """The path ends where s × (largest inelasticity) reaches this (e → 0 would follow)."""
@@ -140,7 +140,7 @@ def steady_branch(scene, model: ContinuumModel | None = None, cells: int = 800, 
     s_max = min(s_max, S_END / largest) if largest > 0 else s_max
 
     z = grid.centres
-    bar = tqdm(total=None, desc="steady branch", disable=not progress, unit="pt")
+    bar = progress_bar(total=None, desc="steady branch", disable=not progress, unit="pt")
     zcm, phi_max = [], []
     grain_volume = math.pi * scene.grains.diameter ** 3 / 6.0
 

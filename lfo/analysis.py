@@ -102,6 +102,10 @@ def analyze_with_curves(z_cm, fs: float, f0: float | None = None, scene=None, ac
                        n_blocks=len(bounds))
 
     spec = _spectral_stage(signals, bounds, fs, f0, nperseg, line_halfwidth_hz, min_peak_contrast)
+    if spec.reason is not None and spec.fit is not None and spectrum.too_narrow(spec.fit, float(spec.f[1])):
+        transient = scene.run.transient if scene is not None and route != "signal" else 0.0
+        spec.reason = _too_short_reason(spec.fit, [len(x) for x in signals], fs, f0, nperseg, segment_s,
+                                        transient) or spec.reason
     _record_spectrum(result, spec, nperseg)
     curves = Curves(spec.f, spec.psd, spec.kept, spec.masks)
     excerpt_s = 1.0
@@ -255,6 +259,43 @@ def _check_periods(signals, names, fs, f_lfo, min_periods) -> None:
             raise AnalysisError(f"{name} lasts {len(x) / fs:.3g} s = {periods:.3g} periods of the LFO at "
                                 f"{f_lfo:.3g} Hz: too short; at least {min_periods:g} periods "
                                 f"({min_periods / f_lfo:.3g} s) are needed")
+
+
+def minimum_record(fwhm_hz: float, fs: float, f0: float, segment_s: float) -> tuple[int, int] | None:
+    """(Welch segment, samples in all) that :func:`block_layout` needs to resolve a peak ``fwhm_hz`` wide.
+
+    The segment is the shortest power of two (not below :func:`finest_useful_segment`) whose bins
+    fs / nperseg are narrower than fwhm_hz / spectrum.BINS_ACROSS_PEAK; block_layout keeps it only
+    for MIN_BLOCKS blocks of two segments, so the record must hold 2 MIN_BLOCKS segments (and
+    each acquisition two). None when even the longest segment (``segment_s``) cannot resolve the
+    peak: it is then a line, not a short record's broad LFO.
+    """
+    longest = max(spectrum.segment_length(fs, segment_s), finest_useful_segment(fs, f0))
+    nperseg = finest_useful_segment(fs, f0)
+    while spectrum.BINS_ACROSS_PEAK * fs / nperseg > fwhm_hz:
+        if nperseg >= longest:
+            return None
+        nperseg *= 2
+    return nperseg, 2 * MIN_BLOCKS * nperseg
+
+
+def _too_short_reason(fit, lengths, fs, f0, nperseg, segment_s, transient) -> str | None:
+    """The verdict on a peak too narrow for this record's bins, with the run length that resolves it
+    (:func:`minimum_record`; ``transient`` s of a run are cut before the analysis), or None when no
+    record length would (a line)."""
+    need = minimum_record(fit.fwhm_hz, fs, f0, segment_s)
+    if need is None or (sum(lengths) >= need[1] and min(lengths) >= 2 * need[0]):
+        return None
+    segment, samples = need
+    analysed = samples / fs
+    what = (f"run at least {math.ceil(transient + analysed)} s ({transient:g} s transient + {analysed:.3g} s analysed"
+            if transient > 0 else f"give at least {math.ceil(analysed)} s of signal ({analysed:.3g} s in all")
+    each = f", each acquisition at least {2 * segment / fs:.3g} s" if len(lengths) > 1 else ""
+    return (f"no LFO peak found: the candidate at {fit.peak_hz:.3g} Hz is {fit.fwhm_hz:.2g} Hz wide, narrower "
+            f"than two frequency bins ({2 * fs / nperseg:.3g} Hz) of the {nperseg / fs:.3g} s Welch segments "
+            f"that {sum(lengths) / fs:.3g} s of signal allow; {what}: {2 * MIN_BLOCKS} segments of "
+            f"{segment / fs:.3g} s, whose {fs / segment:.3g} Hz bins resolve it{each}; the errors then fall "
+            "as 1/sqrt(duration), benchmarks/results/particles_error_vs_runtime.md)")
 
 
 # ------------------------------------------------------------------ blocks and jackknife

@@ -26,6 +26,8 @@ from lfo import langevin
 
 WINDOW = "hann"
 MIN_FIT_BINS = 12
+#: A broad LFO peak spans at least this many frequency bins across its width eta / 2 pi.
+BINS_ACROSS_PEAK = 2
 
 
 @dataclass(frozen=True)
@@ -290,6 +292,11 @@ def fit_langevin(f: np.ndarray, psd: np.ndarray, keep: np.ndarray, window_hz: tu
                        n_bins, rms, log_sd(dof), bool(sol.success), str(sol.message))
 
 
+def too_narrow(fit: LangevinFit, df: float) -> bool:
+    """True when the fitted peak is narrower (eta / 2 pi) than BINS_ACROSS_PEAK bins of width df (Hz)."""
+    return fit.fwhm_hz < BINS_ACROSS_PEAK * df
+
+
 def peak_verdict(fit: LangevinFit, df: float, min_contrast: float) -> str | None:
     """None if the fit shows a broad LFO peak, else the reason why not ("no LFO peak found: ...").
 
@@ -309,7 +316,7 @@ def peak_verdict(fit: LangevinFit, df: float, min_contrast: float) -> str | None
         return (f"no LFO peak found: the fitted spectrum is over-damped (omega_lfo = {fit.omega_lfo:.3g} rad/s, "
                 f"eta = {fit.eta:.3g} 1/s), its maximum is at f = 0")
     fp = fit.peak_hz
-    if fit.fwhm_hz < 2 * df:
+    if too_narrow(fit, df):
         return (f"no LFO peak found: the candidate at {fp:.3g} Hz is {fit.fwhm_hz:.2g} Hz wide, narrower than "
                 f"two frequency bins ({2 * df:.3g} Hz): a line or a noise spike, not a broad peak")
     if not lo < fp < hi:

@@ -46,9 +46,9 @@ import dataclasses
 
 import numpy as np
 import scipy.linalg
-from tqdm import tqdm
 
 from lfo.errors import SceneError, SolverError
+from lfo.progress import progress_bar
 from linear_stability.eigen import Mode, lfo_mode
 from linear_stability.fv_linearised import velocity_kick, zcm_functional
 
@@ -143,7 +143,7 @@ def _arnoldi(matvec, v0: np.ndarray, m: int, progress: bool):
     V = np.zeros((n, m + 1))
     H = np.zeros((m + 1, m))
     V[:, 0] = v0
-    for j in tqdm(range(m), disable=not progress, desc="Arnoldi", unit="period"):
+    for j in progress_bar(range(m), disable=not progress, desc="Arnoldi", unit="period"):
         w = matvec(V[:, j])
         if not np.all(np.isfinite(w)):
             raise SolverError(f"the period map gave a non-finite product at Arnoldi step {j}")
@@ -179,7 +179,7 @@ def ring_down(period_map, y_star: np.ndarray, periods: int, kick_speed: float = 
     base = np.asarray(y_star, dtype=float)
     y = base + kick_speed * velocity_kick(op, base)
     signal = np.empty(periods)
-    for k in tqdm(range(periods), disable=not progress, desc="ring-down", unit="period"):
+    for k in progress_bar(range(periods), disable=not progress, desc="ring-down", unit="period"):
         signal[k] = op.z_cm(y) - op.z_cm(base)
         y, base = period_map(y), period_map(base)
     f0 = op.scene.driving.frequency

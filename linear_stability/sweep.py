@@ -36,13 +36,13 @@ from itertools import product
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.steady import DEFAULT_STRETCH, _build, _NewtonFailure, newton, steady
 from hydro.steady_branch import ArclengthPath
 from lfo.errors import SceneError, SolverError, UserError
+from lfo.progress import progress_bar
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -179,7 +179,7 @@ def run_sweep(points: list[dict], out: str | Path, model: ContinuumModel | None 
     try:
         with open(out, "a") as fh:
             previous, series = None, None
-            for point in tqdm(todo, desc="eigen sweep", unit="point", disable=not progress):
+            for point in progress_bar(todo, desc="eigen sweep", unit="point", disable=not progress):
                 if (point["d"], point["F"]) != series:      # warm starts only along one (d, F) series
                     previous, series = None, (point["d"], point["F"])
                 row, state = evaluate_point(point, model, cells, base, previous)

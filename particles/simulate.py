@@ -33,9 +33,9 @@ import math
 import time
 
 import numpy as np
-from tqdm import tqdm
 
 from lfo.errors import CollapseError, RunFileError, SceneError
+from lfo.progress import progress_bar
 from lfo.runfile import RunFile, RunFileWriter, part_path
 from particles import event_loop as el
 from particles.contact_rules import Q_INERTIA
@@ -178,7 +178,7 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
     engine.run(-np.inf)    # processes nothing: compiles the event loop before the run's CPU clock starts
     cpu_start = time.process_time()
     events_start = engine.events
-    bar = tqdm(total=round(n_total / fs, 6), initial=round(next_sample / fs, 6), unit="s sim",
+    bar = progress_bar(total=round(n_total / fs, 6), initial=round(next_sample / fs, 6), unit="s sim",
                disable=not progress, bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
                "[{elapsed}<{remaining}{postfix}]")
     try:

@@ -21,6 +21,10 @@ at a boundary where the engine moves every particle to the boundary time and reb
 queue (:meth:`particles.engine.Engine.checkpoint_boundary`). Resuming (also after
 ``kill -9``) restarts from the last checkpoint and reproduces the uninterrupted run bitwise.
 
+Beside ``RUN.h5`` the text log ``RUN.log`` (:mod:`lfo.runlog`) gets the command, the versions,
+the scene and one line per simulated second (t, kinetic energy, z_CM, collisions, events per
+CPU second), flushed as the run goes and appended to on resume.
+
 Inelastic collapse (:mod:`particles.event_loop`): the samples up to the collapse are
 written, the run file is finished with ``stats/end_reason`` saying so, and
 :class:`lfo.errors.CollapseError` names the pair, the time and a remedy.
@@ -37,6 +41,7 @@ import numpy as np
 from lfo.errors import CollapseError, RunFileError, SceneError
 from lfo.progress import progress_bar
 from lfo.runfile import RunFile, RunFileWriter, part_path
+from lfo.runlog import RunLog
 from particles import event_loop as el
 from particles.contact_rules import Q_INERTIA
 from particles.engine import STATE_ARRAYS, Engine
@@ -166,14 +171,16 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         cpu_before = 0.0
         writer = RunFileWriter.create(out, scene, route="particles", fs=fs, overwrite=overwrite)
     n_total = int(round(duration * fs))
+    log = RunLog(writer.path, scene, fs, resumed_at=next_sample / fs if resume is not None else None)
     try:
-        return _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every,
+        return _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_every,
                     duration, cpu_before, progress)
     finally:
+        log.close()
         writer.close()
 
 
-def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every, duration,
+def _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_every, duration,
          cpu_before, progress):
     engine.run(-np.inf)    # processes nothing: compiles the event loop before the run's CPU clock starts
     cpu_start = time.process_time()
@@ -189,6 +196,8 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
             if status == el.STATUS_COLLAPSE:
                 if block:
                     writer.append_block(block)
+                    log.block(next_sample, block, _event_rate(engine, cpu_start, events_start))
+                log.note(_collapse_message(engine, scene))
                 writer.set_stats({"end_reason": _collapse_message(engine, scene)})
                 _write_stats(writer, engine, cpu_before + time.process_time() - cpu_start)
                 path = writer.finish()
@@ -204,12 +213,15 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
                                     "duration": duration,
                                     "cpu_seconds": cpu_before + time.process_time() - cpu_start,
                                     "state_sha1": state_digest(engine.state())})
+            log.block(next_sample, block, _event_rate(engine, cpu_start, events_start))
             next_sample = end
     finally:
         bar.close()
     writer.set_stats({"end_reason": "duration reached"})
     _write_stats(writer, engine, cpu_before + time.process_time() - cpu_start)
-    return writer.finish()
+    path = writer.finish()
+    log.note(f"finished: {n_total / fs:g} s simulated, run file {path}")
+    return path
 
 
 def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, events_start):
@@ -270,13 +282,16 @@ def _concat(pieces):
     return {name: np.concatenate([p[name] for p in pieces]) for name in pieces[0]}
 
 
+def _event_rate(engine, cpu_start, events_start) -> float:
+    """Events per CPU second of this process's part of the run."""
+    return (engine.events - events_start) / max(time.process_time() - cpu_start, 1e-9)
+
+
 def _progress(bar, engine, fs, sample, cpu_start, events_start):
     if bar.disable:
         return
-    events = engine.events - events_start
-    cpu = max(time.process_time() - cpu_start, 1e-9)
     bar.n = round(sample / fs, 6)
-    bar.set_postfix_str(f"{events / cpu / 1e6:.2f} M events/s", refresh=False)
+    bar.set_postfix_str(f"{_event_rate(engine, cpu_start, events_start) / 1e6:.2f} M events/s", refresh=False)
     bar.refresh()
 
 

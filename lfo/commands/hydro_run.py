@@ -2,7 +2,7 @@
 
     lfo hydro run [SCENE] --duration T --out RUN.h5 [--noise] [--cells N] [--method BDF]
                   [--theta 0.6] [--dt 2e-3] [--refresh 8] [--column-height 0.03] [--stretch 1]
-                  [--noise-amplitude 0.005] [--no-heat-noise]
+                  [--noise-amplitude 0.005] [--no-heat-noise] [--plot KYMO.png]
     lfo hydro run --resume RUN.h5 [--duration T]
     lfo hydro run [SCENE] --plate-frame --method theta --dt 2.8e-4 --column-height 0.04 --stretch 3 ...
 
@@ -69,6 +69,8 @@ def register_run(hydro_subparsers) -> argparse.ArgumentParser:
                              "(default 10 with --plate-frame, else 0)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run file")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--plot", metavar="KYMO.png",
+                        help="draw kymographs of n, u and T of the finished run (lfo.kymograph, py-pde)")
     parser.set_defaults(func=_run)
     return parser
 
@@ -102,4 +104,9 @@ def _run(args: argparse.Namespace) -> int:
                         noise_amplitude=args.noise_amplitude, heat_noise=not args.no_heat_noise,
                         overwrite=args.force, progress=not args.quiet)
     print(f"wrote {path}")
+    if args.plot:
+        from lfo.kymograph import plot_kymographs
+
+        plot_kymographs(path, args.plot)
+        print(f"wrote {args.plot}")
     return 0

@@ -1,0 +1,72 @@
+"""``import lfo``: fast, lazy, and its calls give the common record from paths or arrays."""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lfo
+from lfo import synthetic
+from lfo.errors import AnalysisError
+from lfo.result import LFOResult
+
+ROOT = Path(__file__).resolve().parents[1]
+FS, F0 = 500.0, 55.7
+OMEGA, ETA, V_T2 = 2 * math.pi * 10.0, 20.0, 4e-3
+F_TRUE = math.sqrt(OMEGA**2 - ETA**2 / 2) / (2 * math.pi)
+
+
+def test_import_lfo_loads_nothing_else():
+    code = ("import sys, lfo; heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('numpy', 'h5py', 'scipy', 'numba', 'particles', 'hydro', 'linear_stability') "
+            "or m in ('lfo.api', 'lfo.cli', 'lfo.commands')); print(heavy)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
+def test_the_main_objects_are_reached():
+    from lfo import Scene, analyze, simulate   # noqa: F401  (from-imports go through __getattr__)
+
+    assert lfo.Scene is Scene and callable(lfo.eigen) and callable(lfo.comparison)
+    assert {"Scene", "simulate", "analyze", "steady", "eigen", "hydro_run", "comparison"} <= set(dir(lfo))
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        lfo.nonexistent
+
+
+@pytest.fixture(scope="module")
+def signals():
+    rng = np.random.default_rng(7)
+    return [synthetic.z_cm(int(60 * FS), FS, OMEGA, ETA, V_T2, rng, f0=F0) for _ in range(2)]
+
+
+def test_analyze_takes_text_files_and_arrays_alike(signals, tmp_path):
+    paths = []
+    for k, z in enumerate(signals):
+        paths.append(tmp_path / f"acq{k}.txt")
+        np.savetxt(paths[-1], z, header="z_CM (m)")
+    from_files = lfo.analyze(paths, fs=FS, f0=F0)
+    from_arrays = lfo.analyze(signals, fs=FS, f0=F0)
+    assert isinstance(from_files.lfo, LFOResult)
+    assert from_files.lfo.f_lfo_hz == pytest.approx(from_arrays.lfo.f_lfo_hz, rel=1e-9)   # same data
+    assert from_files.lfo.f_lfo_hz == pytest.approx(F_TRUE, rel=0.02)
+    assert from_files.lfo.sources == [str(p) for p in paths]
+    assert from_files.plot(tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(AnalysisError, match="fs=HZ"):
+        lfo.analyze(signals[0])
+    with pytest.raises(AnalysisError, match="sample rate is unknown"):
+        lfo.analyze(paths[0])
+
+
+def test_eigen_gives_the_record_of_its_lfo_mode():
+    scene = lfo.Scene.default()
+    modes = lfo.eigen(scene)
+    mode = modes.modes.lfo
+    # the record is the LFO mode's Langevin oscillator: PSD maximum sqrt(Omega^2 - sigma^2)/2 pi, tau = 1/sigma
+    assert modes.lfo.f_lfo_hz == pytest.approx(math.sqrt(mode.omega_lfo**2 - 2 * mode.decay_rate**2) / (2 * math.pi),
+                                               rel=1e-12)
+    assert modes.lfo.tau_s == pytest.approx(1 / mode.decay_rate, rel=1e-12)

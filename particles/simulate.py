@@ -171,12 +171,14 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         cpu_before = 0.0
         writer = RunFileWriter.create(out, scene, route="particles", fs=fs, overwrite=overwrite)
     n_total = int(round(duration * fs))
-    log = RunLog(writer.path, scene, fs, resumed_at=next_sample / fs if resume is not None else None)
+    log = None
     try:
+        log = RunLog(writer.path, scene, fs, resumed_at=next_sample / fs if resume is not None else None)
         return _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_every,
                     duration, cpu_before, progress)
     finally:
-        log.close()
+        if log is not None:
+            log.close()
         writer.close()
 
 

@@ -30,9 +30,12 @@ def test_import_lfo_loads_nothing_else():
 
 
 def test_the_main_objects_are_reached():
-    from lfo import Scene, analyze, simulate   # noqa: F401  (from-imports go through __getattr__)
+    from lfo import Scene, analyze, simulate   # from-imports go through the module __getattr__
+    from lfo.api import analyze as api_analyze, simulate as api_simulate
+    from lfo.scene import Scene as scene_class
 
-    assert lfo.Scene is Scene and callable(lfo.eigen) and callable(lfo.comparison)
+    assert (Scene, analyze, simulate) == (scene_class, api_analyze, api_simulate)
+    assert callable(lfo.eigen) and callable(lfo.comparison)
     assert {"Scene", "simulate", "analyze", "steady", "eigen", "hydro_run", "comparison"} <= set(dir(lfo))
     with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
         lfo.nonexistent

@@ -59,5 +59,7 @@ def run(args) -> int:
     except KeyboardInterrupt:
         print(f"interrupted; continue with: lfo particles --resume {target}", file=sys.stderr)
         raise
-    print(f"wrote {path}")
+    from lfo.runlog import log_path
+
+    print(f"wrote {path} (log {log_path(path)})")
     return 0

@@ -1,6 +1,6 @@
 """Tutorial: one scene through every route of granular-lfo, from Python.
 
-    python docs/tutorial.py --out tutorial/            # about 30 CPU seconds
+    python docs/tutorial.py --out tutorial/            # about 15 CPU seconds
     python docs/tutorial.py --out tutorial/ --duration 60   # closer to the published values
 
 Runs as a script, or cell by cell (the ``# %%`` marks open as notebook cells in Jupyter with

@@ -39,7 +39,7 @@ print(f"wrote {run.path} and its log {run.log}")
 
 # %% 3. The LFO of the particles: PSD, Langevin fit, decorrelation time (paper section III)
 # The scene's 5 s transient is cut; every value has a jackknife standard error.
-measured = lfo.analyze(run)
+measured = lfo.analyze(out / "f8.h5")      # a run file path (or the Run itself, or a text file with fs=)
 print(measured)
 measured.plot(out / "analysis.png")
 

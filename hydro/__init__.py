@@ -7,6 +7,7 @@
 - :mod:`hydro.steady`     the steady Leidenfrost state (``steady(scene) -> SteadyState``)
 """
 
+import lfo.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)
 from hydro.model import ContinuumModel
 from hydro.steady import SteadyState, steady
 

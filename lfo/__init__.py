@@ -7,3 +7,5 @@ sibling packages ``particles`` (event-driven hard spheres), ``hydro`` (1-D conti
 """
 
 __version__ = "0.1.0"
+
+from lfo import jit_cache  # noqa: F401, E402  (numba's cache directory, before any kernel is compiled)

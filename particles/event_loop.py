@@ -42,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from particles.contact_rules import Q_INERTIA, collide_pair, collide_wall
+from particles.jit import NO_NRT
 from particles.neighbours import CODE_BITS, CODE_MASK, relist
 from particles.predict import (INF, linear_wall_time, lid_time, pair_time, plate_clear_time,
                                plate_time, skin_exit_time)
@@ -247,7 +248,7 @@ def reselect(i, fp, ip, pos, vel, tloc, stamp, pstamp, cand_s, cand_j, ncand, ow
     return True
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, fastmath=FASTMATH)
+@njit(cache=True, error_model="numpy", fastmath=FASTMATH, **NO_NRT)
 def predict_all(t, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
                 cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
     """Predict every particle's next event from the common time t (a fresh queue, event
@@ -311,10 +312,8 @@ def sample_state(ts, g, pos, vel, omega, tloc, friction):
     return sz, svz, sv2, sw2
 
 
-# _nrt=False: no reference counting of the arrays (nothing is allocated here); with it,
-# numba increfs/decrefs the arrays handed to the inlined helpers on every event (measured:
-# 15 % of the run time in NRT_incref/NRT_decref).
-@njit(cache=True, error_model="numpy", _nrt=False, fastmath=FASTMATH)
+# NO_NRT: no reference counting of the arrays (particles.jit)
+@njit(cache=True, error_model="numpy", fastmath=FASTMATH, **NO_NRT)
 def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, stamp, pstamp, serial, streak, cen,
               image, cell, cxyz, head, nxt, prv, nbr, back, nnbr, cand_s, cand_j, ncand, own_s,
               own_ev, times, tree, ev_type, ev_partner, counts, acc,

@@ -94,10 +94,17 @@ class Engine:
 
     def predict_all(self) -> None:
         """Predict every particle's next event from the common time self.t (after rebuild)."""
-        el.predict_all(self.t, self.system.fp, self.system.ip, self.pos, self.vel, self.tloc,
-                       self.pstamp, self.cen, self.image, self.cxyz, self.nbr,
-                       self.nnbr, self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev,
-                       self.times, self.tree, self.ev_type, self.ev_partner)
+        el.predict_all(self.t, *self._groups())
+
+    def _groups(self):
+        """The state arrays grouped as the jitted loop takes them (particles.event_loop)."""
+        s = self.system
+        return (el.Params(s.fp, s.ip, s.contact_pp, s.contact_pw),
+                el.Grains(self.pos, self.vel, self.omega, self.tloc, self.tlast, self.streak),
+                el.Lists(self.cen, self.image, self.cell, self.cxyz, self.head, self.nxt, self.prv,
+                         self.nbr, self.back, self.nnbr),
+                el.Events(self.times, self.tree, self.ev_type, self.ev_partner, self.stamp,
+                          self.pstamp, self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev))
 
     def checkpoint_boundary(self, t: float) -> None:
         """Move all particles to local time t, shift the clock by whole periods, rebuild."""
@@ -131,14 +138,10 @@ class Engine:
         z, vz, v2, w2 = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
         cnt = np.empty((k, el.N_COUNTS), np.int64)
         acc = np.empty((k, el.N_ACC))
-        s = self.system
-        status, done, events = el.run_chunk(
-            s.fp, s.ip, s.contact_pp, s.contact_pw, self.pos, self.vel, self.omega, self.tloc,
-            self.tlast, self.stamp, self.pstamp, self.serial, self.streak, self.cen, self.image,
-            self.cell, self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr,
-            self.cand_s, self.cand_j, self.ncand, self.own_s, self.own_ev, self.times, self.tree,
-            self.ev_type, self.ev_partner, self.counts, self.acc, float(t_stop), int(max_events),
-            sample_t, z, vz, v2, w2, cnt, acc, self.friction)
+        samples = el.Samples(sample_t, z, vz, v2, w2, cnt, acc)
+        tally = el.Tally(self.counts, self.acc, self.serial)
+        status, done, events = el.run_chunk(*self._groups(), tally, samples, float(t_stop),
+                                            int(max_events), self.friction)
         self.last_events = int(events)
         return int(status), {"z_sum": z[:done], "vz_sum": vz[:done], "v2_sum": v2[:done],
                              "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}

@@ -37,6 +37,7 @@ with status :data:`STATUS_COLLAPSE`; the pair and the time are left in ``counts`
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -102,6 +103,24 @@ STATUS_MAX_EVENTS = 1
 STATUS_COLLAPSE = 2
 
 PARTNER_WALL, PARTNER_PLATE, PARTNER_LID = -1, -2, -3
+
+# ---- the loop's state in groups (numba passes a named tuple of arrays as one argument and
+# takes it apart at compile time: no cost per event)
+#: the scene: float and int parameters (particles.system), pair and wall contact laws
+#: (particles.contact_rules)
+Params = namedtuple("Params", "fp ip pp pw")
+#: each grain: position, velocity at its own clock tloc, angular velocity, last collision
+#: time and collapse streak
+Grains = namedtuple("Grains", "pos vel omega tloc tlast streak")
+#: the neighbour lists and cells (particles.neighbours)
+Lists = namedtuple("Lists", "cen image cell cxyz head nxt prv nbr back nnbr")
+#: the event queue, the event stamps and each prediction's kept candidates (module docstring)
+Events = namedtuple("Events", "times tree ev_type ev_partner stamp pstamp cand_s cand_j ncand "
+                              "own_s own_ev")
+#: the counters and accumulators (N_COUNTS, N_ACC) and the number of the last event processed
+Tally = namedtuple("Tally", "counts acc serial")
+#: the sample times (local s) and what is recorded at each (run_chunk)
+Samples = namedtuple("Samples", "t z vz v2 w2 counts acc")
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -170,19 +189,23 @@ def _earliest(i, best, btype, bpart, stamp, pstamp, cand_s, cand_j, ncand):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner):
+def _queue(i, t, best, btype, bpart, events):
     """Queue i's event at time t + best (s)."""
-    times[i] = t + best
-    ev_type[i] = btype if best < INF else EV_NONE
-    ev_partner[i] = bpart
-    update(times, tree, i)
+    events.times[i] = t + best
+    events.ev_type[i] = btype if best < INF else EV_NONE
+    events.ev_partner[i] = bpart
+    update(events.times, events.tree, i)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def predict(i, t, serial, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
-            cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
+def predict(i, t, serial, params, grains, lists, events):
     """Find particle i's next event from time t (i must be at t), after event number
     ``serial``; keep its candidates (module docstring) and queue the earliest."""
+    fp, ip = params.fp, params.ip
+    pos, vel, tloc = grains.pos, grains.vel, grains.tloc
+    cen, image, cxyz, nbr, nnbr = lists.cen, lists.image, lists.cxyz, lists.nbr, lists.nnbr
+    cand_s, cand_j, ncand, own_s, own_ev = (events.cand_s, events.cand_j, events.ncand,
+                                            events.own_s, events.own_ev)
     g = fp[F_G]
     radius = fp[F_RADIUS]
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
@@ -213,7 +236,7 @@ def predict(i, t, serial, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr,
     best, btype, bpart = _pair_candidates(i, t, best, btype, bpart, g, fp[F_DIAM] * fp[F_DIAM],
                                           pos, vel, tloc, image, nbr, nnbr, cand_s, cand_j,
                                           ncand)
-    pstamp[i] = serial
+    events.pstamp[i] = serial
 
     # ---- the plate, last: its root finder stops at the best time found so far
     if ip[I_PLATE] != 0:
@@ -226,36 +249,37 @@ def predict(i, t, serial, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr,
     own_s[i] = own
     own_ev[i, OWN_TYPE] = otype
     own_ev[i, OWN_PARTNER] = opart
-    _queue(i, t, best, btype, bpart, times, tree, ev_type, ev_partner)
+    _queue(i, t, best, btype, bpart, events)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def reselect(i, fp, ip, pos, vel, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s, own_ev,
-             times, tree, ev_type, ev_partner):
+def reselect(i, params, grains, events):
     """After i's queued pair event turned out stale, queue i's earliest valid candidate of
     its last prediction (module docstring); returns False, queueing nothing, when that is
     not before the time up to which the plate is known to be clear (the plate would win a
     tie): i must then be predicted again. The re-selected time is never before the
     prediction's earliest one, up to which the plate's root finder searched."""
+    fp, ip = params.fp, params.ip
+    pos, vel = grains.pos, grains.vel
+    own_ev = events.own_ev
     otype = own_ev[i, OWN_TYPE]
-    best, btype, bpart = _earliest(i, own_s[i], otype, own_ev[i, OWN_PARTNER], stamp, pstamp,
-                                   cand_s, cand_j, ncand)
+    best, btype, bpart = _earliest(i, events.own_s[i], otype, own_ev[i, OWN_PARTNER],
+                                   events.stamp, events.pstamp, events.cand_s, events.cand_j,
+                                   events.ncand)
     if (ip[I_PLATE] != 0 and otype != EV_PLATE and otype != EV_RECHECK
             and best >= plate_clear_time(pos[i, 2], vel[i, 2], fp[F_G], fp[F_RADIUS], fp[F_A0],
                                          fp[F_PLATE_TOL])):
         return False
-    _queue(i, tloc[i], best, btype, bpart, times, tree, ev_type, ev_partner)
+    _queue(i, grains.tloc[i], best, btype, bpart, events)
     return True
 
 
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, **NO_NRT)
-def predict_all(t, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
-                cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner):
+def predict_all(t, params, grains, lists, events):
     """Predict every particle's next event from the common time t (a fresh queue, event
     number 0, every stamp 0)."""
-    for i in range(pos.shape[0]):
-        predict(i, t, 0, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
-                cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
+    for i in range(grains.pos.shape[0]):
+        predict(i, t, 0, params, grains, lists, events)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -312,157 +336,207 @@ def sample_state(ts, g, pos, vel, omega, tloc, friction):
     return sz, svz, sv2, sw2
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _record_samples(ks, t, samples, grains, tally, g, friction):
+    """Record the samples whose times lie at or before t (the next event), from number ks
+    on; returns the number of samples recorded."""
+    while ks < samples.t.shape[0] and samples.t[ks] <= t:
+        sz, svz, sv2, sw2 = sample_state(samples.t[ks], g, grains.pos, grains.vel, grains.omega,
+                                         grains.tloc, friction)
+        samples.z[ks] = sz
+        samples.vz[ks] = svz
+        samples.v2[ks] = sv2
+        samples.w2[ks] = sw2
+        for q in range(N_COUNTS):     # element by element: a slice copy needs the NRT
+            samples.counts[ks, q] = tally.counts[q]
+        for q in range(N_ACC):
+            samples.acc[ks, q] = tally.acc[q]
+        ks += 1
+    return ks
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_collision(i, j, t, number, params, grains, events, tally, friction):
+    """Event source "pair": i (at t) collides with j at time t (PHYSICS.md §3): the
+    contact normal at the minimum image, the collision rule (TC model: elastic if either
+    collided less than t_c ago), the virial and the energy lost, the collapse streaks and
+    stamps. Returns True when either grain has collapsed (module docstring)."""
+    fp, ip = params.fp, params.ip
+    pos, vel, omega, tlast = grains.pos, grains.vel, grains.omega, grains.tlast
+    counts, acc = tally.counts, tally.acc
+    radius = fp[F_RADIUS]
+    tc_pp = fp[F_TC_PP]
+    advance(j, t, fp[F_G], pos, vel, grains.tloc)
+    dx = _minimum_image(pos[i, 0] - pos[j, 0], ip[I_PERIODIC_X] != 0, fp[F_LX])
+    dy = _minimum_image(pos[i, 1] - pos[j, 1], ip[I_PERIODIC_Y] != 0, fp[F_LY])
+    dz = _minimum_image(pos[i, 2] - pos[j, 2], ip[I_PERIODIC_Z] != 0, fp[F_LZ])
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+    nx, ny, nz = dx * inv, dy * inv, dz * inv
+    elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
+    v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
+    v1x, v1y, v1z = vel[j, 0], vel[j, 1], vel[j, 2]
+    w0x = w0y = w0z = w1x = w1y = w1z = 0.0
+    if friction:
+        w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
+        w1x, w1y, w1z = omega[j, 0], omega[j, 1], omega[j, 2]
+    collide_pair(vel, omega, i, j, nx, ny, nz, radius, params.pp, elastic)
+    acc[A_VIRIAL] += fp[F_DIAM] * ((vel[i, 0] - v0x) * nx + (vel[i, 1] - v0y) * ny
+                                   + (vel[i, 2] - v0z) * nz)
+    rot = Q_INERTIA * radius * radius
+    acc[A_PAIR_LOSS] -= (
+        _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
+        + _energy_change(j, vel, omega, v1x, v1y, v1z, w1x, w1y, w1z, rot, friction))
+    if elastic:
+        counts[C_TC_ELASTIC] += 1
+    counts[EV_PAIR] += 1
+    limit_dt, max_streak = fp[F_COLLAPSE_DT], ip[I_COLLAPSE_STREAK]
+    si = _collapsing(i, t, tlast, grains.streak, limit_dt)
+    sj = _collapsing(j, t, tlast, grains.streak, limit_dt)
+    tlast[i] = t
+    tlast[j] = t
+    events.stamp[i] = number
+    events.stamp[j] = number
+    if si > max_streak or sj > max_streak:
+        counts[C_COLLAPSE_I] = i
+        counts[C_COLLAPSE_J] = j
+        return True
+    return False
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def side_wall_contact(code):
+    """Event source "side wall" (partner code 0..3: x = 0, x = Lx, y = 0, y = Ly): the
+    wall's inward unit normal, its vertical velocity (at rest, m/s) and its partner label."""
+    sign = 1.0 if (code & 1) == 0 else -1.0
+    if code < 2:
+        return sign, 0.0, 0.0, 0.0, PARTNER_WALL
+    return 0.0, sign, 0.0, 0.0, PARTNER_WALL
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def plate_contact(t, fp):
+    """Event source "plate" at time t: normal +z, the plate's velocity a0 omega0 cos(omega0 t)
+    (m/s), its partner label."""
+    return 0.0, 0.0, 1.0, fp[F_A0] * fp[F_OMEGA0] * math.cos(fp[F_OMEGA0] * t), PARTNER_PLATE
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def lid_contact():
+    """Event source "lid": normal -z, at rest, its partner label."""
+    return 0.0, 0.0, -1.0, 0.0, PARTNER_LID
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def wall_collision(i, etype, t, number, nx, ny, nz, wz, partner, params, grains, events, tally,
+                   friction):
+    """The collision of i (at t) with an infinite-mass partner of inward normal n moving at
+    (0, 0, wz) (a side wall, the plate or the lid: ``etype``, its ``*_contact``): the wall
+    rule (TC model: elastic if i collided less than t_c ago), the energy and impulse
+    accumulators of that partner, the collapse streak and stamp. Returns True when i has
+    collapsed."""
+    fp, ip = params.fp, params.ip
+    vel, omega, tlast = grains.vel, grains.omega, grains.tlast
+    counts, acc = tally.counts, tally.acc
+    radius = fp[F_RADIUS]
+    tc_pw = fp[F_TC_PW]
+    elastic = tc_pw > 0.0 and t - tlast[i] < tc_pw
+    v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
+    w0x = w0y = w0z = 0.0
+    if friction:
+        w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
+    collide_wall(vel, omega, i, nx, ny, nz, 0.0, 0.0, wz, radius, params.pw, elastic)
+    rot = Q_INERTIA * radius * radius
+    acc[WALL_ENERGY_SLOT[etype - 1]] += WALL_ENERGY_SIGN[etype - 1] * _energy_change(
+        i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
+    acc[WALL_IMPULSE_SLOT[etype - 1]] += vel[i, 2] - v0z
+    if elastic:
+        counts[C_TC_ELASTIC] += 1
+    counts[etype] += 1
+    si = _collapsing(i, t, tlast, grains.streak, fp[F_COLLAPSE_DT])
+    tlast[i] = t
+    events.stamp[i] = number
+    if si > ip[I_COLLAPSE_STREAK]:
+        counts[C_COLLAPSE_I] = i
+        counts[C_COLLAPSE_J] = partner
+        return True
+    return False
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def list_rebuild(i, params, grains, lists, tally):
+    """Event source "list rebuild": i (at t) has left the skin around its list centre; its
+    neighbour list is rebuilt around it (particles.neighbours)."""
+    relist(i, params.fp, params.ip, grains.pos, grains.vel, lists.cen, lists.image, lists.cell,
+           lists.cxyz, lists.head, lists.nxt, lists.prv, lists.nbr, lists.back, lists.nnbr)
+    tally.counts[EV_LIST] += 1
+
+
 # NO_NRT: no reference counting of the arrays (particles.jit)
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, **NO_NRT)
-def run_chunk(fp, ip, pp, pw, pos, vel, omega, tloc, tlast, stamp, pstamp, serial, streak, cen,
-              image, cell, cxyz, head, nxt, prv, nbr, back, nnbr, cand_s, cand_j, ncand, own_s,
-              own_ev, times, tree, ev_type, ev_partner, counts, acc,
-              t_stop, max_events, sample_t, out_z, out_vz, out_v2, out_w2, out_counts, out_acc,
-              friction):
+def run_chunk(params, grains, lists, events, tally, samples, t_stop, max_events, friction):
     """Process events up to t_stop (local clock, s) or max_events; record samples.
 
-    Samples: for each ``sample_t[k]`` (ascending, local s) reached before the next event,
-    ``out_z[k]`` = sum of z (m), ``out_vz[k]`` = sum of v_z (m/s), ``out_v2[k]`` = sum
-    |v|^2 (m^2/s^2), ``out_w2[k]`` = sum |omega|^2 (only with friction), ``out_counts[k]``
-    and ``out_acc[k]`` = ``counts`` and ``acc`` at that time.
-    ``serial[0]``: the number of the last event processed (module docstring).
+    Samples: for each ``samples.t[k]`` (ascending, local s) reached before the next event,
+    ``samples.z[k]`` = sum of z (m), ``.vz[k]`` = sum of v_z (m/s), ``.v2[k]`` = sum
+    |v|^2 (m^2/s^2), ``.w2[k]`` = sum |omega|^2 (only with friction), ``.counts[k]`` and
+    ``.acc[k]`` = ``tally.counts`` and ``tally.acc`` at that time.
+    ``tally.serial[0]``: the number of the last event processed (module docstring).
     Returns (status, samples recorded, events processed).
     """
-    g = fp[F_G]
-    radius = fp[F_RADIUS]
-    diam = fp[F_DIAM]
-    a0, omega0 = fp[F_A0], fp[F_OMEGA0]
-    tc_pp, tc_pw = fp[F_TC_PP], fp[F_TC_PW]
-    limit_dt = fp[F_COLLAPSE_DT]
-    max_streak = ip[I_COLLAPSE_STREAK]
-    rot = Q_INERTIA * radius * radius
-    w0x = w0y = w0z = w1x = w1y = w1z = 0.0
-    px, py, pz = ip[I_PERIODIC_X] != 0, ip[I_PERIODIC_Y] != 0, ip[I_PERIODIC_Z] != 0
-    lengths = (fp[F_LX], fp[F_LY], fp[F_LZ])
-    n_samples = sample_t.shape[0]
+    g = params.fp[F_G]
+    times, tree, ev_type, ev_partner = events.times, events.tree, events.ev_type, events.ev_partner
     ks = 0
     n_events = 0
-    number = serial[0]           # of the last event processed
+    number = tally.serial[0]           # of the last event processed
     while True:
         i = tree[1]
         t = times[i]
-        while ks < n_samples and sample_t[ks] <= t:
-            sz, svz, sv2, sw2 = sample_state(sample_t[ks], g, pos, vel, omega, tloc, friction)
-            out_z[ks] = sz
-            out_vz[ks] = svz
-            out_v2[ks] = sv2
-            out_w2[ks] = sw2
-            for q in range(N_COUNTS):     # element by element: a slice copy needs the NRT
-                out_counts[ks, q] = counts[q]
-            for q in range(N_ACC):
-                out_acc[ks, q] = acc[q]
-            ks += 1
+        ks = _record_samples(ks, t, samples, grains, tally, g, friction)
         if t >= t_stop:
-            serial[0] = number
+            tally.serial[0] = number
             return STATUS_DONE, ks, n_events
         if n_events >= max_events:
-            serial[0] = number
+            tally.serial[0] = number
             return STATUS_MAX_EVENTS, ks, n_events
         n_events += 1
         number += 1
         etype = ev_type[i]
-        if etype == EV_PAIR and stamp[ev_partner[i]] > pstamp[i]:
+        if etype == EV_PAIR and events.stamp[ev_partner[i]] > events.pstamp[i]:
             # stale: the partner has collided since i's prediction
-            counts[C_INVALID] += 1
-            if reselect(i, fp, ip, pos, vel, tloc, stamp, pstamp, cand_s, cand_j, ncand, own_s,
-                        own_ev, times, tree, ev_type, ev_partner):
+            tally.counts[C_INVALID] += 1
+            if reselect(i, params, grains, events):
                 continue
             etype = EV_NONE          # nothing to apply: predict i again
         second = -1          # the partner of a pair collision, predicted after i
         collapsed = False
-        advance(i, t, g, pos, vel, tloc)
+        advance(i, t, g, grains.pos, grains.vel, grains.tloc)
 
         if etype == EV_PAIR:
-            j = ev_partner[i]
-            second = j
-            advance(j, t, g, pos, vel, tloc)
-            dx = _minimum_image(pos[i, 0] - pos[j, 0], px, lengths[0])
-            dy = _minimum_image(pos[i, 1] - pos[j, 1], py, lengths[1])
-            dz = _minimum_image(pos[i, 2] - pos[j, 2], pz, lengths[2])
-            inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-            nx, ny, nz = dx * inv, dy * inv, dz * inv
-            elastic = tc_pp > 0.0 and (t - tlast[i] < tc_pp or t - tlast[j] < tc_pp)
-            v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
-            v1x, v1y, v1z = vel[j, 0], vel[j, 1], vel[j, 2]
-            if friction:
-                w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
-                w1x, w1y, w1z = omega[j, 0], omega[j, 1], omega[j, 2]
-            collide_pair(vel, omega, i, j, nx, ny, nz, radius, pp, elastic)
-            acc[A_VIRIAL] += diam * ((vel[i, 0] - v0x) * nx + (vel[i, 1] - v0y) * ny
-                                     + (vel[i, 2] - v0z) * nz)
-            acc[A_PAIR_LOSS] -= (
-                _energy_change(i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
-                + _energy_change(j, vel, omega, v1x, v1y, v1z, w1x, w1y, w1z, rot, friction))
-            if elastic:
-                counts[C_TC_ELASTIC] += 1
-            counts[EV_PAIR] += 1
-            si = _collapsing(i, t, tlast, streak, limit_dt)
-            sj = _collapsing(j, t, tlast, streak, limit_dt)
-            tlast[i] = t
-            tlast[j] = t
-            stamp[i] = number
-            stamp[j] = number
-            if si > max_streak or sj > max_streak:
-                collapsed = True
-                counts[C_COLLAPSE_I] = i
-                counts[C_COLLAPSE_J] = j
+            second = ev_partner[i]
+            collapsed = pair_collision(i, second, t, number, params, grains, events, tally,
+                                       friction)
         elif etype == EV_LIST:
-            relist(i, fp, ip, pos, vel, cen, image, cell, cxyz, head, nxt, prv, nbr, back, nnbr)
-            counts[EV_LIST] += 1
+            list_rebuild(i, params, grains, lists, tally)
         elif etype == EV_RECHECK:
-            counts[EV_RECHECK] += 1
+            tally.counts[EV_RECHECK] += 1
         elif etype != EV_NONE:
-            # a wall, the plate or the lid: an infinite-mass partner moving at (0, 0, wz)
-            wz = 0.0
-            nx = ny = nz = 0.0
-            partner = PARTNER_WALL
             if etype == EV_WALL:
-                code = ev_partner[i]
-                sign = 1.0 if (code & 1) == 0 else -1.0
-                if code < 2:
-                    nx = sign
-                else:
-                    ny = sign
+                nx, ny, nz, wz, partner = side_wall_contact(ev_partner[i])
             elif etype == EV_PLATE:
-                nz = 1.0
-                wz = a0 * omega0 * math.cos(omega0 * t)
-                partner = PARTNER_PLATE
+                nx, ny, nz, wz, partner = plate_contact(t, params.fp)
             else:
-                nz = -1.0
-                partner = PARTNER_LID
-            elastic = tc_pw > 0.0 and t - tlast[i] < tc_pw
-            v0x, v0y, v0z = vel[i, 0], vel[i, 1], vel[i, 2]
-            if friction:
-                w0x, w0y, w0z = omega[i, 0], omega[i, 1], omega[i, 2]
-            collide_wall(vel, omega, i, nx, ny, nz, 0.0, 0.0, wz, radius, pw, elastic)
-            acc[WALL_ENERGY_SLOT[etype - 1]] += WALL_ENERGY_SIGN[etype - 1] * _energy_change(
-                i, vel, omega, v0x, v0y, v0z, w0x, w0y, w0z, rot, friction)
-            acc[WALL_IMPULSE_SLOT[etype - 1]] += vel[i, 2] - v0z
-            if elastic:
-                counts[C_TC_ELASTIC] += 1
-            counts[etype] += 1
-            si = _collapsing(i, t, tlast, streak, limit_dt)
-            tlast[i] = t
-            stamp[i] = number
-            if si > max_streak:
-                collapsed = True
-                counts[C_COLLAPSE_I] = i
-                counts[C_COLLAPSE_J] = partner
+                nx, ny, nz, wz, partner = lid_contact()
+            collapsed = wall_collision(i, etype, t, number, nx, ny, nz, wz, partner, params,
+                                       grains, events, tally, friction)
 
         # one (inlined) prediction site: i, then the partner of a pair collision
         k = i
         while k >= 0:
-            predict(k, t, number, fp, ip, pos, vel, tloc, pstamp, cen, image, cxyz, nbr, nnbr,
-                    cand_s, cand_j, ncand, own_s, own_ev, times, tree, ev_type, ev_partner)
+            predict(k, t, number, params, grains, lists, events)
             k = second if k == i else -1
         if collapsed:
-            acc[A_COLLAPSE_T] = t
-            serial[0] = number
+            tally.acc[A_COLLAPSE_T] = t
+            tally.serial[0] = number
             return STATUS_COLLAPSE, ks, n_events
 
 

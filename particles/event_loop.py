@@ -27,7 +27,14 @@ which a stale pop leaves unchanged); a re-selection at or after that predicts ag
 :func:`run_chunk` processes events until the next one lies at or after ``t_stop`` or
 ``max_events`` have been processed, recording the samples that fall before each event on
 the way, and returns to Python (progress, output, checkpoints). Returning changes nothing
-in the state, so a run split into more chunks is the same run.
+in the state, so a run split into more chunks is the same run. It pops the earliest event
+and hands it to its event source (as DynamO's interactions, locals and globals): a pair
+(:func:`pair_collision`), a side wall, the plate or the lid (:func:`side_wall_contact`,
+:func:`plate_contact`, :func:`lid_contact`: the partner's normal and velocity, then the one
+:func:`wall_collision`), or a list rebuild (:func:`list_rebuild`); then it predicts the
+grains the event changed. The sources are inlined into the loop. The state travels in named
+tuples (:class:`Params`, :class:`Grains`, :class:`Lists`, :class:`Events`, :class:`Tally`,
+:class:`Samples`), which numba takes apart at compile time.
 
 Collision rules are those of :mod:`particles.contact_rules`. The TC model (Luding &
 McNamara 1998): a collision is elastic when either partner collided less than t_c ago.

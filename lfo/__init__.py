@@ -18,6 +18,8 @@ import importlib
 
 __version__ = "0.1.0"
 
+from lfo import jit_cache  # noqa: F401, E402  (numba's cache directory, before any kernel is compiled)
+
 #: name -> module of the objects ``import lfo`` reaches.
 _LAZY = {"Scene": "lfo.scene", "LFOResult": "lfo.result", "UserError": "lfo.errors",
          **{name: "lfo.api" for name in ("analyze", "simulate", "hydro_run", "steady", "eigen", "comparison",

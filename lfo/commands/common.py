@@ -13,13 +13,22 @@ from lfo.scene import Scene
 
 
 def add_scene_argument(parser) -> None:
-    """A positional SCENE file; without it the built-in default scene (paper Fig. 8)."""
+    """A positional SCENE file (without it the built-in default scene, paper Fig. 8) and the
+    repeatable ``--set KEY=VALUE`` overrides of :mod:`lfo.overrides`."""
     parser.add_argument("scene", nargs="?", metavar="SCENE",
                         help="scene TOML file (default: the built-in default scene, paper Fig. 8)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="set",
+                        help="override a scene value by its dotted key, e.g. --set grains.layers=16 "
+                             "(repeatable); driving.S_d sets f0 at the scene's a0, or a0 with "
+                             "--set driving.hold=frequency")
 
 
-def load_scene(path: str | None) -> Scene:
-    return Scene.default() if path is None else Scene.from_toml(Path(path))
+def load_scene(path: str | None, assignments=()) -> Scene:
+    """The scene of SCENE (or the default) with the ``--set`` assignments applied (SceneError if bad)."""
+    from lfo.overrides import apply_overrides, parse_assignments
+
+    scene = Scene.default() if path is None else Scene.from_toml(Path(path))
+    return apply_overrides(scene, parse_assignments(assignments))
 
 
 def add_model_arguments(parser) -> None:

@@ -58,11 +58,11 @@ def run(args) -> int:
         raise SceneError(f"--cells = {args.cells} is too few; allowed: at least 20 (default 800)")
     wall_friction_choice(args)                     # a bad value stops before any particle run
     if args.run is not None:
-        if args.scene is not None:
-            raise SceneError("give either SCENE or --run RUN.h5 (the run file holds its own scene), not both")
+        if args.scene is not None or args.set:
+            raise SceneError("give either SCENE (and --set) or --run RUN.h5 (the run file holds its own scene), not both")
         path = Path(args.run)
     else:
-        path = _main_job_run(load_scene(args.scene), Path(args.out), args.duration, not args.quiet)
+        path = _main_job_run(load_scene(args.scene, args.set), Path(args.out), args.duration, not args.quiet)
     grid = grid_from_arguments(run_scene(path), args)
     measured = args.wall_friction == "measured"          # calibrated inside compare, on its own steady state
     model = with_ingredients(main_job_model(), args, calibrates_walls=True)

@@ -62,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
     if args.report and not args.sweep:
         raise UserError(f"--report {args.report} is not allowed without --sweep OUT.jsonl")
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.set)
     model = model_from_arguments(args)
     if args.sweep:
         return _sweep(args, scene, model)

@@ -56,7 +56,7 @@ def _steady(args) -> int:
     from hydro.fv_operator import P_E
     from hydro.steady import DEFAULT_CELLS, steady
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.set)
     model = model_from_arguments(args)
     state = steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid_from_arguments(scene, args))
     summary = state.summary()

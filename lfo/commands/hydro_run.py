@@ -77,15 +77,15 @@ def _run(args: argparse.Namespace) -> int:
     from hydro.simulate import simulate
 
     if args.resume:
-        if args.scene is not None or args.out is not None:
+        if args.scene is not None or args.out is not None or args.set:
             raise UserError("--resume RUN.h5 continues a run with its own scene and file; "
-                            "do not give SCENE or --out with it")
+                            "do not give SCENE, --set or --out with it")
         path = simulate(None, out=args.resume, duration=args.duration, resume=True,
                         progress=not args.quiet)
     else:
         if args.out is None:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
-        scene = load_scene(args.scene)
+        scene = load_scene(args.scene, args.set)
         from hydro.plate_frame import DEFAULT_RAMP_PERIODS, plate_frame_model
 
         model = None

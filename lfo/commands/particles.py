@@ -42,16 +42,16 @@ def run(args) -> int:
     from particles.simulate import simulate
 
     if args.resume is not None:
-        if args.scene is not None or args.out is not None:
+        if args.scene is not None or args.out is not None or args.set:
             raise UserError("--resume RUN.h5 takes its scene and output from RUN.h5; "
-                            "give neither SCENE nor --out")
+                            "give neither SCENE, --set nor --out")
         target = args.resume
         call = dict(resume=args.resume, duration=args.duration)
     else:
         if args.out is None:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
         target = args.out
-        call = dict(scene=load_scene(args.scene), out=args.out, duration=args.duration,
+        call = dict(scene=load_scene(args.scene, args.set), out=args.out, duration=args.duration,
                     snapshots_every=args.snapshots, checkpoint_interval=args.checkpoint,
                     overwrite=args.force)
     try:

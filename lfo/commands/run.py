@@ -47,7 +47,7 @@ def _parse_routes(text: str) -> list[str]:
 def run(args) -> int:
     from lfo import routes  # the simulation packages load only when a job runs
 
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.set)
     chosen = _parse_routes(args.routes)
     routes.check_duration(scene, args.duration)
     print(f"scene: {args.scene or 'built-in default scene (paper Fig. 8)'}")

@@ -47,7 +47,7 @@ def format_derived(scene: Scene) -> str:
 
 
 def run(args) -> int:
-    scene = load_scene(args.scene)
+    scene = load_scene(args.scene, args.set)
     if args.write:
         target = Path(args.write)
         if target.exists() and not args.force:

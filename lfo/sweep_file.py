@@ -17,6 +17,10 @@ Format (every key optional except at least one route)::
     "container.width_x" = 5e-3
     "container.width_y" = 5e-3
 
+    [[exclude]]                          # leave out the points that have all these values
+    "grains.diameter" = 2.5e-3
+    "driving.S_d" = 500
+
     [routes.particles]                   # event-driven particles (lfo.routes.particle_run)
     duration = 20.0                      # s (default: the scene's run.duration)
     seeds = [1, 2]                       # one task per seed (default: the scene's run.seed)
@@ -32,7 +36,8 @@ Format (every key optional except at least one route)::
 
 Keys may be written quoted (``"grains.layers" = [...]``) or as TOML dotted keys
 (``grains.layers = [...]``); both mean the same. The points are every ``[[point]]`` (one empty
-point without any) times every combination of ``[grid]``; a key in both is an error. ``driving.S_d``
+point without any) times every combination of ``[grid]``, less those that match every key of an
+``[[exclude]]`` table; a key in both a point and the grid is an error. ``driving.S_d``
 and ``driving.hold`` are allowed as in ``--set``. One task per (point, route, seed); the
 deterministic routes (eigen, floquet) take no seeds.
 
@@ -68,7 +73,7 @@ ROUTES: dict[str, dict[str, Any]] = {
 }
 STOCHASTIC = ("particles", "continuum-noise")
 MODELS = ("main", "constant")
-TOP_KEYS = ("scene", "set", "grid", "point", "routes")
+TOP_KEYS = ("scene", "set", "grid", "point", "exclude", "routes")
 
 
 @dataclass(frozen=True)
@@ -187,6 +192,11 @@ def sweep_from_dict(raw: dict, base_dir: Path = Path("."), source: str = "<sweep
             raise SweepFileError(f"{source}: point[{i}] and grid both give {', '.join(shared)}; allowed in one of them")
         for combination in itertools.product(*grid.values()):
             points.append({**point, **dict(zip(grid, combination))})
+    excluded = raw.get("exclude", [])
+    if not isinstance(excluded, list) or not all(isinstance(p, dict) for p in excluded):
+        raise SweepFileError(f"{source}: exclude must be an array of tables ([[exclude]])")
+    excluded = [_flat(p, f"exclude[{i}]", source) for i, p in enumerate(excluded)]
+    points = [p for p in points if not any(all(k in p and p[k] == v for k, v in e.items()) for e in excluded)]
     return Sweep(base=base, points=points, routes=_routes(raw.get("routes"), source), source=source)
 
 

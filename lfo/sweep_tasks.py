@@ -107,8 +107,9 @@ def _particles(task, scene, out: Path) -> dict:
     from lfo.routes import particle_route
     from lfo.runfile import RunFile
 
-    summary = particle_route(scene, out / RUNS, task.duration, progress=False)
     path = out / RUNS / f"{task.name}.h5"
+    drop_unresumable_part(path)
+    summary = particle_route(scene, out / RUNS, task.duration, progress=False)
     with RunFile(path) as rf:
         stats = rf.stats
     fields = lfo_fields(summary.lfo)
@@ -116,6 +117,25 @@ def _particles(task, scene, out: Path) -> dict:
                   events=int(stats["events_total"]), run_file=_relative(path, out),
                   message="" if summary.lfo is not None else _why_no_lfo(summary))
     return fields
+
+
+def drop_unresumable_part(path: Path) -> None:
+    """Remove ``RUN.h5.part`` when it holds no checkpoint to resume from (the worker died before the
+    first one, or while the file's header was written): it holds no work, and the task starts anew."""
+    import h5py
+
+    from lfo.runfile import part_path
+
+    part = part_path(path)
+    if not part.exists():
+        return
+    try:
+        with h5py.File(part, "r", locking=False) as handle:
+            resumable = handle.attrs.get("checkpoint") is not None
+    except OSError:
+        resumable = False
+    if not resumable:
+        part.unlink()
 
 
 def _continuum_noise(task, scene, out: Path) -> dict:

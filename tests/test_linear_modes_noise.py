@@ -23,14 +23,15 @@ from lfo.routes import main_job_model
 from linear_stability.modes import continuum_modes
 from linear_stability.noise_covariance import fv_noise_covariance
 from linear_stability.spectrum import predict_spectrum, zcm_psd, zcm_variance
-from linear_stability.sweep import point_scene
+from lfo.overrides import apply_overrides
+from lfo.scene import Scene
 
-POINT = {"d": 0.5e-3, "F": 4, "a0": 4e-3, "S_d": 100.0}
+POINT = {"grains.diameter": 0.5e-3, "grains.layers": 4, "driving.amplitude": 4e-3, "driving.S_d": 100.0}
 
 
 @pytest.fixture(scope="module")
 def modes():
-    scene = point_scene(POINT)
+    scene = apply_overrides(Scene.default(), POINT)
     return {cells: continuum_modes(scene, main_job_model(), cells=cells) for cells in (100, 200, 400)}
 
 

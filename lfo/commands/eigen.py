@@ -2,7 +2,6 @@
 
     lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [--cells N] [--restitution E]
               [--bottom KIND] [--main-model] [--guess F ...] [--spectrum]
-    lfo eigen --sweep OUT.jsonl [--main-model] [--cells N] [--report OUT.md]
 
 Prints a table of the K leading modes (by z_CM weight): ring-down frequency Im λ/2π, PSD-peak
 frequency √(Ω² − σ²)/2π, decay time 1/σ, quality factor ω_LFO/η, z_CM weight (m of z_CM per
@@ -11,18 +10,15 @@ continuum's time scales. ``--spectrum`` adds the z_CM spectrum driven by the
 fluctuating-hydrodynamics noise and the predicted LFOResult (I_LFO, V_T²). ``--plot`` draws
 the mode shapes δφ(z), δT(z) (real parts) and |δu(z)|, each scaled to a maximum δφ of 1.
 
-``--sweep OUT.jsonl`` runs the scaling sweep of :mod:`linear_stability.sweep` over the paper's
-range (:func:`~linear_stability.sweep.paper_design`) instead, resumable (run the same command
-again after an interruption), prints the fitted scalings and, with ``--report``, writes the
-markdown table. ``--main-model`` uses the main job's continuum (:func:`lfo.routes.main_job_model`:
-the scene's own contact laws through ε_eff(T), the kinetic plate) for the modes or the sweep.
+``--main-model`` uses the main job's continuum (:func:`lfo.routes.main_job_model`: the scene's own
+contact laws through ε_eff(T), the kinetic plate). The scaling sweep over the paper's range is the
+sweep file ``sweeps/eigen_paper.toml``: ``lfo sweep sweeps/eigen_paper.toml``, then
+``lfo sweep --report DIR``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 
 import numpy as np
 
@@ -45,9 +41,6 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help="guess frequencies in Hz for the shift-invert searches (default 1 3 10 30)")
     parser.add_argument("--spectrum", action="store_true",
                         help="also predict the noise-driven z_CM spectrum and the LFOResult")
-    parser.add_argument("--sweep", metavar="OUT.jsonl",
-                        help="run the scaling sweep over the paper's parameter range into OUT.jsonl (resumable)")
-    parser.add_argument("--report", metavar="OUT.md", help="with --sweep: write the fits and the table as markdown")
     parser.set_defaults(func=_run)
     return parser
 
@@ -60,12 +53,8 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"--modes {args.modes} is not allowed; use K >= 1")
     if args.guess is not None and any(not f > 0 for f in args.guess):
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
-    if args.report and not args.sweep:
-        raise UserError(f"--report {args.report} is not allowed without --sweep OUT.jsonl")
     scene = load_scene(args.scene, args.set)
     model = model_from_arguments(args)
-    if args.sweep:
-        return _sweep(args, scene, model)
     grid = grid_from_arguments(scene, args)
     cm = continuum_modes(scene, model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
                          steady=steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid))
@@ -79,36 +68,6 @@ def _run(args: argparse.Namespace) -> int:
         print_json(out)
     else:
         _print_table(cm, args.modes, out.get("predicted"))
-    return 0
-
-
-def _sweep(args: argparse.Namespace, scene, model) -> int:
-    import platform
-    import time
-
-    from lfo.compare import describe_model
-    from linear_stability.sweep import fit_scalings, markdown_report, paper_design, run_sweep
-
-    cells = args.cells or 400
-    start = time.time()
-    rows = run_sweep(paper_design(), args.sweep, model=model, cells=cells, base=scene)
-    fit = fit_scalings(rows)
-    print_json(fit) if args.json else print(
-        f"{fit['usable']} of {fit['points']} points usable; beta = {fit.get('beta', float('nan')):.3f} "
-        f"+- {fit.get('beta_err', float('nan')):.3f}; mean alpha = {fit.get('alpha_mean', float('nan')):.3f}; "
-        f"tau/tau_d = B^gamma: gamma = {fit.get('gamma', float('nan')):.3f} +- {fit.get('gamma_err', float('nan')):.3f}; "
-        f"tau/tau_d median {fit.get('tau_over_tau_d_median', float('nan')):.1f}")
-    if args.report:
-        header = (f"# Eigen-mode scaling sweep (issue 8 item 5)\n\nmachine: {platform.node()} {platform.machine()}, "
-                  f"{os.cpu_count()} cores; command: `lfo eigen {' '.join(sys.argv[2:])}`; model: "
-                  f"{describe_model(model)}; {cells} stretched cells (twice that where the steady solve fails); "
-                  f"compute time of the points {sum(r.get('seconds', 0.0) for r in rows):.0f} s (wall, summed; "
-                  f"load average {os.getloadavg()[0]:.1f} at the end); this invocation {time.time() - start:.0f} s.")
-        try:
-            with open(args.report, "w") as fh:
-                fh.write(markdown_report(rows, fit, header))
-        except OSError as exc:
-            raise UserError(f"--report {args.report!r} cannot be written ({exc.strerror})") from None
     return 0
 
 

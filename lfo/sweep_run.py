@@ -88,7 +88,11 @@ def _finished(out: Path, task, retry_failed: bool) -> bool:
 
 
 def _client(workers: int | None, scheduler: str | None, say):
-    from distributed import Client, LocalCluster
+    try:
+        from distributed import Client, LocalCluster
+    except ModuleNotFoundError:
+        raise UserError("lfo sweep needs dask.distributed; install it with pip install "
+                        "'granular-lfo[sweep]' (or dask[distributed])") from None
 
     if scheduler is not None:
         if workers is not None:
@@ -122,9 +126,9 @@ def default_workers() -> int:
 
 
 def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> int:
+    client, cluster = _client(workers, scheduler, say)
     from distributed import as_completed
 
-    client, cluster = _client(workers, scheduler, say)
     try:
         link = client.dashboard_link if cluster is None or cluster.dashboard_server_address else None
     except (AttributeError, KeyError):

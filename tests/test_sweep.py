@@ -283,8 +283,8 @@ def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path)
 
 
 def test_external_scheduler_and_two_workers(tmp_path):
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    worker = [sys.executable, "-m", "distributed.cli.dask_worker"]
+    cli = Path(sys.executable).with_name("dask")              # the `dask` command of this environment
+    dask, worker = [str(cli), "scheduler"], [str(cli), "worker"]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     info = tmp_path / "scheduler.json"
     procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",

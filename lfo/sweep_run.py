@@ -109,8 +109,7 @@ def _client(workers: int | None, scheduler: str | None, say):
         raise UserError(f"--workers {count} is not allowed; use N >= 1")
     for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(name, "1")                     # one core per worker process
-    dashboard = ":0" if importlib.util.find_spec("bokeh") is not None else None
-    cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, dashboard_address=dashboard,
+    cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     client = Client(cluster)
     say(f"LocalCluster: {count} single-threaded worker processes")
@@ -129,10 +128,7 @@ def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> int
     client, cluster = _client(workers, scheduler, say)
     from distributed import as_completed
 
-    try:
-        link = client.dashboard_link if cluster is None or cluster.dashboard_server_address else None
-    except (AttributeError, KeyError):
-        link = None
+    link = client.dashboard_link if importlib.util.find_spec("bokeh") is not None else None
     say(f"dashboard: {link}" if link else "dashboard: none (install bokeh>=3.1 for the dask dashboard)")
     failed = 0
     try:

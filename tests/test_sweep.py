@@ -72,6 +72,25 @@ def test_grid_times_points_less_excluded():
     assert scene.S_d == pytest.approx(100.0, rel=1e-12) and scene.run.seed == 1
 
 
+def test_the_papers_grid_is_expressible():
+    """The paper's simulations: d = 1 mm with F = 8, 12, 16; F = 8 with d = 0.5, 1, 2.5 mm in a column
+    L = 10d, 5d, 2d wide (5 mm each); a0 = 1 to 4 mm; S_d = 100 to 500 (f0 from S_d at each a0)."""
+    points = [{"grains.diameter": 1e-3, "grains.layers": F} for F in (8, 12, 16)]
+    points += [{"grains.diameter": d, "grains.layers": 8, "container.width_x": w * d, "container.width_y": w * d}
+               for d, w in ((0.5e-3, 10), (2.5e-3, 2))]
+    sweep = sweep_from_dict({"point": points, "grid": {"driving.amplitude": [1e-3, 2e-3, 4e-3],
+                                                       "driving.S_d": [100.0, 200.0, 300.0, 500.0]},
+                             "routes": {"particles": {"duration": 60.0}}})
+    tasks = sweep.tasks()
+    assert len(tasks) == 5 * 3 * 4
+    for task in tasks:
+        scene = task.scene()
+        assert scene.S_d == pytest.approx(task.changes["driving.S_d"], rel=1e-12)
+        assert scene.driving.amplitude == task.changes["driving.amplitude"]
+        assert scene.width == pytest.approx(5e-3, rel=1e-12)
+        assert scene.layers == pytest.approx(task.changes["grains.layers"], rel=0.02)
+
+
 @pytest.mark.parametrize("raw, words", [
     ({"grid": {"grains.layers": 4}, "routes": {"eigen": {}}}, "grid.grains.layers"),
     ({"routes": {"particle": {}}}, "unknown route 'particle'"),
@@ -154,6 +173,11 @@ def test_fits_recover_exact_laws_and_match_an_independent_weighted_fit(tmp_path)
     assert fits["tau_over_tau_d"]["mean"] == pytest.approx(50.0) and fits["tau_over_tau_d"]["std"] == 0.0
     assert fits["decay_in_B"]["i_lfo_tilde"]["rate"] == pytest.approx(0.7, abs=1e-12)
     assert fits["decay_in_B"]["v_t2_tilde"]["rate"] == pytest.approx(0.2, abs=1e-12)   # unweighted: no errors
+    assert main(["sweep", "--report", str(tmp_path)]) == 0
+    written = json.loads((tmp_path / "report.json").read_text())
+    assert written["failed"] == 1
+    assert written["routes"]["particles"]["f_tilde_vs_B"]["exponent"] == pytest.approx(0.4, abs=1e-12)
+    assert "| f̃ ∝ B^β: β | 0.400 ± " in (tmp_path / "report.md").read_text()
     # noisy data: slope and its error against numpy's weighted polyfit (an independent implementation)
     x = np.linspace(0, 1, 12)
     sigma = 0.05 + 0.1 * x

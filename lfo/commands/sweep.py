@@ -74,7 +74,7 @@ def _dry_run(tasks) -> None:
     print(f"{len(unique)} tasks" + (f" ({len(tasks) - len(unique)} duplicates merged)" if len(unique) < len(tasks) else ""))
     print(f"{'point':>5}  {'route':<15}{'seed':>5}{'Gamma':>8}{'S_d':>8}{'B':>7}{'N':>7}{'F':>7}"
           f"{'CPU s':>9}  keys")
-    total, unknown = 0.0, 0
+    total = 0.0
     for task in unique:
         keys = " ".join(f"{k}={v}" for k, v in task.changes.items())
         seed = "" if task.seed is None else task.seed
@@ -84,12 +84,10 @@ def _dry_run(tasks) -> None:
             print(f"{task.point:5d}  {task.route:<15}{seed!s:>5}  invalid: {exc}  [{keys}]")
             continue
         cost = cpu_seconds(task, scene)
-        total += cost or 0.0
-        unknown += cost is None
+        total += cost
         print(f"{task.point:5d}  {task.route:<15}{seed!s:>5}{scene.Gamma:8.2f}{scene.S_d:8.1f}{scene.B:7.2f}"
-              f"{scene.n_particles:7d}{scene.layers:7.2f}{'?' if cost is None else f'{cost:.0f}':>9}  {keys}")
-    print(f"estimated CPU time {total:.0f} s ({total / 3600:.2f} CPU-h)"
-          + (f" plus {unknown} tasks without an estimate" if unknown else "") + f"; {BASIS}")
+              f"{scene.n_particles:7d}{scene.layers:7.2f}{cost:9.1f}  {keys}")
+    print(f"estimated CPU time {total:.0f} s ({total / 3600:.2f} CPU-h); {BASIS}")
 
 
 def _report(out: Path) -> int:

@@ -47,6 +47,7 @@ with the scene's one-line message, the others run.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -98,7 +99,7 @@ class Task:
     def duration(self) -> float | None:
         return self.options.get("duration")
 
-    @property
+    @functools.cached_property
     def name(self) -> str:
         """``ROUTE-<hash>``: for the particle route the stem of its run file (lfo.routes.run_file_name,
         a hash of the scene and the duration); for the others a hash of the scene and the route's

@@ -70,16 +70,14 @@ def run_sweep(tasks, out: str | Path, workers: int | None = None, scheduler: str
     tasks = unique_tasks(tasks)
     todo = [t for t in tasks if not _finished(out, t, retry_failed)]
     say(f"sweep: {len(tasks)} tasks, {len(tasks) - len(todo)} already finished in {out}, {len(todo)} to run")
-    failed = 0
-    if todo:
-        try:
-            failed = _submit_all(todo, out, workers, scheduler, progress, say)
-        finally:
-            rows = rebuild(out, tasks)
-    rows = rebuild(out, tasks)
-    failed_total = sum(r["status"] == "failed" for r in rows)
-    return SweepOutcome(tasks=len(tasks), skipped=len(tasks) - len(todo), ran=len(todo), failed=failed_total,
-                        rows=rows, seconds=time.perf_counter() - start)
+    try:
+        if todo:
+            _submit_all(todo, out, workers, scheduler, progress, say)
+    finally:
+        rows = rebuild(out, tasks)                          # also after Ctrl-C: what has finished
+    return SweepOutcome(tasks=len(tasks), skipped=len(tasks) - len(todo), ran=len(todo),
+                        failed=sum(r["status"] == "failed" for r in rows), rows=rows,
+                        seconds=time.perf_counter() - start)
 
 
 def _finished(out: Path, task, retry_failed: bool) -> bool:
@@ -124,7 +122,7 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> int:
+def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> None:
     client, cluster = _client(workers, scheduler, say)
     from distributed import as_completed
 
@@ -139,6 +137,8 @@ def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> int
         bar = tqdm(total=len(todo), unit="task", desc="sweep", disable=not progress, file=sys.stderr)
         for future in as_completed([f for f, _ in by_key.values()]):
             task = by_key[future.key][1]
+            if future.status == "cancelled":                 # the cluster is shutting down
+                continue
             if future.status == "finished":
                 failed += future.result()["status"] == "failed"
             else:
@@ -153,7 +153,6 @@ def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> int
         client.close()
         if cluster is not None:
             cluster.close()
-    return failed
 
 
 def final_line(outcome: SweepOutcome, out: Path) -> str:

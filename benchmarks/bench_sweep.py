@@ -8,8 +8,10 @@ into a fresh store with ``lfo.sweep_run.run_sweep`` (cluster start-up included).
 
 - wall time with 1 and 2 workers (median of the repeats) and the speed-up;
 - the tasks' own CPU seconds (the engine's, from the run files);
-- overhead per task with 1 worker: (wall − Σ task CPU seconds) / tasks — the cluster's start, the
-  workers' imports and numba cache loads, the analysis of each run, and dask's scheduling;
+- overhead per task: in wall time, (wall − Σ engine CPU / workers) / tasks, which a loaded machine
+  inflates; in CPU time, (CPU of the driver and the worker processes − Σ engine CPU) / tasks, which
+  it does not — the cluster's start, the workers' imports and numba cache loads, the analysis of
+  each run and dask's scheduling;
 - dask's scheduling round trip per task: 200 no-op tasks through the same submit / as_completed
   path on a running 1-worker cluster.
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import tempfile
 import time
@@ -48,15 +51,21 @@ def scheduling_round_trip(count: int = 200) -> float:
         return (time.perf_counter() - start) / count
 
 
-def one_sweep(tasks, workers: int) -> tuple[float, float]:
-    """(wall seconds, Σ task CPU seconds) of the tasks on a fresh store with ``workers`` workers."""
+def _cpu_total() -> float:
+    """CPU seconds of this process and of its reaped children (the LocalCluster's worker processes)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def one_sweep(tasks, workers: int) -> tuple[float, float, float]:
+    """(wall s, Σ task CPU s, CPU s of driver and workers together) of the tasks on a fresh store."""
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as folder:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _cpu_total()
         outcome = run_sweep(tasks, Path(folder), workers=workers, progress=False, say=lambda *_: None)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, _cpu_total() - cpu
         if not outcome.complete:
             raise SystemExit(f"sweep incomplete: {outcome.failed} failed")
-        return wall, sum(r["cpu_seconds"] for r in outcome.rows)
+        return wall, sum(r["cpu_seconds"] for r in outcome.rows), cpu
 
 
 def main() -> None:
@@ -74,13 +83,14 @@ def main() -> None:
     results = {}
     for workers in (1, 2):
         runs = [one_sweep(tasks, workers) for _ in range(args.repeat)]
-        results[workers] = (statistics.median(w for w, _ in runs), statistics.median(c for _, c in runs))
-        print(f"{workers} worker(s): wall {results[workers][0]:.1f} s, tasks' CPU {results[workers][1]:.1f} s "
-              f"(load now {os.getloadavg()[0]:.2f})")
-    wall1, cpu1 = results[1]
-    print(f"speed-up 2 workers / 1 worker: {wall1 / results[2][0]:.2f}")
-    print(f"overhead per task, 1 worker: {(wall1 - cpu1) / args.tasks:.2f} s "
-          "(cluster start, imports, analysis, scheduling)")
+        results[workers] = tuple(statistics.median(r[k] for r in runs) for k in range(3))
+        wall, engine, cpu = results[workers]
+        print(f"{workers} worker(s): wall {wall:.1f} s, the engine's CPU {engine:.1f} s, CPU of driver and "
+              f"workers {cpu:.1f} s (load now {os.getloadavg()[0]:.2f})")
+        print(f"  overhead per task: wall {(wall - engine / workers) / args.tasks:.2f} s, "
+              f"CPU {(cpu - engine) / args.tasks:.2f} s (cluster start, imports, numba cache loads, analysis, "
+              "scheduling)")
+    print(f"speed-up 2 workers / 1 worker: {results[1][0] / results[2][0]:.2f}")
     print(f"dask scheduling round trip per task: {1e3 * scheduling_round_trip():.2f} ms")
     print(f"load average after {os.getloadavg()[0]:.2f} (1 min)")
 

@@ -315,10 +315,13 @@ def test_external_scheduler_and_two_workers(tmp_path):
                                       "--scheduler-file", str(info)], env=env,
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
-        deadline = time.time() + 60
-        while not info.exists() and time.time() < deadline:
-            time.sleep(0.1)
-        address = json.loads(info.read_text())["address"]
+        deadline, address = time.time() + 60, None
+        while address is None and time.time() < deadline:
+            try:
+                address = json.loads(info.read_text())["address"]
+            except (FileNotFoundError, json.JSONDecodeError):     # not written yet, or half written
+                time.sleep(0.1)
+        assert address, "dask scheduler did not start"
         for _ in range(2):
             procs.append(subprocess.Popen(worker + ["--scheduler-file", str(info), "--nthreads", "1", "--host",
                                                     "127.0.0.1", "--no-dashboard"], env=env,

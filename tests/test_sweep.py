@@ -278,7 +278,7 @@ def test_killed_worker_is_retried_and_every_task_appears_once(tmp_path):
 
 
 def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path):
-    path = write_sweep(tmp_path / "s.toml", grid={"driving.S_d": [150.0, 200.0, 250.0, 300.0, 350.0, 400.0]},
+    path = write_sweep(tmp_path / "s.toml", grid={"driving.S_d": [150.0, 200.0, 250.0, 300.0, 350.0, 400.0, 450.0, 500.0]},
                        duration=3.0, base={"container.height": 0.05, "grains.layers": 6, "run.transient": 0.5})
     out = tmp_path / "store"
     argv = LFO + ["sweep", str(path), "--out", str(out), "--workers", "2", "--quiet"]
@@ -291,7 +291,7 @@ def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path)
     _, err = driver.communicate(timeout=120)
     assert driver.returncode == 130, err
     finished = row_files(out)
-    assert 1 <= len(finished) < 6, "interrupt came too late to test resuming"
+    assert 1 <= len(finished) < 8, "interrupt came too late to test resuming"
     before = {json.loads((out / "rows" / name).read_text())["name"]: json.loads((out / "rows" / name).read_text())
               for name in finished}
     runs = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.h5")}
@@ -299,7 +299,7 @@ def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path)
     assert again.returncode == 0, again.stderr
     assert f"{len(finished)} already finished" in again.stdout
     after = {r["name"]: r for r in read_table(out)}
-    assert len(after) == 6
+    assert len(after) == 8
     for name, row in before.items():
         assert after[name]["cpu_seconds"] == row["cpu_seconds"]
     assert {n: t for n, t in row_files(out).items() if n in finished} == finished

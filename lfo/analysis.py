@@ -295,7 +295,7 @@ def _too_short_reason(fit, lengths, fs, f0, nperseg, segment_s, transient) -> st
             f"than two frequency bins ({2 * fs / nperseg:.3g} Hz) of the {nperseg / fs:.3g} s Welch segments "
             f"that {sum(lengths) / fs:.3g} s of signal allow; {what}: {2 * MIN_BLOCKS} segments of "
             f"{segment / fs:.3g} s, whose {fs / segment:.3g} Hz bins resolve it{each}; the errors then fall "
-            "as 1/sqrt(duration), benchmarks/results/particles_error_vs_runtime.md)")
+            "as 1/sqrt(duration), studies/results/particles_error_vs_runtime.md)")
 
 
 # ------------------------------------------------------------------ blocks and jackknife

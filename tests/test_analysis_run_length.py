@@ -10,7 +10,7 @@ from lfo.analysis import analyze, block_layout, minimum_record
 from lfo.scene import Scene
 
 FS, F0 = 500.0, 55.7
-# the default scene's LFO (benchmarks/results/particles_error_vs_runtime.md): 11.8 Hz, tau = 0.265 s
+# the default scene's LFO (studies/results/particles_error_vs_runtime.md): 11.8 Hz, tau = 0.265 s
 TAU = 0.265
 ETA = 2 / TAU                                  # FWHM eta / 2 pi = 1.20 Hz
 F_PEAK = 11.8

@@ -2,7 +2,11 @@
 
 :class:`ContinuumModel` holds every modelling choice of PHYSICS.md §4 that is not a scene
 value; the scene (:class:`lfo.scene.Scene`) gives the grains, the container and the drive.
-``ContinuumModel()`` is the documented default; change one option with
+``ContinuumModel()`` is the library's reference point (constant e, small-amplitude plate flux); the
+named constructors give the validated models: :meth:`ContinuumModel.main_job` (the scene's contact
+laws as ε_eff(T), the finite-speed plate input), :meth:`ContinuumModel.full` (plus contact friction
+and the TC model) and :meth:`ContinuumModel.from_scene`, the model a scene's ``[continuum]`` table
+describes — the one every command uses. Change one option with
 ``dataclasses.replace(model, bottom="thermal")`` or ``ContinuumModel(bottom="thermal")``.
 A value that is not allowed raises :class:`lfo.errors.SceneError` naming the option.
 
@@ -92,6 +96,7 @@ The top is always a reflecting adiabatic wall at the container height (u = 0, q 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from lfo.errors import SceneError
@@ -163,6 +168,46 @@ class ContinuumModel:
                 raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed; use > 0")
         if self.thermal_prefactor <= 0.0:
             raise SceneError(f"model.thermal_prefactor = {self.thermal_prefactor!r} is not allowed; use > 0")
+
+    @classmethod
+    def main_job(cls) -> ContinuumModel:
+        """The scene's own contact laws averaged over impact speeds (ε_eff(T)) and the plate's energy
+        input at finite plate speed (``bottom = "kinetic"``), plate at rest: z_CM within 10 % of the
+        particles for F = 8, 12, 16 (benchmarks/results/continuum_ingredients.md)."""
+        return cls(inelasticity="effective", bottom="kinetic")
+
+    @classmethod
+    def full(cls) -> ContinuumModel:
+        """:meth:`main_job` with the scene's tangential friction and TC model in the energy sinks; its
+        fixed-plate steady state needs the plug grid (``hydro.grid.plug_grid(scene, 3000)``)."""
+        return dataclasses.replace(cls.main_job(), contact_friction=True, tc_model=True)
+
+    @classmethod
+    def from_scene(cls, scene, wall_friction: float | None = None) -> ContinuumModel:
+        """The model of ``scene.continuum`` (:class:`lfo.scene.Continuum`), the one function that reads it.
+
+        closures "effective": :meth:`main_job`'s ε_eff(T); "constant": the scene laws' nominal e.
+        ``contact_friction``, ``tc_model`` as the table says; a numeric ``wall_friction`` is the
+        kinetic-form μ_w. ``plate = "moving"``: the time-resolved plate
+        (:func:`hydro.plate_frame.plate_frame_model`: plate frame, inelastic plate, upwind advection);
+        "fixed": the finite-speed plate input at rest, with the table's ``advection``.
+        ``wall_friction`` (μ_w) replaces the table's value; it is required when the table says
+        "measured" (the caller calibrates it on the named particle run, :mod:`lfo.continuum`).
+        """
+        c = scene.continuum
+        mu = c.wall_friction if wall_friction is None else wall_friction
+        if mu == "measured":
+            raise SceneError("continuum.wall_friction = 'measured' needs its calibration on a particle run "
+                             "(continuum.calibration_run, lfo.continuum.scene_continuum); or give a number mu_w >= 0")
+        model = cls(inelasticity=c.closures, contact_friction=c.contact_friction, tc_model=c.tc_model,
+                    bottom="kinetic", advection=c.advection)
+        if mu > 0.0:
+            model = dataclasses.replace(model, wall_friction=float(mu), friction_form="kinetic")
+        if c.plate == "moving":
+            from hydro.plate_frame import plate_frame_model
+
+            model = plate_frame_model(model)
+        return model
 
     def grain_restitution(self, scene) -> float:
         """The effective constant e for ``scene`` (the option, or the scene law's nominal value)."""

@@ -162,6 +162,31 @@ RUN_SPECS = {
     "initial_temperature": FieldSpec(float, "J", low=0.0,
                                      doc="> 0 starts from a random gas instead of a packed bed"),
 }
+#: The default side-wall friction of the continuum (kinetic form, moving plate): the μ_w under which the
+#: plate-frame continuum's period-mean wall friction rate equals the side walls' momentum removal
+#: γ_walls measured in a 60 s particle run of the default scene (particles.force_response), F = 12;
+#: 0.050 / 0.0528 / 0.059 at F = 8 / 12 / 16 (benchmarks/results/plate_frame_lfo_full.md). It is
+#: calibrated on γ_walls only, never on f_LFO or τ.
+DEFAULT_WALL_FRICTION = 0.0528
+CONTINUUM_SPECS = {
+    "closures": FieldSpec(str, choices=("effective", "constant"),
+                          doc='"effective": the contact laws averaged over impact speeds, e(T); "constant": nominal e'),
+    "plate": FieldSpec(str, choices=("moving", "fixed"),
+                       doc='"moving": plate frame, Floquet LFO; "fixed": plate at rest, finite-speed energy input'),
+    "contact_friction": FieldSpec(bool, doc="Walton friction of the contacts in the energy sinks (closures effective)"),
+    "tc_model": FieldSpec(bool, doc="the contacts' TC model in the energy sinks (closures effective)"),
+    "wall_friction": FieldSpec(float, low=0.0, doc='side-wall Coulomb mu_w (kinetic form), or "measured" (calibration_run)'),
+    "calibration_run": FieldSpec(str, doc='particle run file (.h5) on which "measured" calibrates mu_w to its gamma_walls'),
+    "advection": FieldSpec(str, choices=("central", "upwind"), doc="fixed plate: advection scheme (moving plate: upwind)"),
+    "plug_grid": FieldSpec(int, low=0, doc="fixed plate: cells of the plug grid of the steady state; 0: 800 stretched"),
+    "cells": FieldSpec(int, low=20, doc="moving plate and hydro run: cells on the cut column"),
+    "column_height": _positive("m", "moving plate and hydro run: the column is cut here (near vacuum above)"),
+    "steps_per_period": FieldSpec(int, low=8, doc="moving plate: theta = 1 steps per drive period"),
+    "noise_amplitude": FieldSpec(float, low=0.0, low_open=True, high=1.0,
+                                 doc="noise runs: factor on the fluctuation-dissipation noise (1 = physical)"),
+    "heat_noise": FieldSpec(bool, doc="noise runs: include the stochastic heat flux"),
+    "noise_min_grains": _positive("", "noise runs: cells with fewer grains get no noise"),
+}
 RESTITUTION_KEYS = {"constant": ("r0",), "power": ("r_bar", "v_bar", "exponent", "r_min")}
 
 
@@ -259,6 +284,34 @@ class Run:
 
 
 @dataclass(frozen=True)
+class Continuum:
+    """The continuum model of the scene (CONTINUUM_SPECS; built by hydro.model.ContinuumModel.from_scene).
+
+    The default is the model that agrees best with the particles today (docs/continuum_vs_particles.md):
+    the moving plate with the full closures (ε_eff(T), contact friction, TC) and side walls at rest in
+    the lab with μ_w = DEFAULT_WALL_FRICTION. The noise settings: at the fluctuation-dissipation
+    amplitude the time-resolved noise runs lose positivity in the first step (the dilute gas at the
+    plate); at 0.005 of it they are the linear response, whose f_LFO and τ do not depend on the
+    amplitude (I_LFO, V_T^2 and std z_CM do, and are then not physical).
+    """
+
+    closures: str = "effective"
+    plate: str = "moving"
+    contact_friction: bool = True
+    tc_model: bool = True
+    wall_friction: float | str = DEFAULT_WALL_FRICTION
+    calibration_run: str | None = None
+    advection: str = "central"
+    plug_grid: int = 3000
+    cells: int = 100
+    column_height: float = 0.04
+    steps_per_period: int = 64
+    noise_amplitude: float = 0.005
+    heat_noise: bool = False
+    noise_min_grains: float = 1.0
+
+
+@dataclass(frozen=True)
 class Scene:
     """A vibrated granular column (or a periodic validation box), in SI units."""
 
@@ -267,6 +320,7 @@ class Scene:
     driving: Driving = Driving()
     contacts: Contacts = Contacts()
     run: Run = Run()
+    continuum: Continuum = Continuum()
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -309,9 +363,10 @@ class Scene:
         """The nested dict of the scene's TOML form (None values left out)."""
         return _drop_none(dataclasses.asdict(self))
 
-    def to_toml(self) -> str:
-        """The scene as a commented TOML file that reads back to an equal scene."""
-        return _scene_to_toml(self)
+    def to_toml(self, continuum: bool = True) -> str:
+        """The scene as a commented TOML file that reads back to an equal scene (``continuum=False``:
+        without its [continuum] table, i.e. only what the particles see)."""
+        return _scene_to_toml(self, continuum)
 
     def with_values(self, changes: dict[str, Any]) -> Scene:
         """A validated copy with dotted keys replaced, e.g. ``{"grains.layers": 8}``.
@@ -494,7 +549,7 @@ def _read_contact(raw: Any, where: str, default: ContactLaw) -> ContactLaw:
 
 
 def _scene_from_dict(raw: dict) -> Scene:
-    sections = ("container", "grains", "driving", "contacts", "run")
+    sections = ("container", "grains", "driving", "contacts", "run", "continuum")
     raw = _check_keys(raw, "", sections)
     base = Scene()
 
@@ -525,9 +580,34 @@ def _scene_from_dict(raw: dict) -> Scene:
     contacts = Contacts(particle=particle, wall=wall)
 
     run = Run(**_read_fields(raw.get("run", {}), "run", RUN_SPECS, dataclasses.asdict(base.run)))
-    scene = Scene(container=container, grains=grains, driving=driving, contacts=contacts, run=run)
+    scene = Scene(container=container, grains=grains, driving=driving, contacts=contacts, run=run,
+                  continuum=_read_continuum(raw.get("continuum", {})))
     _check_consistency(scene)
     return scene
+
+
+def _read_continuum(raw: Any) -> Continuum:
+    raw = dict(_check_keys(raw, "continuum", CONTINUUM_SPECS))
+    measured = raw.get("wall_friction") == "measured"
+    if isinstance(raw.get("wall_friction"), str) and not measured:
+        raise SceneError(f"continuum.wall_friction = {_show(raw['wall_friction'])} is not allowed; "
+                         "allowed: a number mu_w >= 0 or \"measured\"")
+    if measured:
+        raw.pop("wall_friction")
+    values = _read_fields(raw, "continuum", CONTINUUM_SPECS, dataclasses.asdict(Continuum()))
+    if measured:
+        values["wall_friction"] = "measured"
+    c = Continuum(**values)
+    if c.closures == "constant":
+        for key in ("contact_friction", "tc_model"):
+            if getattr(c, key):
+                raise SceneError(f"continuum.{key} = true needs continuum.closures = \"effective\" "
+                                 "(the scene's own contact laws); allowed with \"constant\": false")
+    if (c.wall_friction == "measured") != (c.calibration_run is not None):
+        raise SceneError(f"continuum.wall_friction = {_show(c.wall_friction)} with calibration_run = "
+                         f"{_show(c.calibration_run)}; allowed: \"measured\" together with a calibration_run, "
+                         "or a number mu_w >= 0 without one")
+    return c
 
 
 def _check_consistency(scene: Scene) -> None:
@@ -613,7 +693,20 @@ def _contact_lines(title: str, law: ContactLaw) -> list[str]:
     return lines + _section_lines(title, values, CONTACT_SPECS)[1:]
 
 
-def _scene_to_toml(scene: Scene) -> str:
+def _continuum_lines(c: Continuum) -> list[str]:
+    lines = ["# The continuum model of lfo hydro, lfo eigen, lfo run, lfo compare (hydro.model.ContinuumModel.from_scene).",
+             "# Default: the model that agrees best with the particles (docs/continuum_vs_particles.md): moving",
+             "# plate, full closures, side walls at rest in the lab. The default wall_friction was calibrated on",
+             "# the particles' measured side-wall friction rate gamma_walls (particles.force_response) of a 60 s",
+             "# run of the default scene: 0.050 / 0.0528 / 0.059 at F = 8 / 12 / 16 with the moving plate, 0.017-",
+             "# 0.031 with a fixed one (docs/continuum_vs_particles.md); never on f_LFO or tau.",
+             "# wall_friction = \"measured\" with calibration_run = \"RUN.h5\" calibrates it on that run instead.",
+             "# Noise runs at noise_amplitude < 1 are the linear response: their f_LFO and tau are the model's,",
+             "# their I_LFO, V_T^2 and std z_CM scale with the amplitude and are not physical."]
+    return lines + _section_lines("continuum", _drop_none(dataclasses.asdict(c)), CONTINUUM_SPECS)
+
+
+def _scene_to_toml(scene: Scene, continuum: bool = True) -> str:
     raw = scene.to_dict()
     out = ["# granular-lfo scene (SI units). Missing keys take the built-in default;",
            "# contacts.wall keys fall back to contacts.particle.", ""]
@@ -624,4 +717,6 @@ def _scene_to_toml(scene: Scene) -> str:
     out += ["# particle-wall and particle-plate contacts"]
     out += _contact_lines("contacts.wall", scene.contacts.wall) + [""]
     out += _section_lines("run", raw["run"], RUN_SPECS)
+    if continuum:
+        out += [""] + _continuum_lines(scene.continuum)
     return "\n".join(out) + "\n"

@@ -111,9 +111,10 @@ def _read_run_file(path: Path, transient: float | None):
 
 
 def _physical(scene) -> dict:
-    """The scene without its [run] table (seed, duration, sampling)."""
+    """The scene without its [run] table (seed, duration, sampling) and its [continuum] model."""
     d = scene.to_dict()
     d.pop("run", None)
+    d.pop("continuum", None)
     return d
 
 

@@ -11,7 +11,9 @@ In the plate's mean frame (z = 0 at the plate's mean position), with bins of hei
   time-averaged velocity, keeps it. ``temperature_z`` and ``temperature_xy`` split the local
   T into its vertical and (mean) horizontal components, T = (T_z + 2 T_xy) / 3; their ratio
   shows how far the gas is from the isotropy the continuum assumes;
-- the density maximum's height and value, and z_CM of the averaged profile.
+- the density maximum's height (:mod:`lfo.density_maximum`: the centroid of the top decile, with
+  its standard error from BLOCKS contiguous blocks of snapshots) and value, and z_CM of the
+  averaged profile.
 
 A profile with its maximum well above the plate over a dilute region is the granular
 Leidenfrost state (paper, section III; PHYSICS.md §2).
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfo.density_maximum import block_error, density_maximum
 from lfo.errors import RunFileError
 from lfo.runfile import RunFile
 
@@ -31,6 +34,8 @@ from lfo.runfile import RunFile
 DEFAULT_BIN_DIAMETERS = 0.25
 #: phi_max / phi_gas above which the profile counts as a density inversion.
 INVERSION_RATIO = 2.0
+#: Contiguous blocks of snapshots for the density maximum's standard error.
+BLOCKS = 10
 
 
 @dataclass
@@ -48,10 +53,12 @@ class Profiles:
     plate_top: float      # a0, the plate's highest position (m)
     diameter: float       # d (m)
     mgd: float            # m g d (J), the unit of T in the summary
+    z_density_max_err: float | None = None   # m, standard error from blocks of snapshots
 
     @property
     def z_density_max(self) -> float:
-        return float(self.z[np.argmax(self.phi)])
+        """Height (m) of the density maximum: the top decile's centroid (lfo.density_maximum)."""
+        return density_maximum(self.z, self.phi).z
 
     @property
     def phi_max(self) -> float:
@@ -76,7 +83,7 @@ class Profiles:
 
     def summary(self) -> dict:
         i = int(np.argmax(self.phi))
-        return {"z_density_max": self.z_density_max, "phi_max": self.phi_max, "z_cm": self.z_cm,
+        return {"z_density_max": self.z_density_max, "z_density_max_err": self.z_density_max_err, "phi_max": self.phi_max, "z_cm": self.z_cm,
                 "phi_gas": self.phi_gas, "is_leidenfrost": self.is_leidenfrost,
                 "T_at_max_over_mgd": float(self.temperature[i] / self.mgd),
                 "anisotropy_at_max": float(self.temperature_z[i] / self.temperature_xy[i]),
@@ -106,11 +113,16 @@ def height_profiles(positions: np.ndarray, velocities: np.ndarray, scene,
         total = _fluctuation_sums(index, v, count) / count[:, None]
         local /= degrees[:, None]
     m = scene.mass
-    phi = count / k * (math.pi * d**3 / 6.0) / (scene.area * dz)
-    return Profiles(z=0.5 * (edges[:-1] + edges[1:]), phi=phi, temperature=m * local.mean(axis=1),
+    grain_phi = (math.pi * d**3 / 6.0) / (scene.area * dz)
+    phi = count / k * grain_phi
+    blocks = np.array_split(n_k.reshape(k, bins), min(BLOCKS, k))
+    block_phi = np.array([b.mean(axis=0) * grain_phi for b in blocks])
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    return Profiles(z=centres, phi=phi, temperature=m * local.mean(axis=1),
                     temperature_z=m * local[:, 2], temperature_xy=m * local[:, :2].mean(axis=1),
                     temperature_total=m * total.mean(axis=1), snapshots=k, transient_s=0.0,
-                    plate_top=scene.driving.amplitude, diameter=d, mgd=m * scene.driving.gravity * d)
+                    plate_top=scene.driving.amplitude, diameter=d, mgd=m * scene.driving.gravity * d,
+                    z_density_max_err=block_error(centres, block_phi))
 
 
 def _fluctuation_sums(group: np.ndarray, v: np.ndarray, count: np.ndarray) -> np.ndarray:

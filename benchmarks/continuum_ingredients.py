@@ -66,7 +66,7 @@ from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
 from lfo.errors import SolverError
-from lfo.routes import full_model, main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -98,7 +98,7 @@ def ingredients(scene) -> list[tuple[str, ContinuumModel, bool]]:
 
 def sensitivities(scene) -> list[tuple[str, ContinuumModel]]:
     """(label, model): one option changed from eps_eff + kinetic plate."""
-    plate = main_job_model()
+    plate = ContinuumModel.main_job()
     return [(f"eps_eff + kinetic plate, {what}", dataclasses.replace(plate, **change)) for what, change in (
         ("mu_term off", {"mu_term": False}), ("mu_form mfix", {"mu_form": "mfix"}),
         ("chi Carnahan-Starling", {"chi_form": "carnahan-starling"}), ("no side-wall loss", {"side_walls": False}))]
@@ -132,7 +132,7 @@ def thermal_check(scene, tc_row: dict) -> ContinuumModel | None:
     if "T_plate_J" not in tc_row:
         return None
     prefactor = tc_row["T_plate_J"] / (scene.mass * (scene.driving.amplitude * scene.omega0) ** 2)
-    return dataclasses.replace(full_model(), bottom="thermal", thermal_prefactor=prefactor)
+    return dataclasses.replace(ContinuumModel.full(), bottom="thermal", thermal_prefactor=prefactor)
 
 
 def calibrated_plate_row(scene, tc_row: dict, target: float, grid, tolerance: float = 2e-3) -> dict | None:
@@ -142,7 +142,7 @@ def calibrated_plate_row(scene, tc_row: dict, target: float, grid, tolerance: fl
         return None
 
     def model(c):
-        return dataclasses.replace(full_model(), plate_contact_factor=c)
+        return dataclasses.replace(ContinuumModel.full(), plate_contact_factor=c)
 
     points = [(0.0, math.log(tc_row["plate_flux_W_m2"] / target))]
     log_c = math.log(target / tc_row["plate_flux_W_m2"])          # the flux is nearly ∝ c
@@ -252,7 +252,7 @@ def table(rows: dict) -> str:
 
 def sink_section(args, grid) -> str:
     """The sink table: each particle run's profile and the continuum's own "+ TC model" state (same F)."""
-    model = full_model()
+    model = ContinuumModel.full()
     base = Scene.default()
     entries = []
     for path in args.particle_runs:

@@ -24,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-from lfo.routes import full_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
 
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "gas_damping_sensitivity.md"))
     args = parser.parse_args(argv)
     scene = Scene.default().with_values({"grains.layers": args.layers})
-    base = dataclasses.replace(full_model(), wall_friction=args.mu_w, friction_form="kinetic")
+    base = dataclasses.replace(ContinuumModel.full(), wall_friction=args.mu_w, friction_form="kinetic")
     command = "OMP_NUM_THREADS=1 python benchmarks/gas_damping_sensitivity.py " + " ".join(
         argv if argv is not None else sys.argv[1:])
     lines = ["# Which transport damps the continuum's LFO (plate frame, full closures, walls)\n",

@@ -46,7 +46,8 @@ from hydro.model import ContinuumModel  # noqa: E402
 from hydro.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
 from hydro.run_column import continuum_scene  # noqa: E402
-from lfo.routes import NOISE_RUN, main_job_model, noise_run_grid  # noqa: E402
+from lfo.routes import NOISE_RUN, noise_run_grid  # noqa: E402
+from hydro.model import ContinuumModel  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 from linear_stability.modes import continuum_modes  # noqa: E402
 
@@ -190,7 +191,7 @@ def main():
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"python {platform.python_version()}; load avg {os.getloadavg()[0]:.1f}")
     print("command: " + " ".join(["OMP_NUM_THREADS=1", sys.executable] + sys.argv))
-    base, model = Scene.default(), main_job_model()
+    base, model = Scene.default(), ContinuumModel.main_job()
     height, coarse = noise_run_grid(base, steady(base, model).z_cm)
     scene = continuum_scene(base, height)
     cells = sorted(coarse * r for r in args.refine)

@@ -54,7 +54,7 @@ from hydro.steady import steady
 from hydro.wall_friction import calibrated_wall_friction
 from lfo.commands.common import wall_friction_choice
 from lfo.errors import SolverError
-from lfo.routes import full_model, main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.floquet import CONVERGED_RESIDUAL, floquet_modes, ring_down
 from linear_stability.mode_forces import floquet_response
@@ -98,7 +98,7 @@ def _cached(path: Path, op, period_map, y0, ramp, progress):
 def closures(label: str, wall_friction: float = 0.0):
     """The continuum closures of ``--model``: "main" (the main job's) or "full" (+ contact friction, TC),
     with kinetic-form side-wall friction μ_w = ``wall_friction``."""
-    model = main_job_model() if label == "main" else full_model()
+    model = ContinuumModel.main_job() if label == "main" else ContinuumModel.full()
     return dataclasses.replace(model, wall_friction=wall_friction, friction_form="kinetic") if wall_friction else model
 
 

@@ -1,6 +1,6 @@
 """How much of the continuum's LFO frequency comes from the plate's energy input responding to the gas?
 
-Issue 9 diagnostic. The LFO mode of the main-job continuum (lfo.routes.main_job_model) is
+Issue 9 diagnostic. The LFO mode of the main-job continuum (hydro.model.ContinuumModel.main_job) is
 recomputed with the linearised plate input δq0 = (∂q0/∂y) δy changed in the energy row of
 the first cell, dE0/dt ∋ q0/Δz0: frozen (δq0 = 0), only its density part or only its energy
 part frozen, or its density part multiplied by k. ∂q0/∂y is a central difference of the
@@ -19,7 +19,7 @@ import sys
 import numpy as np
 
 from hydro.steady import steady
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -63,7 +63,7 @@ def main(argv=None) -> int:
     parser.add_argument("--layers", type=int, nargs="+", default=[8, 12, 16])
     args = parser.parse_args(argv)
     print(f"command: python {' '.join(sys.argv)}")
-    model = main_job_model()
+    model = ContinuumModel.main_job()
     for layers in args.layers:
         scene = Scene.default().with_values({"grains.layers": layers})
         state = steady(scene, model)

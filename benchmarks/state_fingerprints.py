@@ -28,7 +28,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from benchmarks.bench_particles import box_scene, engine_for  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import steady  # noqa: E402
-from lfo.routes import main_job_model  # noqa: E402
+from hydro.model import ContinuumModel  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 
 PARTICLE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")
@@ -64,7 +64,7 @@ def main(argv=None) -> int:
           f"{particle_fingerprint(box_scene(4000, 0.50), args.events)}", flush=True)
     print(f"particles default column after {args.events} events: "
           f"{particle_fingerprint(default, args.events)}", flush=True)
-    print(f"steady default scene, main-job model: {steady_fingerprint(default, main_job_model())}")
+    print(f"steady default scene, main-job model: {steady_fingerprint(default, ContinuumModel.main_job())}")
     print(f"steady default scene, constant-e model: {steady_fingerprint(default, ContinuumModel())}")
     return 0
 

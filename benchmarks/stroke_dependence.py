@@ -33,7 +33,8 @@ from pathlib import Path
 from hydro.grid import PLUG_FINE_CELLS, plug_grid
 from lfo.compare import compare
 from lfo.errors import UserError
-from lfo.routes import full_model, main_job_model, particle_run
+from lfo.routes import particle_run
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from particles.force_response import run_force_response
 
@@ -57,8 +58,8 @@ ROUTES = ("particles", "main", "full", "full + walls")
 def measure(scene: Scene, workdir: Path, duration: float) -> dict:
     """Particle and continuum values of ``scene`` (lfo.compare rows), keyed by route and row."""
     run, _ = particle_run(scene, workdir, duration)
-    main = main_job_model()
-    full = full_model()
+    main = ContinuumModel.main_job()
+    full = ContinuumModel.full()
     plug = plug_grid(scene, PLUG_FINE_CELLS)
     forces = run_force_response(run)
     out = {"particle_errors": {"wall_friction_rate": forces.walls.rate_err,

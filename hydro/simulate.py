@@ -135,13 +135,16 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
              vacuum_grains: float = DEFAULT_VACUUM_GRAINS, heat_noise: bool = True,
              column_height: float = 0.0, stretch: float = GRID_STRETCH, ramp_periods: float = 0.0,
              resume: bool = False, overwrite: bool = False, progress: bool = True,
-             max_wall_time: float | None = None, initial: np.ndarray | None = None) -> Path:
+             max_wall_time: float | None = None, initial: np.ndarray | None = None,
+             transient: float | None = None) -> Path:
     """Integrate the continuum of ``scene`` to ``duration`` s (default scene.run.duration); write ``out``.
 
     ``noise=True`` selects fluctuating hydrodynamics (and the fixed-step method).
     ``resume=True`` continues the interrupted run ``out`` (scene, model and settings from the
     file; ``duration`` may extend it). ``initial``: a state vector to start from instead of
-    :func:`~hydro.dynamics_initial.initial_state`. Returns the finished run file's path.
+    :func:`~hydro.dynamics_initial.initial_state`. ``transient`` (s): the run's start-up transient, stored
+    as the provenance attribute ``transient_s`` that the analysis cuts instead of the scene's
+    run.transient (lfo.signal_io). Returns the finished run file's path.
     """
     started = time.perf_counter()
     if resume:
@@ -174,7 +177,8 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
         writer = RunFileWriter.create(out, scene, route="hydro", fs=scene.run.sample_rate, overwrite=overwrite,
                                       attrs={"model": json.dumps(dataclasses.asdict(model)),
                                              "settings": json.dumps(dataclasses.asdict(settings)),
-                                             "initial_state": description})
+                                             "initial_state": description,
+                                             **({} if transient is None else {"transient_s": float(transient)})})
         writer.set_stats({"z_cells": op.grid.centres, "z_faces": op.grid.faces,
                           "initial_mass_drift": op.mass(y) / op.mass_per_area - 1.0})
     if not duration > 0.0:

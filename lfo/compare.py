@@ -9,8 +9,8 @@ pipeline (lfo.analysis). The continuum side is the steady state of a
 and the linear response to the fluctuating-hydrodynamics noise (linear_stability.modes).
 
 Each row carries the relative difference (continuum − particles) / particles and, for the
-three quantities issue 9 sets targets for, the target: z_CM within 10 %, f_LFO within
-15 %, τ within 30 %.
+three quantities with agreement targets, the target: z_CM within 10 %, f_LFO within
+10 %, τ within 30 % (lfo run marks the same).
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from lfo.errors import AnalysisError, RunFileError
 from lfo.result import LFOResult
 from lfo.runfile import RunFile
 
-#: Issue 9's agreement targets: |continuum / particles − 1| at most this.
-TARGETS = {"z_cm": 0.10, "f_lfo": 0.15, "tau": 0.30}
+#: The agreement targets of the continuum with the particles: |continuum / particles − 1| at most this.
+TARGETS = {"z_cm": 0.10, "f_lfo": 0.10, "tau": 0.30}
 
 
 @dataclass(frozen=True)
@@ -76,9 +76,20 @@ class Comparison:
         return next(r for r in self.rows if r.key == key)
 
     def to_dict(self) -> dict:
-        return {"run_file": str(self.run_path), "rows": {r.key: r.to_dict() for r in self.rows},
-                "particle_lfo": None if self.particle_lfo is None else self.particle_lfo.to_dict(), "continuum_lfo": self.continuum_lfo.to_dict(),
-                "notes": self.notes}
+        """JSON form: each route's common LFO record (lfo.result.lfo_record) under "particles" / "continuum"
+        "lfo", the rows and notes under "compare"."""
+        from lfo.result import lfo_record
+
+        return {"particles": {"lfo": lfo_record(self.particle_lfo, _row_si(self.row("z_cm").particles))},
+                "continuum": {"lfo": lfo_record(self.continuum_lfo, _row_si(self.row("z_cm").continuum)),
+                              "moving_plate": self.predicted_spectrum is None and self.plate_frame is not None},
+                "compare": {"run_file": str(self.run_path), "rows": {r.key: r.to_dict() for r in self.rows},
+                            "particle_lfo": None if self.particle_lfo is None else self.particle_lfo.to_dict(),
+                            "continuum_lfo": self.continuum_lfo.to_dict(), "notes": self.notes}}
+
+
+def _row_si(mm: float | None) -> float | None:
+    return None if mm is None else 1e-3 * mm
 
 
 def describe_model(model) -> str:
@@ -92,10 +103,14 @@ def describe_model(model) -> str:
 
 
 def compare(run_path: str | Path, model=None, cells: int | None = None, grid=None,
-            plate_frame: str | None = None, measured_walls: bool = False) -> Comparison:
+            plate_frame: str | None = None, measured_walls: bool = False, scene=None) -> Comparison:
     """Compare the particle run ``run_path`` (with snapshots) with the continuum of its scene.
 
-    ``model`` defaults to :func:`lfo.routes.main_job_model`; ``cells`` to hydro.steady's default,
+    ``scene``: the run's scene with the [continuum] table to use (default: the run's own). Without a
+    ``model``, a moving plate in that table gives the moving plate's comparison
+    (:func:`moving_plate_comparison`: its rows are the Floquet LFO's and the periodic state's).
+
+    ``model`` (fixed plate) defaults to :meth:`hydro.model.ContinuumModel.main_job`; ``cells`` to hydro.steady's default,
     ``grid`` (a :class:`hydro.grid.Grid`, e.g. ``Grid.plug`` for the frictional models) overrides it.
     ``measured_walls``: ``model`` with the kinetic-form side-wall friction μ_w of
     :func:`measured_wall_friction`, calibrated on this run's walls and the continuum's own steady state.
@@ -109,7 +124,7 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     from hydro.fv_operator import FVOperator
     from hydro.steady import DEFAULT_CELLS, steady
     from lfo.analysis import analyze_with_curves
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
     from lfo.signal_io import mean_height_above_plate, read_acquisitions
     from linear_stability.mode_forces import plate_response
     from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
@@ -118,10 +133,9 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     from particles.profiles import run_profiles
 
     run_path = Path(run_path)
-    model = main_job_model() if model is None else model
+    model = ContinuumModel.main_job() if model is None else model
     cells = DEFAULT_CELLS if cells is None else cells
     with RunFile(run_path) as run:
-        scene = run.scene
         z_cm = mean_height_above_plate(run, scene.run.transient)
     profiles = run_profiles(run_path)
     fluxes = run_fluxes(run_path)
@@ -200,6 +214,73 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=continuum_lfo,
                       particle_curves=curves, particle_profiles=profiles, continuum_state=state, predicted_spectrum=spectrum,
                       run_path=run_path, plate_frame=pf, notes=notes)
+
+
+def _particle_side(run_path: Path, scene):
+    """The particles' figures: (z_CM above the plate, profiles, fluxes, force response or None, why not,
+    LFOResult or None, its curves, why not)."""
+    from lfo.analysis import analyze_with_curves
+    from lfo.signal_io import mean_height_above_plate, read_acquisitions
+    from particles.fluxes import run_fluxes
+    from particles.profiles import run_profiles
+
+    with RunFile(run_path) as run:
+        z_cm = mean_height_above_plate(run, scene.run.transient)
+    forces, forces_failure = _force_response(run_path)
+    data = read_acquisitions([run_path])
+    try:
+        lfo, curves = analyze_with_curves(data.signals, data.fs, data.f0, scene=scene, acquisitions=data.names,
+                                          route="particles")
+        failure = None
+    except AnalysisError as exc:
+        lfo, curves, failure = None, None, str(exc)
+    return z_cm, run_profiles(run_path), run_fluxes(run_path), forces, forces_failure, lfo, curves, failure
+
+
+def moving_plate_comparison(run_path: str | Path, scene) -> Comparison:
+    """The particle run against the scene's moving-plate continuum (lfo.continuum.scene_continuum): the
+    periodic state's z_CM and profiles, the Floquet LFO, the LFO's band forces (the continuum's plate, walls
+    and lid against the particles' force response). ``continuum.wall_friction = "measured"`` calibrates on
+    ``calibration_run`` (lfo compare names the compared run)."""
+    from lfo.continuum import describe, scene_continuum
+
+    run_path = Path(run_path)
+    z_cm, profiles, fluxes, forces, forces_failure, particle_lfo, curves, failure = _particle_side(run_path, scene)
+    sol = scene_continuum(scene)
+    pf, lfo = sol.plate_frame, sol.lfo
+    mgd = scene.mass * scene.driving.gravity * scene.grains.diameter
+    tau_p = _lfo_value(particle_lfo, "tau_s")
+    walls_p = None if forces is None else forces.walls.rate
+    rows = [
+        Row("z_cm", "<z_CM> above the plate (period mean)", "mm", 1e3 * z_cm, 1e3 * sol.z_cm_mean_m, TARGETS["z_cm"]),
+        Row("z_density_max", "density maximum at (phase 0)", "mm", 1e3 * profiles.z_density_max, 1e3 * sol.z_density_max_m),
+        Row("phi_max", "phi at the maximum", "", profiles.phi_max, sol.phi_max),
+        Row("T_at_max", "T at the maximum", "m g d", profiles.summary()["T_at_max_over_mgd"],
+            float(sol.T[int(sol.phi.argmax())]) / mgd),
+        Row("side_wall_share", "side walls' share of the dissipation", "", fluxes.side_wall_share_of_dissipation, None),
+        Row("plate_stiffness", "gas spring at the plate, k_plate/M", "1/s^2",
+            None if forces is None else forces.plate.stiffness / forces.mass, pf.forces.plate[0]),
+        Row("wall_friction_rate", "side walls' friction rate on the momentum", "1/s", walls_p, pf.forces.walls[1]),
+        Row("plate_gas_rate", "plate + gas remove (2/tau - walls)", "1/s",
+            None if tau_p is None or walls_p is None else 2.0 / tau_p - walls_p, pf.forces.plate[1] + pf.forces.lid[1]),
+        Row("f_lfo", "f_LFO (PSD peak; Floquet)", "Hz", _lfo_value(particle_lfo, "f_lfo_hz"), lfo.f_lfo_hz, TARGETS["f_lfo"]),
+        Row("tau", "tau (Floquet 1/sigma)", "s", tau_p, lfo.tau_s, TARGETS["tau"]),
+        Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), None),
+        Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), None),
+    ]
+    notes = [f"continuum: {describe(scene)}; {'; '.join(sol.notes)}",
+             f"particles: {profiles.snapshots} snapshots after the {scene.run.transient:g} s transient",
+             "continuum: the time-resolved plate has no noise spectrum (I_LFO, V_T^2 not predicted)"]
+    if forces_failure:
+        notes.append(f"particles: no force response: {forces_failure}")
+    if particle_lfo is None:
+        notes.append(f"particles: no LFO analysis: {failure}")
+    elif not particle_lfo.peak_found:
+        notes.append(f"particles: no LFO peak: {particle_lfo.reason}")
+    notes += [f"continuum: {n}" for n in lfo.notes]
+    return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=lfo, particle_curves=curves,
+                      particle_profiles=profiles, continuum_state=sol, predicted_spectrum=None, run_path=run_path,
+                      plate_frame=pf, notes=notes)
 
 
 PLATE_FRAME_CHOICES = ("model", "measured")

@@ -50,10 +50,11 @@ def plot_comparison(c: Comparison, path) -> None:
         ax_psd.loglog(c.particle_curves.f[1:], c.particle_curves.psd[1:], color="C0", lw=0.8,
                       label="particles, Welch PSD")
     spec = c.predicted_spectrum
-    f_pred = spec.omega / (2 * np.pi)
-    keep = f_pred > 0
-    ax_psd.loglog(f_pred[keep], 2 * spec.psd[keep], color="C3", lw=1.5,
-                  label="continuum, linear response 2 S(2πf)")
+    if spec is not None:                         # the moving plate predicts no noise spectrum
+        f_pred = spec.omega / (2 * np.pi)
+        keep = f_pred > 0
+        ax_psd.loglog(f_pred[keep], 2 * spec.psd[keep], color="C3", lw=1.5,
+                      label="continuum, linear response 2 S(2πf)")
     for row, color in ((c.row("f_lfo").particles, "C0"), (c.row("f_lfo").continuum, "C3")):
         if row is not None:
             ax_psd.axvline(row, color=color, lw=0.8, ls=":")

@@ -97,11 +97,13 @@ def describe(scene) -> str:
     return f"{c.plate} plate, {closures}, side walls {mu}"
 
 
-def scene_continuum(scene, model=None, grid=None, lfo: bool = True, progress: bool = False) -> ContinuumSolution:
+def scene_continuum(scene, model=None, cells: int | None = None, lfo: bool = True,
+                    progress: bool = False) -> ContinuumSolution:
     """Solve the continuum of ``scene`` (module docstring); ``lfo=False`` skips the fixed plate's modes.
 
     ``model``: a :class:`hydro.model.ContinuumModel` replacing the table's (research overrides; its
-    wall friction is then its own unless the table says "measured"); ``grid``: the fixed plate's grid.
+    wall friction is then its own unless the table says "measured"); ``cells``: the fixed plate's steady
+    state on that many stretched cells instead of the table's plug grid.
     Raises SolverError when the state cannot be solved, SceneError/RunFileError for a bad calibration run.
     """
     from hydro.model import ContinuumModel
@@ -112,7 +114,7 @@ def scene_continuum(scene, model=None, grid=None, lfo: bool = True, progress: bo
         model = ContinuumModel.from_scene(scene, wall_friction=0.0 if gamma_walls is not None else None)
     if model.plate_motion:
         return _moving_plate(scene, model, gamma_walls, progress)
-    return _fixed_plate(scene, model, gamma_walls, grid if grid is not None else steady_grid(scene), lfo)
+    return _fixed_plate(scene, model, gamma_walls, cells, lfo)
 
 
 def _calibration_gamma_walls(scene) -> float:
@@ -131,13 +133,16 @@ def _calibration_gamma_walls(scene) -> float:
     return rate
 
 
-def _fixed_plate(scene, model, gamma_walls, grid, lfo: bool) -> ContinuumSolution:
+def _fixed_plate(scene, model, gamma_walls, cells, lfo: bool) -> ContinuumSolution:
     from hydro.fv_operator import FVOperator
     from hydro.steady import steady
     from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
 
-    state = steady(scene, model, grid=grid)
-    notes = [f"{state.z.size} cells" + (" (plug grid)" if grid is not None else "")]
+    from hydro.steady import DEFAULT_CELLS
+
+    grid = steady_grid(scene) if cells is None else None
+    state = steady(scene, model, cells=DEFAULT_CELLS if cells is None else cells, grid=grid)
+    notes = [f"{state.z.size} cells" + (" (plug grid)" if grid is not None else " (stretched)")]
     if gamma_walls is not None:        # μ_w acts on motion only: the steady state is that of every μ_w
         from hydro.wall_friction import friction_rate_per_mu
 

@@ -80,6 +80,10 @@ class LFOResult:
         """A JSON-ready dict (NaN and inf become None, numpy scalars plain floats)."""
         return _clean(dataclasses.asdict(self))
 
+    def record(self, z_cm_mean_m: float | None = None, z_cm_mean_err_m: float | None = None) -> dict[str, Any]:
+        """The LFO record every route's --json carries (:func:`lfo_record`)."""
+        return lfo_record(self, z_cm_mean_m, z_cm_mean_err_m)
+
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> LFOResult:
         """Inverse of :meth:`to_dict`; unknown keys are an error (a record of another version)."""
@@ -116,6 +120,27 @@ class LFOResult:
         """Fill B and the dimensionless groups (lfo.dimensionless) from the scene."""
         for key, value in dimensionless.groups(scene, dataclasses.asdict(self)).items():
             setattr(self, key, value)
+
+
+#: The common LFO record: (key, its error's key), SI; see :func:`lfo_record`.
+RECORD_KEYS = (("f_lfo_hz", "f_lfo_err_hz"), ("tau_s", "tau_err_s"), ("i_lfo", "i_lfo_err"), ("v_t2", "v_t2_err"),
+               ("f_tilde", "f_tilde_err"), ("tau_over_tau_d", "tau_over_tau_d_err"), ("z_cm_mean_m", "z_cm_mean_err_m"))
+
+
+def lfo_record(result: LFOResult | None, z_cm_mean_m: float | None = None,
+               z_cm_mean_err_m: float | None = None) -> dict[str, Any]:
+    """The one LFO record of every route's --json: f_lfo_hz (PSD peak), tau_s, i_lfo (m^2 s), v_t2 (m^2/s^2),
+    f_tilde, tau_over_tau_d, z_cm_mean_m (mean height of the centre of mass above the plate's mean position),
+    each with its standard error (``*_err*``, None where none is measured); a value a route does not give is
+    None, and ``reason`` says why when the LFO itself is missing."""
+    out: dict[str, Any] = {}
+    for key, err in RECORD_KEYS[:-1]:
+        found = result is not None and result.peak_found
+        out[key] = getattr(result, key) if found else None
+        out[err] = getattr(result, err) if found else None
+    out["z_cm_mean_m"], out["z_cm_mean_err_m"] = z_cm_mean_m, z_cm_mean_err_m
+    out["reason"] = None if result is None or result.peak_found else result.reason
+    return _clean(out)
 
 
 def format_value(value: float | None, err: float | None = None, unit: str = "") -> str:

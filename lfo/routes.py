@@ -50,6 +50,23 @@ class RouteSummary:
     values: dict[str, float] = field(default_factory=dict)
     lfo: LFOResult | None = None
     notes: list[str] = field(default_factory=list)
+    unphysical: dict[str, str] = field(default_factory=dict)   # value key -> why it is not a physical value
+
+    def record(self) -> dict:
+        """The common LFO record (lfo.result.lfo_record) with the unphysical values left out (None)."""
+        from lfo.result import lfo_record
+
+        out = lfo_record(self.lfo, self.values.get("z_cm_mean_m"))
+        for key in self.unphysical:
+            if key in out:
+                out[key] = None
+                out[key.replace("i_lfo", "i_lfo_err").replace("v_t2", "v_t2_err")] = None
+        return out
+
+    def to_dict(self) -> dict:
+        """JSON form: the common LFO record under "lfo", the route's own figures under "values"."""
+        return {"lfo": self.record(), "values": {k: v for k, v in self.values.items() if k not in self.unphysical},
+                "unphysical": dict(self.unphysical), "notes": list(self.notes)}
 
 
 def run_file_name(scene: Scene, route: str, duration: float) -> str:
@@ -146,50 +163,32 @@ def _mean_height_in_plate_frame(run, transient: float) -> float:
     return float(np.mean(run.timeseries("z_cm_plate_frame")[first_sample_after(transient, run.fs):]))
 
 
-def main_job_model():
-    """The continuum model of the main job: the scene's own contact laws, averaged over impact
-    speeds (ε_eff(T)), and the plate's energy input at finite plate speed.
+def continuum_route(scene: Scene, progress: bool = False):
+    """The scene's continuum (:func:`lfo.continuum.scene_continuum`): its steady or periodic state and its
+    LFO; (summary of the state, the solution)."""
+    from lfo.continuum import describe, scene_continuum
 
-    Of the models in benchmarks/results/continuum_ingredients.md this one is closest to the
-    particles (z_CM within 10 % for F = 8, 12, 16); the constant-e ``ContinuumModel()`` stays
-    the library default for comparison.
-    """
-    from hydro.model import ContinuumModel
-
-    return ContinuumModel(inelasticity="effective", bottom="kinetic")
-
-
-def full_model():
-    """:func:`main_job_model` with the scene's tangential friction and TC model in the sinks (issue 9's
-    "full" continuum); its steady state needs the plug grid (``hydro.grid.plug_grid(scene, PLUG_FINE_CELLS)``)."""
-    import dataclasses
-
-    return dataclasses.replace(main_job_model(), contact_friction=True, tc_model=True)
+    solution = scene_continuum(scene, progress=progress)
+    summary = RouteSummary("continuum (" + ("periodic state" if solution.moving_plate else "steady state") + ")")
+    summary.values.update({"z_cm_mean_m": solution.z_cm_mean_m, "z_density_max_m": solution.z_density_max_m,
+                           "phi_max": solution.phi_max})
+    if solution.steady is not None:
+        s = solution.steady.summary()
+        summary.values.update({"T_plate_over_mgd": s["T_plate_over_mgd"], "heat_flux_plate_w_m2": s["heat_flux_plate"]})
+    summary.notes.append(f"{describe(scene)}; {'; '.join(solution.notes)}; density inversion (Leidenfrost): "
+                         f"{'yes' if solution.is_leidenfrost else 'no'}")
+    return summary, solution
 
 
-def continuum_route(scene: Scene):
-    """The continuum's steady Leidenfrost state (hydro.steady, :func:`main_job_model`): (summary, state)."""
-    from hydro.steady import steady
+def eigen_route(scene: Scene, solution=None) -> RouteSummary:
+    """The LFO of the scene's continuum: the linear modes of its steady state (fixed plate) or the Floquet
+    mode of its periodic state (moving plate)."""
+    from lfo.continuum import scene_continuum
 
-    state = steady(scene, main_job_model())
-    s = state.summary()
-    summary = RouteSummary("continuum (steady state)")
-    summary.values.update({"z_cm_mean_m": s["z_cm"], "z_density_max_m": s["z_density_max"],
-                           "phi_max": s["phi_max"], "T_plate_over_mgd": s["T_plate_over_mgd"],
-                           "heat_flux_plate_w_m2": s["heat_flux_plate"]})
-    summary.notes.append(f"{s['cells']} cells, model eps_eff(T) + kinetic plate; density inversion (Leidenfrost): "
-                         f"{'yes' if s['is_leidenfrost'] else 'no'}")
-    return summary, state
-
-
-def eigen_route(scene: Scene, steady_state=None) -> RouteSummary:
-    """The LFO predicted by the linear modes of the continuum's steady state."""
-    from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
-
-    modes = continuum_modes(scene, main_job_model(), steady=steady_state)
-    summary = RouteSummary("eigenmodes (linear)")
-    summary.lfo = predicted_result(modes, predicted_spectrum(modes))
-    summary.values["z_cm_mean_m"] = modes.steady.z_cm
+    solution = scene_continuum(scene) if solution is None else solution
+    summary = RouteSummary("Floquet (moving plate)" if solution.moving_plate else "eigenmodes (linear)")
+    summary.lfo = solution.lfo
+    summary.values["z_cm_mean_m"] = solution.z_cm_mean_m
     summary.notes += summary.lfo.notes
     return summary
 
@@ -201,74 +200,91 @@ def noise_run_grid(scene: Scene, z_cm: float):
     return height, max(16, math.ceil(height / (CELL_OVER_D * scene.grains.diameter) - 1e-9))
 
 
-def continuum_noise_route(scene: Scene, workdir: Path, duration: float, steady_state=None,
+def continuum_noise_route(scene: Scene, workdir: Path, duration: float, solution=None,
                           progress: bool = True) -> RouteSummary:
     """The noise-driven continuum LFO in the time domain, measured by the analysis pipeline.
 
-    The main-job model (:func:`main_job_model`) with fluctuating hydrodynamics
-    (:mod:`hydro.noise`) is integrated by the fixed-step θ-method of :mod:`hydro.dynamics`
-    (:data:`NOISE_RUN`) on a column cut in its near vacuum (:func:`noise_run_grid`) and its
-    z_CM(t) goes through :func:`lfo.analysis.analyze` like the particles'. Beside it the LFO
-    mode of the SAME model on the SAME grid (:func:`linear_stability.modes.continuum_modes`),
-    as it is and as the θ-method with step dt propagates it
-    (:func:`hydro.dynamics.effective_eigenvalue`: θ = 0.6 adds ≈ 0.1 Ω² dt of damping): the
-    time-domain f_LFO and τ must agree with the latter within their error bars.
+    The scene's continuum model (:func:`lfo.continuum.scene_continuum`) with fluctuating hydrodynamics
+    (:mod:`hydro.noise`, at ``continuum.noise_amplitude`` of its amplitude, ``heat_noise``,
+    ``noise_min_grains``) is integrated by the fixed-step θ-method of :mod:`hydro.dynamics` and its
+    z_CM(t) goes through :func:`lfo.analysis.analyze` like the particles'. Beside it the LFO of the
+    SAME model on the SAME grid, as the θ-method with step dt propagates it: the time-domain f_LFO and
+    τ must agree with it within their error bars.
 
-    Why these settings (measured on the default scene, 100 cells on 30 mm): at the
-    fluctuation–dissipation amplitude the noise drives n or E negative within a few steps at
-    any step size — the gas cells at the plate hold 1–3 grains and the plate's collision shot
-    noise delivers ±70 % of cell 0's energy per 2 ms — and the Landau–Lifshitz heat flux alone
-    changes E by ≈ 11 % per step there at 1 % of its amplitude. At 1 % without the heat-flux
-    noise a 60 s run passed and a 45 s one failed after 4.2 s (the plug's upper edge, cells of
-    ~4e-3 grains); at 0.5 % (:data:`NOISE_RUN`) 45 s pass without a rejected step. So the run is
-    the linear response to a weak noise: its f_LFO and τ do not depend on the amplitude (I_LFO
-    and V_T² scale with its square, std z_CM with it; they are reported as measured).
-    θ = 0.6: θ = 1/2 leaves the near vacuum's stiff modes undamped (a run failed after 1 s),
-    θ = 1 damps the LFO by Ω² dt/2 ≈ 2.3 1/s (60 % of its rate).
+    - fixed plate: the column cut in its near vacuum (:func:`noise_run_grid`), :data:`NOISE_RUN`'s step
+      and θ, from the steady state on that grid; the expected LFO is the linear mode's
+      (:func:`hydro.dynamics.effective_eigenvalue`: θ = 0.6 adds ≈ 0.1 Ω² dt of damping);
+    - moving plate: the plate frame's grid and θ = 1 map (:func:`lfo.continuum.plate_frame_config`),
+      dt = one drive period / ``steps_per_period``, from the periodic state at phase 0; the expected
+      LFO is the Floquet mode of that same map.
 
-    Run files are kept in ``workdir`` like the particle route's (reused when finished,
-    resumed when interrupted).
+    Why a fraction of the noise (measured on the default scene): at the fluctuation–dissipation amplitude
+    the noise drives n or E negative within a few steps at any step size — the gas cells at the plate
+    hold 1–3 grains and the plate's collision shot noise delivers ±70 % of cell 0's energy per 2 ms (the
+    plate frame fails in its first step). At 0.5 % without the heat-flux noise 45 s pass without a
+    rejected step. The run is then the linear response to a weak noise: its f_LFO and τ do not depend on
+    the amplitude, while I_LFO and V_T² scale with its square and std z_CM with it — they are kept out of
+    the table (``RouteSummary.unphysical``) unless the noise is at its physical amplitude.
+
+    Run files are kept in ``workdir`` like the particle route's (reused when finished, resumed when
+    interrupted).
     """
     from hydro.dynamics import effective_eigenvalue
     from hydro.grid import Grid
     from hydro.run_column import continuum_scene
     from hydro.simulate import simulate
     from hydro.steady import steady
+    from lfo.continuum import plate_frame_config, scene_continuum
     from linear_stability.modes import continuum_modes
 
+    c = scene.continuum
     summary = RouteSummary("continuum (noise, time)")
-    model = main_job_model()
+    noise = {"noise_amplitude": c.noise_amplitude, "heat_noise": c.heat_noise, "noise_min_grains": c.noise_min_grains}
     try:
-        z_cm = steady_state.z_cm if steady_state is not None else steady(scene, model).z_cm
-        height, cells = noise_run_grid(scene, z_cm)
-        cut = continuum_scene(scene, height)
-        state = steady(cut, model, grid=Grid.stretched(height, cells, NOISE_RUN["stretch"]))
-        mode = continuum_modes(cut, model, steady=state).lfo
+        solution = scene_continuum(scene) if solution is None else solution
+        model = solution.model
+        if solution.moving_plate:
+            pf = plate_frame_config(scene)
+            settings = {"dt": 1.0 / (scene.driving.frequency * pf["steps"]), "theta": pf["theta"], "refresh": 1,
+                        "vacuum_grains": NOISE_RUN["vacuum_grains"], "stretch": pf["stretch"],
+                        "snapshot_interval": NOISE_RUN["snapshot_interval"], "cells": pf["cells"],
+                        "column_height": pf["column_height"]}
+            initial, stepped = solution.plate_frame.state.state, None
+            expected = solution.lfo
+        else:
+            height, cells = noise_run_grid(scene, solution.z_cm_mean_m)
+            cut = continuum_scene(scene, height)
+            state = steady(cut, model, grid=Grid.stretched(height, cells, NOISE_RUN["stretch"]))
+            mode = continuum_modes(cut, model, steady=state).lfo
+            settings = {**{k: NOISE_RUN[k] for k in ("dt", "theta", "refresh", "vacuum_grains", "stretch",
+                                                     "snapshot_interval")}, "cells": cells, "column_height": height}
+            initial = state.state
+            stepped = effective_eigenvalue(mode.eigenvalue, settings["dt"], settings["theta"])
+            expected = LFOResult.from_langevin(abs(stepped), -2.0 * stepped.real, 0.0, scene=scene, route="linear")
     except SolverError as exc:
-        summary.notes.append(f"no noise-driven run: no linear mode on its grid ({exc})")
+        summary.notes.append(f"no noise-driven run: no state or LFO on its grid ({exc})")
         return summary
-    settings = {**NOISE_RUN, "cells": cells, "column_height": height}
+    settings.update(noise)
     workdir.mkdir(parents=True, exist_ok=True)
-    route = "hydro-noise-" + hashlib.sha256(repr(sorted(settings.items())).encode()).hexdigest()[:6]
+    route = "hydro-noise-" + hashlib.sha256(repr((sorted(settings.items()), model)).encode()).hexdigest()[:6]
     path = workdir / run_file_name(scene, route, duration)
     done = cached_run(path, make=lambda: simulate(scene, path, duration=duration, noise=True, model=model,
-                                                  initial=state.state, progress=progress, **settings),
+                                                  initial=initial, progress=progress, **settings),
                       resume=lambda: simulate(None, path, duration=duration, resume=True, progress=progress))
     if done != "simulated":
         summary.notes.append(f"{done} {path}")
     stats = _measure_run(summary, path, scene, "hydro-noise", _mean_height_in_plate_frame)
     summary.values["simulated_s_per_wall_s"] = summary.values["simulated_s"] / float(stats["wall_time_s"])
-    h, theta = NOISE_RUN["dt"], NOISE_RUN["theta"]
-    stepped = effective_eigenvalue(mode.eigenvalue, h, theta)
-    expected = LFOResult.from_langevin(abs(stepped), -2.0 * stepped.real, 0.0, scene=scene, route="linear")
     summary.values.update({"mode_f_lfo_hz": expected.f_lfo_hz, "mode_tau_s": expected.tau_spectral_s})
-    exact = LFOResult.from_langevin(mode.omega_lfo, 2.0 * mode.decay_rate, 0.0, scene=scene, route="linear")
+    if c.noise_amplitude != 1.0 or not c.heat_noise:
+        why = (f"noise at {c.noise_amplitude:g} of its fluctuation-dissipation amplitude"
+               + ("" if c.heat_noise else ", no heat-flux noise") + ": scales with the amplitude, not physical")
+        summary.unphysical.update({"i_lfo": why, "v_t2": why, "z_cm_std_m": why})
     summary.notes.append(
-        f"{cells} cells on a column cut at {1e3 * height:.1f} mm, dt = {h:g} s, theta = {theta:g}, noise at "
-        f"{NOISE_RUN['noise_amplitude']:g} of its amplitude, no heat-flux noise; its linear LFO mode: "
-        f"f_LFO {exact.f_lfo_hz:.3f} Hz, tau {exact.tau_spectral_s:.3f} s "
-        f"(as the theta-method with dt propagates it: {expected.f_lfo_hz:.3f} Hz, {expected.tau_spectral_s:.3f} s); "
-        "std z_CM scales with the noise amplitude, I_LFO and V_T^2 with its square")
+        f"{settings['cells']} cells on a column cut at {1e3 * settings['column_height']:.1f} mm, dt = {settings['dt']:.3g} s, "
+        f"theta = {settings['theta']:g}, noise at {c.noise_amplitude:g} of its amplitude"
+        f"{'' if c.heat_noise else ', no heat-flux noise'}; its LFO as the theta-method with dt propagates it: "
+        f"f_LFO {expected.f_lfo_hz:.3f} Hz, tau {expected.tau_spectral_s:.3f} s")
     summary.notes.append(f"rejected steps {int(stats['rejected_steps'])}, vacuum repairs {int(stats['vacuum_repairs'])}, "
                          f"mass drift {float(stats['mass_drift']):.1e}; run file {path}")
     return summary

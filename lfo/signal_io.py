@@ -3,7 +3,8 @@
 * Run files (``.h5``, ``.hdf5``, also an in-progress ``.h5.part``): the time series
   ``z_cm`` (m), its sample rate, the scene (and so f0) and the route. The simulations
   record from t = 0; the first ``scene.run.transient`` seconds are discarded (the scene's
-  definition of that field), unless ``transient`` is given.
+  definition of that field) — or a continuum run's own ``transient_s`` (hydro.simulate) — unless
+  ``transient`` is given.
 * Text and CSV (``.txt``, ``.dat``, ``.csv``, anything else): columns of numbers separated by
   commas or white space, ``#`` comments, optionally one header line of column names;
   heights in metres. ``column`` picks a column by index (from 0) or header name; it is
@@ -102,11 +103,13 @@ def _read_run_file(path: Path, transient: float | None):
 
     with RunFile(path) as rf:
         z, fs, scene, route = rf.timeseries("z_cm"), rf.fs, rf.scene, rf.route
-    cut = scene.run.transient if transient is None else transient
+        own = rf.provenance.get("transient_s")      # a continuum run's own start-up transient
+    cut = (scene.run.transient if own is None else float(own)) if transient is None else transient
     skip = first_sample_after(cut, fs)
     if skip >= len(z):
+        source = "--transient" if transient is not None else "the run's transient_s" if own is not None else "scene run.transient"
         raise AnalysisError(f"{path} holds {len(z) / fs:.4g} s of z_cm, all within the transient of {cut:g} s "
-                            "that is discarded (scene run.transient, or --transient)")
+                            f"that is discarded ({source}); run longer than {cut:g} s or give --transient")
     return np.asarray(z[skip:], dtype=float), fs, scene, route
 
 

@@ -54,7 +54,7 @@ def _run(tmp_path_factory, duration, layers=4):
 
 def test_compare_reads_both_routes(short_run):
     from hydro.steady import steady
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
 
     c = compare(short_run, cells=200)
     with RunFile(short_run) as run:
@@ -64,7 +64,7 @@ def test_compare_reads_both_routes(short_run):
     assert c.row("z_cm").particles == pytest.approx(1e3 * (z.mean() - plate.mean()), rel=1e-12)
     assert mean_height_above_plate(RunFile(short_run), scene.run.transient) == pytest.approx(
         z.mean() - plate.mean(), rel=1e-12)
-    state = steady(scene, main_job_model(), cells=200)
+    state = steady(scene, ContinuumModel.main_job(), cells=200)
     assert c.row("z_cm").continuum == pytest.approx(1e3 * state.z_cm, rel=1e-9)
     assert c.row("plate_flux").continuum == pytest.approx(state.heat_flux_plate, rel=1e-9)
     # the continuum's steady energy balance: the plate's input is what the bulk and walls dissipate
@@ -79,7 +79,7 @@ def test_compare_reads_both_routes(short_run):
 def test_measured_wall_friction_gives_the_particles_rate(wall_run):
     """The calibrated μ_w makes the continuum's wall friction rate the particles' (a closure
     calibrated on the measured wall stress); the steady state does not depend on μ_w."""
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
 
     plain = compare(wall_run, cells=200)
     forces = run_force_response(wall_run)
@@ -87,8 +87,8 @@ def test_measured_wall_friction_gives_the_particles_rate(wall_run):
     assert plain.row("wall_friction_rate").particles == forces.walls.rate > 3 * forces.walls.rate_err
     assert plain.row("wall_friction_rate").continuum == 0.0
     assert plain.row("plate_stiffness").particles == forces.plate.stiffness / forces.mass > 0.0
-    mu = measured_wall_friction(wall_run, main_job_model(), cells=200)
-    model = dataclasses.replace(main_job_model(), wall_friction=mu, friction_form="kinetic")
+    mu = measured_wall_friction(wall_run, ContinuumModel.main_job(), cells=200)
+    model = dataclasses.replace(ContinuumModel.main_job(), wall_friction=mu, friction_form="kinetic")
     c = compare(wall_run, model=model, cells=200)
     assert 0.0 < mu < 1.0
     assert c.row("wall_friction_rate").continuum == pytest.approx(forces.walls.rate, rel=1e-9)
@@ -98,12 +98,12 @@ def test_measured_wall_friction_gives_the_particles_rate(wall_run):
 def test_measured_walls_calibrate_on_compares_own_steady_state(wall_run):
     """compare(..., measured_walls=True) reuses its steady state for the calibration: the same μ_w as
     measured_wall_friction's own solve, and the run's wall friction rate."""
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
 
     c = compare(wall_run, cells=200, measured_walls=True)
     model = c.continuum_state.operator.model
     assert model.friction_form == "kinetic"
-    assert model.wall_friction == pytest.approx(measured_wall_friction(wall_run, main_job_model(), cells=200),
+    assert model.wall_friction == pytest.approx(measured_wall_friction(wall_run, ContinuumModel.main_job(), cells=200),
                                                 rel=1e-9)
     assert c.row("wall_friction_rate").continuum == pytest.approx(c.row("wall_friction_rate").particles, rel=1e-9)
 

@@ -24,7 +24,7 @@ from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
 from hydro.run_column import continuum_scene, run_grid
 from hydro.steady import steady
 from lfo.errors import SceneError
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.floquet import damped_modes, floquet_modes, ring_down
 from linear_stability.mode_forces import floquet_response, plate_response
@@ -101,7 +101,7 @@ def test_matrix_pencil_recovers_damped_oscillations():
 
 def default_lfo(cells, steps, column_height, periods):
     """Periodic state of the default scene (main-job closures, time-resolved plate) and its LFO two ways."""
-    op = plate_frame_operator(BASE, main_job_model(), cells, column_height, 3.0)
+    op = plate_frame_operator(BASE, ContinuumModel.main_job(), cells, column_height, 3.0)
     period_map = PeriodMap(op, steps)
     periodic = periodic_state(period_map, tolerance=1e-8, max_periods=periods, progress=False)
     assert periodic.converged
@@ -120,7 +120,7 @@ def test_default_scene_floquet_lfo_agrees_with_its_ring_down_coarse():
 def test_default_scene_floquet_lfo_agrees_with_its_ring_down_and_is_converged_in_the_step():
     """100 cells, 40 mm column: θ = 1 reaches the periodic state, θ = 1/2 (second order) measures it;
     Arnoldi and ring-down agree, and doubling the steps per period moves f_LFO by < 1 % and τ by < 5 %."""
-    op = plate_frame_operator(BASE, main_job_model(), 100, 0.04, 3.0)
+    op = plate_frame_operator(BASE, ContinuumModel.main_job(), 100, 0.04, 3.0)
     reached = periodic_state(PeriodMap(op, 64), tolerance=1e-8, max_periods=300, progress=False)
     lfo = {}
     for steps in (64, 128):

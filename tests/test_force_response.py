@@ -16,7 +16,7 @@ from hydro.steady import steady
 from hydro.wall_friction import friction_rate_per_mu
 from lfo import langevin
 from lfo.errors import AnalysisError, RunFileError
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.mode_forces import plate_response
 from linear_stability.modes import continuum_modes
@@ -82,7 +82,7 @@ def test_continuum_plate_response_closes_newtons_law_for_the_mode():
     γ_plate = −2 Re λ; with it γ_plate + γ_walls = −2 Re λ (the lid and the vacuum carry nothing),
     to the 3 % by which the mode's u(z) is not the rigid motion that γ_walls is defined on."""
     scene = Scene.default()
-    model = main_job_model()
+    model = ContinuumModel.main_job()
     k, gamma = plate_response(continuum_modes(scene, model, cells=400))
     lam = continuum_modes(scene, model, cells=400).lfo.eigenvalue
     assert k == pytest.approx(abs(lam) ** 2, rel=2e-3) and gamma == pytest.approx(-2 * lam.real, rel=1e-2)
@@ -98,7 +98,7 @@ def test_continuum_rate_is_what_the_momentum_equation_does_to_a_slow_rigid_motio
     """Uniform u on every interior face: the difference of the momentum rows with and without
     kinetic friction, summed over the face spacings, is −γ_w (Σ h m n_f) u to O(u²)."""
     scene = Scene.default()
-    model = main_job_model()
+    model = ContinuumModel.main_job()
     state = steady(scene, model)
     mu, u = 0.05, 1e-6
     for form in ("kinetic", "regularised"):
@@ -133,7 +133,7 @@ def test_plate_frame_rate_is_the_slope_at_the_walls_slip(form):
     from hydro.plate_frame import plate_frame_operator
 
     scene, mu, du = Scene.default(), 0.05, 1e-6
-    model = main_job_model()
+    model = ContinuumModel.main_job()
     ops = [plate_frame_operator(scene, dataclasses.replace(model, wall_friction=w, friction_form=form), 40, 0.04, 3.0)
            for w in (0.0, mu)]
     grid = ops[0].grid

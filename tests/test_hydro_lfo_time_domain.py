@@ -25,7 +25,8 @@ from hydro.simulate import simulate
 from hydro.steady import steady
 from lfo.analysis import analyze
 from lfo.result import LFOResult
-from lfo.routes import NOISE_RUN, main_job_model
+from lfo.routes import NOISE_RUN
+from hydro.model import ContinuumModel
 from lfo.runfile import RunFile
 from lfo.scene import Scene
 from lfo.signal_io import read_acquisitions
@@ -33,7 +34,7 @@ from linear_stability.modes import continuum_modes
 
 HEIGHT, CELLS, DT = 0.03, 100, 2e-3
 SCENE = Scene.default()
-MODEL = main_job_model()
+MODEL = ContinuumModel.main_job()
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from scipy.integrate import quad
 
 from hydro.dynamics import LinearlyImplicitStepper
 from hydro.noise import LandauLifshitzNoise
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from linear_stability.modes import continuum_modes
 from linear_stability.noise_covariance import fv_noise_covariance
 from linear_stability.spectrum import predict_spectrum, zcm_psd, zcm_variance
@@ -31,7 +31,7 @@ POINT = {"d": 0.5e-3, "F": 4, "a0": 4e-3, "S_d": 100.0}
 @pytest.fixture(scope="module")
 def modes():
     scene = point_scene(POINT)
-    return {cells: continuum_modes(scene, main_job_model(), cells=cells) for cells in (100, 200, 400)}
+    return {cells: continuum_modes(scene, ContinuumModel.main_job(), cells=cells) for cells in (100, 200, 400)}
 
 
 def predicted(cm, **options):

@@ -81,9 +81,9 @@ def test_steady_continuum_sees_the_drive_only_through_the_plate_speed():
     """At fixed (d, F, S_d) the plate speed a0 ω0 = √(S_d g d) is fixed, and the phase-averaged
     continuum does not see a0 otherwise: a0 = 1 mm and 4 mm give the same f_LFO, τ, f̃, B and τ/τ_d
     (why paper_design uses one amplitude)."""
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
 
-    rows = [evaluate_point({"d": 1e-3, "F": 4, "a0": a0, "S_d": 200.0}, main_job_model(), 400)[0]
+    rows = [evaluate_point({"d": 1e-3, "F": 4, "a0": a0, "S_d": 200.0}, ContinuumModel.main_job(), 400)[0]
             for a0 in (1e-3, 4e-3)]
     assert rows[0]["f0"] == pytest.approx(4 * rows[1]["f0"], rel=1e-12)
     for key in ("f_lfo_hz", "tau_s", "f_tilde", "B", "tau_over_tau_d", "z_cm"):
@@ -94,12 +94,12 @@ def test_arclength_reaches_the_same_steady_state_as_the_continuation():
     """The sweep's fallback (pseudo-arclength in ln s) and hydro.steady's plain continuation are
     two paths to the same zero of the residual."""
     from hydro.steady import steady
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
     from linear_stability.sweep import steady_by_arclength
 
     scene = point_scene({"d": 1e-3, "F": 4, "a0": 4e-3, "S_d": 200.0})
-    a = steady(scene, main_job_model(), cells=200)
-    b = steady_by_arclength(scene, main_job_model(), 200)
+    a = steady(scene, ContinuumModel.main_job(), cells=200)
+    b = steady_by_arclength(scene, ContinuumModel.main_job(), 200)
     assert b.diagnostics["arclength"] == 1
     assert b.z_cm == pytest.approx(a.z_cm, rel=1e-8)
     assert b.T == pytest.approx(a.T, rel=1e-7)

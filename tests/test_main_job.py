@@ -37,10 +37,11 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     from scipy.stats import t as student_t
 
     from hydro.steady import steady
-    from lfo.routes import continuum_noise_route, main_job_model, noise_run_grid
+    from lfo.routes import continuum_noise_route, noise_run_grid
+    from hydro.model import ContinuumModel
 
     scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0})
-    state = steady(scene, main_job_model())
+    state = steady(scene, ContinuumModel.main_job())
     height, cells = noise_run_grid(scene, state.z_cm)
     assert cells * 0.3 * scene.grains.diameter >= height > 2.5 * state.z_cm
     summary = continuum_noise_route(scene, tmp_path, 18.0, steady_state=state, progress=False)

@@ -26,7 +26,7 @@ from hydro.fv_operator import P_G, P_PLATE_ACC
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_model, plate_frame_operator
 from hydro.simulate import simulate
 from lfo.errors import SceneError
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from lfo.runfile import RunFile
 from lfo.scene import Scene
 
@@ -34,7 +34,7 @@ BASE = Scene.default()
 
 
 def coarse_periodic_state(cells=40, steps=32, column_height=0.04, periods=150):
-    op = plate_frame_operator(BASE, main_job_model(), cells, column_height, 3.0)
+    op = plate_frame_operator(BASE, ContinuumModel.main_job(), cells, column_height, 3.0)
     period_map = PeriodMap(op, steps)
     return op, period_map, periodic_state(period_map, tolerance=1e-8, max_periods=periods, progress=False)
 
@@ -71,7 +71,7 @@ def test_default_scene_reaches_a_periodic_state_conserving_mass():
 
 def test_run_file_route_reaches_the_same_periodic_state(tmp_path):
     op, period_map, periodic = coarse_periodic_state()
-    model = plate_frame_model(main_job_model())
+    model = plate_frame_model(ContinuumModel.main_job())
     f0 = BASE.driving.frequency
     path = simulate(BASE, tmp_path / "plate.h5", duration=0.4, model=model, cells=40, method="theta",
                     dt=1.0 / (32 * f0), column_height=0.04, stretch=3.0, progress=False,
@@ -89,7 +89,7 @@ def test_period_map_refuses_a_fixed_plate():
     from hydro.fv_operator import FVOperator
 
     with pytest.raises(SceneError, match="plate_motion"):
-        PeriodMap(FVOperator(BASE, main_job_model(), cells=20), 32)
+        PeriodMap(FVOperator(BASE, ContinuumModel.main_job(), cells=20), 32)
 
 
 def test_cli_hydro_run_plate_frame(tmp_path):
@@ -117,15 +117,15 @@ def test_transfer_state_keeps_the_mass_and_the_profile():
     from hydro.dynamics_initial import isothermal_column
     from hydro.plate_frame import transfer_state
 
-    coarse = plate_frame_operator(BASE, main_job_model(), 60, 0.04, 3.0)
-    fine = plate_frame_operator(BASE, main_job_model(), 100, 0.04, 3.0)
+    coarse = plate_frame_operator(BASE, ContinuumModel.main_job(), 60, 0.04, 3.0)
+    fine = plate_frame_operator(BASE, ContinuumModel.main_job(), 100, 0.04, 3.0)
     T = 20.0 * BASE.mass * BASE.driving.gravity * BASE.grains.diameter
     y = transfer_state(isothermal_column(coarse, T), coarse, fine)
     assert fine.mass(y) == pytest.approx(fine.mass_per_area, rel=1e-14)
     np.testing.assert_allclose(fine.fields(y)[2], T, rtol=1e-12)
     assert fine.z_cm(y) == pytest.approx(fine.z_cm(isothermal_column(fine, T)), rel=1e-2)
     with pytest.raises(SceneError, match="height"):
-        transfer_state(y, fine, plate_frame_operator(BASE, main_job_model(), 100, 0.05, 3.0))
+        transfer_state(y, fine, plate_frame_operator(BASE, ContinuumModel.main_job(), 100, 0.05, 3.0))
 
 
 @pytest.mark.parametrize("form", ["kinetic", "regularised"])
@@ -135,8 +135,8 @@ def test_side_walls_rub_against_the_lab_velocity_in_the_plate_frame(form):
     μ_w; a gas at rest in the plate frame is dragged along by the walls, which move at −dz0/dt there."""
     import dataclasses
 
-    frictional = dataclasses.replace(main_job_model(), wall_friction=0.05, friction_form=form)
-    ops = [plate_frame_operator(BASE, model, 30, 0.04, 3.0) for model in (main_job_model(), frictional)]
+    frictional = dataclasses.replace(ContinuumModel.main_job(), wall_friction=0.05, friction_form=form)
+    ops = [plate_frame_operator(BASE, model, 30, 0.04, 3.0) for model in (ContinuumModel.main_job(), frictional)]
     z = ops[0].grid.centres
     n = 1e8 * np.exp(-z / 0.005) + 1e3                                # m^-3, a barometric column
     T = np.full_like(z, 10 * BASE.mass * 9.81 * BASE.grains.diameter)  # J

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from pathlib import Path
@@ -23,73 +24,102 @@ def load_scene(path: str | None) -> Scene:
 
 
 def add_model_arguments(parser) -> None:
-    """The continuum-model options of a command: --cells, --restitution, --bottom, --main-model and the ingredients."""
-    parser.add_argument("--cells", type=int, default=None,
-                        help="grid cells of the steady state (default: hydro.steady.DEFAULT_CELLS)")
-    parser.add_argument("--restitution", type=float, default=None, metavar="E",
-                        help="effective constant restitution for grains and walls (default: the scene's nominal)")
-    parser.add_argument("--bottom", default=None,
-                        help="plate condition: flux (default), kinetic, thermal, inelastic, adiabatic")
-    parser.add_argument("--main-model", action="store_true",
-                        help="the main job's continuum model (eps_eff(T) of the scene's contact laws, kinetic plate)")
-    add_ingredient_arguments(parser)
+    """The continuum-model options of a command: overrides of the scene's [continuum] table
+    (default: moving plate, full closures, mu_w 0.0528 — lfo.scene.Continuum) and the research options."""
+    group = parser.add_argument_group(
+        "continuum model", "Overrides of the scene's [continuum] table; its default is the model that agrees best "
+        "with the particles: the moving plate (Floquet LFO) with the full closures (e_eff(T), contact friction, TC) "
+        "and side-wall friction mu_w = 0.0528 (calibrated on the particles' measured gamma_walls)")
+    group.add_argument("--plate", choices=("moving", "fixed"), default=None,
+                       help="moving: plate frame, periodic state, Floquet LFO (default); fixed: plate at rest, "
+                            "steady state, linear modes")
+    group.add_argument("--closures", choices=("effective", "constant"), default=None,
+                       help="effective: the scene's contact laws averaged over impact speeds (default); constant: nominal e")
+    group.add_argument("--contact-friction", action=argparse.BooleanOptionalAction, default=None,
+                       help="the frictional dissipation of the scene's Walton rule (default: on)")
+    group.add_argument("--tc-model", action=argparse.BooleanOptionalAction, default=None,
+                       help="the scene's TC model in the energy sinks (default: on)")
+    group.add_argument("--wall-friction", default=None, metavar="MU",
+                       help="side-wall Coulomb mu_w, kinetic form (default 0.0528); 'measured': calibrated on the "
+                            "particle run's side-wall friction rate (--calibration-run, or lfo compare's run)")
+    group.add_argument("--calibration-run", default=None, metavar="RUN.h5",
+                       help="particle run on which --wall-friction measured calibrates mu_w")
+    group.add_argument("--plug-grid", type=int, default=None, metavar="N",
+                       help="fixed plate: N equal cells up to 3 packed heights (default 3000; 0: stretched grid)")
+    group.add_argument("--cells", type=int, default=None, metavar="N",
+                       help="moving plate: cells on the cut column (default 100); fixed plate: N stretched cells "
+                            "of the steady state instead of the plug grid")
+    group.add_argument("--main-model", action="store_true",
+                       help="the fixed-plate main-job model: e_eff(T), finite-speed plate input, no contact "
+                            "friction, no TC, no wall friction (ContinuumModel.main_job)")
+    group.add_argument("--restitution", type=float, default=None, metavar="E",
+                       help="research: constant restitution E for grains and walls (implies --closures constant, "
+                            "no contact friction or TC)")
+    group.add_argument("--bottom", default=None,
+                       help="research, fixed plate: plate condition flux, kinetic (default), thermal, inelastic, adiabatic")
 
 
-def add_ingredient_arguments(parser) -> None:
-    """Issue 9's further continuum ingredients: --contact-friction, --tc-model, --wall-friction, --plug-grid."""
-    parser.add_argument("--contact-friction", action="store_true",
-                        help="add the frictional dissipation of the scene's Walton rule (needs the scene's laws)")
-    parser.add_argument("--tc-model", action="store_true",
-                        help="the scene's TC model in the energy sinks (needs the scene's laws)")
-    parser.add_argument("--wall-friction", default=None, metavar="MU",
-                        help="side-wall Coulomb friction mu_w in its kinetic form (a momentum sink of motion); "
-                             "'measured' (lfo compare): the mu_w that gives the particle run's measured wall "
-                             "friction rate (particles.force_response)")
-    parser.add_argument("--plug-grid", type=int, default=None, metavar="N",
-                        help="N equal cells up to 3 packed heights, growing above (hydro.grid.plug_grid; "
-                             "the frictional models' sharp plug edge needs about 3000)")
+#: --main-model as [continuum] values.
+MAIN_MODEL = {"plate": "fixed", "closures": "effective", "contact_friction": False, "tc_model": False,
+              "wall_friction": 0.0, "plug_grid": 0}
 
 
-def model_from_arguments(args):
-    """The ContinuumModel that :func:`add_model_arguments`' options describe (SceneError for a bad one)."""
+def continuum_overrides(args, calibration_run: str | None = None) -> dict:
+    """The [continuum] values :func:`add_model_arguments`' options set (dotted scene keys).
+
+    ``calibration_run``: the particle run a bare ``--wall-friction measured`` calibrates on (lfo compare's).
+    """
+    values = dict(MAIN_MODEL) if args.main_model else {}
+    if args.restitution is not None:
+        if args.main_model:
+            raise UserError(f"--restitution {args.restitution} is not allowed with --main-model "
+                            "(it uses the scene's own contact laws)")
+        values.update(closures="constant", contact_friction=False, tc_model=False)
+    for name in ("plate", "closures", "contact_friction", "tc_model", "plug_grid", "cells", "calibration_run"):
+        if getattr(args, name, None) is not None:
+            values[name] = getattr(args, name)
+    mu = wall_friction_choice(args)
+    if mu is not None:
+        values["wall_friction"] = mu
+    if mu == "measured" and "calibration_run" not in values:
+        if calibration_run is None:
+            raise UserError("--wall-friction measured needs a particle run to calibrate on: add --calibration-run RUN.h5")
+        values["calibration_run"] = calibration_run
+    if mu is not None and mu != "measured":
+        values["calibration_run"] = None
+    if args.cells is not None and values.get("plate", "moving") == "fixed":
+        values["plug_grid"] = 0
+    return {f"continuum.{k}": v for k, v in values.items()}
+
+
+def scene_with_model_arguments(scene, args, calibration_run: str | None = None):
+    """(scene with the [continuum] overrides, research model or None, fixed-plate steady cells or None)."""
     import dataclasses
 
     from hydro.model import ContinuumModel
-    from lfo.routes import main_job_model
 
-    if args.main_model and args.restitution is not None:
-        raise UserError(f"--restitution {args.restitution} is not allowed with --main-model "
-                        "(it uses the scene's own contact laws)")
-    changes = {}
+    changes = continuum_overrides(args, calibration_run)
+    if changes:
+        raw = scene.to_dict()
+        raw.setdefault("continuum", {}).update({k.split(".", 1)[1]: v for k, v in changes.items()})
+        raw["continuum"] = {k: v for k, v in raw["continuum"].items() if v is not None}
+        scene = type(scene).from_dict(raw)
+    model = None
+    research = {}
     if args.restitution is not None:
-        changes.update(restitution=args.restitution, wall_restitution=args.restitution)
+        research.update(restitution=args.restitution, wall_restitution=args.restitution)
     if args.bottom is not None:
-        changes.update(bottom=args.bottom)
-    model = dataclasses.replace(main_job_model() if args.main_model else ContinuumModel(), **changes)
-    return with_ingredients(model, args)
-
-
-def with_ingredients(model, args, calibrates_walls: bool = False):
-    """``model`` with :func:`add_ingredient_arguments`' options switched on.
-
-    ``--wall-friction measured`` leaves the wall friction to the caller when it ``calibrates_walls`` on a
-    particle run (lfo compare); elsewhere it is a UserError.
-    """
-    import dataclasses
-
-    changes = {}
-    for option in ("contact_friction", "tc_model"):
-        if getattr(args, option):
-            if model.inelasticity != "effective":
-                raise UserError(f"--{option.replace('_', '-')} needs the scene's own contact laws; add --main-model")
-            changes[option] = True
-    model = dataclasses.replace(model, **changes)
-    mu = wall_friction_choice(args)
-    if mu == "measured":
-        if not calibrates_walls:
-            raise UserError("--wall-friction measured needs a particle run to measure; use it with lfo compare")
-        return model
-    return model if mu is None else dataclasses.replace(model, wall_friction=mu, friction_form="kinetic")
+        if scene.continuum.plate == "moving":
+            raise UserError(f"--bottom {args.bottom} is not allowed with the moving plate (its plate is the "
+                            "inelastic wall of the plate frame); add --plate fixed")
+        research.update(bottom=args.bottom)
+    if research:
+        if scene.continuum.wall_friction == "measured":
+            raise UserError("--restitution/--bottom are not allowed with --wall-friction measured")
+        model = dataclasses.replace(ContinuumModel.from_scene(scene), **research)
+    if args.cells is not None and args.cells < 20:
+        raise UserError(f"--cells {args.cells} is too few; allowed: at least 20")
+    return scene, model, args.cells if scene.continuum.plate == "fixed" else None
 
 
 def wall_friction_choice(args):
@@ -104,15 +134,6 @@ def wall_friction_choice(args):
     if not value >= 0.0:
         raise UserError(f"--wall-friction {mu} is not allowed; use mu_w >= 0 or 'measured'")
     return value
-
-
-def grid_from_arguments(scene, args):
-    """The grid :func:`add_ingredient_arguments`' --plug-grid asks for, or None (the solver's default)."""
-    if args.plug_grid is None:
-        return None
-    from hydro.grid import plug_grid
-
-    return plug_grid(scene, args.plug_grid)
 
 
 def _jsonable(value):

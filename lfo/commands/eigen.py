@@ -1,8 +1,12 @@
 """``lfo eigen``: linear modes of the continuum's steady state and the predicted LFO.
 
-    lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [--cells N] [--restitution E]
-              [--bottom KIND] [--main-model] [--guess F ...] [--spectrum]
-    lfo eigen --sweep OUT.jsonl [--main-model] [--cells N] [--report OUT.md]
+    lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [CONTINUUM MODEL OPTIONS] [--guess F ...] [--spectrum]
+    lfo eigen --sweep OUT.jsonl --plate fixed [--main-model] [--cells N] [--report OUT.md]
+
+The LFO of the scene's [continuum] model (lfo.continuum). Its default, the moving plate, gives the
+Floquet LFO of the plate frame's periodic state (linear_stability.plate_frame_lfo; about 20 s on the
+default scene): f_LFO (the PSD peak of the mode taken as a Langevin oscillator), its ring-down
+frequency, tau, |mu| and the next modes. With ``--plate fixed``:
 
 Prints a table of the K leading modes (by z_CM weight): ring-down frequency Im λ/2π, PSD-peak
 frequency √(Ω² − σ²)/2π, decay time 1/σ, quality factor ω_LFO/η, z_CM weight (m of z_CM per
@@ -14,8 +18,8 @@ the mode shapes δφ(z), δT(z) (real parts) and |δu(z)|, each scaled to a maxi
 ``--sweep OUT.jsonl`` runs the scaling sweep of :mod:`linear_stability.sweep` over the paper's
 range (:func:`~linear_stability.sweep.paper_design`) instead, resumable (run the same command
 again after an interruption), prints the fitted scalings and, with ``--report``, writes the
-markdown table. ``--main-model`` uses the main job's continuum (:func:`lfo.routes.main_job_model`:
-the scene's own contact laws through ε_eff(T), the kinetic plate) for the modes or the sweep.
+markdown table (fixed plate only). ``--json`` prints the common LFO record under "lfo" and the
+modes under "eigen" (fixed plate) or "floquet" (moving plate).
 """
 
 from __future__ import annotations
@@ -26,8 +30,7 @@ import sys
 
 import numpy as np
 
-from lfo.commands.common import (add_model_arguments, add_scene_argument, grid_from_arguments, load_scene,
-                                 model_from_arguments, print_json)
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, print_json, scene_with_model_arguments
 from lfo.errors import UserError
 
 
@@ -53,7 +56,6 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hydro.steady import DEFAULT_CELLS, steady
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes, predicted_result, predicted_spectrum
 
     if args.modes < 1:
@@ -62,24 +64,72 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
     if args.report and not args.sweep:
         raise UserError(f"--report {args.report} is not allowed without --sweep OUT.jsonl")
-    scene = load_scene(args.scene)
-    model = model_from_arguments(args)
+    from hydro.model import ContinuumModel
+    from lfo.continuum import scene_continuum
+
+    scene, model, cells = scene_with_model_arguments(load_scene(args.scene), args)
     if args.sweep:
-        return _sweep(args, scene, model)
-    grid = grid_from_arguments(scene, args)
-    cm = continuum_modes(scene, model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
-                         steady=steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid))
+        if scene.continuum.plate == "moving":
+            raise UserError("--sweep runs the fixed plate's linear modes; add --plate fixed (or --main-model)")
+        return _sweep(args, scene, model if model is not None else ContinuumModel.from_scene(scene))
+    if scene.continuum.plate == "moving":
+        return _floquet(args, scene)
+    sol = scene_continuum(scene, model, cells=cells, lfo=False)
+    cm = continuum_modes(scene, sol.model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
+                         steady=sol.steady)
     out = cm.summary(args.modes)
+    predicted = None
     if args.spectrum:
-        spec = predicted_spectrum(cm)
-        out["predicted"] = predicted_result(cm, spec).to_dict()
+        predicted = predicted_result(cm, predicted_spectrum(cm))
+        out["predicted"] = predicted.to_dict()
     if args.plot:
         _plot(cm, args.modes, args.plot)
     if args.json:
-        print_json(out)
+        if predicted is None:          # the LFO record without the noise spectrum
+            from lfo.result import LFOResult
+
+            predicted = LFOResult.from_langevin(cm.lfo.omega_lfo, 2 * cm.lfo.decay_rate, 0.0, scene=scene, route="linear")
+            predicted.i_lfo = predicted.v_t2 = None
+        print_json({"lfo": predicted.record(cm.steady.z_cm), "eigen": out})
     else:
         _print_table(cm, args.modes, out.get("predicted"))
     return 0
+
+
+def _floquet(args, scene) -> int:
+    """The moving plate's Floquet LFO (lfo.continuum.scene_continuum)."""
+    from lfo.continuum import describe, scene_continuum
+
+    if args.plot or args.spectrum or args.guess:
+        raise UserError("--plot, --spectrum and --guess are for the fixed plate's linear modes; add --plate fixed")
+    sol = scene_continuum(scene)
+    pf = sol.plate_frame
+    fl = pf.floquet
+    modes = [{"frequency_hz": m.frequency, "psd_peak_frequency_hz": m.psd_peak_frequency, "decay_time_s": m.decay_time,
+              "zcm_weight": m.zcm_weight, "multiplier_abs": float(abs(mu))}
+             for m, mu in zip(fl.modes[:args.modes], _multipliers(fl)[:args.modes])]
+    if args.json:
+        print_json({"lfo": sol.lfo.record(sol.z_cm_mean_m),
+                    "floquet": {"model": describe(scene), "lfo_multiplier_abs": float(abs(fl.lfo_multiplier)),
+                                "modes": modes, "periods": pf.state.periods, "converged": pf.state.converged,
+                                "notes": sol.notes}})
+        return 0
+    lfo = sol.lfo
+    print(f"periodic state ({describe(scene)}; {'; '.join(sol.notes)}): z_CM = {1e3 * sol.z_cm_mean_m:.2f} mm (period mean)")
+    print(f"Floquet LFO: f_LFO = {lfo.f_lfo_hz:.4g} Hz (PSD peak; ring-down {pf.lfo.frequency:.4g} Hz), tau = "
+          f"{lfo.tau_s:.4g} s, |mu| = {abs(fl.lfo_multiplier):.4f}, tau/tau_d = {lfo.tau_over_tau_d:.4g}, "
+          f"f~ = {lfo.f_tilde:.4g}")
+    print(f"{'':3}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'|mu|':>8}{'z_CM weight (m per m/s)':>26}")
+    for m, row in zip(fl.modes[:args.modes], modes):
+        mark = "LFO" if m is fl.lfo else ""
+        print(f"{mark:3}{row['frequency_hz']:9.4g}{row['psd_peak_frequency_hz']:12.4g}{row['decay_time_s']:10.4g}"
+              f"{row['multiplier_abs']:8.4f}{row['zcm_weight']:26.3e}")
+    return 0
+
+
+def _multipliers(fl):
+    """|mu| of each Floquet mode: exp(Re(lambda) T), T the drive period (the modes' own exponents)."""
+    return [np.exp(m.eigenvalue.real / fl.frequency) for m in fl.modes]
 
 
 def _sweep(args: argparse.Namespace, scene, model) -> int:

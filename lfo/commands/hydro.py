@@ -1,12 +1,12 @@
 """``lfo hydro``: the 1-D continuum model.
 
-    lfo hydro steady [SCENE] [--json] [--plot OUT.png] [--cells N] [--restitution E] [--bottom KIND]
-                     [--main-model]
+    lfo hydro steady [SCENE] [--json] [--plot OUT.png] [CONTINUUM MODEL OPTIONS]
 
-prints the steady state of SCENE (default: the paper's Fig. 8 scene): z_CM, the height of the
-density maximum, whether the column is a density inversion (Leidenfrost state), the packing
-fraction's maximum and the temperature at the plate (J and in units of m g d). ``--plot``
-draws φ(z) and T(z). ``lfo hydro run`` (time-dependent) comes from
+prints the state of the scene's continuum (its ``[continuum]`` table, lfo.continuum; default the
+moving plate with the full closures, whose state is periodic: z_CM is its period mean, the profiles
+those at drive phase 0): z_CM, the height of the density maximum (lfo.density_maximum), whether the
+column is a density inversion (Leidenfrost state), the packing fraction's maximum and, for a fixed
+plate, the temperature at the plate (J and in units of m g d). ``--plot`` draws φ(z) and T(z). ``lfo hydro run`` (time-dependent) comes from
 :mod:`lfo.commands.hydro_run` when that module is present.
 """
 
@@ -15,8 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 
-from lfo.commands.common import (add_model_arguments, add_scene_argument, grid_from_arguments, load_scene,
-                                 model_from_arguments, print_json)
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, print_json, scene_with_model_arguments
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -42,9 +41,10 @@ def _missing_subcommand(parser) -> int:
 
 def _register_steady(hydro_subparsers) -> None:
     steady = hydro_subparsers.add_parser(
-        "steady", help="steady state: profiles, z_CM, density maximum, Leidenfrost or not",
-        description="Solve the steady state (u = 0) of the continuum for SCENE by Newton with "
-                    "continuation in the inelasticity.")
+        "steady", help="the continuum's steady (fixed plate) or periodic (moving plate, default) state",
+        description="Solve the state of the scene's continuum model: the steady state (u = 0) by Newton with "
+                    "continuation in the inelasticity for a fixed plate, the periodic state of the plate frame "
+                    "for the moving plate (the default model).")
     add_scene_argument(steady)
     steady.add_argument("--json", action="store_true", help="print the result as JSON (with the profiles)")
     steady.add_argument("--plot", metavar="OUT.png", help="plot phi(z) and T(z) to OUT.png")
@@ -53,52 +53,66 @@ def _register_steady(hydro_subparsers) -> None:
 
 
 def _steady(args) -> int:
-    from hydro.fv_operator import P_E
-    from hydro.steady import DEFAULT_CELLS, steady
+    from lfo.continuum import describe, scene_continuum
 
-    scene = load_scene(args.scene)
-    model = model_from_arguments(args)
-    state = steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid_from_arguments(scene, args))
-    summary = state.summary()
+    scene, model, cells = scene_with_model_arguments(load_scene(args.scene), args)
+    sol = scene_continuum(scene, model, cells=cells, lfo=False)
+    steady_state = sol.steady
     if args.plot:
-        _plot(state, args.plot)
+        _plot(sol, args.plot)
+    dmax = sol.density_maximum
     if args.json:
-        print_json({**summary, "profiles": {"z": state.z, "phi": state.phi, "T": state.T, "n": state.n}})
+        extras = {"z_density_max_m": dmax.z, "phi_max": sol.phi_max, "is_leidenfrost": sol.is_leidenfrost,
+                  "moving_plate": sol.moving_plate, "model": describe(scene), "notes": sol.notes,
+                  "profiles": {"z": sol.z, "phi": sol.phi, "T": sol.T}}
+        if steady_state is not None:
+            extras.update({k: v for k, v in steady_state.summary().items() if k not in ("z_cm", "z_density_max")})
+        print_json({"lfo": {**_z_only(sol.z_cm_mean_m)}, "steady": extras})
         return 0
     mgd = scene.mass * scene.driving.gravity * scene.grains.diameter
-    e = (f"e = {state.operator.params[P_E]:.4f}" if model.inelasticity == "constant"
-         else "e = e_eff(T) of the scene's contact laws")
-    print(f"steady state ({state.z.size} cells, bottom = {model.bottom}, {e})")
-    print(f"  z_CM                {1e3 * state.z_cm:10.3f} mm")
-    print(f"  density maximum at  {1e3 * state.z_density_max:10.3f} mm   (max phi = {state.phi.max():.3f})")
-    print(f"  Leidenfrost         {'yes' if state.is_leidenfrost else 'no':>10}   "
-          f"(n_max / n_plate = {state.diagnostics['density_inversion_ratio']:.3g})")
-    print(f"  T at the plate      {state.T_plate:10.4g} J   = {state.T_plate / mgd:.1f} m g d")
-    print(f"  coldest T           {state.T.min() / mgd:10.3f} m g d")
-    print(f"  energy in           {state.heat_flux_plate:10.4g} W/m^2 (side walls take "
-          f"{100 * state.diagnostics['side_wall_share']:.0f}%)")
+    kind = "periodic state (period mean; profiles at phase 0)" if sol.moving_plate else "steady state"
+    print(f"{kind}: {describe(scene)}; {'; '.join(sol.notes)}")
+    print(f"  z_CM                {1e3 * sol.z_cm_mean_m:10.3f} mm")
+    print(f"  density maximum at  {1e3 * dmax.z:10.3f} mm   (centroid of the top decile; max phi = {sol.phi_max:.3f})")
+    print(f"  Leidenfrost         {'yes' if sol.is_leidenfrost else 'no':>10}")
+    if steady_state is not None:
+        print(f"  T at the plate      {steady_state.T_plate:10.4g} J   = {steady_state.T_plate / mgd:.1f} m g d")
+        print(f"  energy in           {steady_state.heat_flux_plate:10.4g} W/m^2 (side walls take "
+              f"{100 * steady_state.diagnostics['side_wall_share']:.0f}%)")
+    print(f"  coldest T           {sol.T.min() / mgd:10.3f} m g d")
     if args.plot:
         print(f"  plot                {args.plot}")
     return 0
 
 
+def _z_only(z_cm: float) -> dict:
+    """The common LFO record of a state without its LFO (lfo.result.lfo_record)."""
+    from lfo.result import lfo_record
+
+    out = lfo_record(None, z_cm)
+    out["reason"] = "a state, not an LFO: see lfo eigen"
+    return out
+
+
 def _plot(state, path: str) -> None:
+    """φ(z), T(z) of a :class:`lfo.continuum.ContinuumSolution`."""
     from lfo.figures import pyplot, save_figure
 
     plt = pyplot()
-    sc = state.operator.scene
+    sc = state.scene
     mgd = sc.mass * sc.driving.gravity * sc.grains.diameter
     fig, (ax1, ax2) = plt.subplots(1, 2, sharey=True, figsize=(8, 5))
     z_mm = 1e3 * state.z
     ax1.plot(state.phi, z_mm)
-    ax1.axhline(1e3 * state.z_cm, ls="--", lw=0.8, color="k", label="z_CM")
+    ax1.axhline(1e3 * state.z_cm_mean_m, ls="--", lw=0.8, color="k", label="z_CM")
     ax1.set_xlabel("packing fraction φ")
     ax1.set_ylabel("z (mm)")
     ax1.legend()
     ax2.semilogx(state.T / mgd, z_mm)
     ax2.set_xlabel("T / (m g d)")
-    top = min(1e3 * sc.container.height, 4e3 * state.z_density_max + 20.0)
+    top = min(1e3 * sc.container.height, 4e3 * state.z_density_max_m + 20.0)
     ax1.set_ylim(0.0, top)
-    fig.suptitle("continuum steady state" + (" (Leidenfrost)" if state.is_leidenfrost else ""))
+    fig.suptitle(("continuum periodic state, phase 0" if state.moving_plate else "continuum steady state")
+                 + (" (Leidenfrost)" if state.is_leidenfrost else ""))
     fig.tight_layout()
     save_figure(fig, path)

@@ -1,41 +1,43 @@
-"""``lfo hydro run``: the time-dependent continuum, written to a run file.
+"""``lfo hydro run``: the time-dependent continuum of the scene's [continuum] model, written to a run file.
 
-    lfo hydro run [SCENE] --duration T --out RUN.h5 [--noise] [--cells N] [--method BDF]
-                  [--theta 0.6] [--dt 2e-3] [--refresh 8] [--column-height 0.03] [--stretch 1]
-                  [--noise-amplitude 0.005] [--no-heat-noise]
+    lfo hydro run [SCENE] --out RUN.h5 [--duration T] [--noise] [CONTINUUM MODEL OPTIONS]
+                  [--method theta|BDF|Radau] [--dt S] [--theta 1] [--refresh N] [--column-height M]
+                  [--stretch R] [--noise-amplitude A] [--heat-noise/--no-heat-noise] [--noise-min-grains G]
     lfo hydro run --resume RUN.h5 [--duration T]
-    lfo hydro run [SCENE] --plate-frame --method theta --dt 2.8e-4 --column-height 0.04 --stretch 3 ...
 
-``--plate-frame`` integrates the main job's closures with the time-resolved plate
-(hydro.plate_frame.plate_frame_model(lfo.routes.main_job_model()): plate frame, oscillating
-gravity, inelastic plate, upwind advection), from the fixed-wall steady state with the plate's
-acceleration ramped up over ``--ramp-periods`` (default 10) drive periods; with the θ scheme
-at ≈ 64 steps per drive period on a column cut at 40 mm it runs the default scene
-(benchmarks/results/plate_frame_lfo.md); the full 150 mm column loses positivity in the first
-strokes (the gas thrown against the lid) and stops with a SolverError.
+The default model (lfo.scene.Continuum) is the moving plate: the plate frame with the full closures,
+integrated by the θ = 1 scheme at ``continuum.steps_per_period`` steps per drive period on
+``continuum.cells`` cells stretched 3x on the column cut at ``continuum.column_height``, from the
+fixed-wall steady state with the plate's acceleration ramped up over ``--ramp-periods`` (default 10)
+drive periods — the discretisation of its Floquet LFO (lfo eigen). A fixed plate (``--plate fixed``)
+runs the main job's noise-route discretisation (lfo.routes.NOISE_RUN: θ = 0.6, dt = 2 ms, uniform
+cells of 0.3 d on the column cut at 2.7 z_CM), from its steady state. ``--noise`` adds fluctuating
+hydrodynamics at ``continuum.noise_amplitude`` (default 0.005) of the fluctuation-dissipation amplitude:
+at the physical amplitude the dilute gas at the plate loses positivity in the first step.
 
-The main job's noise-driven run (lfo.routes.NOISE_RUN) on the default scene is
-``--noise --cells 100 --column-height 0.0299 --stretch 1 --dt 2e-3 --theta 0.6 --refresh 8
---noise-amplitude 0.005 --no-heat-noise`` (it starts from the steady state on its grid).
-
-The subcommand is added to the ``lfo hydro`` parser by :func:`register_run`, which
-``lfo/commands/hydro.py`` calls. The work is done by :func:`hydro.simulate.simulate`.
+The run file records its start-up transient (ramp plus 20 drive periods, "transient_s"), which
+``lfo analyze`` cuts instead of the particles' run.transient. A solve that cannot go on stops with one
+message naming the settings to change; a fresh run's unfinished ``.part`` is then removed.
+The work is done by :func:`hydro.simulate.simulate`.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from lfo.commands.common import add_scene_argument, load_scene
-from lfo.errors import UserError
+from pathlib import Path
+
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, scene_with_model_arguments
+from lfo.errors import SolverError, UserError
+from lfo.runfile import part_path
 
 
 def register_run(hydro_subparsers) -> argparse.ArgumentParser:
     """Add ``run`` to the ``lfo hydro`` sub-parsers and return its parser."""
     parser = hydro_subparsers.add_parser(
         "run", help="time-dependent continuum simulation (z_CM(t), fields) to a run file",
-        description="Integrate the 1-D continuum model of SCENE in time and write z_CM(t), the "
-                    "plate position and field snapshots to an HDF5 run file.")
+        description="Integrate the scene's continuum model (default: the moving plate) in time and write "
+                    "z_CM(t), the plate position and field snapshots to an HDF5 run file.")
     add_scene_argument(parser)
     parser.add_argument("--out", help="run file to write (RUN.h5; RUN.h5.part while running)")
     parser.add_argument("--resume", metavar="RUN.h5",
@@ -44,33 +46,34 @@ def register_run(hydro_subparsers) -> argparse.ArgumentParser:
                         help="simulated time in s (default: the scene's run.duration)")
     parser.add_argument("--noise", action="store_true",
                         help="fluctuating hydrodynamics (Landau-Lifshitz noise, fixed-step scheme)")
-    parser.add_argument("--cells", type=int, default=None, help="number of grid cells")
-    parser.add_argument("--method", default="BDF",
-                        help="deterministic integrator: BDF, Radau (solve_ivp) or theta "
-                             "(fixed-step linearly implicit; always used with --noise)")
-    parser.add_argument("--dt", type=float, default=None,
-                        help="fixed step in s of the theta scheme (default: from the sample rate)")
-    parser.add_argument("--theta", type=float, default=1.0,
-                        help="implicitness of the theta scheme, 0.5 ... 1 (default 1)")
-    parser.add_argument("--refresh", type=int, default=1,
-                        help="theta scheme: re-evaluate the Jacobian every N steps (default 1)")
-    parser.add_argument("--column-height", type=float, default=0.0, metavar="M",
-                        help="cut the continuum's column at this height in m (default: the container's)")
-    parser.add_argument("--stretch", type=float, default=20.0,
-                        help="top/bottom cell-size ratio of the grid (default 20; 1 = uniform)")
-    parser.add_argument("--noise-amplitude", type=float, default=1.0,
-                        help="factor on the fluctuating-hydrodynamics noise (default 1)")
-    parser.add_argument("--no-heat-noise", action="store_true", help="no stochastic heat flux")
-    parser.add_argument("--plate-frame", action="store_true",
-                        help="the main job's closures with the time-resolved plate (plate frame, inelastic "
-                             "plate); use with --method theta, --dt of ~1/64 drive period and --column-height 0.04")
-    parser.add_argument("--ramp-periods", type=float, default=None, metavar="K",
-                        help="time-resolved plate: ramp the plate's acceleration up over K drive periods "
-                             "(default 10 with --plate-frame, else 0)")
+    add_model_arguments(parser)
+    num = parser.add_argument_group("integration (default: from the scene's [continuum] table and the plate)")
+    num.add_argument("--method", default=None,
+                     help="theta (fixed-step linearly implicit, default; always with --noise), BDF or Radau (solve_ivp)")
+    num.add_argument("--dt", type=float, default=None, help="fixed step in s (moving plate: one drive period / "
+                     "continuum.steps_per_period; fixed: 2e-3)")
+    num.add_argument("--theta", type=float, default=None, help="implicitness 0.5 ... 1 (moving 1, fixed 0.6)")
+    num.add_argument("--refresh", type=int, default=None, help="Jacobian every N steps (moving 1, fixed 8)")
+    num.add_argument("--column-height", type=float, default=None, metavar="M",
+                     help="cut the column here, m (moving: continuum.column_height; fixed: 2.7 z_CM)")
+    num.add_argument("--stretch", type=float, default=None, help="top/bottom cell-size ratio (moving 3, fixed 1)")
+    num.add_argument("--noise-amplitude", type=float, default=None,
+                     help="factor on the noise (default continuum.noise_amplitude; 1 = fluctuation-dissipation)")
+    num.add_argument("--heat-noise", action=argparse.BooleanOptionalAction, default=None,
+                     help="the stochastic heat flux (default continuum.heat_noise)")
+    num.add_argument("--noise-min-grains", type=float, default=None, metavar="G",
+                     help="cells holding fewer grains get no noise (default continuum.noise_min_grains)")
+    num.add_argument("--ramp-periods", type=float, default=None, metavar="K",
+                     help="moving plate: ramp the plate's acceleration up over K drive periods (default 10)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run file")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=_run)
     return parser
+
+
+#: A continuum run's start-up transient beyond its ramp: this many drive periods (the Floquet LFO decays
+#: by e in about 4 periods on the default scene, tau = 0.068 s; the fixed plate's mode in 14).
+SETTLE_PERIODS = 20
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -80,26 +83,65 @@ def _run(args: argparse.Namespace) -> int:
         if args.scene is not None or args.out is not None:
             raise UserError("--resume RUN.h5 continues a run with its own scene and file; "
                             "do not give SCENE or --out with it")
-        path = simulate(None, out=args.resume, duration=args.duration, resume=True,
-                        progress=not args.quiet)
-    else:
-        if args.out is None:
-            raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
-        scene = load_scene(args.scene)
-        from hydro.plate_frame import DEFAULT_RAMP_PERIODS, plate_frame_model
-
-        model = None
-        ramp = (args.ramp_periods if args.ramp_periods is not None
-                else DEFAULT_RAMP_PERIODS if args.plate_frame else 0.0)
-        if args.plate_frame:
-            from lfo.routes import main_job_model
-
-            model = plate_frame_model(main_job_model())
-        path = simulate(scene, out=args.out, duration=args.duration, noise=args.noise, model=model,
-                        cells=args.cells, method=args.method, dt=args.dt, theta=args.theta,
-                        refresh=args.refresh, column_height=args.column_height, stretch=args.stretch,
-                        ramp_periods=ramp,
-                        noise_amplitude=args.noise_amplitude, heat_noise=not args.no_heat_noise,
-                        overwrite=args.force, progress=not args.quiet)
+        path = simulate(None, out=args.resume, duration=args.duration, resume=True, progress=not args.quiet)
+        print(f"wrote {path}")
+        return 0
+    if args.out is None:
+        raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
+    scene, model, _ = scene_with_model_arguments(load_scene(args.scene), args)
+    settings, model = run_settings(scene, model, args)
+    out = Path(args.out)
+    try:
+        path = simulate(scene, out=out, duration=args.duration, noise=args.noise, model=model,
+                        overwrite=args.force, progress=not args.quiet, **settings)
+    except SolverError as exc:
+        part_path(out).unlink(missing_ok=True)
+        raise SolverError(f"{exc}; settings to change: {_hints(scene, args)}") from None
     print(f"wrote {path}")
     return 0
+
+
+def run_settings(scene, model, args) -> tuple[dict, object]:
+    """(hydro.simulate keyword settings, model) of a run of the scene's continuum with ``args``' overrides."""
+    from hydro.model import ContinuumModel
+    from lfo.continuum import plate_frame_config, scene_continuum
+    from lfo.routes import NOISE_RUN, noise_run_grid
+
+    c = scene.continuum
+    if model is None:
+        model = ContinuumModel.from_scene(scene) if c.wall_friction != "measured" else scene_continuum(scene).model
+    if model.plate_motion:
+        pf = plate_frame_config(scene)
+        ramp = 10.0 if args.ramp_periods is None else args.ramp_periods
+        base = {"method": "theta", "dt": 1.0 / (scene.driving.frequency * pf["steps"]), "theta": pf["theta"],
+                "refresh": 1, "column_height": pf["column_height"], "stretch": pf["stretch"], "cells": pf["cells"],
+                "ramp_periods": ramp}
+        transient = (ramp + SETTLE_PERIODS) / scene.driving.frequency
+    else:
+        if args.ramp_periods:
+            raise UserError(f"--ramp-periods {args.ramp_periods} is not allowed with a fixed plate")
+        height, cells = noise_run_grid(scene, scene_continuum(scene, model, lfo=False).z_cm_mean_m)
+        base = {"method": "theta", "dt": NOISE_RUN["dt"], "theta": NOISE_RUN["theta"], "refresh": NOISE_RUN["refresh"],
+                "column_height": height, "stretch": NOISE_RUN["stretch"], "cells": args.cells or cells,
+                "vacuum_grains": NOISE_RUN["vacuum_grains"]}
+        transient = SETTLE_PERIODS / scene.driving.frequency
+    given = {"method": args.method, "dt": args.dt, "theta": args.theta, "refresh": args.refresh,
+             "column_height": args.column_height, "stretch": args.stretch}
+    settings = {**base, **{k: v for k, v in given.items() if v is not None}}
+    settings.update(noise_amplitude=c.noise_amplitude if args.noise_amplitude is None else args.noise_amplitude,
+                    heat_noise=c.heat_noise if args.heat_noise is None else args.heat_noise,
+                    noise_min_grains=c.noise_min_grains if args.noise_min_grains is None else args.noise_min_grains,
+                    transient=transient)
+    return settings, model
+
+
+def _hints(scene, args) -> str:
+    """The settings a user can change when a run loses positivity."""
+    hints = ["a smaller --dt (continuum.steps_per_period)", "more --cells (continuum.cells)"]
+    if args.noise:
+        hints = ["a smaller --noise-amplitude (continuum.noise_amplitude)",
+                 "--no-heat-noise (continuum.heat_noise = false)",
+                 "a larger --noise-min-grains (continuum.noise_min_grains)"] + hints
+    if scene.continuum.plate == "fixed":
+        hints.append("continuum.advection = \"upwind\"")
+    return ", ".join(hints)

@@ -97,8 +97,7 @@ class PositiveSteps:
             raise SolverError(
                 f"the continuum lost positivity at t = {t:.6g} s: {field} <= 0 (or not finite) in cell {cell} at "
                 f"z = {1e3 * self.op.grid.centres[cell]:.3g} mm (n there {y[cell]:.3g} m^-3) even with "
-                f"steps of {h:.3g} s ({self.max_halvings} halvings); the [continuum] table's "
-                "settings (cells, steps_per_period, advection, noise_amplitude, noise_min_grains) control it")
+                f"steps of {h:.3g} s ({self.max_halvings} halvings)")
         self.rejected += 1
         self.stepper.refresh_now()
         half = 0.5 * h

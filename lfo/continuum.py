@@ -163,8 +163,14 @@ def _fixed_plate(scene, model, gamma_walls, cells, lfo: bool) -> ContinuumSoluti
 def _moving_plate(scene, model, gamma_walls, progress: bool) -> ContinuumSolution:
     from linear_stability.plate_frame_lfo import plate_frame_lfo
 
+    from lfo.errors import SolverError
+
     config = plate_frame_config(scene)
-    pf = plate_frame_lfo(scene, model, gamma_walls=gamma_walls, progress=progress, **config)
+    try:
+        pf = plate_frame_lfo(scene, model, gamma_walls=gamma_walls, progress=progress, **config)
+    except SolverError as exc:
+        raise SolverError(f"the moving plate's periodic state: {exc}; settings to change: continuum.plate = "
+                          "\"fixed\" (lfo ... --plate fixed), more continuum.cells or steps_per_period") from None
     op = pf.period_map.op
     n, _, T = op.fields(pf.state.state)
     mode = pf.lfo

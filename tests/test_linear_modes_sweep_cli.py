@@ -50,14 +50,16 @@ def test_sweep_resumes_without_recomputing(tmp_path):
 
 
 def test_eigen_command_json(capsys):
-    assert main(["eigen", "--restitution", "0.97", "--cells", "200", "--json", "--modes", "3"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    assert main(["eigen", "--plate", "fixed", "--restitution", "0.97", "--cells", "200", "--json", "--modes", "3"]) == 0
+    record, out = (lambda d: (d["lfo"], d["eigen"]))(json.loads(capsys.readouterr().out))
     lfo = out["lfo"]
     lam = complex(lfo["eigenvalue_real"], lfo["eigenvalue_imag"])
     assert lfo["frequency_hz"] == pytest.approx(lam.imag / (2 * np.pi))
     assert lfo["quality_factor"] == pytest.approx(abs(lam) / (-2 * lam.real))
     assert lfo["psd_peak_frequency_hz"] == pytest.approx(math.sqrt(lam.imag**2 - lam.real**2) / (2 * np.pi))
     assert len(out["modes"]) == 3 and out["modes"][0] == lfo     # the LFO has the largest z_CM weight
+    assert record["f_lfo_hz"] == pytest.approx(lfo["psd_peak_frequency_hz"], rel=1e-9)   # the common record: PSD peak
+    assert record["tau_s"] == pytest.approx(-1.0 / lam.real, rel=1e-9)
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -66,10 +68,12 @@ def test_eigen_command_json(capsys):
     (["eigen", "/nonexistent/scene.toml"], "scene.toml"),
     (["eigen", "--report", "x.md"], "--report"),
     (["eigen", "--main-model", "--restitution", "0.9"], "--restitution"),
-    (["eigen", "--contact-friction"], "--main-model"),
+    (["eigen", "--closures", "constant", "--contact-friction"], "closures"),
     (["eigen", "--main-model", "--wall-friction", "-0.1"], "--wall-friction"),
-    (["eigen", "--main-model", "--wall-friction", "measured"], "lfo compare"),
-    (["hydro", "steady", "--tc-model"], "--main-model"),
+    (["eigen", "--main-model", "--wall-friction", "measured"], "--calibration-run"),
+    (["hydro", "steady", "--restitution", "0.9", "--tc-model"], "closures"),
+    (["eigen", "--sweep", "x.jsonl"], "--plate fixed"),
+    (["eigen", "--bottom", "thermal"], "--plate fixed"),
 ])
 def test_eigen_command_user_errors(argv, needle, capsys):
     assert main(argv) == 2

@@ -3,9 +3,13 @@
 from lfo.cli import main
 from lfo.scene import Scene
 
+#: The fixed-plate main-job model as [continuum] values (lfo.commands.common.MAIN_MODEL).
+FIXED_MAIN = {"continuum.plate": "fixed", "continuum.contact_friction": False, "continuum.tc_model": False,
+              "continuum.wall_friction": 0.0, "continuum.plug_grid": 0}
+
 
 def test_main_job_on_a_small_scene(tmp_path, capsys):
-    scene = Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0})
+    scene = Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0, **FIXED_MAIN})
     path = tmp_path / "small.toml"
     path.write_text(scene.to_toml())
     args = ["run", str(path), "--routes", "particles,continuum", "--duration", "3", "--out",
@@ -18,6 +22,15 @@ def test_main_job_on_a_small_scene(tmp_path, capsys):
     assert len(list((tmp_path / "out").glob("particles-*.h5"))) == 1
     assert main(args) == 0
     assert "reused" in capsys.readouterr().out
+
+
+def test_main_job_reports_a_continuum_that_cannot_be_solved(tmp_path, capsys):
+    """The moving plate's periodic state of F = 4 loses positivity: lfo run says so below the table, exit 0."""
+    path = tmp_path / "small.toml"
+    path.write_text(Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0}).to_toml())
+    assert main(["run", str(path), "--routes", "continuum,eigen", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "no continuum state" in out and "continuum.plate" in out
 
 
 def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path):
@@ -36,15 +49,15 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     standard errors (≈ 2 %) below the mode in all five: a bias that longer runs would resolve."""
     from scipy.stats import t as student_t
 
-    from hydro.steady import steady
+    from lfo.continuum import scene_continuum
     from lfo.routes import continuum_noise_route, noise_run_grid
-    from hydro.model import ContinuumModel
 
-    scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0})
-    state = steady(scene, ContinuumModel.main_job())
+    scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0, **FIXED_MAIN})
+    solution = scene_continuum(scene, lfo=False)
+    state = solution.steady
     height, cells = noise_run_grid(scene, state.z_cm)
     assert cells * 0.3 * scene.grains.diameter >= height > 2.5 * state.z_cm
-    summary = continuum_noise_route(scene, tmp_path, 18.0, steady_state=state, progress=False)
+    summary = continuum_noise_route(scene, tmp_path, 18.0, solution, progress=False)
     assert abs(summary.values["z_cm_mean_m"] - state.z_cm) < 1e-3           # the noise is weak
     measured = summary.lfo
     assert measured is not None and measured.peak_found, summary.notes
@@ -53,5 +66,5 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     assert abs(measured.f_lfo_hz - f_mode) < interval * measured.f_lfo_err_hz, (measured.f_lfo_hz, f_mode)
     assert abs(measured.tau_s - tau_mode) < interval * measured.tau_err_s, (measured.tau_s, tau_mode)
     assert len(list(tmp_path.glob("hydro-noise-*.h5"))) == 1
-    again = continuum_noise_route(scene, tmp_path, 18.0, steady_state=state, progress=False)
+    again = continuum_noise_route(scene, tmp_path, 18.0, solution, progress=False)
     assert any(note.startswith("reused") for note in again.notes)

@@ -98,13 +98,15 @@ def test_cli_hydro_run_plate_frame(tmp_path):
     from lfo.cli import main
 
     out = tmp_path / "plate.h5"
-    assert main(["hydro", "run", "--plate-frame", "--method", "theta", "--dt", str(1.0 / (32 * BASE.driving.frequency)),
-                 "--column-height", "0.04", "--stretch", "3", "--cells", "40", "--duration", "0.1",
-                 "--out", str(out), "--quiet"]) == 0
+    assert main(["hydro", "run", "--duration", "0.1", "--out", str(out), "--quiet"]) == 0   # the scene's model
     with RunFile(out) as rf:
         model = json.loads(rf.provenance["model"])
         assert model["plate_motion"] and model["bottom"] == "inelastic" and model["inelasticity"] == "effective"
-        assert json.loads(rf.provenance["settings"])["ramp_periods"] == 10.0
+        assert model["contact_friction"] and model["tc_model"] and model["wall_friction"] == BASE.continuum.wall_friction
+        settings = json.loads(rf.provenance["settings"])
+        assert settings["ramp_periods"] == 10.0 and settings["cells"] == BASE.continuum.cells
+        assert settings["dt"] == pytest.approx(1.0 / (BASE.continuum.steps_per_period * BASE.driving.frequency))
+        assert rf.provenance["transient_s"] == pytest.approx(30.0 / BASE.driving.frequency)   # ramp + 20 periods
         plate, t = rf.timeseries("plate_z"), np.arange(1, 51) / BASE.run.sample_rate
         a0, f0 = BASE.driving.amplitude, BASE.driving.frequency
         np.testing.assert_allclose(plate, a0 * np.minimum(1.0, t * f0 / 10.0) * np.sin(BASE.omega0 * t), atol=1e-15)

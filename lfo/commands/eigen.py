@@ -73,7 +73,7 @@ def _run(args: argparse.Namespace) -> int:
             raise UserError("--sweep runs the fixed plate's linear modes; add --plate fixed (or --main-model)")
         return _sweep(args, scene, model if model is not None else ContinuumModel.from_scene(scene))
     if scene.continuum.plate == "moving":
-        return _floquet(args, scene)
+        return _floquet(args, scene, model)
     sol = scene_continuum(scene, model, cells=cells, lfo=False)
     cm = continuum_modes(scene, sol.model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
                          steady=sol.steady)
@@ -96,13 +96,13 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _floquet(args, scene) -> int:
+def _floquet(args, scene, model) -> int:
     """The moving plate's Floquet LFO (lfo.continuum.scene_continuum)."""
     from lfo.continuum import describe, scene_continuum
 
     if args.plot or args.spectrum or args.guess:
         raise UserError("--plot, --spectrum and --guess are for the fixed plate's linear modes; add --plate fixed")
-    sol = scene_continuum(scene)
+    sol = scene_continuum(scene, model)
     pf = sol.plate_frame
     fl = pf.floquet
     modes = [{"frequency_hz": m.frequency, "psd_peak_frequency_hz": m.psd_peak_frequency, "decay_time_s": m.decay_time,

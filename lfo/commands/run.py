@@ -23,7 +23,7 @@ from pathlib import Path
 
 from lfo.commands.common import add_scene_argument, load_scene, print_json
 from lfo.commands.scene import format_derived
-from lfo.errors import SceneError
+from lfo.errors import SceneError, SolverError
 
 ROUTES = ("particles", "continuum", "eigen", "continuum-noise")
 
@@ -80,12 +80,16 @@ def run(args) -> int:
     if {"continuum", "eigen", "continuum-noise"} & set(chosen):
         say("continuum: solving the " + ("periodic state and its Floquet LFO" if scene.continuum.plate == "moving"
                                          else "steady state") + " ...", flush=True)
-        continuum, solution = routes.continuum_route(scene)
+        try:
+            continuum, solution = routes.continuum_route(scene)
+        except SolverError as exc:
+            continuum, solution = routes.RouteSummary("continuum", notes=[f"no continuum state: {exc}"]), None
+            skipped += [f"{r}: no continuum state to start from" for r in ("eigen", "continuum-noise") if r in chosen]
         if "continuum" in chosen:
             summaries.append(continuum)
-        if "eigen" in chosen:
+        if "eigen" in chosen and solution is not None:
             summaries.append(routes.eigen_route(scene, solution))
-        if "continuum-noise" in chosen:
+        if "continuum-noise" in chosen and solution is not None:
             say(f"continuum with noise: integrating {duration:g} s ...", flush=True)
             summaries.append(routes.continuum_noise_route(scene, Path(args.out), duration, solution,
                                                           progress=not args.quiet))

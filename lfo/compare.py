@@ -133,6 +133,9 @@ def compare(run_path: str | Path, model=None, cells: int | None = None, grid=Non
     from particles.profiles import run_profiles
 
     run_path = Path(run_path)
+    scene = run_scene(run_path) if scene is None else scene
+    if model is None and plate_frame is None and scene.continuum.plate == "moving":
+        return moving_plate_comparison(run_path, scene)
     model = ContinuumModel.main_job() if model is None else model
     cells = DEFAULT_CELLS if cells is None else cells
     with RunFile(run_path) as run:

@@ -3,9 +3,12 @@ state and linear modes of the same scene; each value is checked against an indep
 computation from the same inputs."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
+
+from hydro.model import ContinuumModel
 
 from lfo.cli import main
 from lfo.compare import TARGETS, Row, compare, measured_wall_friction
@@ -16,8 +19,8 @@ from particles.force_response import run_force_response
 
 
 def test_relative_difference_and_target():
-    r = Row("f_lfo", "f_LFO", "Hz", particles=10.0, continuum=8.6, target=TARGETS["f_lfo"])
-    assert r.relative_difference == pytest.approx(-0.14)
+    r = Row("f_lfo", "f_LFO", "Hz", particles=10.0, continuum=9.2, target=TARGETS["f_lfo"])
+    assert r.relative_difference == pytest.approx(-0.08)
     assert r.within_target
     assert not Row("tau", "tau", "s", 0.1, 0.131, TARGETS["tau"]).within_target
     assert Row("i", "I", "", None, 1.0).relative_difference is None
@@ -56,7 +59,7 @@ def test_compare_reads_both_routes(short_run):
     from hydro.steady import steady
     from hydro.model import ContinuumModel
 
-    c = compare(short_run, cells=200)
+    c = compare(short_run, model=ContinuumModel.main_job(), cells=200)
     with RunFile(short_run) as run:
         n0 = int(round(run.scene.run.transient * run.fs))
         z, plate = run.timeseries("z_cm")[n0:], run.timeseries("plate_z")[n0:]
@@ -81,7 +84,7 @@ def test_measured_wall_friction_gives_the_particles_rate(wall_run):
     calibrated on the measured wall stress); the steady state does not depend on μ_w."""
     from hydro.model import ContinuumModel
 
-    plain = compare(wall_run, cells=200)
+    plain = compare(wall_run, model=ContinuumModel.main_job(), cells=200)
     forces = run_force_response(wall_run)
     # the side walls' friction damps the column's motion (γ_w > 0); the main job has no wall friction
     assert plain.row("wall_friction_rate").particles == forces.walls.rate > 3 * forces.walls.rate_err
@@ -100,7 +103,7 @@ def test_measured_walls_calibrate_on_compares_own_steady_state(wall_run):
     measured_wall_friction's own solve, and the run's wall friction rate."""
     from hydro.model import ContinuumModel
 
-    c = compare(wall_run, cells=200, measured_walls=True)
+    c = compare(wall_run, model=ContinuumModel.main_job(), cells=200, measured_walls=True)
     model = c.continuum_state.operator.model
     assert model.friction_form == "kinetic"
     assert model.wall_friction == pytest.approx(measured_wall_friction(wall_run, ContinuumModel.main_job(), cells=200),
@@ -110,7 +113,7 @@ def test_measured_walls_calibrate_on_compares_own_steady_state(wall_run):
 
 def test_compare_command(short_run, tmp_path, capsys):
     out = tmp_path / "cmp.png"
-    assert main(["compare", "--run", str(short_run), "--cells", "200", "--plot", str(out)]) == 0
+    assert main(["compare", "--run", str(short_run), "--main-model", "--cells", "200", "--plot", str(out)]) == 0
     text = capsys.readouterr().out
     assert "<z_CM> above the plate (mm)" in text and "plate energy flux" in text
     assert out.stat().st_size > 10_000
@@ -148,3 +151,16 @@ def test_plate_frame_rows_with_walls_calibrated_on_the_run(default_layer_run):
     assert rate == pytest.approx(forces.walls.rate, rel=0.02)
     assert pf.forces.newton_residual < 0.05
     assert any(note.startswith("plate frame: mu_w") for note in c.notes)
+
+
+def test_compare_json_of_the_moving_plate(default_layer_run, capsys):
+    """The default model's comparison: its rows are the moving plate's (the Floquet LFO, the period-mean
+    z_CM), each route carries the common LFO record, and the plate frame's band forces fill the force rows."""
+    assert main(["compare", "--run", str(default_layer_run), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["particles"]["lfo"]) == set(out["continuum"]["lfo"])
+    rows, lfo = out["compare"]["rows"], out["continuum"]["lfo"]
+    assert out["continuum"]["moving_plate"] and "plate_gas_rate" in rows and "pf_z_cm" not in rows
+    assert rows["z_cm"]["continuum"] == pytest.approx(1e3 * lfo["z_cm_mean_m"], rel=1e-12)
+    assert rows["f_lfo"]["continuum"] == pytest.approx(lfo["f_lfo_hz"], rel=1e-12)
+    assert rows["plate_stiffness"]["continuum"] > 0 and lfo["i_lfo"] is None

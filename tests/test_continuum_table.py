@@ -90,3 +90,27 @@ def test_analysis_cuts_a_continuum_runs_own_transient(tmp_path):
     w.finish()
     data = read_acquisitions([tmp_path / "c.h5"])
     assert data.signals[0].size == int(3 * fs) - int(0.5 * fs)
+
+
+def test_hydro_run_noise_takes_the_tables_settings(tmp_path):
+    """--noise on the default model: the moving plate with the table's noise settings."""
+    from lfo.runfile import RunFile
+
+    out = tmp_path / "noise.h5"
+    assert main(["hydro", "run", "--noise", "--duration", "0.05", "--out", str(out), "--quiet"]) == 0
+    c = Scene.default().continuum
+    with RunFile(out) as rf:
+        settings = json.loads(rf.provenance["settings"])
+        assert json.loads(rf.provenance["model"])["plate_motion"]
+    assert settings["noise"] and settings["noise_amplitude"] == c.noise_amplitude
+    assert settings["heat_noise"] == c.heat_noise and settings["noise_min_grains"] == c.noise_min_grains
+
+
+def test_hydro_run_failure_names_the_settings_and_leaves_nothing(tmp_path, capsys):
+    """At the fluctuation-dissipation amplitude the plate frame's dilute gas loses positivity at once."""
+    out = tmp_path / "fd.h5"
+    assert main(["hydro", "run", "--noise", "--noise-amplitude", "1", "--heat-noise", "--duration", "0.05",
+                 "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--noise-amplitude" in err and "continuum.noise_amplitude" in err
+    assert list(tmp_path.iterdir()) == []

@@ -7,7 +7,7 @@ shift-invert searches at the default guesses (``modes_near``: one sparse LU and 
 run per shift, plus one LU per mode for its left eigenvector), and the noise-driven spectrum.
 The steady state is computed once beforehand (timed by benchmarks/bench_hydro_steady.py).
 The default model (flux plate, e = 0.93) may have no steady state in hydro.steady; then pass
-e.g. ``--restitution 0.97``; ``--main-model`` uses lfo.routes.ContinuumModel.main_job().
+e.g. ``--restitution 0.97``; ``--main-model`` uses hydro.model.ContinuumModel.main_job().
 
 ``--intensity-cells 400 800 1600`` adds the grid convergence of the predicted I_LFO and V_T²
 (noise of hydro.noise: Landau–Lifshitz in the gas, plate shot noise; and the old stress at the

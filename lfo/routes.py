@@ -70,8 +70,9 @@ class RouteSummary:
 
 
 def run_file_name(scene: Scene, route: str, duration: float) -> str:
-    """A file name that changes whenever the scene or the duration does."""
-    digest = hashlib.sha256(f"{scene.to_toml()}\nduration={duration!r}".encode()).hexdigest()[:10]
+    """A file name that changes whenever the scene or the duration does (not with the scene's [continuum]
+    table, which the particles do not see; a continuum route names its model in ``route``)."""
+    digest = hashlib.sha256(f"{scene.to_toml(continuum=False)}\nduration={duration!r}".encode()).hexdigest()[:10]
     return f"{route}-{digest}.h5"
 
 

@@ -114,3 +114,13 @@ def test_hydro_run_failure_names_the_settings_and_leaves_nothing(tmp_path, capsy
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "--noise-amplitude" in err and "continuum.noise_amplitude" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_particle_run_name_ignores_the_continuum_table():
+    """Another continuum model does not make the main job simulate the particles again."""
+    from lfo.routes import run_file_name
+
+    scene = Scene.default()
+    other = scene.with_values({"continuum.plate": "fixed"})
+    assert run_file_name(scene, "particles", 60.0) == run_file_name(other, "particles", 60.0)
+    assert run_file_name(scene, "particles", 60.0) != run_file_name(scene.with_values({"run.seed": 2}), "particles", 60.0)

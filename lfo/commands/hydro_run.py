@@ -143,5 +143,8 @@ def _hints(scene, args) -> str:
                  "--no-heat-noise (continuum.heat_noise = false)",
                  "a larger --noise-min-grains (continuum.noise_min_grains)"] + hints
     if scene.continuum.plate == "fixed":
-        hints.append("continuum.advection = \"upwind\"")
+        if scene.continuum.advection == "central":
+            hints.append("continuum.advection = \"upwind\"")
+        if scene.continuum.contact_friction or scene.continuum.tc_model:
+            hints.append("--main-model (the fixed plate's frictional closures need the plug grid's fine cells)")
     return ", ".join(hints)

@@ -39,6 +39,7 @@ class ContinuumSolution:
     z: np.ndarray                      # m, cell centres above the plate
     phi: np.ndarray                    # packing fraction in the cells
     T: np.ndarray                      # J, granular temperature in the cells
+    widths: np.ndarray                 # m, the cells' heights
     lfo: LFOResult | None = None
     steady: object = None              # hydro.steady.SteadyState (fixed plate)
     modes: object = None               # linear_stability.modes.ContinuumModes (fixed plate, with LFO)
@@ -55,7 +56,7 @@ class ContinuumSolution:
         """lfo.density_maximum.DensityMaximum of the profile φ(z)."""
         from lfo.density_maximum import density_maximum
 
-        return density_maximum(self.z, self.phi)
+        return density_maximum(self.z, self.phi, self.widths)
 
     @property
     def z_density_max_m(self) -> float:
@@ -152,7 +153,7 @@ def _fixed_plate(scene, model, gamma_walls, cells, lfo: bool) -> ContinuumSoluti
         state = dataclasses.replace(state, operator=FVOperator(scene, model, state.operator.grid))
         notes.append(f"mu_w = {mu:.4g} calibrated on gamma_walls = {gamma_walls:.4g} 1/s of {scene.continuum.calibration_run}")
     out = ContinuumSolution(scene=scene, model=model, z_cm_mean_m=state.z_cm, z=state.z, phi=state.phi, T=state.T,
-                            steady=state, notes=notes)
+                            widths=state.operator.grid.widths, steady=state, notes=notes)
     if lfo:
         out.modes = continuum_modes(scene, model, steady=state)
         out.spectrum = predicted_spectrum(out.modes)
@@ -189,4 +190,4 @@ def _moving_plate(scene, model, gamma_walls, progress: bool) -> ContinuumSolutio
                      f"{scene.continuum.calibration_run} (period mean of the plate frame's rate)")
     volume = np.pi * scene.grains.diameter**3 / 6.0
     return ContinuumSolution(scene=scene, model=pf.model, z_cm_mean_m=pf.state.z_cm_mean, z=op.grid.centres.copy(),
-                             phi=volume * n, T=T, lfo=lfo, plate_frame=pf, notes=notes)
+                             phi=volume * n, T=T, widths=op.grid.widths, lfo=lfo, plate_frame=pf, notes=notes)

@@ -1,4 +1,4 @@
-"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [--cells N] [INGREDIENTS] [--plate-frame] [--json] [--plot OUT.png]``.
+"""``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [CONTINUUM MODEL OPTIONS] [--plate-frame] [--json] [--plot OUT.png]``.
 
 Particles against continuum on one scene (issue 9, lfo.compare): z_CM, the height and
 value of the density maximum, the plate's energy flux, the side walls' share of the

@@ -164,7 +164,10 @@ def _sweep(args: argparse.Namespace, scene, model) -> int:
 
 def _print_table(cm, count: int, predicted) -> None:
     st = cm.steady
-    print(f"steady state: z_CM = {1e3 * st.z_cm:.2f} mm, density maximum at {1e3 * st.z_density_max:.2f} mm, "
+    from lfo.density_maximum import density_maximum
+
+    z_max = density_maximum(st.z, st.phi, st.operator.grid.widths).z
+    print(f"steady state: z_CM = {1e3 * st.z_cm:.2f} mm, density maximum at {1e3 * z_max:.2f} mm, "
           f"T(plate) = {st.T_plate / (cm.scene.mass * cm.scene.driving.gravity * cm.scene.grains.diameter):.1f} m g d; "
           f"near vacuum (n < 1e-6 n_max, quasi-static) above z = {1e3 * cm.linearisation.z_top:.1f} mm")
     print(f"{'':3}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'Q':>8}{'z_CM weight (m per m/s)':>26}")

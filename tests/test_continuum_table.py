@@ -124,3 +124,17 @@ def test_particle_run_name_ignores_the_continuum_table():
     other = scene.with_values({"continuum.plate": "fixed"})
     assert run_file_name(scene, "particles", 60.0) == run_file_name(other, "particles", 60.0)
     assert run_file_name(scene, "particles", 60.0) != run_file_name(scene.with_values({"run.seed": 2}), "particles", 60.0)
+
+
+def test_run_and_hydro_steady_give_one_z_cm_for_the_default_model(tmp_path, capsys):
+    """lfo run's continuum and Floquet columns and lfo hydro steady solve the same moving-plate model: one
+    z_CM; the Floquet record's f_LFO is the PSD peak of its mode, below the ring-down frequency."""
+    assert main(["run", "--routes", "continuum,eigen", "--json", "--out", str(tmp_path)]) == 0
+    routes = json.loads(capsys.readouterr().out)["routes"]
+    assert main(["hydro", "steady", "--json"]) == 0
+    steady = json.loads(capsys.readouterr().out)
+    z = {name: r["lfo"]["z_cm_mean_m"] for name, r in routes.items()}
+    assert len(z) == 2 and all(v == pytest.approx(steady["lfo"]["z_cm_mean_m"], rel=1e-12) for v in z.values())
+    floquet = routes["Floquet (moving plate)"]["lfo"]
+    assert floquet["i_lfo"] is None and floquet["reason"] is None
+    assert 2.0 / floquet["tau_s"] < 2 * np.pi * floquet["f_lfo_hz"]          # under-damped

@@ -36,8 +36,9 @@ from lfo.errors import UserError
 
 def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
-        "eigen", help="linear modes of the continuum's steady state (predicted f_LFO, tau)",
-        description="Linearise the 1-D continuum at its steady state, find its eigenmodes by "
+        "eigen", help="the LFO of the scene's continuum: Floquet (moving plate, default) or linear modes (fixed)",
+        description="The LFO of the scene's continuum model. Moving plate (the default): the Floquet mode of the "
+                    "plate frame's periodic state. Fixed plate: linearise the steady state, find its eigenmodes by "
                     "shift-invert and identify the LFO by its weight on z_CM.")
     add_scene_argument(parser)
     parser.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -45,7 +45,7 @@ from hydro.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
 from hydro.run_column import continuum_scene  # noqa: E402
 from lfo import provenance  # noqa: E402
-from lfo.routes import NOISE_RUN, main_job_model, noise_run_grid  # noqa: E402
+from lfo.routes import NOISE_RUN, noise_run_grid  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 from linear_stability.modes import continuum_modes  # noqa: E402
 
@@ -191,7 +191,7 @@ def main():
     args = parser.parse_args()
     record = provenance.stamp()
     print(provenance.markdown_stamp(record), end="")
-    base, model = Scene.default(), main_job_model()
+    base, model = Scene.default(), ContinuumModel.main_job()
     height, coarse = noise_run_grid(base, steady(base, model).z_cm)
     scene = continuum_scene(base, height)
     cells = sorted(coarse * r for r in args.refine)

@@ -12,7 +12,7 @@
 
 Every route returns an object whose ``.lfo`` is the common :class:`~lfo.result.LFOResult`
 record and whose ``.plot(path)`` writes its figure (format from the suffix; returns the path).
-The continuum calls use the main job's model (:func:`lfo.routes.main_job_model`, what
+The continuum calls use the main job's model (:meth:`hydro.model.ContinuumModel.main_job`, what
 ``lfo run`` uses) unless ``model`` is given. Each call is a thin layer over the functions
 named in its docstring (docs/interfaces.md); errors are :class:`lfo.errors.UserError`
 subclasses with one clear message.
@@ -36,9 +36,9 @@ __all__ = ["Analysis", "Comparison", "Eigen", "Run", "Steady", "analyze", "compa
 
 def _model(model):
     """The continuum model of the API's calls: ``model``, or the main job's."""
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
 
-    return main_job_model() if model is None else model
+    return ContinuumModel.main_job() if model is None else model
 
 
 # ------------------------------------------------------------------ the analysis

@@ -154,9 +154,8 @@ def _continuum_noise(task, scene, out: Path) -> dict:
 
 def _model(name: str):
     from hydro.model import ContinuumModel
-    from lfo.routes import main_job_model
 
-    return main_job_model() if name == "main" else ContinuumModel()
+    return ContinuumModel.main_job() if name == "main" else ContinuumModel()
 
 
 def _eigen(task, scene, out: Path) -> dict:

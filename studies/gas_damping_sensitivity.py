@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from lfo import provenance
-from lfo.routes import full_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
 
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
                         help="table to write (default: %(default)s)")
     args = parser.parse_args(argv)
     scene = Scene.default().with_values({"grains.layers": args.layers})
-    base = dataclasses.replace(full_model(), wall_friction=args.mu_w, friction_form="kinetic")
+    base = dataclasses.replace(ContinuumModel.full(), wall_friction=args.mu_w, friction_form="kinetic")
     record = provenance.stamp()
     lines = [f"F = {args.layers}, μ_w = {args.mu_w:g}, {DEFAULTS}\n",
              "| viscosity × | conduction × | z_CM (mm) | f_LFO (Hz) | τ (s) | k_plate/M (1/s²) | γ_plate + γ_lid (1/s) | "

@@ -1,6 +1,6 @@
 """How much of the continuum's LFO frequency comes from the plate's energy input responding to the gas?
 
-A diagnostic. The LFO mode of the main-job continuum (lfo.routes.main_job_model) is
+A diagnostic. The LFO mode of the main-job continuum (hydro.model.ContinuumModel.main_job) is
 recomputed with the linearised plate input δq0 = (∂q0/∂y) δy changed in the energy row of
 the first cell, dE0/dt ∋ q0/Δz0: frozen (δq0 = 0), only its density part or only its energy
 part frozen, or its density part multiplied by k. ∂q0/∂y is a central difference of the
@@ -22,7 +22,7 @@ import numpy as np
 
 from hydro.steady import DEFAULT_CELLS, steady
 from lfo import provenance
-from lfo.routes import main_job_model
+from hydro.model import ContinuumModel
 from lfo.scene import Scene
 from linear_stability.modes import continuum_modes
 
@@ -68,8 +68,8 @@ def main(argv=None) -> int:
                         help="table to write (default: %(default)s)")
     args = parser.parse_args(argv)
     record = provenance.stamp()
-    model = main_job_model()
-    lines = [f"Model: `lfo.routes.main_job_model()`, {DEFAULT_CELLS} cells.\n",
+    model = ContinuumModel.main_job()
+    lines = [f"Model: `hydro.model.ContinuumModel.main_job()`, {DEFAULT_CELLS} cells.\n",
              "| F | plate input δq0 | f_LFO (Hz) | τ (s) |", "|---|---|---|---|"]
     for layers in args.layers:
         scene = Scene.default().with_values({"grains.layers": layers})

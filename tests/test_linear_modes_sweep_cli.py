@@ -14,14 +14,16 @@ from lfo.sweep_tasks import run_task
 
 
 def test_eigen_command_json(capsys):
-    assert main(["eigen", "--restitution", "0.97", "--cells", "200", "--json", "--modes", "3"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    assert main(["eigen", "--plate", "fixed", "--restitution", "0.97", "--cells", "200", "--json", "--modes", "3"]) == 0
+    record, out = (lambda d: (d["lfo"], d["eigen"]))(json.loads(capsys.readouterr().out))
     lfo = out["lfo"]
     lam = complex(lfo["eigenvalue_real"], lfo["eigenvalue_imag"])
     assert lfo["frequency_hz"] == pytest.approx(lam.imag / (2 * np.pi))
     assert lfo["quality_factor"] == pytest.approx(abs(lam) / (-2 * lam.real))
     assert lfo["psd_peak_frequency_hz"] == pytest.approx(math.sqrt(lam.imag**2 - lam.real**2) / (2 * np.pi))
     assert len(out["modes"]) == 3 and out["modes"][0] == lfo     # the LFO has the largest z_CM weight
+    assert record["f_lfo_hz"] == pytest.approx(lfo["psd_peak_frequency_hz"], rel=1e-9)   # the common record: PSD peak
+    assert record["tau_s"] == pytest.approx(-1.0 / lam.real, rel=1e-9)
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -29,10 +31,12 @@ def test_eigen_command_json(capsys):
     (["eigen", "--guess", "-3"], "--guess"),
     (["eigen", "/nonexistent/scene.toml"], "scene.toml"),
     (["eigen", "--main-model", "--restitution", "0.9"], "--restitution"),
-    (["eigen", "--contact-friction"], "--main-model"),
+    (["eigen", "--closures", "constant", "--contact-friction"], "closures"),
     (["eigen", "--main-model", "--wall-friction", "-0.1"], "--wall-friction"),
-    (["eigen", "--main-model", "--wall-friction", "measured"], "lfo compare"),
-    (["hydro", "steady", "--tc-model"], "--main-model"),
+    (["eigen", "--main-model", "--wall-friction", "measured"], "--calibration-run"),
+    (["hydro", "steady", "--restitution", "0.9", "--tc-model"], "closures"),
+    (["eigen", "--sweep", "x.jsonl"], "--plate fixed"),
+    (["eigen", "--bottom", "thermal"], "--plate fixed"),
 ])
 def test_eigen_command_user_errors(argv, needle, capsys):
     assert main(argv) == 2
@@ -60,12 +64,12 @@ def test_arclength_reaches_the_same_steady_state_as_the_continuation():
     """The sweep's fallback (pseudo-arclength in ln s) and hydro.steady's plain continuation are
     two paths to the same zero of the residual."""
     from hydro.steady import steady
-    from lfo.routes import main_job_model
+    from hydro.model import ContinuumModel
     from linear_stability.sweep import steady_by_arclength
 
     scene = apply_overrides(Scene.default(), {"grains.layers": 4, "driving.S_d": 200.0})
-    a = steady(scene, main_job_model(), cells=200)
-    b = steady_by_arclength(scene, main_job_model(), 200)
+    a = steady(scene, ContinuumModel.main_job(), cells=200)
+    b = steady_by_arclength(scene, ContinuumModel.main_job(), 200)
     assert b.diagnostics["arclength"] == 1
     assert b.z_cm == pytest.approx(a.z_cm, rel=1e-8)
     assert b.T == pytest.approx(a.T, rel=1e-7)

@@ -1,7 +1,11 @@
 """``lfo eigen``: linear modes of the continuum's steady state and the predicted LFO.
 
-    lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [--cells N] [--restitution E]
-              [--bottom KIND] [--main-model] [--guess F ...] [--spectrum]
+    lfo eigen [SCENE] [--json] [--modes K] [--plot OUT.png] [CONTINUUM MODEL OPTIONS] [--guess F ...] [--spectrum]
+
+The LFO of the scene's [continuum] model (lfo.continuum). Its default, the moving plate, gives the
+Floquet LFO of the plate frame's periodic state (linear_stability.plate_frame_lfo; about 20 s on the
+default scene): f_LFO (the PSD peak of the mode taken as a Langevin oscillator), its ring-down
+frequency, tau, |mu| and the next modes. With ``--plate fixed``:
 
 Prints a table of the K leading modes (by z_CM weight): ring-down frequency Im λ/2π, PSD-peak
 frequency √(Ω² − σ²)/2π, decay time 1/σ, quality factor ω_LFO/η, z_CM weight (m of z_CM per
@@ -10,10 +14,9 @@ continuum's time scales. ``--spectrum`` adds the z_CM spectrum driven by the
 fluctuating-hydrodynamics noise and the predicted LFOResult (I_LFO, V_T²). ``--plot`` draws
 the mode shapes δφ(z), δT(z) (real parts) and |δu(z)|, each scaled to a maximum δφ of 1.
 
-``--main-model`` uses the main job's continuum (:func:`lfo.routes.main_job_model`: the scene's own
-contact laws through ε_eff(T), the kinetic plate). The scaling sweep over the paper's range is the
-sweep file ``sweeps/eigen_paper.toml``: ``lfo sweep sweeps/eigen_paper.toml``, then
-``lfo sweep --report DIR``.
+``--json`` prints the common LFO record under "lfo" and the modes under "eigen" (fixed plate)
+or "floquet" (moving plate). The scaling sweep over the paper's range is the sweep file
+``sweeps/eigen_paper.toml``: ``lfo sweep sweeps/eigen_paper.toml``, then ``lfo sweep --report DIR``.
 """
 
 from __future__ import annotations
@@ -22,15 +25,15 @@ import argparse
 
 import numpy as np
 
-from lfo.commands.common import (add_model_arguments, add_scene_argument, grid_from_arguments, load_scene,
-                                 model_from_arguments, print_json)
+from lfo.commands.common import add_model_arguments, add_scene_argument, load_scene, print_json, scene_with_model_arguments
 from lfo.errors import UserError
 
 
 def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
-        "eigen", help="linear modes of the continuum's steady state (predicted f_LFO, tau)",
-        description="Linearise the 1-D continuum at its steady state, find its eigenmodes by "
+        "eigen", help="the LFO of the scene's continuum: Floquet (moving plate, default) or linear modes (fixed)",
+        description="The LFO of the scene's continuum model. Moving plate (the default): the Floquet mode of the "
+                    "plate frame's periodic state. Fixed plate: linearise the steady state, find its eigenmodes by "
                     "shift-invert and identify the LFO by its weight on z_CM.")
     add_scene_argument(parser)
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -46,34 +49,81 @@ def register(subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hydro.steady import DEFAULT_CELLS, steady
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes, predicted_result, predicted_spectrum
 
     if args.modes < 1:
         raise UserError(f"--modes {args.modes} is not allowed; use K >= 1")
     if args.guess is not None and any(not f > 0 for f in args.guess):
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
-    scene = load_scene(args.scene, args.set)
-    model = model_from_arguments(args)
-    grid = grid_from_arguments(scene, args)
-    cm = continuum_modes(scene, model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
-                         steady=steady(scene, model, cells=args.cells or DEFAULT_CELLS, grid=grid))
+    from lfo.continuum import scene_continuum
+
+    scene, model, cells = scene_with_model_arguments(load_scene(args.scene, args.set), args)
+    if scene.continuum.plate == "moving":
+        return _floquet(args, scene, model)
+    sol = scene_continuum(scene, model, cells=cells, lfo=False)
+    cm = continuum_modes(scene, sol.model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
+                         steady=sol.steady)
     out = cm.summary(args.modes)
+    predicted = None
     if args.spectrum:
-        spec = predicted_spectrum(cm)
-        out["predicted"] = predicted_result(cm, spec).to_dict()
+        predicted = predicted_result(cm, predicted_spectrum(cm))
+        out["predicted"] = predicted.to_dict()
     if args.plot:
         _plot(cm, args.modes, args.plot)
     if args.json:
-        print_json(out)
+        if predicted is None:          # the LFO record without the noise spectrum
+            from lfo.result import LFOResult
+
+            predicted = LFOResult.from_langevin(cm.lfo.omega_lfo, 2 * cm.lfo.decay_rate, 0.0, scene=scene, route="linear")
+            predicted.i_lfo = predicted.v_t2 = None
+        print_json({"lfo": predicted.record(cm.steady.z_cm), "eigen": out})
     else:
         _print_table(cm, args.modes, out.get("predicted"))
     return 0
 
 
+def _floquet(args, scene, model) -> int:
+    """The moving plate's Floquet LFO (lfo.continuum.scene_continuum)."""
+    from lfo.continuum import describe, scene_continuum
+
+    if args.plot or args.spectrum or args.guess:
+        raise UserError("--plot, --spectrum and --guess are for the fixed plate's linear modes; add --plate fixed")
+    sol = scene_continuum(scene, model)
+    pf = sol.plate_frame
+    fl = pf.floquet
+    modes = [{"frequency_hz": m.frequency, "psd_peak_frequency_hz": m.psd_peak_frequency, "decay_time_s": m.decay_time,
+              "zcm_weight": m.zcm_weight, "multiplier_abs": float(abs(mu))}
+             for m, mu in zip(fl.modes[:args.modes], _multipliers(fl)[:args.modes])]
+    if args.json:
+        print_json({"lfo": sol.lfo.record(sol.z_cm_mean_m),
+                    "floquet": {"model": describe(scene), "lfo_multiplier_abs": float(abs(fl.lfo_multiplier)),
+                                "modes": modes, "periods": pf.state.periods, "converged": pf.state.converged,
+                                "notes": sol.notes}})
+        return 0
+    lfo = sol.lfo
+    print(f"periodic state ({describe(scene)}; {'; '.join(sol.notes)}): z_CM = {1e3 * sol.z_cm_mean_m:.2f} mm (period mean)")
+    print(f"Floquet LFO: f_LFO = {lfo.f_lfo_hz:.4g} Hz (PSD peak; ring-down {pf.lfo.frequency:.4g} Hz), tau = "
+          f"{lfo.tau_s:.4g} s, |mu| = {abs(fl.lfo_multiplier):.4f}, tau/tau_d = {lfo.tau_over_tau_d:.4g}, "
+          f"f~ = {lfo.f_tilde:.4g}")
+    print(f"{'':3}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'|mu|':>8}{'z_CM weight (m per m/s)':>26}")
+    for m, row in zip(fl.modes[:args.modes], modes):
+        mark = "LFO" if m is fl.lfo else ""
+        print(f"{mark:3}{row['frequency_hz']:9.4g}{row['psd_peak_frequency_hz']:12.4g}{row['decay_time_s']:10.4g}"
+              f"{row['multiplier_abs']:8.4f}{row['zcm_weight']:26.3e}")
+    return 0
+
+
+def _multipliers(fl):
+    """|mu| of each Floquet mode: exp(Re(lambda) T), T the drive period (the modes' own exponents)."""
+    return [np.exp(m.eigenvalue.real / fl.frequency) for m in fl.modes]
+
+
 def _print_table(cm, count: int, predicted) -> None:
     st = cm.steady
-    print(f"steady state: z_CM = {1e3 * st.z_cm:.2f} mm, density maximum at {1e3 * st.z_density_max:.2f} mm, "
+    from lfo.density_maximum import density_maximum
+
+    z_max = density_maximum(st.z, st.phi, st.operator.grid.widths).z
+    print(f"steady state: z_CM = {1e3 * st.z_cm:.2f} mm, density maximum at {1e3 * z_max:.2f} mm, "
           f"T(plate) = {st.T_plate / (cm.scene.mass * cm.scene.driving.gravity * cm.scene.grains.diameter):.1f} m g d; "
           f"near vacuum (n < 1e-6 n_max, quasi-static) above z = {1e3 * cm.linearisation.z_top:.1f} mm")
     print(f"{'':3}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'Q':>8}{'z_CM weight (m per m/s)':>26}")

@@ -9,6 +9,8 @@ Layout (schema ``granular-lfo/run/1``)::
     /timeseries       attr fs (Hz); 1-D datasets of equal length (z_cm, plate_z, ...)
     /snapshots        dataset t (s) and one dataset per field, first axis = snapshot
     /stats            scalars and arrays (profiles, counters)
+    /frames           optional camera frames: t (s, f8) and positions (k, N, 3), float32 (m),
+                      chunked by FRAME_CHUNK frames (lfo.camera.frames)
     /checkpoint_0, /checkpoint_1
                       two slots for the state a run resumes from; root attr
                       ``checkpoint`` names the valid one (see below)
@@ -49,6 +51,8 @@ SCHEMA = "granular-lfo/run/1"
 #: The two checkpoint groups that take turns (module docstring).
 CHECKPOINT_SLOTS = ("checkpoint_0", "checkpoint_1")
 PART_SUFFIX = ".part"
+#: Frames per HDF5 chunk of ``frames/positions``.
+FRAME_CHUNK = 64
 
 
 def _now() -> str:
@@ -166,6 +170,28 @@ class RunFileWriter:
         snaps = self._h5["snapshots"]
         return snaps["t"].shape[0] if "t" in snaps else 0
 
+    @property
+    def n_frames(self) -> int:
+        return self._h5["frames"]["t"].shape[0] if "frames" in self._h5 else 0
+
+    def append_frames(self, t, positions) -> None:
+        """Append camera frames: times ``t`` (s, shape (k,)) and positions (k, N, 3) (m, stored float32)."""
+        t = np.atleast_1d(np.asarray(t, dtype="f8"))
+        positions = np.asarray(positions, dtype="f4")
+        if positions.ndim != 3 or positions.shape[0] != t.shape[0]:
+            raise ValueError(f"frames of shape {positions.shape} for {t.shape[0]} times")
+        group = self._h5.require_group("frames")
+        if "positions" not in group:
+            group.create_dataset("positions", shape=(0, *positions.shape[1:]), maxshape=(None, *positions.shape[1:]),
+                                 chunks=(FRAME_CHUNK, *positions.shape[1:]), dtype="f4")
+            group.create_dataset("t", shape=(0,), maxshape=(None,), chunks=(4096,), dtype="f8")
+        for name, values in (("positions", positions), ("t", t)):
+            dataset = group[name]
+            start = dataset.shape[0]
+            dataset.resize(start + values.shape[0], axis=0)
+            dataset[start:] = values
+        self._h5.flush()
+
     def append_block(self, block: dict[str, Any], checkpoint: dict[str, Any] | None = None,
                      checkpoint_attrs: dict[str, Any] | None = None) -> None:
         """Append equal-length 1-D arrays to ``timeseries/``, then store ``checkpoint``, flush."""
@@ -249,14 +275,16 @@ class RunFileWriter:
         group.attrs.update(attrs)
         group.attrs["n_samples"] = self.n_samples
         group.attrs["n_snapshots"] = self.n_snapshots
+        group.attrs["n_frames"] = self.n_frames
         self._h5.flush()
         self._h5.attrs["checkpoint"] = slot
 
     def _truncate_to_checkpoint(self) -> None:
         attrs = self._h5[_current_checkpoint(self._h5)].attrs
         for group_name, count in (("timeseries", int(attrs["n_samples"])),
-                                  ("snapshots", int(attrs["n_snapshots"]))):
-            for dataset in self._h5[group_name].values():
+                                  ("snapshots", int(attrs["n_snapshots"])),
+                                  ("frames", int(attrs.get("n_frames", 0)))):
+            for dataset in self._h5[group_name].values() if group_name in self._h5 else ():
                 dataset.resize(min(dataset.shape[0], count), axis=0)
         self._h5.flush()
 
@@ -366,6 +394,17 @@ class RunFile:
         if name not in snaps:
             raise RunFileError(f"{str(self.path)!r} has no snapshot field {name!r}")
         return snaps[name][()]
+
+    @property
+    def frame_times(self) -> np.ndarray:
+        """Times of the stored camera frames (s); empty without frames."""
+        return self._h5["frames"]["t"][()] if "frames" in self._h5 else np.empty(0)
+
+    def frame_positions(self, start: int, stop: int) -> np.ndarray:
+        """Positions (m, float32) of frames start..stop-1, shape (k, N, 3): read a window at a time."""
+        if "frames" not in self._h5:
+            raise RunFileError(f"{str(self.path)!r} holds no frames; run `lfo particles` with --frames RATE")
+        return self._h5["frames"]["positions"][start:stop]
 
     @property
     def stats(self) -> dict[str, Any]:

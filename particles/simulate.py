@@ -13,7 +13,9 @@ the run start, summed exactly over collisions (:data:`FLUX_SERIES`; J and N s):
 ``plate_impulse_z``, ``wall_impulse_z``, ``lid_impulse_z`` (vertical impulse on the grains).
 Energy balance: kinetic_energy + N m g z_cm changes by plate_energy_in minus the losses;
 momentum balance: momentum_z changes by the three impulses minus N m g t
-(:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples.
+(:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples,
+and optional camera frames (positions only, float32, at a rate that divides fs over a window
+of the run: :class:`lfo.camera.frames.FrameWindow`), written with each block.
 
 Checkpoints: every ``checkpoint_interval`` simulated seconds (a whole number of samples,
 fixed when the run starts) the engine state is written with the block of samples it ends,
@@ -35,6 +37,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
+from lfo.camera.frames import FrameWindow
 from lfo.errors import CollapseError, RunFileError, SceneError
 from lfo.runfile import RunFile, RunFileWriter, part_path
 from particles import event_loop as el
@@ -110,10 +113,12 @@ def _collapse_message(engine: Engine, scene) -> str:
 
 
 def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=None,
-             checkpoint_interval: float = 1.0, overwrite: bool = False, progress: bool = True):
+             checkpoint_interval: float = 1.0, overwrite: bool = False, progress: bool = True,
+             frames: tuple | None = None):
     """Simulate ``scene`` for ``duration`` s (default: scene.run.duration) into ``out``.
 
     ``snapshots_every``: write positions and velocities every K samples (None: none).
+    ``frames``: (rate Hz, start s or None, end s or None): camera frames (module docstring).
     ``resume``: path of an interrupted run (RUN.h5 or RUN.h5.part) to continue; scene, out,
     snapshot and checkpoint settings then come from that file (``duration`` may extend it).
     Returns the path of the finished run file.
@@ -141,6 +146,7 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         next_sample = int(attrs["next_sample"])
         every = int(attrs["checkpoint_every"])
         snapshots_every = int(attrs["snapshots_every"]) or None
+        window = FrameWindow.from_attrs(attrs)
         duration = float(attrs["duration"]) if duration is None else float(duration)
         cpu_before = float(attrs["cpu_seconds"])
     else:
@@ -158,6 +164,7 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         if snapshots_every is not None and snapshots_every < 1:
             raise SceneError(f"snapshots every {snapshots_every!r} samples; allowed: an integer >= 1")
         fs = scene.run.sample_rate
+        window = None if frames is None else FrameWindow.from_rate(frames[0], fs, duration, *frames[1:])
         system = system_from_scene(scene)
         pos, vel = initial_state(scene)
         engine = Engine(system, pos, vel)
@@ -168,13 +175,13 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
     n_total = int(round(duration * fs))
     try:
         return _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every,
-                    duration, cpu_before, progress)
+                    duration, cpu_before, progress, window)
     finally:
         writer.close()
 
 
 def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every, duration,
-         cpu_before, progress):
+         cpu_before, progress, window=None):
     engine.run(-np.inf)    # processes nothing: compiles the event loop before the run's CPU clock starts
     cpu_start = time.process_time()
     events_start = engine.events
@@ -185,7 +192,7 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
         while next_sample < n_total:
             end = min(next_sample + every, n_total)
             status, block = _run_block(engine, writer, fs, next_sample, end, snapshots_every,
-                                       bar, cpu_start, events_start)
+                                       bar, cpu_start, events_start, window)
             if status == el.STATUS_COLLAPSE:
                 if block:
                     writer.append_block(block)
@@ -201,6 +208,7 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
                                     "t": engine.t, "periods": engine.periods, "fs": fs,
                                     "next_sample": end, "checkpoint_every": every,
                                     "snapshots_every": snapshots_every or 0,
+                                    **(window.to_attrs() if window else {}),
                                     "duration": duration,
                                     "cpu_seconds": cpu_before + time.process_time() - cpu_start,
                                     "state_sha1": state_digest(engine.state())})
@@ -212,23 +220,30 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
     return writer.finish()
 
 
-def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, events_start):
+def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, events_start,
+               window=None):
     """Run samples first..end-1 and the events before end / fs: (status, block of series).
 
-    The block is cut at snapshot samples, where every event before the snapshot time has
-    been processed, so the snapshot is the exact state at that time.
+    The block is cut at snapshot and frame samples, where every event before that time has
+    been processed, so the snapshot or frame is the exact state at that time. The block's
+    frames are written when it ends.
     """
     period = engine.system.period
     cuts = {first, end}
     if snapshots_every:
         start = -(-first // snapshots_every) * snapshots_every
         cuts |= set(range(start, end, snapshots_every))
-    cuts = sorted(cuts)
-    pieces = []
+    frame_samples = set(window.samples(first, end)) if window else set()
+    cuts = sorted(cuts | frame_samples)
+    pieces, frame_t, frame_pos = [], [], []
     for k, stop in zip(cuts[:-1], cuts[1:]):
-        if snapshots_every and k % snapshots_every == 0:
+        if (snapshots_every and k % snapshots_every == 0) or k in frame_samples:
             pos, vel = engine.positions_at(k / fs - engine.periods * period)
+        if snapshots_every and k % snapshots_every == 0:
             writer.append_snapshots([k / fs], {"positions": pos[None], "velocities": vel[None]})
+        if k in frame_samples:
+            frame_t.append(k / fs)
+            frame_pos.append(pos)
         t_abs = np.arange(k, stop) / fs
         t_loc = t_abs - engine.periods * period
         t_stop = stop / fs - engine.periods * period
@@ -245,10 +260,14 @@ def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, 
             done += got
             _progress(bar, engine, fs, k + done, cpu_start, events_start)
             if status == el.STATUS_COLLAPSE:
-                return status, _concat(pieces)
+                break
             if status == el.STATUS_DONE:
                 break
-    return el.STATUS_DONE, _concat(pieces)
+        if status == el.STATUS_COLLAPSE:
+            break
+    if frame_t:
+        writer.append_frames(frame_t, np.stack(frame_pos))
+    return status, _concat(pieces)
 
 
 def _mark_stall(engine) -> int:

@@ -1,6 +1,7 @@
 """``lfo particles``: the event-driven hard-sphere simulation of a scene, to a run file.
 
     lfo particles [SCENE] --duration T --out RUN.h5 [--snapshots K] [--force] [--quiet]
+                  [--frames RATE [--frames-from T0] [--frames-to T1]]
     lfo particles --resume RUN.h5 [--duration T]
 
 Shows a progress bar (simulated time, events per CPU-second, ETA). Ctrl-C or a kill leaves
@@ -31,6 +32,13 @@ def register(subparsers) -> None:
                         help="simulated time in s (default: the scene's run.duration)")
     parser.add_argument("--snapshots", type=int, default=None, metavar="K",
                         help="write positions and velocities every K samples")
+    parser.add_argument("--frames", type=float, default=None, metavar="RATE",
+                        help="store all positions at the camera rate RATE (Hz, dividing run.sample_rate) "
+                             "for `lfo render`")
+    parser.add_argument("--frames-from", type=float, default=None, metavar="T0",
+                        help="first frame time (s; default 0)")
+    parser.add_argument("--frames-to", type=float, default=None, metavar="T1",
+                        help="frames before this time (s; default the end of the run)")
     parser.add_argument("--checkpoint", type=float, default=1.0, metavar="SECONDS",
                         help="simulated seconds between checkpoints (default 1)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing run file")
@@ -51,9 +59,12 @@ def run(args) -> int:
         if args.out is None:
             raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
         target = args.out
+        if args.frames is None and (args.frames_from is not None or args.frames_to is not None):
+            raise UserError("--frames-from / --frames-to need --frames RATE")
         call = dict(scene=load_scene(args.scene), out=args.out, duration=args.duration,
                     snapshots_every=args.snapshots, checkpoint_interval=args.checkpoint,
-                    overwrite=args.force)
+                    overwrite=args.force,
+                    frames=None if args.frames is None else (args.frames, args.frames_from, args.frames_to))
     try:
         path = simulate(progress=not args.quiet, **call)
     except KeyboardInterrupt:

@@ -1,0 +1,397 @@
+"""z_CM from front-view frames, as the experiment measures it (paper §II, Figs. 3 and 4).
+
+For each frame, in the region of interest (ROI):
+
+1. the pixels brighter than a threshold are grain (``invert``: darker; ``auto``: Otsu's
+   threshold of the first chunk's ROI histogram), and the density profile is the grain
+   fraction of each row, ρ_r = (grain pixels in row r) / (ROI width): the horizontal average
+   of the black-and-white image (paper Fig. 3b);
+2. the plate's top surface e (in rows from the frame's top edge, sub-pixel): scanning up from
+   the ROI's bottom row, the first row where ρ falls below 1/2, interpolated linearly between
+   that row and the one below. ``plate="auto"`` fits the drive to these edges by least squares
+   at the known f0, e(t) = C + A sin(2π f0 t) + B cos(2π f0 t), dropping frames more than
+   4 robust standard deviations (and 1 px) off the fit, where grains stacked on the plate
+   hide its edge; a row number instead fixes e = ROW (a camera moving with the plate);
+3. z_CM = Σ z_r ρ_r / Σ ρ_r over the rows whose bottom edge lies at least PLATE_MARGIN_PX
+   above the fitted plate, with z_r = (C − r − 1/2) s the row centre's height above the
+   plate's mean position and s the scale (m/px).
+
+The image profile cannot tell one grain from grains stacked along the line of sight, so
+dense rows are under-weighted and z_CM comes out above the grains' own centre of mass; the
+frequencies are kept (paper Fig. 4).
+
+The result is a run file like any other route's (route "camera"): ``timeseries/`` z_cm and
+plate_z (the fitted plate, m) at fs = the camera's frame rate, ``plate_z_detected`` (the
+per-frame edge, NaN where none was found) and ``grain_pixels_total``; ``snapshots/`` the
+per-frame profile ``grain_pixels`` (uint16, one row per ROI row) at every frame; ``stats/``
+the scale, ROI, threshold, the plate fit (amplitude, phase φ of plate_z = a sin(2π f0 t + φ),
+mean row, frames used, rms residual) and the time-averaged profile ``profile_z`` (m),
+``profile_density`` (each row averaged over the frames in which it lies above the plate).
+Its scene is the experiment's (or the default) with run.sample_rate = fps,
+run.duration = frames / fps, run.transient = 0 and driving.frequency = f0.
+
+Memory stays bounded: the frames are read in chunks; the per-frame row counts wait in a
+temporary file until the plate fit is known.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+
+from lfo.camera.read import CameraInputError, open_frames
+from lfo.errors import UserError
+
+PLATE_MARGIN_PX = 1.0
+FIT_OUTLIER_SIGMAS = 4.0
+LFO_MAX_FRACTION_OF_F0 = 0.9   # as lfo.analysis: an LFO is below 0.9 f0, its period above 1 / (0.9 f0)
+BLOCK = 4096                   # frames per block written to the run file
+
+
+@dataclass
+class Roi:
+    """Columns x0:x1 and rows z0:z1 of the frame (rows from the top, half-open, Python slices)."""
+
+    x0: int
+    x1: int
+    z0: int
+    z1: int
+
+    @classmethod
+    def parse(cls, text: str | None, shape: tuple[int, int]) -> Roi:
+        rows, cols = shape
+        if text is None:
+            return cls(0, cols, 0, rows)
+        try:
+            xs, zs = text.split(",")
+            bounds = [_bound(part, full) for part, full in ((xs, cols), (zs, rows))]
+        except ValueError:
+            raise UserError(f"--roi {text!r}; allowed: x0:x1,z0:z1 in pixels (columns, rows from the "
+                            "top; empty = to the edge)") from None
+        (x0, x1), (z0, z1) = bounds
+        if not (0 <= x0 < x1 <= cols and 0 <= z0 < z1 <= rows):
+            raise UserError(f"--roi {text!r} lies outside the {cols} x {rows} px frame; allowed: "
+                            f"0 <= x0 < x1 <= {cols}, 0 <= z0 < z1 <= {rows}")
+        return cls(x0, x1, z0, z1)
+
+    @property
+    def width(self) -> int:
+        return self.x1 - self.x0
+
+
+def _bound(part: str, full: int) -> tuple[int, int]:
+    lo, hi = part.split(":")
+    return (int(lo) if lo.strip() else 0), (int(hi) if hi.strip() else full)
+
+
+@dataclass
+class PlateFit:
+    """e(t) = mean_row + A sin(ω0 t) + B cos(ω0 t) in rows; plate_z = amplitude sin(ω0 t + phase) in m."""
+
+    mean_row: float
+    a: float
+    b: float
+    omega0: float
+    m_per_px: float
+    frames_used: int
+    rms_px: float
+    fitted: bool = True
+
+    def rows(self, t) -> np.ndarray:
+        return self.mean_row + self.a * np.sin(self.omega0 * t) + self.b * np.cos(self.omega0 * t)
+
+    def height(self, t) -> np.ndarray:
+        """plate_z(t) (m) above its mean position."""
+        return (self.mean_row - self.rows(t)) * self.m_per_px
+
+    @property
+    def amplitude(self) -> float:
+        return math.hypot(self.a, self.b) * self.m_per_px
+
+    @property
+    def phase(self) -> float:
+        return math.atan2(-self.b, -self.a)
+
+
+@dataclass
+class CameraResult:
+    path: Path
+    frames: int
+    seconds: float                 # wall clock of reading and profiling
+    threshold: float
+    plate: PlateFit
+    roi: Roi
+    z: np.ndarray = field(repr=False)            # m, ROI rows
+    density: np.ndarray = field(repr=False)      # time-averaged profile
+    stills: np.ndarray = field(repr=False)       # frames of one drive period (ROI), for Fig. 3a
+    stills_t: np.ndarray = field(repr=False)
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.seconds
+
+
+@nb.njit(cache=True)
+def _row_counts(frames, threshold, invert, counts, lo, hi):
+    """counts[k, r] = pixels of row r of frame k beyond threshold; lo, hi = each frame's extremes."""
+    k_n, rows, cols = frames.shape
+    for k in range(k_n):
+        mn = frames[k, 0, 0]
+        mx = mn
+        for r in range(rows):
+            n = 0
+            for c in range(cols):
+                v = frames[k, r, c]
+                if v < mn:
+                    mn = v
+                if v > mx:
+                    mx = v
+                if invert:
+                    n += v < threshold
+                else:
+                    n += v > threshold
+            counts[k, r] = n
+        lo[k] = mn
+        hi[k] = mx
+
+
+@nb.njit(cache=True)
+def _plate_edges(counts, width, out):
+    """The plate's top edge in ROI rows (module docstring, step 2), NaN where the bottom row is not plate."""
+    k_n, rows = counts.shape
+    half = 0.5 * width
+    for k in range(k_n):
+        if counts[k, rows - 1] < half:
+            out[k] = np.nan
+            continue
+        r = rows - 1
+        while r >= 0 and counts[k, r] >= half:
+            r -= 1
+        if r < 0:
+            out[k] = np.nan
+            continue
+        below, here = counts[k, r + 1] / width, counts[k, r] / width
+        out[k] = r + 0.5 + (0.5 - here) / (below - here)
+
+
+def otsu_threshold(values: np.ndarray) -> float:
+    """Otsu's threshold of integer grey values: the level that maximises the between-class variance."""
+    hist = np.bincount(values.ravel()).astype(float)
+    levels = np.arange(hist.size)
+    w0 = np.cumsum(hist)
+    m0 = np.cumsum(hist * levels)
+    total, mean_all = w0[-1], m0[-1]
+    w1 = total - w0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        between = (mean_all * w0 / total - m0) ** 2 / (w0 * w1)
+    between[~np.isfinite(between)] = -1.0
+    return float(np.argmax(between)) + 0.5   # grain: value > threshold
+
+
+def fit_plate(t: np.ndarray, edges: np.ndarray, f0: float, m_per_px: float) -> PlateFit:
+    """Least-squares fit of e(t) = C + A sin(ω0 t) + B cos(ω0 t) to the finite edges, outliers dropped."""
+    omega = 2 * math.pi * f0
+    good = np.isfinite(edges)
+    if good.sum() < 3 or np.ptp(t[good]) < 1.0 / f0:
+        raise UserError(f"the plate edge was found in {int(good.sum())} frames, less than one drive period; "
+                        "give --plate ROW, or a ROI that reaches down to the plate")
+    design = np.column_stack([np.ones_like(t), np.sin(omega * t), np.cos(omega * t)])
+    keep = good.copy()
+    for _ in range(20):
+        coef, *_ = np.linalg.lstsq(design[keep], edges[keep], rcond=None)
+        resid = edges - design @ coef
+        spread = 1.4826 * np.median(np.abs(resid[keep] - np.median(resid[keep])))
+        new = good & (np.abs(resid) <= max(FIT_OUTLIER_SIGMAS * spread, 1.0))
+        if np.array_equal(new, keep):
+            break
+        keep = new
+    rms = float(np.sqrt(np.mean(resid[keep] ** 2)))
+    return PlateFit(float(coef[0]), float(coef[1]), float(coef[2]), omega, m_per_px, int(keep.sum()), rms)
+
+
+def z_cm_of(counts: np.ndarray, first_row: int, plate_rows: np.ndarray, mean_row: float, m_per_px: float):
+    """z_CM (m) of each frame's profile above its plate (module docstring, step 3), and the grain pixels summed."""
+    rows = first_row + np.arange(counts.shape[1])
+    n_above = np.clip(np.floor(plate_rows - PLATE_MARGIN_PX).astype(int) - first_row, 0, counts.shape[1])
+    c = counts.astype(np.float64)
+    m0 = np.concatenate([np.zeros((len(c), 1)), np.cumsum(c, axis=1)], axis=1)
+    m1 = np.concatenate([np.zeros((len(c), 1)), np.cumsum(c * (mean_row - rows - 0.5), axis=1)], axis=1)
+    idx = np.arange(len(c))
+    mass = m0[idx, n_above]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return m1[idx, n_above] / mass * m_per_px, mass, n_above
+
+
+def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = None,
+            threshold: str | float = "auto", invert: bool = False, plate: str | int = "auto",
+            f0: float | None = None, scene=None, overwrite: bool = False, progress: bool = True,
+            chunk: int | None = None) -> CameraResult:
+    """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring."""
+    from tqdm import tqdm
+
+    from lfo.scene import Scene
+
+    if fps is None:
+        raise UserError("--fps is required: the camera's frame rate in Hz (a video's own playback rate is "
+                        "often not the rate it was recorded at)")
+    for name, value in (("fps", fps), ("mm-per-px", mm_per_px)):
+        if not (value is not None and value > 0 and math.isfinite(value)):
+            raise UserError(f"--{name} {value!r}; allowed: a number > 0")
+    scene = Scene.default() if scene is None else scene
+    f0 = scene.driving.frequency if f0 is None else f0
+    if not (f0 > 0 and 2 * f0 < fps):
+        raise UserError(f"--f0 {f0!r} Hz; allowed: 0 < f0 < fps / 2 = {fps / 2:g} Hz (the drive must be resolved)")
+    m_per_px = mm_per_px * 1e-3
+    frames = open_frames(source, **({"chunk": chunk} if chunk else {}))
+    target = Path(out)
+    _check_target(target, overwrite)
+
+    started = time.perf_counter()
+    store = tempfile.TemporaryFile(dir=target.parent)
+    edges, total = [], 0
+    box = level = None
+    stills, stills_t = [], []
+    with tqdm(unit="frame", disable=not progress, desc="reading") as bar:
+        for block in frames:
+            if box is None:
+                box = Roi.parse(roi, frames.shape)
+                level = _threshold(threshold, block[:, box.z0:box.z1, box.x0:box.x1], source, invert)
+            view = block[:, box.z0:box.z1, box.x0:box.x1]
+            counts = np.empty(view.shape[:2], dtype=np.uint16)
+            lo = np.empty(len(view), dtype=view.dtype)
+            hi = np.empty(len(view), dtype=view.dtype)
+            _row_counts(view, view.dtype.type(min(level, np.iinfo(view.dtype).max)), invert, counts, lo, hi)
+            _check_contrast(lo, hi, total, source, view.dtype)
+            e = np.empty(len(view))
+            _plate_edges(counts, box.width, e)
+            edges.append(e + box.z0)
+            store.write(counts.tobytes())
+            _keep_stills(stills, stills_t, view, total, fps, f0)
+            total += len(view)
+            bar.update(len(view))
+    if total == 0:
+        raise CameraInputError(f"{str(source)!r} holds no frames")
+    if total / fps < 1.0 / (LFO_MAX_FRACTION_OF_F0 * f0):
+        raise UserError(f"{str(source)!r} holds {total} frames = {total / fps:.4g} s at {fps:g} fps, less than "
+                        f"one period of any LFO (f_LFO < 0.9 f0 = {LFO_MAX_FRACTION_OF_F0 * f0:.4g} Hz: "
+                        f"> {1 / (LFO_MAX_FRACTION_OF_F0 * f0):.4g} s); record longer")
+    t = np.arange(total) / fps
+    edges = np.concatenate(edges)
+    fit = _plate_fit(plate, t, edges, f0, m_per_px, frames.shape)
+    counts_all = np.memmap(store, dtype=np.uint16, mode="r", shape=(total, box.z1 - box.z0))
+    run_scene = scene.with_values({"run.sample_rate": float(fps), "run.duration": total / fps,
+                                   "run.transient": 0.0, "driving.frequency": float(f0)})
+    result = _write_run(target, run_scene, counts_all, t, edges, fit, box, level, m_per_px, fps,
+                        dict(source=str(source), threshold_mode=str(threshold), invert=invert,
+                             plate_mode=str(plate)), overwrite)
+    seconds = time.perf_counter() - started
+    del counts_all
+    store.close()
+    z, density = result
+    return CameraResult(target, total, seconds, level, fit, box, z, density,
+                        np.stack(stills) if stills else np.empty((0, 0, 0)), np.array(stills_t))
+
+
+def _check_target(target: Path, overwrite: bool) -> None:
+    from lfo.errors import RunFileError
+    from lfo.runfile import part_path
+
+    if not target.parent.is_dir():
+        raise RunFileError(f"cannot write {str(target)!r}: directory {str(target.parent)!r} does not exist")
+    if not overwrite:
+        for existing in (target, part_path(target)):
+            if existing.exists():
+                raise RunFileError(f"{str(existing)!r} already exists; pass --force to replace it")
+
+
+def _threshold(threshold, sample: np.ndarray, source, invert: bool) -> float:
+    if threshold == "auto":
+        lo, hi = int(sample.min()), int(sample.max())
+        if lo == hi:
+            return float(lo)      # uniform frames: _check_contrast names them
+        return otsu_threshold(sample)
+    try:
+        value = float(threshold)
+    except (TypeError, ValueError):
+        raise UserError(f"--threshold {threshold!r}; allowed: auto or a grey level") from None
+    top = np.iinfo(sample.dtype).max
+    if not 0 <= value < top:
+        raise UserError(f"--threshold {value:g}; allowed: auto or a grey level in [0, {top}) for "
+                        f"{sample.dtype.itemsize * 8}-bit frames")
+    return value
+
+
+def _check_contrast(lo, hi, first: int, source, dtype) -> None:
+    flat = np.flatnonzero(lo == hi)
+    if flat.size:
+        k = int(flat[0])
+        value = int(lo[k])
+        what = ("all black" if value == 0 else "all white" if value == np.iinfo(dtype).max
+                else f"uniform grey {value}")
+        raise CameraInputError(f"{str(source)!r}: frame {first + k} is {what} in the ROI (no contrast): "
+                               "check the exposure, --roi and the input")
+
+
+def _keep_stills(stills, stills_t, view, first, fps, f0, count: int = 8) -> None:
+    """Keep up to ``count`` frames spread over the first drive period (Fig. 3a)."""
+    wanted = np.unique(np.rint(np.arange(count) * fps / (count * f0)).astype(int))
+    for k in wanted[(wanted >= first) & (wanted < first + len(view))]:
+        stills.append(view[k - first].copy())
+        stills_t.append(k / fps)
+
+
+def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
+    if plate == "auto":
+        return fit_plate(t, edges, f0, m_per_px)
+    try:
+        row = int(plate)
+    except (TypeError, ValueError):
+        raise UserError(f"--plate {plate!r}; allowed: auto or the frame row of the plate's top surface") from None
+    if not 0 < row <= shape[0]:
+        raise UserError(f"--plate {row}; allowed: a row 1..{shape[0]} of the {shape[0]}-row frame")
+    return PlateFit(float(row), 0.0, 0.0, 2 * math.pi * f0, m_per_px, 0, 0.0, fitted=False)
+
+
+def _write_run(target, scene, counts, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, attrs, overwrite):
+    from lfo.runfile import RunFileWriter, part_path
+
+    writer = RunFileWriter.create(target, scene, route="camera", fs=fps, overwrite=True, attrs=attrs)
+    try:
+        rows = counts.shape[1]
+        dens_sum, dens_n = np.zeros(rows), np.zeros(rows)
+        for start in range(0, len(t), BLOCK):
+            stop = min(start + BLOCK, len(t))
+            block = np.asarray(counts[start:stop])
+            plate_rows = fit.rows(t[start:stop])
+            z, mass, n_above = z_cm_of(block, box.z0, plate_rows, fit.mean_row, m_per_px)
+            bad = np.flatnonzero(mass == 0)
+            if bad.size:
+                raise UserError(f"frame {start + int(bad[0])} has no grain pixel above the plate in the ROI; "
+                                "check --roi, --threshold, --invert and --plate")
+            above = np.arange(rows)[None, :] < n_above[:, None]
+            dens_sum += np.where(above, block, 0).sum(axis=0)
+            dens_n += above.sum(axis=0)
+            writer.append_snapshots(t[start:stop], {"grain_pixels": block})
+            writer.append_block({"z_cm": z, "plate_z": fit.height(t[start:stop]),
+                                 "plate_z_detected": (fit.mean_row - edges[start:stop]) * m_per_px,
+                                 "grain_pixels_total": mass})
+        z_rows = (fit.mean_row - box.z0 - np.arange(rows) - 0.5) * m_per_px
+        with np.errstate(invalid="ignore", divide="ignore"):
+            density = dens_sum / dens_n / box.width
+        writer.set_stats({"m_per_px": m_per_px, "fps": fps, "roi": np.array([box.x0, box.x1, box.z0, box.z1]),
+                          "roi_width_px": box.width, "threshold": level, "plate_fitted": int(fit.fitted),
+                          "plate_amplitude": fit.amplitude, "plate_phase": fit.phase,
+                          "plate_mean_row": fit.mean_row, "plate_fit_frames": fit.frames_used,
+                          "plate_fit_rms_px": fit.rms_px, "profile_z": z_rows, "profile_density": density})
+        writer.finish()
+    except BaseException:
+        writer.close()
+        part_path(target).unlink(missing_ok=True)
+        raise
+    return z_rows, density

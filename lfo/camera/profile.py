@@ -240,6 +240,8 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
     if fps is None:
         raise UserError("--fps is required: the camera's frame rate in Hz (a video's own playback rate is "
                         "often not the rate it was recorded at)")
+    if mm_per_px is None:
+        raise UserError("--mm-per-px is required: the image scale in mm per pixel (lfo render prints it)")
     for name, value in (("fps", fps), ("mm-per-px", mm_per_px)):
         if not (value is not None and value > 0 and math.isfinite(value)):
             raise UserError(f"--{name} {value!r}; allowed: a number > 0")

@@ -4,7 +4,9 @@ The plate's energy flux, the dissipation at the side walls, the lid and in pair 
 the shares of the weight carried by the plate, the side walls and the lid, and the energy
 and momentum balance residuals (particles.fluxes); with snapshots (``lfo particles
 --snapshots K``) also the height profiles phi(z), T(z) (particles.profiles). The scene's
-run.transient is left out unless ``--transient`` says otherwise.
+run.transient is left out unless ``--transient`` says otherwise. A run file that carries a
+time-averaged image density profile (``stats/profile_z``, ``stats/profile_density``: the
+camera route, lfo.camera.profile) gives that profile's maximum, z_CM and density inversion.
 """
 
 from __future__ import annotations
@@ -30,6 +32,9 @@ def run(args) -> int:
 
     with RunFile(args.run) as rf:
         has_snapshots = rf.snapshot_times.size > 0
+        image = _image_profile(rf)
+    if image is not None:
+        return _report_image_profile(image, args)
     if args.plot and not has_snapshots:
         raise RunFileError(f"{args.run!r} holds no snapshots to plot; run `lfo particles` with --snapshots K")
     prof = run_profiles(args.run, transient=args.transient) if has_snapshots else None
@@ -56,6 +61,51 @@ def run(args) -> int:
             _print_profiles(prof.summary())
     if args.plot:
         _plot(prof, args.plot)
+    return 0
+
+
+def _image_profile(rf):
+    """The run's time-averaged image density profile as particles.profiles.Profiles (no T), or None."""
+    import numpy as np
+
+    from particles.profiles import Profiles
+
+    stats = rf._h5["stats"]
+    if "profile_density" not in stats:
+        return None
+    z, density = stats["profile_z"][()], stats["profile_density"][()]
+    order = np.argsort(z)
+    z, density = z[order], np.nan_to_num(density[order])
+    nan = np.full_like(z, np.nan)
+    scene = rf.scene
+    top = float(stats["plate_amplitude"][()]) if "plate_amplitude" in stats else scene.driving.amplitude
+    return Profiles(z=z, phi=density, temperature=nan, temperature_z=nan, temperature_xy=nan,
+                    temperature_total=nan, snapshots=rf.snapshot_times.size, transient_s=0.0,
+                    plate_top=top, diameter=scene.grains.diameter,
+                    mgd=scene.mass * scene.driving.gravity * scene.grains.diameter)
+
+
+def _report_image_profile(prof, args) -> int:
+    s = {"frames": prof.snapshots, "density_max": prof.phi_max, "z_density_max": prof.z_density_max,
+         "density_gas": prof.phi_gas, "z_cm": prof.z_cm, "is_leidenfrost": prof.is_leidenfrost}
+    if args.json:
+        print_json({"summary": s, "z": prof.z, "density": prof.phi})
+    else:
+        print(f"image density profile (grain fraction of each row) over {s['frames']} frames")
+        print(f"  density maximum  {s['density_max']:.3f} at z = {s['z_density_max'] * 1e3:.2f} mm above the "
+              "plate's mean position")
+        print(f"  lowest density between the plate and the maximum = {s['density_gas']:.3f}; "
+              f"z_CM of the profile = {s['z_cm'] * 1e3:.2f} mm")
+        print(f"  density inversion (Leidenfrost state): {'yes' if s['is_leidenfrost'] else 'no'}")
+    if args.plot:
+        from lfo.figures import pyplot, save_figure
+
+        fig, ax = pyplot().subplots(figsize=(4, 5))
+        ax.plot(prof.phi, prof.z * 1e3)
+        ax.set_xlabel("grain fraction of the row")
+        ax.set_ylabel("height above the plate's mean position (mm)")
+        fig.tight_layout()
+        save_figure(fig, args.plot)
     return 0
 
 

@@ -1,0 +1,258 @@
+"""The camera route: frames of a particle run, rendering, reading images back to z_CM(t).
+
+Checks against independent numbers: the particle engine's own z_CM, synthetic frames whose
+bars and plate stand at known heights, the scene's plate amplitude and phase, and the same
+analysis run on the exact signal behind synthetic frames.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from lfo import cli, langevin
+from lfo.analysis import analyze
+from lfo.camera.frames import FrameWindow
+from lfo.camera.profile import measure
+from lfo.camera.render import render_run
+from lfo.errors import SceneError
+from lfo.runfile import RunFile, RunFileWriter, part_path
+from lfo.scene import Scene
+from particles.simulate import simulate
+
+tifffile = pytest.importorskip("tifffile")
+iio = pytest.importorskip("imageio.v3")
+pytest.importorskip("imageio_ffmpeg")
+
+MM = 1e-3
+BG, BAR, PLATE = 10, 220, 150
+
+
+# ---------------------------------------------------------------- synthetic frames
+def _band(rows: int, top: float, bottom: float) -> np.ndarray:
+    """Coverage (0..1) of each row (edge coordinates r..r+1) by the band top..bottom (rows, sub-pixel)."""
+    r = np.arange(rows)
+    return np.clip(np.minimum(r + 1, bottom) - np.maximum(r, top), 0, 1)
+
+
+def synthetic_frames(bar_centres, plate_rows, rows=300, cols=40, bar_px=30.0):
+    """8-bit frames: a full-width bar of bar_px rows centred at each bar_centres[k] (edge coordinates)
+    over a plate whose top surface is at plate_rows[k], anti-aliased, dark background."""
+    frames = np.empty((len(bar_centres), rows, cols), dtype=np.uint8)
+    for k, (c, p) in enumerate(zip(bar_centres, plate_rows)):
+        bar = _band(rows, c - bar_px / 2, c + bar_px / 2)
+        plate = _band(rows, p, rows)
+        grey = BG + (BAR - BG) * bar + (PLATE - BG) * plate
+        frames[k] = np.rint(grey)[:, None]
+    return frames
+
+
+def test_bars_at_known_heights_come_back_to_half_a_pixel(tmp_path):
+    """Bars at known sub-pixel heights over a plate whose top is given (--plate ROW): each frame's z_CM,
+    the bar centre's height above the plate, within half a pixel. The same frames with the plate at a
+    sub-pixel row: --plate auto finds that row within half a pixel."""
+    rng = np.random.default_rng(5)
+    centres = rng.uniform(40, 200, 60)
+    s = 0.1
+    for plate_row, plate in ((250.0, 250), (250.37, "auto")):
+        folder = tmp_path / f"frames_{plate}"
+        folder.mkdir()
+        for k, frame in enumerate(synthetic_frames(centres, np.full(60, plate_row))):
+            iio.imwrite(folder / f"f{k:04d}.png", frame)
+        result = measure(folder, tmp_path / f"cam_{plate}.h5", fps=500, mm_per_px=s, f0=55.7, plate=plate,
+                         progress=False)
+        assert abs(result.plate.mean_row - plate_row) <= 0.5
+        assert result.plate.amplitude <= 0.5 * s * MM
+    with RunFile(tmp_path / "cam_250.h5") as rf:
+        z = rf.timeseries("z_cm")
+        assert rf.route == "camera"
+    assert np.max(np.abs(z - (250.0 - centres) * s * MM)) <= 0.5 * s * MM
+
+
+def test_moving_plate_and_a_langevin_bar_give_the_analysis_of_the_exact_signal(tmp_path, capsys):
+    """Frames of a bar following a Langevin oscillator over a plate driven at f0 with known amplitude and
+    phase: the plate fit recovers them, z_CM(t) is the bar's height to half a pixel, and lfo analyze on the
+    camera run file finds the f_LFO that the same analysis finds on the exact signal."""
+    fs, f0, s, n = 250.0, 55.7, 0.1, 10000
+    omega, eta = 2 * math.pi * 9.0, 20.0
+    rng = np.random.default_rng(11)
+    zeta, _ = langevin.sample(n, 1 / fs, omega, eta, (0.8e-3 * omega) ** 2, rng)
+    z_true = 8 * MM + zeta                                   # bar centre above the plate's mean position
+    t = np.arange(n) / fs
+    amp, phase, mean_row = 2.3 * MM, 0.7, 170.0
+    plate_z = amp * np.sin(2 * math.pi * f0 * t + phase)
+    frames = synthetic_frames(mean_row - z_true / (s * MM), mean_row - plate_z / (s * MM), rows=200, cols=16,
+                              bar_px=20.0)
+    tifffile.imwrite(tmp_path / "stack.tif", frames)
+    result = measure(tmp_path / "stack.tif", tmp_path / "cam.h5", fps=fs, mm_per_px=s, f0=f0, progress=False)
+    p = result.plate
+    assert abs(p.amplitude - amp) <= 0.05 * s * MM
+    assert abs((p.phase - phase + math.pi) % (2 * math.pi) - math.pi) <= 0.02
+    assert abs(p.mean_row - mean_row) <= 0.5     # the binarised edge: off by (threshold level - 1/2) px
+    with RunFile(tmp_path / "cam.h5") as rf:
+        z = rf.timeseries("z_cm")
+        assert np.allclose(rf.timeseries("plate_z"), plate_z, atol=0.05 * s * MM)
+    assert np.max(np.abs(z - z_true)) <= 0.5 * s * MM
+    exact = analyze(z_true, fs, f0)
+    capsys.readouterr()
+    assert cli.main(["analyze", str(tmp_path / "cam.h5"), "--json"]) == 0
+    seen = json.loads(capsys.readouterr().out)
+    assert seen["peak_found"] and exact.peak_found
+    assert abs(seen["f_lfo_hz"] - exact.f_lfo_hz) <= 0.01 * exact.f_lfo_hz
+    assert cli.main(["profile", str(tmp_path / "cam.h5")]) == 0
+
+
+# ---------------------------------------------------------------- frames of a particle run
+def test_frames_are_the_engine_state_at_the_frame_times(tmp_path):
+    """Every stored frame's mean height is the run's z_CM series at that sample (the engine's own sum)."""
+    path = simulate(Scene.default(), out=tmp_path / "run.h5", duration=0.4, checkpoint_interval=0.1,
+                    progress=False, frames=(250.0, 0.1, 0.3))
+    with RunFile(path) as rf:
+        t = rf.frame_times
+        np.testing.assert_allclose(t, np.arange(25, 75) / 250.0, rtol=0, atol=1e-12)
+        pos = rf.frame_positions(0, t.size)
+        z_cm = rf.timeseries("z_cm")[np.rint(t * rf.fs).astype(int)]
+    assert pos.dtype == np.float32 and pos.shape == (50, 300, 3)
+    np.testing.assert_allclose(pos[..., 2].astype(float).mean(axis=1), z_cm, atol=1e-7)
+
+
+def test_frames_survive_an_interruption_bitwise(tmp_path, monkeypatch):
+    kwargs = dict(duration=0.3, checkpoint_interval=0.05, progress=False, frames=(500.0, 0.02, 0.27))
+    full = simulate(Scene.default(), out=tmp_path / "full.h5", **kwargs)
+    original, calls = RunFileWriter.append_block, {"n": 0}
+
+    def crash_on_third(self, *args, **kw):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+        return original(self, *args, **kw)
+
+    monkeypatch.setattr(RunFileWriter, "append_block", crash_on_third)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(Scene.default(), out=tmp_path / "cut.h5", **kwargs)
+    monkeypatch.setattr(RunFileWriter, "append_block", original)
+    assert part_path(tmp_path / "cut.h5").exists()
+    resumed = simulate(resume=tmp_path / "cut.h5", progress=False)
+    with RunFile(full) as a, RunFile(resumed) as b:
+        np.testing.assert_array_equal(a.frame_times, b.frame_times)
+        np.testing.assert_array_equal(a.frame_positions(0, 10**6), b.frame_positions(0, 10**6))
+
+
+def test_frame_window_is_checked():
+    with pytest.raises(SceneError, match="does not divide"):
+        FrameWindow.from_rate(300.0, 500.0, 1.0)
+    with pytest.raises(SceneError, match="frame window"):
+        FrameWindow.from_rate(500.0, 500.0, 1.0, 0.5, 2.0)
+    w = FrameWindow.from_rate(250.0, 500.0, 1.0, 0.101, 0.2)
+    assert list(w.samples(0, 500)) == list(range(52, 100, 2))
+    assert list(w.samples(60, 70)) == [60, 62, 64, 66, 68]
+
+
+def test_round_trip_of_a_short_particle_run(tmp_path):
+    """CI-sized round trip (2.5 s of the default scene, frames at 250 Hz from 0.5 s, H.264): the plate's
+    fitted amplitude and phase are the scene's a0 and 2 pi f0 T0 to 0.05 px / 0.01 rad, and the image z_CM(t)
+    follows the grains' z_CM(t) (correlation > 0.9, mean within 2 d). f_LFO needs ~40 s: slow test below."""
+    scene = Scene.default()
+    run = simulate(scene, out=tmp_path / "run.h5", duration=2.5, progress=False, frames=(250.0, 0.5, None))
+    assert cli.main(["render", str(run), "--out", str(tmp_path / "movie.mp4"), "--quiet"]) == 0
+    assert cli.main(["camera", str(tmp_path / "movie.mp4"), "--fps", "250", "--mm-per-px", "0.1",
+                     "--scene", str(run), "--out", str(tmp_path / "cam.h5"), "--quiet",
+                     "--plot", str(tmp_path / "fig3.png")]) == 0
+    with RunFile(tmp_path / "cam.h5") as cam, RunFile(run) as rf:
+        z_img = cam.timeseries("z_cm")
+        z_grains = rf.timeseries("z_cm")[250::2]
+        stats = cam.stats
+    assert len(z_img) == len(z_grains) == 500
+    assert abs(stats["plate_amplitude"] - scene.driving.amplitude) <= 0.05 * 0.1 * MM
+    expected_phase = (scene.omega0 * 0.5) % (2 * math.pi)
+    assert abs((stats["plate_phase"] - expected_phase + math.pi) % (2 * math.pi) - math.pi) <= 0.01
+    assert np.corrcoef(z_img, z_grains)[0, 1] > 0.9
+    assert abs(z_img.mean() - z_grains.mean()) < 2 * scene.grains.diameter
+    assert (tmp_path / "fig3.png").stat().st_size > 0
+
+
+# ---------------------------------------------------------------- bad input
+def _tiff(path, frames):
+    tifffile.imwrite(path, np.asarray(frames, dtype=np.uint8))
+    return path
+
+
+def _good_frames(n=40):
+    return synthetic_frames(np.full(n, 100.0), np.full(n, 250.0))
+
+
+def _bad_inputs(tmp_path):
+    text = tmp_path / "notes.mp4"
+    text.write_text("not a video\n")
+    avi = tmp_path / "good.avi"
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.write_frames(str(avi), (40, 300), pix_fmt_in="gray", pix_fmt_out="gray", codec="ffv1",
+                                      fps=500, macro_block_size=1, ffmpeg_log_level="error")
+    gen.send(None)
+    for frame in _good_frames():
+        gen.send(np.ascontiguousarray(frame))
+    gen.close()
+    nocodec = tmp_path / "nocodec.avi"
+    nocodec.write_bytes(avi.read_bytes().replace(b"FFV1", b"ZZZZ"))
+    sizes = tmp_path / "sizes"
+    sizes.mkdir()
+    for k, frame in enumerate(_good_frames(5)):
+        iio.imwrite(sizes / f"f{k}.png", frame if k != 3 else frame[:-2])
+    black = _tiff(tmp_path / "black.tif", np.zeros((40, 300, 40)))
+    white = _tiff(tmp_path / "white.tif", np.full((40, 300, 40), 255))
+    good = _tiff(tmp_path / "good.tif", _good_frames())
+    short = _tiff(tmp_path / "short.tif", _good_frames(5))
+    base = ["--fps", "500", "--mm-per-px", "0.1"]
+    return [
+        ("not a video", [str(text), *base], "is not a video"),
+        ("missing codec", [str(nocodec), *base], "no decoder for its video codec"),
+        ("changing size", [str(sizes), *base], "frame 3 is 40 x 298 px"),
+        ("all black", [str(black), *base], "frame 0 is all black"),
+        ("all white", [str(white), *base], "frame 0 is all white"),
+        ("ROI outside", [str(good), *base, "--roi", "0:40,100:400"], "lies outside the 40 x 300 px frame"),
+        ("no fps", [str(good), "--mm-per-px", "0.1"], "--fps is required"),
+        ("too short", [str(short), *base], "less than one period of any LFO"),
+    ]
+
+
+def test_bad_inputs_end_in_one_line_and_exit_2(tmp_path, capsys):
+    for label, args, message in _bad_inputs(tmp_path):
+        out = tmp_path / f"{label.replace(' ', '_')}.h5"
+        capsys.readouterr()
+        assert cli.main(["camera", *args, "--out", str(out), "--quiet"]) == 2, label
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("error: ") and message in err, (label, err)
+        assert not out.exists() and not part_path(out).exists(), label
+    assert cli.main(["camera", str(tmp_path / "good.avi"), "--fps", "500", "--mm-per-px", "0.1",
+                     "--out", str(tmp_path / "ok.h5"), "--quiet"]) == 0
+
+
+# ---------------------------------------------------------------- the full round trip (slow)
+def _lowpassed_correlation(a, b, fs, f_c):
+    from lfo.decorrelation import lowpass
+
+    return float(np.corrcoef(lowpass(a - a.mean(), fs, f_c), lowpass(b - b.mean(), fs, f_c))[0, 1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("defects, tolerance", [({}, 0.02),
+                                                ({"blur_px": 1.0, "noise": 0.05, "lighting": 0.3,
+                                                  "jitter": True, "seed": 7}, 0.03)])
+def test_round_trip_on_the_default_scene(tmp_path, defects, tolerance):
+    """45 s of the default scene, frames at 500 Hz after its 5 s transient, rendered to H.264 at 10 px/mm
+    and read back: f_LFO of the images within 2 % (3 % with camera defects) of the grains'; the
+    z_CM(t) signals low-passed at the analysis's f_c correlate above 0.9 (the raw signals less: the image
+    over-weights the dilute gas, whose f0 response shows 3x stronger; see the report)."""
+    scene = Scene.default()
+    run = simulate(scene, out=tmp_path / "run.h5", duration=45.0, progress=False, frames=(500.0, 5.0, None))
+    render_run(run, tmp_path / "movie.mp4", dict(px_per_mm=10.0, **defects), progress=False)
+    measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene, progress=False)
+    from lfo.signal_io import read_acquisitions
+
+    grains, image = (read_acquisitions([p]) for p in (run, tmp_path / "cam.h5"))
+    r_grains = analyze(grains.signals, grains.fs, grains.f0)
+    r_image = analyze(image.signals, image.fs, image.f0)
+    assert abs(r_image.f_lfo_hz - r_grains.f_lfo_hz) <= tolerance * r_grains.f_lfo_hz
+    assert _lowpassed_correlation(grains.signals[0], image.signals[0], 500.0, r_grains.f_c_hz) > 0.9

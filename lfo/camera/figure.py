@@ -22,16 +22,27 @@ def fig3_data(run_path, kymograph_s: float = KYMOGRAPH_S) -> dict:
         plate = rf.timeseries("plate_z")[:n]
     z = stats["profile_z"]
     density = stats["profile_density"]
-    seen = np.flatnonzero(np.nan_to_num(density) > 1e-3)
-    top = max(int(seen[0]) - 20, 0) if seen.size else 0
+    seen = np.flatnonzero(np.nan_to_num(density) > 0.02)
+    margin = int(round(5e-3 / float(stats["m_per_px"])))          # 5 mm above the densest rows seen
+    top = max(int(seen[0]) - margin, 0) if seen.size else 0
     return {"t": t, "z": z, "kymograph": kymo.T, "z_cm": z_cm, "plate_z": plate, "density": density,
             "rows": slice(top, len(z)), "m_per_px": float(stats["m_per_px"]),
             "roi": stats["roi"].astype(int)}
 
 
 def plot_fig3(run_path, out, stills=None, stills_t=None) -> dict:
-    """Draw Fig. 3 to ``out``; ``stills`` (k, rows, cols) are ROI frames over one drive period."""
-    from lfo.figures import pyplot, save_figure
+    """Draw Fig. 3 to ``out``; ``stills`` (k, rows, cols) are ROI frames over one drive period.
+    Returns the arrays behind it (:func:`fig3_data`)."""
+    from lfo.figures import save_figure
+
+    fig, d = draw_fig3(run_path, stills, stills_t)
+    save_figure(fig, out)
+    return d
+
+
+def draw_fig3(run_path, stills=None, stills_t=None):
+    """The Fig. 3 matplotlib figure and its data."""
+    from lfo.figures import pyplot
 
     d = fig3_data(run_path)
     rows = d["rows"]
@@ -65,5 +76,4 @@ def plot_fig3(run_path, out, stills=None, stills_t=None) -> dict:
     ax_c.set_xlabel("grain fraction of the row")
     ax_c.set_title("(c) time average")
     ax_c.set_ylim(z_mm[-1], z_mm[0])
-    save_figure(fig, out)
-    return d
+    return fig, d

@@ -3,7 +3,7 @@
 For each frame, in the region of interest (ROI):
 
 1. the pixels brighter than a threshold are grain (``invert``: darker; ``auto``: Otsu's
-   threshold of the first chunk's ROI histogram), and the density profile is the grain
+   threshold of the ROI histogram of up to 16 frames spread over the first chunk), and the density profile is the grain
    fraction of each row, ρ_r = (grain pixels in row r) / (ROI width): the horizontal average
    of the black-and-white image (paper Fig. 3b);
 2. the plate's top surface e (in rows from the frame's top edge, sub-pixel): scanning up from
@@ -317,7 +317,7 @@ def _threshold(threshold, sample: np.ndarray, source, invert: bool) -> float:
         lo, hi = int(sample.min()), int(sample.max())
         if lo == hi:
             return float(lo)      # uniform frames: _check_contrast names them
-        return otsu_threshold(sample)
+        return otsu_threshold(sample[:: max(1, len(sample) // 16)])
     try:
         value = float(threshold)
     except (TypeError, ValueError):

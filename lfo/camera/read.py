@@ -54,15 +54,17 @@ class FrameSource:
             self.kind = "video"
 
     def __iter__(self):
+        """Chunks (k, rows, cols); a backend yields single frames (2-D) or whole chunks (3-D)."""
         frames = {"folder": self._folder, "tiff": self._tiff, "video": self._video}[self.kind]()
         batch, index = [], 0
         for frame in frames:
+            if frame.ndim == 3 and frame.shape[-1] not in (3, 4):      # a chunk of grey frames
+                self._check_size(frame.shape[1:], index)
+                index += len(frame)
+                yield _grey(frame)
+                continue
             frame = _grey(frame)
-            if self.shape is None:
-                self.shape = frame.shape
-            elif frame.shape != self.shape:
-                raise CameraInputError(f"{str(self.path)!r}: frame {index} is {_size(frame.shape)} px, the "
-                                       f"frames before it {_size(self.shape)} px; all frames must have one size")
+            self._check_size(frame.shape, index)
             batch.append(frame)
             index += 1
             if len(batch) == self.chunk:
@@ -70,6 +72,13 @@ class FrameSource:
                 batch = []
         if batch:
             yield np.stack(batch)
+
+    def _check_size(self, shape, index: int) -> None:
+        if self.shape is None:
+            self.shape = tuple(shape)
+        elif tuple(shape) != self.shape:
+            raise CameraInputError(f"{str(self.path)!r}: frame {index} is {_size(shape)} px, the "
+                                   f"frames before it {_size(self.shape)} px; all frames must have one size")
 
     def _folder(self):
         import imageio.v3 as iio
@@ -88,6 +97,15 @@ class FrameSource:
         except (OSError, ValueError, tifffile.TiffFileError) as exc:
             raise CameraInputError(f"{str(self.path)!r} is not a readable TIFF ({_first_line(exc)})") from None
         with tif:
+            series = tif.series[0]
+            if (len(tif.series) == 1 and series.dataoffset is not None and len(series.shape) == 3
+                    and series.dtype.kind == "u"):
+                # one contiguous uncompressed stack: map it and hand out chunks without per-page overhead
+                stack = np.memmap(self.path, dtype=series.dtype, mode="r", offset=series.dataoffset,
+                                  shape=series.shape)
+                for start in range(0, len(stack), self.chunk):
+                    yield np.array(stack[start:start + self.chunk])
+                return
             for page in tif.pages:
                 yield page.asarray()
 
@@ -117,9 +135,10 @@ def open_frames(path, chunk: int = DEFAULT_CHUNK) -> FrameSource:
 
 
 def _grey(frame: np.ndarray) -> np.ndarray:
+    """A grey frame (rows, cols) or chunk (k, rows, cols) as it is; a colour frame as its channels' mean."""
     if frame.ndim == 3 and frame.shape[-1] in (3, 4):
-        return frame[..., :3].mean(axis=-1).astype(frame.dtype)
-    if frame.ndim != 2:
+        frame = frame[..., :3].mean(axis=-1).astype(frame.dtype)
+    if frame.ndim not in (2, 3):
         raise CameraInputError(f"a frame of shape {frame.shape}; allowed: grey (rows, cols) or colour (rows, cols, 3|4)")
     if frame.dtype.kind not in "ub":
         raise CameraInputError(f"frames of type {frame.dtype}; allowed: 8- or 16-bit unsigned integers")

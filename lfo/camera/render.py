@@ -70,8 +70,8 @@ class Camera:
     @property
     def shape(self) -> tuple[int, int]:
         """(rows, columns), both even."""
-        rows = math.ceil((self.z_top - self.z_bottom) * self.px_per_m)
-        cols = math.ceil(self.width * self.px_per_m) + 2 * self.margin_px
+        rows = math.ceil((self.z_top - self.z_bottom) * self.px_per_m - 1e-6)
+        cols = math.ceil(self.width * self.px_per_m - 1e-6) + 2 * self.margin_px
         return rows + rows % 2, cols + cols % 2
 
     @property

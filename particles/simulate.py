@@ -296,7 +296,7 @@ def _progress(bar, engine, fs, sample, cpu_start, events_start):
     cpu = max(time.process_time() - cpu_start, 1e-9)
     bar.n = round(sample / fs, 6)
     bar.set_postfix_str(f"{events / cpu / 1e6:.2f} M events/s", refresh=False)
-    bar.refresh()
+    bar.update(0)      # redraws at most every mininterval (frames cut a block at every sample)
 
 
 def _write_stats(writer, engine, cpu_seconds):

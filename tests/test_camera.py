@@ -115,6 +115,12 @@ def test_frames_are_the_engine_state_at_the_frame_times(tmp_path):
         z_cm = rf.timeseries("z_cm")[np.rint(t * rf.fs).astype(int)]
     assert pos.dtype == np.float32 and pos.shape == (50, 300, 3)
     np.testing.assert_allclose(pos[..., 2].astype(float).mean(axis=1), z_cm, atol=1e-7)
+    # the lossless writers agree frame by frame: a folder of PNGs and a multi-page TIFF
+    for out in ("pngs", "stack.tif"):
+        assert render_run(path, tmp_path / out, {"px_per_mm": 8.0}, progress=False)["frames"] == 50
+    pngs = np.stack([iio.imread(f) for f in sorted((tmp_path / "pngs").iterdir())])
+    np.testing.assert_array_equal(pngs, tifffile.imread(tmp_path / "stack.tif"))
+    assert pngs.shape[1:] == (1248, 44)       # (150 + 6) mm x 8 px/mm; 5 mm x 8 px/mm + 2 x 2 margin
 
 
 def test_frames_survive_an_interruption_bitwise(tmp_path, monkeypatch):

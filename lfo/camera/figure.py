@@ -49,19 +49,22 @@ def draw_fig3(run_path, stills=None, stills_t=None):
     z_mm = d["z"][rows] * 1e3
     plt = pyplot()
     k = 0 if stills is None else len(stills)
-    fig = plt.figure(figsize=(11, 6))
-    grid = fig.add_gridspec(1, 3, width_ratios=[max(k, 1) * 0.35, 3, 1], wspace=0.3)
+    strip = (np.concatenate([np.pad(s[rows], ((0, 0), (0, 3))) for s in stills], axis=1) if k
+             else np.zeros((len(z_mm), 1)))
+    px_mm = d["m_per_px"] * 1e3
+    width_a = strip.shape[1] * px_mm / (z_mm[0] - z_mm[-1])        # (a) drawn at equal scale in x and z
+    fig = plt.figure(figsize=(5 * width_a + 8, 6))
+    grid = fig.add_gridspec(1, 3, width_ratios=[5 * width_a, 5.5, 2], wspace=0.25)
     ax_a = fig.add_subplot(grid[0])
     if k:
-        strip = np.concatenate([np.pad(s[rows], ((0, 0), (0, 3))) for s in stills], axis=1)
-        ax_a.imshow(strip, cmap="gray", aspect="equal", interpolation="nearest",
-                    extent=(0, strip.shape[1], z_mm[-1], z_mm[0]))
-        ax_a.set_ylim(z_mm[-1], z_mm[0])
-        ax_a.set_xticks([(i + 0.5) * strip.shape[1] / k for i in range(k)])
+        ax_a.imshow(strip, cmap="gray", aspect="auto", interpolation="nearest",
+                    extent=(0, strip.shape[1] * px_mm, z_mm[-1], z_mm[0]))
+        ax_a.set_xticks([(i + 0.5) * strip.shape[1] * px_mm / k for i in range(k)])
         ax_a.set_xticklabels([f"{1e3 * (t - stills_t[0]):.0f}" for t in stills_t], fontsize=7)
         ax_a.set_xlabel("t (ms)")
     ax_a.set_ylabel("z above the plate's mean position (mm)")
     ax_a.set_title("(a) one drive period")
+    ax_a.set_ylim(z_mm[-1], z_mm[0])
     ax_b = fig.add_subplot(grid[1], sharey=ax_a)
     ax_b.imshow(d["kymograph"][rows], aspect="auto", cmap="magma", origin="upper", interpolation="nearest",
                 extent=(d["t"][0], d["t"][-1], z_mm[-1], z_mm[0]), vmin=0, vmax=1)

@@ -340,7 +340,7 @@ def _check_contrast(lo, hi, first: int, source, dtype) -> None:
                                "check the exposure, --roi and the input")
 
 
-def _keep_stills(stills, stills_t, view, first, fps, f0, count: int = 8) -> None:
+def _keep_stills(stills, stills_t, view, first, fps, f0, count: int = 6) -> None:
     """Keep up to ``count`` frames spread over the first drive period (Fig. 3a)."""
     wanted = np.unique(np.rint(np.arange(count) * fps / (count * f0)).astype(int))
     for k in wanted[(wanted >= first) & (wanted < first + len(view))]:

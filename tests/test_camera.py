@@ -68,6 +68,12 @@ def test_bars_at_known_heights_come_back_to_half_a_pixel(tmp_path):
         z = rf.timeseries("z_cm")
         assert rf.route == "camera"
     assert np.max(np.abs(z - (250.0 - centres) * s * MM)) <= 0.5 * s * MM
+    # dark grains on a bright background (--invert) are the same measurement
+    tifffile.imwrite(tmp_path / "inverted.tif", 255 - synthetic_frames(centres, np.full(60, 250.0)))
+    measure(tmp_path / "inverted.tif", tmp_path / "inv.h5", fps=500, mm_per_px=s, f0=55.7, plate=250, invert=True,
+            progress=False)
+    with RunFile(tmp_path / "inv.h5") as rf:
+        np.testing.assert_array_equal(rf.timeseries("z_cm"), z)
 
 
 def test_moving_plate_and_a_langevin_bar_give_the_analysis_of_the_exact_signal(tmp_path, capsys):

@@ -181,7 +181,9 @@ def _plate_edges(counts, width, out):
 
 
 def otsu_threshold(values: np.ndarray) -> float:
-    """Otsu's threshold of integer grey values: the level that maximises the between-class variance."""
+    """Otsu's threshold of integer grey values: the level that maximises the between-class variance
+    (the middle of the empty grey levels where that maximum is flat, so that an inverted image gets the
+    mirrored level)."""
     hist = np.bincount(values.ravel()).astype(float)
     levels = np.arange(hist.size)
     w0 = np.cumsum(hist)
@@ -191,7 +193,11 @@ def otsu_threshold(values: np.ndarray) -> float:
     with np.errstate(invalid="ignore", divide="ignore"):
         between = (mean_all * w0 / total - m0) ** 2 / (w0 * w1)
     between[~np.isfinite(between)] = -1.0
-    return float(np.argmax(between)) + 0.5   # grain: value > threshold
+    first = int(np.argmax(between))
+    last = first
+    while last + 1 < between.size and between[last + 1] >= between[first] * (1 - 1e-12):
+        last += 1        # between occupied levels the variance is flat: take the middle of that gap
+    return 0.5 * (first + last) + 0.5   # grain: value > threshold
 
 
 def fit_plate(t: np.ndarray, edges: np.ndarray, f0: float, m_per_px: float) -> PlateFit:
@@ -268,7 +274,7 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
             counts = np.empty(view.shape[:2], dtype=np.uint16)
             lo = np.empty(len(view), dtype=view.dtype)
             hi = np.empty(len(view), dtype=view.dtype)
-            _row_counts(view, view.dtype.type(min(level, np.iinfo(view.dtype).max)), invert, counts, lo, hi)
+            _row_counts(view, _integer_level(level, invert, view.dtype), invert, counts, lo, hi)
             _check_contrast(lo, hi, total, source, view.dtype)
             e = np.empty(len(view))
             _plate_edges(counts, box.width, e)
@@ -327,6 +333,12 @@ def _threshold(threshold, sample: np.ndarray, source, invert: bool) -> float:
         raise UserError(f"--threshold {value:g}; allowed: auto or a grey level in [0, {top}) for "
                         f"{sample.dtype.itemsize * 8}-bit frames")
     return value
+
+
+def _integer_level(level: float, invert: bool, dtype):
+    """The integer L with (v > L) == (v > level), or (v < L) == (v < level) when inverted, for integer v."""
+    top = np.iinfo(dtype).max
+    return dtype.type(min(math.ceil(level) if invert else math.floor(level), top))
 
 
 def _check_contrast(lo, hi, first: int, source, dtype) -> None:

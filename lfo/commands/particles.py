@@ -53,6 +53,8 @@ def run(args) -> int:
         if args.scene is not None or args.out is not None:
             raise UserError("--resume RUN.h5 takes its scene and output from RUN.h5; "
                             "give neither SCENE nor --out")
+        if args.frames is not None:
+            raise UserError("--frames is fixed when a run starts; --resume continues the frames it began with")
         target = args.resume
         call = dict(resume=args.resume, duration=args.duration)
     else:

@@ -33,7 +33,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from lfo.camera.profile import measure  # noqa: E402
-from lfo.camera.render import Camera, FrameWriter, render_chunk  # noqa: E402
+from lfo.camera.render import Camera, render_chunk  # noqa: E402
 from lfo.scene import Scene  # noqa: E402
 
 

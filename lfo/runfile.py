@@ -389,11 +389,12 @@ class RunFile:
         snaps = self._h5["snapshots"]
         return snaps["t"][()] if "t" in snaps else np.empty(0)
 
-    def snapshot(self, name: str) -> np.ndarray:
+    def snapshot(self, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Snapshots start..stop-1 of field ``name`` (default all)."""
         snaps = self._h5["snapshots"]
         if name not in snaps:
             raise RunFileError(f"{str(self.path)!r} has no snapshot field {name!r}")
-        return snaps[name][()]
+        return snaps[name][start:stop]
 
     @property
     def frame_times(self) -> np.ndarray:

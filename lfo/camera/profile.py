@@ -45,7 +45,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 
-from lfo.camera.read import CameraInputError, open_frames
+from lfo.camera.read import DEFAULT_CHUNK, CameraInputError, open_frames
 from lfo.errors import UserError
 
 PLATE_MARGIN_PX = 1.0
@@ -239,8 +239,6 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
             f0: float | None = None, scene=None, overwrite: bool = False, progress: bool = True,
             chunk: int | None = None) -> CameraResult:
     """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring."""
-    from tqdm import tqdm
-
     from lfo.scene import Scene
 
     if fps is None:
@@ -256,12 +254,20 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
     if not (f0 > 0 and 2 * f0 < fps):
         raise UserError(f"--f0 {f0!r} Hz; allowed: 0 < f0 < fps / 2 = {fps / 2:g} Hz (the drive must be resolved)")
     m_per_px = mm_per_px * 1e-3
-    frames = open_frames(source, **({"chunk": chunk} if chunk else {}))
+    frames = open_frames(source, chunk or DEFAULT_CHUNK)
     target = Path(out)
     _check_target(target, overwrite)
-
     started = time.perf_counter()
-    store = tempfile.TemporaryFile(dir=target.parent)
+    with tempfile.TemporaryFile(dir=target.parent) as store:
+        return _measure(frames, store, target, started, source, fps, m_per_px, roi, threshold, invert, plate, f0,
+                        scene, progress)
+
+
+def _measure(frames, store, target, started, source, fps, m_per_px, roi, threshold, invert, plate, f0, scene,
+             progress) -> CameraResult:
+    """Both passes of :func:`measure`; ``store`` holds the row counts between them."""
+    from tqdm import tqdm
+
     edges, total = [], 0
     box = level = None
     stills, stills_t = [], []
@@ -269,7 +275,7 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
         for block in frames:
             if box is None:
                 box = Roi.parse(roi, frames.shape)
-                level = _threshold(threshold, block[:, box.z0:box.z1, box.x0:box.x1], source, invert)
+                level = _threshold(threshold, block[:, box.z0:box.z1, box.x0:box.x1])
             view = block[:, box.z0:box.z1, box.x0:box.x1]
             counts = np.empty(view.shape[:2], dtype=np.uint16)
             lo = np.empty(len(view), dtype=view.dtype)
@@ -292,16 +298,15 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
     t = np.arange(total) / fps
     edges = np.concatenate(edges)
     fit = _plate_fit(plate, t, edges, f0, m_per_px, frames.shape)
+    store.flush()
     counts_all = np.memmap(store, dtype=np.uint16, mode="r", shape=(total, box.z1 - box.z0))
     run_scene = scene.with_values({"run.sample_rate": float(fps), "run.duration": total / fps,
                                    "run.transient": 0.0, "driving.frequency": float(f0)})
-    result = _write_run(target, run_scene, counts_all, t, edges, fit, box, level, m_per_px, fps,
-                        dict(source=str(source), threshold_mode=str(threshold), invert=invert,
-                             plate_mode=str(plate)), overwrite)
+    z, density = _write_run(target, run_scene, counts_all, t, edges, fit, box, level, m_per_px, fps,
+                            dict(source=str(source), threshold_mode=str(threshold), invert=invert,
+                                 plate_mode=str(plate)))
     seconds = time.perf_counter() - started
     del counts_all
-    store.close()
-    z, density = result
     return CameraResult(target, total, seconds, level, fit, box, z, density,
                         np.stack(stills) if stills else np.empty((0, 0, 0)), np.array(stills_t))
 
@@ -318,7 +323,7 @@ def _check_target(target: Path, overwrite: bool) -> None:
                 raise RunFileError(f"{str(existing)!r} already exists; pass --force to replace it")
 
 
-def _threshold(threshold, sample: np.ndarray, source, invert: bool) -> float:
+def _threshold(threshold, sample: np.ndarray) -> float:
     if threshold == "auto":
         lo, hi = int(sample.min()), int(sample.max())
         if lo == hi:
@@ -372,7 +377,7 @@ def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
     return PlateFit(float(row), 0.0, 0.0, 2 * math.pi * f0, m_per_px, 0, 0.0, fitted=False)
 
 
-def _write_run(target, scene, counts, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, attrs, overwrite):
+def _write_run(target, scene, counts, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, attrs):
     from lfo.runfile import RunFileWriter, part_path
 
     writer = RunFileWriter.create(target, scene, route="camera", fs=fps, overwrite=True, attrs=attrs)

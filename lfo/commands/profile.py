@@ -70,15 +70,15 @@ def _image_profile(rf):
 
     from particles.profiles import Profiles
 
-    stats = rf._h5["stats"]
+    stats = rf.stats
     if "profile_density" not in stats:
         return None
-    z, density = stats["profile_z"][()], stats["profile_density"][()]
+    z, density = stats["profile_z"], stats["profile_density"]
     order = np.argsort(z)
     z, density = z[order], np.nan_to_num(density[order])
     nan = np.full_like(z, np.nan)
     scene = rf.scene
-    top = float(stats["plate_amplitude"][()]) if "plate_amplitude" in stats else scene.driving.amplitude
+    top = float(stats["plate_amplitude"]) if "plate_amplitude" in stats else scene.driving.amplitude
     return Profiles(z=z, phi=density, temperature=nan, temperature_z=nan, temperature_xy=nan,
                     temperature_total=nan, snapshots=rf.snapshot_times.size, transient_s=0.0,
                     plate_top=top, diameter=scene.grains.diameter,

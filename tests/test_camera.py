@@ -15,8 +15,8 @@ from lfo import cli, langevin
 from lfo.analysis import analyze
 from lfo.camera.frames import FrameWindow
 from lfo.camera.profile import measure
-from lfo.camera.render import render_run
-from lfo.errors import SceneError
+from lfo.camera.render import _require_encoder, render_run
+from lfo.errors import SceneError, UserError
 from lfo.runfile import RunFile, RunFileWriter, part_path
 from lfo.scene import Scene
 from particles.simulate import simulate
@@ -239,6 +239,13 @@ def test_bad_inputs_end_in_one_line_and_exit_2(tmp_path, capsys):
         assert not out.exists() and not part_path(out).exists(), label
     assert cli.main(["camera", str(tmp_path / "good.avi"), "--fps", "500", "--mm-per-px", "0.1",
                      "--out", str(tmp_path / "ok.h5"), "--quiet"]) == 0
+    capsys.readouterr()
+    assert cli.main(["render", str(tmp_path / "ok.h5"), "--out", str(tmp_path / "m.mp4"), "--quiet"]) == 2
+    assert "holds no frames" in capsys.readouterr().err
+    import imageio_ffmpeg
+
+    with pytest.raises(UserError, match="has no libnothere encoder"):
+        _require_encoder(imageio_ffmpeg.get_ffmpeg_exe(), "libnothere", tmp_path / "m.mp4")
 
 
 # ---------------------------------------------------------------- the full round trip (slow)
@@ -248,17 +255,24 @@ def _lowpassed_correlation(a, b, fs, f_c):
     return float(np.corrcoef(lowpass(a - a.mean(), fs, f_c), lowpass(b - b.mean(), fs, f_c))[0, 1])
 
 
+@pytest.fixture(scope="module")
+def default_scene_run(tmp_path_factory):
+    """45 s of the default scene with frames at 500 Hz after its 5 s transient."""
+    path = tmp_path_factory.mktemp("default_scene") / "run.h5"
+    return simulate(Scene.default(), out=path, duration=45.0, progress=False, frames=(500.0, 5.0, None))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("defects, tolerance", [({}, 0.02),
                                                 ({"blur_px": 1.0, "noise": 0.05, "lighting": 0.3,
                                                   "jitter": True, "seed": 7}, 0.03)])
-def test_round_trip_on_the_default_scene(tmp_path, defects, tolerance):
-    """45 s of the default scene, frames at 500 Hz after its 5 s transient, rendered to H.264 at 10 px/mm
-    and read back: f_LFO of the images within 2 % (3 % with camera defects) of the grains'; the
-    z_CM(t) signals low-passed at the analysis's f_c correlate above 0.9 (the raw signals less: the image
-    over-weights the dilute gas, whose f0 response shows 3x stronger; see the report)."""
+def test_round_trip_on_the_default_scene(tmp_path, default_scene_run, defects, tolerance):
+    """The default scene's frames rendered to H.264 at 10 px/mm and read back: f_LFO of the images within
+    2 % (3 % with camera defects) of the grains'; the z_CM(t) signals low-passed at the analysis's f_c
+    correlate above 0.9 (the raw signals less, ~0.74: the image under-weights the dense plug, so the
+    dilute gas's response at f0 shows 3x stronger than in the grains' z_CM)."""
     scene = Scene.default()
-    run = simulate(scene, out=tmp_path / "run.h5", duration=45.0, progress=False, frames=(500.0, 5.0, None))
+    run = default_scene_run
     render_run(run, tmp_path / "movie.mp4", dict(px_per_mm=10.0, **defects), progress=False)
     measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene, progress=False)
     from lfo.signal_io import read_acquisitions

@@ -207,6 +207,8 @@ class FrameWriter:
                 raise UserError("writing a video needs imageio-ffmpeg: pip install 'granular-lfo[video]'") from None
             codec, params = (("libx264", ["-crf", "8", "-preset", "veryfast"]) if suffix == ".mp4"
                              else ("ffv1", []))
+            _require_encoder(imageio_ffmpeg.get_ffmpeg_exe(), codec, self.out)
+            self.codec = codec
             self._gen = imageio_ffmpeg.write_frames(str(self.out), (shape[1], shape[0]), fps=fps,
                                                     pix_fmt_in="gray", codec=codec, macro_block_size=1,
                                                     pix_fmt_out="yuv420p" if suffix == ".mp4" else "gray",
@@ -240,6 +242,9 @@ class FrameWriter:
     def close(self) -> None:
         if self.kind == "video":
             self._gen.close()
+            if self.count and not (self.out.exists() and self.out.stat().st_size > 0):
+                raise UserError(f"ffmpeg wrote nothing to {str(self.out)!r} with codec {self.codec}; "
+                                "write .avi (FFV1), .tif or a folder instead")
         elif self.kind == "tiff":
             self._tif.close()
 
@@ -250,3 +255,13 @@ class FrameWriter:
         finally:
             if self.kind != "folder" and self.out.exists():
                 self.out.unlink()
+
+
+def _require_encoder(ffmpeg: str, codec: str, out: Path) -> None:
+    """A UserError when imageio-ffmpeg's ffmpeg cannot encode ``codec`` (ffmpeg would fail silently)."""
+    import subprocess
+
+    listing = subprocess.run([ffmpeg, "-hide_banner", "-encoders"], capture_output=True, text=True).stdout
+    if not any(line.split()[1:2] == [codec] for line in listing.splitlines() if line.strip()):
+        raise UserError(f"cannot write {str(out)!r}: the ffmpeg of imageio-ffmpeg has no {codec} encoder; "
+                        "write .avi (FFV1), .tif or a folder of PNGs instead")

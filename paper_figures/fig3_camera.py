@@ -65,7 +65,7 @@ def main(argv=None) -> None:
     fig.savefig(args.out_dir / "fig3_camera.pdf")
     save_figure(fig, args.out_dir / "fig3_camera.png")
     np.savetxt(args.out_dir / "fig3_camera_profile.csv", np.column_stack([d["z"], d["density"]]), delimiter=",",
-               header="z_m,density (grain fraction of the row, time-averaged above the plate)", comments="")
+               header="z_m,grain_fraction_of_row_time_averaged_above_plate", comments="")
     header = "t_s,z_cm_m,plate_z_m," + ",".join(f"{z:.6g}" for z in d["z"][d["rows"]])
     np.savetxt(args.out_dir / "fig3_camera_kymograph.csv",
                np.column_stack([d["t"], d["z_cm"], d["plate_z"], d["kymograph"][d["rows"]].T]),

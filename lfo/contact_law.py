@@ -11,7 +11,10 @@ Normal restitution (McNamara & Falcon, PRE 71, 031302 (2005)):
     constant: e(v_n) = r₀,
     power:    e(v_n) = max(r_min, 1 − (1 − r̄)(v_n / v̄)^p),
 
-so that e(v̄) = r̄ and e → 1 as v_n → 0. :func:`power_restitution` is the one written
+so that e(v̄) = r̄ and e → 1 as v_n → 0. The default is the law the paper cites
+(McNamara & Falcon 2005 with r̄ = 0.93 at v̄ = 0.3 m/s, p = 3/4), which saturates: r_min = r̄,
+so e = r̄ at every v_n ≥ v̄ (:data:`NAMED_RESTITUTION` names it and the package's earlier
+default). :func:`power_restitution` is the one written
 form of the power law. It is plain arithmetic with ``np.maximum``, so it evaluates numpy
 arrays as it stands (:meth:`Restitution.coefficient`) and numba compiles the same function
 into the engine's collision rule (``particles.contact_rules.restitution``).
@@ -47,7 +50,7 @@ class Restitution:
     r_bar: float | None = 0.93
     v_bar: float | None = 0.3
     exponent: float | None = 0.75
-    r_min: float | None = 0.5
+    r_min: float | None = 0.93
 
     def coefficient(self, v_n) -> np.ndarray:
         """Normal restitution at normal impact speed ``v_n`` (m/s, >= 0), vectorised."""
@@ -68,6 +71,16 @@ class Restitution:
         if self.law != "power" or self.r_min is None:
             return None
         return self.v_bar * ((1.0 - self.r_min) / (1.0 - self.r_bar)) ** (1.0 / self.exponent)
+
+
+NAMED_RESTITUTION = {
+    "mcnamara-falcon": Restitution(),
+    "power-floor-0.5": Restitution(r_min=0.5),
+}
+"""Restitution laws by name. ``mcnamara-falcon``: the paper's cited law and the default
+(r̄ = 0.93 at v̄ = 0.3 m/s, p = 3/4, saturating at r̄ above v̄). ``power-floor-0.5``: the same
+power law floored at r_min = 0.5 instead, this package's default before the cited law; a plate
+impact at 1.4 m/s then loses 40 % of its normal energy instead of 13.5 %."""
 
 
 @dataclass(frozen=True)

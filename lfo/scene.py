@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lfo.contact_law import ContactLaw, Restitution
+from lfo.contact_law import NAMED_RESTITUTION, ContactLaw, Restitution
 from lfo.errors import SceneError
 
 #: Packing fraction above which a random hard-sphere state cannot be prepared reliably.
@@ -421,6 +421,12 @@ def _read_fields(raw: dict, where: str, specs: dict[str, FieldSpec], defaults: d
 
 
 def _read_restitution(raw: Any, where: str, default: Restitution) -> Restitution:
+    if isinstance(raw, str):
+        if raw not in NAMED_RESTITUTION:
+            raise SceneError(f"{where} = {raw!r} is not a named restitution law; allowed: "
+                             f"{', '.join(repr(n) for n in NAMED_RESTITUTION)}, or a table with law = ..."
+                             f"{_did_you_mean(raw, NAMED_RESTITUTION)}")
+        return NAMED_RESTITUTION[raw]
     raw = _check_keys(raw, where, RESTITUTION_SPECS)
     law = RESTITUTION_SPECS["law"].check(f"{where}.law", raw.get("law", default.law))
     used = RESTITUTION_KEYS[law]
@@ -567,7 +573,9 @@ def _contact_lines(title: str, law: ContactLaw) -> list[str]:
     inline = ", ".join(f"{k} = {_toml_value(v)}" for k, v in rest.items())
     lines = [f"[{title}]",
              '# restitution: law = "power", r = max(r_min, 1 - (1 - r_bar) (v_n / v_bar)^exponent),',
-             '#   v_bar in m/s; or law = "constant", r = r0',
+             '#   v_bar in m/s; or law = "constant", r = r0; or a named law: "mcnamara-falcon" (the',
+             '#   paper\'s cited law and the default: r_min = r_bar, saturating above v_bar) or',
+             '#   "power-floor-0.5" (the same law floored at 0.5 instead)',
              f"restitution = {{ {inline} }}"]
     values = {k: getattr(law, k) for k in CONTACT_SPECS}
     return lines + _section_lines(title, values, CONTACT_SPECS)[1:]

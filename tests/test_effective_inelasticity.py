@@ -16,10 +16,11 @@ from hydro.effective_inelasticity import (effective_inelasticity,
 from hydro.frictional_inelasticity import frictional_inelasticity, rotation_ratio
 from hydro.inelasticity_table import (ROW_PARTICLE_FRICTION, ROW_WALL_FRICTION, inelasticity_lookup,
                                       inelasticity_table, table_grid)
+from lfo.contact_law import NAMED_RESTITUTION
 from lfo.scene import ContactLaw, Contacts, Restitution, Scene
 
 MASS = 7.9e3 * math.pi / 6 * 1e-3 ** 3          # 1 mm steel bead, kg
-DEFAULT = Restitution()                          # r̄ = 0.93 at 0.3 m/s, p = 3/4, r_min = 0.5
+DEFAULT = NAMED_RESTITUTION["power-floor-0.5"]   # r̄ = 0.93 at 0.3 m/s, p = 3/4, r_min = 0.5
 
 
 def temperature_for_speed(s, partner):

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -63,11 +64,29 @@ def test_wall_contacts_fall_back_to_particle_contacts():
 
 
 def test_power_law_restitution_values():
-    law = Scene.default().contacts.particle.restitution
+    law = Scene.from_dict({"contacts": {"particle": {"restitution": "power-floor-0.5"}}}).contacts.particle.restitution
     assert law.coefficient(0.3) == pytest.approx(0.93)
     assert law.coefficient(0.0) == pytest.approx(1.0)
     assert law.coefficient(0.1) == pytest.approx(1 - 0.07 * (1 / 3) ** 0.75)
     assert law.coefficient(100.0) == pytest.approx(0.5)  # the r_min cap
+
+
+def test_the_default_restitution_is_the_cited_saturating_law():
+    """McNamara & Falcon (2005) as the paper cites it: r(v) = 1 − (1 − r̄)(v/v̄)^(3/4) below
+    v̄ = 0.3 m/s and r = r̄ = 0.93 at and above it, for pairs and walls alike."""
+    scene = Scene.default()
+    for law in (scene.contacts.particle.restitution, scene.contacts.wall.restitution):
+        np.testing.assert_allclose(law.coefficient([0.0, 0.1, 0.2]), 1 - 0.07 * (np.array([0.0, 0.1, 0.2]) / 0.3) ** 0.75)
+        np.testing.assert_array_equal(law.coefficient([0.3, 1.4, 100.0]), 0.93)
+    # a plate impact at 1.4 m/s keeps 0.93^2 of its normal energy: it loses 13.5 %
+    assert 1 - scene.contacts.wall.restitution.coefficient(1.4) ** 2 == pytest.approx(0.1351, abs=1e-4)
+
+
+def test_a_named_restitution_law_and_an_unknown_name():
+    scene = Scene.from_dict({"contacts": {"particle": {"restitution": "mcnamara-falcon"}}})
+    assert scene == Scene.default()
+    with pytest.raises(SceneError, match=r"'mcnamara-falcn' is not a named restitution law.*did you mean 'mcnamara-falcon'"):
+        Scene.from_dict({"contacts": {"particle": {"restitution": "mcnamara-falcn"}}})
 
 
 @pytest.mark.parametrize("changes, key", [

@@ -12,6 +12,9 @@ Prints one line per case:
   continuum state under the main job's model and under the constant-e library model.
 
 Run it on two commits and compare the lines: equal hashes mean bitwise equal states.
+``--restitution NAME`` puts a named restitution law (lfo.contact_law.NAMED_RESTITUTION) on every
+contact of the column and the steady scene, to compare with a commit whose default law was that one
+(``power-floor-0.5`` for commits before the cited law became the default).
 """
 
 from __future__ import annotations
@@ -58,8 +61,12 @@ def steady_fingerprint(scene: Scene, model) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--events", type=int, default=3_000_000)
+    parser.add_argument("--restitution", metavar="NAME", help="a named restitution law on every contact")
     args = parser.parse_args(argv)
     default = Scene.default()
+    if args.restitution:
+        default = default.with_values({"contacts.particle.restitution": args.restitution,
+                                       "contacts.wall.restitution": args.restitution})
     print(f"particles box N=4000 phi=0.50 after {args.events} events: "
           f"{particle_fingerprint(box_scene(4000, 0.50), args.events)}", flush=True)
     print(f"particles default column after {args.events} events: "

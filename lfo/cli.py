@@ -15,7 +15,7 @@ from lfo import __version__
 from lfo.errors import UserError
 
 #: The sub-command modules, in the order ``lfo --help`` lists them.
-COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "sweep")
+COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "sweep", "figures")
 
 
 def build_parser() -> argparse.ArgumentParser:

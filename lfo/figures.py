@@ -15,8 +15,8 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, path, dpi: int = 120) -> None:
-    """Write ``fig`` to ``path`` (format from the suffix) and close it.
+def save_figure(fig, path, dpi: int = 120, close: bool = True) -> None:
+    """Write ``fig`` to ``path`` (format from the suffix) and close it (unless ``close`` is False).
 
     An unwritable path is a user error: one line naming the path, exit code 2.
     """
@@ -27,4 +27,5 @@ def save_figure(fig, path, dpi: int = 120) -> None:
     except (OSError, ValueError) as exc:
         raise UserError(f"cannot write the figure {str(path)!r}: {getattr(exc, 'strerror', None) or exc}") from None
     finally:
-        plt.close(fig)
+        if close:
+            plt.close(fig)

@@ -1,0 +1,1 @@
+"""The paper's figures regenerated from our own simulations (``lfo figures``)."""

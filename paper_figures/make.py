@@ -1,0 +1,80 @@
+"""Run the sweep the paper's figures need and draw them (``lfo figures``).
+
+The grid is :data:`GRID` (paper_grid.toml, the paper's simulations) or :data:`QUICK_GRID`
+(quick_grid.toml: a few short runs). Its tasks go through the sweep engine exactly as with
+``lfo sweep`` (:func:`lfo.sweep_run.run_sweep` into ``OUT/store``: finished points are reused,
+interrupted ones resumed), then every requested figure module draws from the store's rows and
+run files into ``OUT``, and RESULTS.md is written (:mod:`paper_figures.results`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from lfo.errors import UserError
+from lfo.sweep_file import read_sweep
+from lfo.sweep_run import SweepOutcome, run_sweep
+from paper_figures import fig5, fig6, fig7, fig8, fig9, fig10
+from paper_figures.common import FigureInput
+from paper_figures.results import write_results
+
+HERE = Path(__file__).resolve().parent
+GRID = HERE / "paper_grid.toml"
+QUICK_GRID = HERE / "quick_grid.toml"
+FIGURES = {m.NUMBER: m for m in (fig5, fig6, fig7, fig8, fig9, fig10)}
+STORE = "store"
+
+
+@dataclass
+class Made:
+    """What :func:`make_figures` did: the sweep's outcome, the files written, the store."""
+
+    outcome: SweepOutcome
+    files: list
+    store: Path
+    results: Path
+
+
+def parse_only(text: str | None) -> list[int]:
+    """``"5,6"`` -> [5, 6]; None -> every figure (UserError naming a number that is not one)."""
+    if text is None:
+        return sorted(FIGURES)
+    numbers = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part.isdigit() or int(part) not in FIGURES:
+            raise UserError(f"--only {text!r}: {part!r} is not a figure of paper_figures; allowed: "
+                            f"comma-separated numbers from {', '.join(map(str, sorted(FIGURES)))}")
+        numbers.append(int(part))
+    return sorted(set(numbers))
+
+
+def contact_law(sweep) -> str:
+    """The base scene's restitution laws, as text for RESULTS.md."""
+    c = sweep.base.contacts
+    return f"particle–particle {c.particle.restitution}, particle–wall/plate {c.wall.restitution}"
+
+
+def make_figures(out: str | Path, quick: bool = False, only: list[int] | None = None, workers: int | None = None,
+                 scheduler: str | None = None, results: str | Path | None = None, progress: bool = True,
+                 say=print) -> Made:
+    """Run the grid's sweep into ``out/store`` (reusing finished tasks), draw the figures into ``out``,
+    write RESULTS.md (default ``out/RESULTS.md``)."""
+    out = Path(out)
+    grid = QUICK_GRID if quick else GRID
+    sweep = read_sweep(grid)
+    store = out / STORE
+    outcome = run_sweep(sweep.tasks(), store, workers=workers, scheduler=scheduler, progress=progress, say=say)
+    label = "(QUICK grid: short runs, low resolution)" if quick else "(paper grid)"
+    data = FigureInput([r for r in outcome.rows if r["status"] == "ok"], store.resolve(), out, label)
+    files = []
+    for number in only or sorted(FIGURES):
+        files += FIGURES[number].draw(data)
+        say(f"figure {number}: " + ", ".join(str(p) for p in files[-3:]))
+    command = "lfo figures" + (" --quick" if quick else "") + (f" --results {results}" if results else "")
+    results = Path(results) if results else out / "RESULTS.md"
+    write_results(results, data.rows, ("QUICK grid (" + grid.name + "), not the paper's grid") if quick
+                  else f"the paper grid ({grid.name})", command, contact_law(sweep))
+    say(f"results: {results}")
+    return Made(outcome, files, store, results)

@@ -67,13 +67,6 @@ def marker(row) -> str:
     return A0_MARKERS[min(A0_MARKERS, key=lambda a: abs(a - a0_mm))]
 
 
-def value_and_error(rows, key: str, err_key: str | None = None):
-    """(values, errors) of ``key`` over ``rows`` with their ``*_err`` (0 where missing); rows
-    without the value are dropped by the caller (:func:`has`)."""
-    err_key = err_key or ERR_KEYS.get(key, key + "_err")
-    return [r[key] for r in rows], [r.get(err_key) or 0.0 for r in rows]
-
-
 ERR_KEYS = {"f_lfo_hz": "f_lfo_err_hz", "tau_s": "tau_err_s"}
 
 
@@ -113,14 +106,30 @@ def draw_continuum(ax, rows, x_key: str, y_key: str, colors: dict) -> None:
 
 
 def a0_legend(ax, rows, loc="lower left") -> None:
-    """A second legend: the symbols of the a0 present in ``rows``."""
+    """A second legend beside the axes' own: the symbols of the a0 present in ``rows``."""
+    from matplotlib.legend import Legend
     from matplotlib.lines import Line2D
 
     present = sorted({min(A0_MARKERS, key=lambda a: abs(a - 1e3 * r["a0"])) for r in rows})
-    handles = [Line2D([], [], ls="none", marker=A0_MARKERS[a], mfc="none", color="k", label=f"a0 = {a:g} mm")
-               for a in present]
+    handles = [Line2D([], [], ls="none", marker=A0_MARKERS[a], mfc="none", color="k") for a in present]
     if handles:
-        ax.add_artist(ax.legend(handles=handles, loc=loc, fontsize=7, title="particles", title_fontsize=7))
+        ax.add_artist(Legend(ax, handles, [f"a0 = {a:g} mm" for a in present], loc=loc, fontsize=7,
+                             title="particles", title_fontsize=7))
+
+
+def plain_log_ticks(ax, axis: str = "both") -> None:
+    """Log axes labelled with plain numbers (8, 9, 10 rather than 8×10⁰); minor ticks labelled only
+    where the axis spans little more than a decade (matplotlib's LogFormatter rule)."""
+    from matplotlib.ticker import LogFormatter
+
+    class Plain(LogFormatter):
+        def _num_to_string(self, x, vmin, vmax):
+            return f"{x:g}"
+
+    for name in ("x", "y") if axis == "both" else (axis,):
+        a = getattr(ax, f"{name}axis")
+        a.set_major_formatter(Plain())
+        a.set_minor_formatter(Plain(labelOnlyBase=False, minor_thresholds=(1, 0.4)))
 
 
 def figure(ncols: int, title: str, width: float = 5.2, height: float = 4.2):
@@ -145,6 +154,7 @@ def write_csv(path: Path, records: list[dict]) -> Path:
     names: list = []
     for rec in records:
         names += [k for k in rec if k not in names]
+    path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=names, lineterminator="\n")
         writer.writeheader()

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from paper_figures.claims import caption_intensity, decay_in_B
-from paper_figures.common import (PARTICLES, FigureInput, a0_legend, draw_points, figure, has, point_record, save,
-                                  series_colors, write_csv)
+from paper_figures.common import (PARTICLES, FigureInput, a0_legend, draw_points, figure, has, plain_log_ticks,
+                                  point_record, save, series_colors, write_csv)
 
 NUMBER = 10
 
@@ -32,12 +32,13 @@ def draw(data: FigureInput) -> list:
     axes[0].set_ylabel("I_LFO = max S(ω) (m² s)")
     axes[0].set_title("(a) intensity at f_LFO", fontsize=8)
     axes[0].legend(fontsize=6, loc="upper left")
-    a0_legend(axes[0], particles, loc="lower right")
+    a0_legend(axes[0], has(particles, "i_lfo"), loc="lower right")
+    plain_log_ticks(axes[0], "x")
     records = [{"record": "point", **point_record(r, "i_lfo", "i_lfo_tilde", "i_lfo_tilde_caption", "v_t2",
                                                   "v_t2_tilde")} for r in rows]
-    panels = ((axes[1], "i_lfo_tilde_caption", "(b)", "Ĩ_LFO = I_LFO / [(a0f0)⁵ d² / (L² g³ F)]  (caption: ÷F)"),
-              (axes[2], "v_t2_tilde", "(c)", "Ṽ_T² = V_T² N / (a0 f0)²"))
-    for ax, key, tag, ylabel in panels:
+    panels = ((axes[1], "i_lfo_tilde_caption", "(b) Ĩ_LFO, the caption's ÷F (the CSV has eq.'s ÷F² too)", "Ĩ_LFO = I_LFO / [(a0f0)⁵ d² / (L² g³ F)]  (caption: ÷F)"),
+              (axes[2], "v_t2_tilde", "(c) Ṽ_T²", "Ṽ_T² = V_T² N / (a0 f0)²"))
+    for ax, key, title, ylabel in panels:
         draw_points(ax, rows, "B", key, colors, label_series=False)
         fit = decay_in_B(rows, key)
         if "rate" in fit:
@@ -48,7 +49,8 @@ def draw(data: FigureInput) -> list:
         ax.set_yscale("log")
         ax.set_xlabel("B = a0 f0 F / √(g L)")
         ax.set_ylabel(ylabel, fontsize=8)
-        ax.set_title(f"{tag} rescaled against B", fontsize=8)
+        ax.set_title(f"{title} against B", fontsize=8)
+        plain_log_ticks(ax, "y")
         ax.legend(fontsize=7, loc="upper right")
     records.append({"record": "exp_fit_i_lfo_tilde (equation: ÷F²)", **decay_in_B(rows, "i_lfo_tilde")})
     stem = "fig10_intensity"

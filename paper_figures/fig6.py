@@ -14,8 +14,8 @@ import numpy as np
 
 from lfo.sweep_report import log_fit
 from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, by_series, draw_continuum,
-                                  draw_points, figure, has, point_record, save, series_colors, series_label,
-                                  write_csv)
+                                  draw_points, figure, has, plain_log_ticks, point_record, save, series_colors,
+                                  series_label, write_csv)
 
 NUMBER = 6
 
@@ -62,10 +62,11 @@ def draw(data: FigureInput) -> list:
         ax.set_yscale("log")
         ax.set_xlabel("S_d = (a0 ω0)² / (g d)")
         ax.set_ylabel("f_LFO (Hz)")
-        ax.set_title(f"{tag} " + ("d fixed, F varies" if tag == "(a)" else "F fixed, d varies")
-                     + "; symbols: particles, lines: continuum", fontsize=8)
+        fixed = (f"d = {1e3 * prow[0]['d']:g} mm" if tag == "(a)" else f"F = {prow[0]['F']:g}") if prow else ""
+        ax.set_title(f"{tag} {fixed}; symbols: particles, lines: continuum (Floquet)", fontsize=8)
         ax.legend(fontsize=6, loc="upper right")
-        a0_legend(ax, prow)
+        a0_legend(ax, has(prow, "f_lfo_hz"))
+        plain_log_ticks(ax)
     stem = "fig6_f_lfo_vs_Sd"
     write_csv(data.out / f"{stem}.csv", records)
     return save(fig, data.out, stem) + [data.out / f"{stem}.csv"]

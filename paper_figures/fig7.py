@@ -12,8 +12,8 @@ import numpy as np
 
 from lfo.sweep_report import log_fit
 from paper_figures.claims import collapse
-from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, draw_continuum, draw_points,
-                                  figure, has, point_record, save, series_colors, write_csv)
+from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, draw_continuum, draw_points, figure,
+                                  has, plain_log_ticks, point_record, save, series_colors, write_csv)
 
 NUMBER = 7
 
@@ -43,7 +43,8 @@ def draw(data: FigureInput) -> list:
     ax.set_xlabel("B = a0 f0 F / √(g L)")
     ax.set_ylabel("f̃_LFO = f_LFO a0 f0 / g")
     ax.legend(fontsize=6, loc="upper left")
-    a0_legend(ax, particles, loc="lower right")
+    a0_legend(ax, has(particles, "f_tilde"), loc="lower right")
+    plain_log_ticks(ax)
     stem = "fig7_f_tilde_vs_B"
     write_csv(data.out / f"{stem}.csv", records)
     return save(fig, data.out, stem) + [data.out / f"{stem}.csv"]

@@ -63,7 +63,7 @@ def draw(data: FigureInput) -> list:
                      "xi_lowpassed": x} for tt, x in zip(c.t_extrema[used], c.xi_extrema[used])]
     if picks:
         axes[1].set_title(f"(b) low-passed, d = {1e3 * picks[0]['d']:g} mm, a0 = {1e3 * picks[0]['a0']:g} mm; "
-                          "dashed: ±exp(−t0/τ) fitted to the extrema (○)", fontsize=8)
+                          "dashed: ±exp(−t0/τ) fit to the extrema ○", fontsize=8)
     for ax in axes:
         ax.axhline(0.0, color="k", lw=0.4)
         ax.set_xlabel("t0 (s)")

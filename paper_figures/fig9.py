@@ -12,7 +12,7 @@ from __future__ import annotations
 from lfo.sweep_report import tau_statistics
 from paper_figures.claims import PAPER_TAU_OVER_TAU_D
 from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, draw_continuum, draw_points, figure,
-                                  has, point_record, save, series_colors, write_csv)
+                                  has, plain_log_ticks, point_record, save, series_colors, write_csv)
 
 NUMBER = 9
 
@@ -30,7 +30,8 @@ def draw(data: FigureInput) -> list:
     ax.set_ylabel("τ (s)")
     ax.set_title("(b) τ from the extrema of the low-passed ξ(t0)", fontsize=8)
     ax.legend(fontsize=6, loc="upper left")
-    a0_legend(ax, particles, loc="lower right")
+    a0_legend(ax, has(particles, "tau_s"), loc="lower right")
+    plain_log_ticks(ax)
     ax = axes[1]
     draw_points(ax, particles, "B", "tau_over_tau_d", colors, label_series=False)
     draw_continuum(ax, continuum, "B", "tau_over_tau_d", colors)

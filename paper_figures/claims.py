@@ -11,9 +11,10 @@ Birge ratio where the points scatter beyond them). Nothing here is tuned to an o
 - :func:`a0_agreement`: at one (series, S_d), every pair of a0 gives the same f_LFO within Z σ;
 - :func:`collapse`: χ²/dof of one weighted power law through every series, f̃ against B and
   f_LFO against S_d; the collapse is better when the first is smaller;
-- :func:`tau_trend`: slope of τ/τ_d against B (weighted line) within Z σ of zero;
-- :func:`intensity_trends`: ln I_LFO against ln S_d per series (rises: slope > Z σ) and against
-  ln F at one (d, a0, S_d) (falls: slope < −Z σ).
+- :func:`tau_trend`: slope of τ/τ_d against B (weighted line) within Z σ of zero, and a constant
+  τ/τ_d compatible with the points (χ² test at 5 %);
+- :func:`intensity_trends`: ln I_LFO against ln S_d per series and a0 (rises: slope > Z σ) and
+  against ln F at one (d, a0, S_d) (falls: slope < −Z σ).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from lfo.sweep_report import log_fit, weighted_line
 from paper_figures.common import by_series, has, series_key, series_label
 
 Z = 2.0                 # standard errors: the band of every decision
+P_CONSTANT = 0.05       # a constant is rejected when its χ² exceeds the upper 5 % point
 PAPER_ALPHA = 0.3       # paper §IV, Fig. 6
 PAPER_TAU_OVER_TAU_D = 50.0   # paper §IV C, Fig. 9c (simulations)
 
@@ -77,24 +79,42 @@ def collapse(rows) -> dict | None:
 
 
 def tau_trend(rows) -> dict | None:
-    """The weighted line τ/τ_d = a + b B: slope b, its error, and whether |b| < Z σ_b."""
+    """τ/τ_d against B: the weighted line's slope with the error propagated from the runs alone (not
+    scaled by the scatter, which would hide a trend in it), and the χ² of a constant τ/τ_d.
+    No trend beyond the errors: |slope| < Z σ_slope and the constant's χ² below the upper
+    ``P_CONSTANT`` point of χ²(points − 1)."""
+    from scipy.stats import chi2
+
     rows = [r for r in has(rows, "tau_over_tau_d") if (r.get("tau_over_tau_d_err") or 0) > 0]
     if len({r["B"] for r in rows}) < 3:
         return None
-    fit = weighted_line([r["B"] for r in rows], [r["tau_over_tau_d"] for r in rows],
-                        [r["tau_over_tau_d_err"] for r in rows])
-    return {"slope_per_B": fit["slope"], "slope_err": fit["slope_err"], "chi2_dof": fit["chi2_dof"],
-            "points": fit["points"], "no_trend": abs(fit["slope"]) < Z * fit["slope_err"]}
+    x = [r["B"] for r in rows]
+    y = [r["tau_over_tau_d"] for r in rows]
+    sigma = [r["tau_over_tau_d_err"] for r in rows]
+    fit = weighted_line(x, y, sigma)
+    slope_err = fit["slope_err"] / math.sqrt(max(fit["chi2_dof"], 1.0))
+    w = [1.0 / e**2 for e in sigma]
+    mean = sum(wi * yi for wi, yi in zip(w, y)) / sum(w)
+    chi2_constant = sum(wi * (yi - mean) ** 2 for wi, yi in zip(w, y))
+    dof = len(rows) - 1
+    limit = float(chi2.isf(P_CONSTANT, dof))
+    return {"slope_per_B": fit["slope"], "slope_err": slope_err, "points": fit["points"], "mean": mean,
+            "chi2_constant": chi2_constant, "dof": dof, "chi2_limit": limit,
+            "no_trend": abs(fit["slope"]) < Z * slope_err and chi2_constant < limit}
 
 
 def intensity_trends(rows) -> dict:
-    """{"S_d": per series ≥ 2 S_d, "F": per (d, a0, S_d) with ≥ 2 F}: slopes of ln I_LFO and decisions."""
+    """{"S_d": per (series, a0) with ≥ 2 S_d, "F": per (d, a0, S_d) with ≥ 2 F}: slopes of ln I_LFO
+    and decisions."""
     rows = has(rows, "i_lfo")
     in_s = []
     for key, rs in by_series(rows).items():
-        if len({r["S_d"] for r in rs}) >= 2:
-            fit = log_fit(rs, "i_lfo", "S_d", log_x=True)
-            in_s.append({"series": series_label(key), "slope": fit["slope"], "slope_err": fit["slope_err"],
+        for a0 in sorted({r["a0"] for r in rs}):
+            same = [r for r in rs if r["a0"] == a0]
+            if len({r["S_d"] for r in same}) < 2:
+                continue
+            fit = log_fit(same, "i_lfo", "S_d", log_x=True)
+            in_s.append({"series": series_label(key), "a0_m": a0, "slope": fit["slope"], "slope_err": fit["slope_err"],
                          "points": fit["points"], "rises": fit["slope"] > Z * fit["slope_err"]})
     groups: dict = {}
     for r in rows:

@@ -81,11 +81,13 @@ def markdown(rows: list, label: str, source: str, contact_law: str) -> str:
                      f"for a good fit → better in B: {_yes(col['better_in_B'])}")
     tr = claims.tau_trend(particles)
     if tr is not None:
-        lines.append(f"- τ/τ_d against B: slope {_pm(tr['slope_per_B'], tr['slope_err'])} per unit B "
-                     f"→ no trend: {_yes(tr['no_trend'])}")
+        lines.append(f"- τ/τ_d against B: slope {_pm(tr['slope_per_B'], tr['slope_err'])} per unit B (error from the "
+                     f"runs' errors alone); a constant {tr['mean']:.1f} has χ² = {tr['chi2_constant']:.1f} for "
+                     f"{tr['dof']} dof (5 % limit {tr['chi2_limit']:.1f}) → no trend beyond the errors: "
+                     f"{_yes(tr['no_trend'])}")
     it = claims.intensity_trends(particles)
     for s in it["S_d"]:
-        lines.append(f"- I_LFO against S_d, {s['series']}: d ln I / d ln S_d = {_pm(s['slope'], s['slope_err'], 2)} "
+        lines.append(f"- I_LFO against S_d, {s['series']}, a0 = {1e3 * s['a0_m']:g} mm: d ln I / d ln S_d = {_pm(s['slope'], s['slope_err'], 2)} "
                      f"→ rises: {_yes(s['rises'])}")
     for s in it["F"]:
         lines.append(f"- I_LFO against F at d = {1e3 * s['d_m']:g} mm, a0 = {1e3 * s['a0_m']:g} mm, S_d = {s['S_d']:g}: "

@@ -2,13 +2,18 @@
 paper's claims about them checked on those runs (paper_figures.claims; bands of 2 standard errors
 propagated from the runs' own jackknife errors).
 
-What the quick grid can resolve: 7 particle runs of 16 s (after a 2 s transient) at d = 1 mm,
-F = 4 and 6 (N = 100, 150), S_d = 100, 200, 400, a0 = 4 mm (2 mm beside it at S_d = 200, F = 4).
-Each run holds ≈ 150 LFO periods; its jackknife errors are a few per cent on f_LFO and
-10-30 % on τ and I_LFO. So it can tell α from 0 and from a value 2 σ_α ≈ 0.1 away, an f_LFO
-difference between two a0 of ≳ 5 %, a factor-two trend of I_LFO over S_d 100-400 or between
-F = 4 and 6, and a drift of τ/τ_d across B of ≳ 50 %; it cannot test the paper's d = 0.5 and
-2.5 mm series, F ≥ 8, nor the continuum (no Floquet route: its cost exceeds the runs').
+What the quick grid can resolve: 7 particle runs of 40 s (after a 2 s transient) at d = 1 mm,
+L = 5 mm, F = 8 and 12 (N = 200, 300), S_d = 150, 250, 400 at a0 = 4 mm, and a0 = 2 mm at
+S_d = 250, F = 12. Each run holds ≈ 400 LFO periods; its jackknife errors are ≈ 1 % on f_LFO,
+5-10 % on τ and 10-25 % on I_LFO. So it tells α from 0 and from a value ≈ 0.05-0.1 away
+(2 σ_α), an f_LFO difference between two a0 of ≳ 2 %, a slope of τ/τ_d of ≈ 1 per unit B and a
+factor 1.5 in I_LFO over the S_d or F range. It cannot test the paper's d = 0.5 and 2.5 mm series,
+F = 16, a0 = 1 and 3 mm, S_d = 100 or 500, nor the continuum (no Floquet route: its cost exceeds
+these runs'); one seed per point, so the errors are within-run only.
+
+The claims these runs contradict are strict xfails: each records the measured numbers (Scene
+default contact law at the time of writing: power law with r_min = 0.5) and flips to a failure
+when the physics changes so that the claim holds.
 """
 
 from __future__ import annotations
@@ -60,7 +65,7 @@ def test_every_figure_is_written_as_png_pdf_and_csv(made):
 def test_results_md_is_labelled_quick_and_has_every_quantity(made):
     text = made.results.read_text()
     assert "QUICK grid" in text
-    for quantity in ("α, F = 4", "α, F = 6", "β of f̃", "τ/τ_d, weighted mean", "Ĩ_LFO (caption: ÷F)",
+    for quantity in ("α, F = 8", "α, F = 12", "β of f̃", "τ/τ_d, weighted mean", "Ĩ_LFO (caption: ÷F)",
                      "Ĩ_LFO (eq. ILFOscaling: ÷F²)", "Ṽ_T²"):
         assert quantity in text, quantity
 
@@ -73,52 +78,71 @@ def test_fig10_csv_has_both_rescalings_related_by_F(made):
         assert float(r["i_lfo_tilde_caption"]) == pytest.approx(float(r["i_lfo_tilde"]) / float(r["F"]), rel=1e-12)
 
 
+def test_every_claim_has_the_points_it_needs(rows):
+    """The decisions below are made on these groups (so an xfail cannot hide a missing point)."""
+    assert [a["points"] for a in claims.alpha_claims(rows)] == [3, 4]
+    assert len(claims.a0_agreement(rows)) == 1
+    assert claims.collapse(rows)["series"] == 2
+    assert claims.tau_trend(rows)["points"] == 7
+    trends = claims.intensity_trends(rows)
+    assert [(s["a0_m"], s["points"]) for s in trends["S_d"]] == [(4e-3, 3), (4e-3, 3)]
+    assert [(s["S_d"], s["points"]) for s in trends["F"]] == [(150.0, 2), (250.0, 2), (400.0, 2)]
+
+
 def test_f_lfo_falls_with_S_d(rows):
-    """Paper Fig. 6: f_LFO ∝ S_d^(−α) in every series; α > 2 σ_α."""
+    """Paper Fig. 6: f_LFO ∝ S_d^(−α) in every series; α > 2 σ_α (measured: 0.19 ± 0.03, 0.15 ± 0.05)."""
     found = claims.alpha_claims(rows)
-    assert len(found) == 2
-    assert all(a["falls"] for a in found), found
+    assert found and all(a["falls"] for a in found), found
 
 
+@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: alpha = 0.186 +- 0.025 (F = 8) and 0.150 +- 0.045 "
+                   "(F = 12), both more than 2 sigma below the paper's 0.3; f_LFO falls too slowly with S_d")
 def test_alpha_agrees_with_the_paper_within_two_errors(rows):
     """Paper Fig. 6: α ≈ 0.3; |α − 0.3| < 2 σ_α in every series."""
     found = claims.alpha_claims(rows)
     assert found and all(a["agrees_with_paper"] for a in found), found
 
 
+@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: S_d = 250, F = 12: f_LFO = 10.59 Hz at a0 = 2 mm "
+                   "against 11.50 Hz at 4 mm, difference 0.91 +- 0.13 Hz (7 sigma, 8 %): f_LFO is not a function "
+                   "of S_d alone")
 def test_two_amplitudes_at_one_S_d_agree(rows):
-    """Paper Fig. 6: at S_d = 200, F = 4, a0 = 2 and 4 mm (f0 = 111 and 56 Hz) give one f_LFO within 2 σ."""
+    """Paper Fig. 6: at S_d = 250, F = 12, a0 = 2 and 4 mm (f0 = 111 and 56 Hz) give one f_LFO within 2 σ."""
     pairs = claims.a0_agreement(rows)
-    assert len(pairs) == 1
-    assert pairs[0]["agree"], pairs
+    assert pairs and all(p["agree"] for p in pairs), pairs
 
 
 def test_f_tilde_against_B_collapses_better_than_f_against_S_d(rows):
-    """Paper Fig. 7: one power law through both series fits f̃(B) with a smaller χ²/dof than f_LFO(S_d)."""
+    """Paper Fig. 7: one power law through both series fits f̃(B) with a smaller χ²/dof than f_LFO(S_d)
+    (measured: 18.7 against 168)."""
     measure = claims.collapse(rows)
-    assert measure is not None and measure["series"] == 2
     assert measure["better_in_B"], measure
 
 
+@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: tau/tau_d = 29-105 (errors 5-9 %); a constant 36.4 "
+                   "has chi2 = 196 for 6 dof (5 % limit 12.6); slope 0.43 +- 0.39 per unit B. Not a trend in B but "
+                   "scatter far beyond the errors: F = 12 at S_d = 150, 250 gives ~100, the other points 30-60")
 def test_tau_over_tau_d_has_no_trend_in_B(rows):
-    """Paper Fig. 9c: τ/τ_d roughly constant: the weighted slope in B within 2 σ of 0."""
+    """Paper Fig. 9c: τ/τ_d roughly constant: the weighted slope in B within 2 σ of 0 (σ from the runs'
+    errors) and a constant compatible with the points (χ², 5 %)."""
     trend = claims.tau_trend(rows)
-    assert trend is not None
     assert trend["no_trend"], trend
 
 
+@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: d ln I_LFO / d ln S_d = 1.02 +- 0.34 at F = 8 "
+                   "(rises) but -1.47 +- 0.33 at F = 12 (falls: 3.5e-8, 2.2e-8, 0.9e-8 m^2 s at S_d = 150, 250, 400)")
 def test_intensity_rises_with_S_d(rows):
-    """Paper Fig. 10: I_LFO grows with S_d in every series (slope of ln I in ln S_d > 2 σ)."""
+    """Paper Fig. 10: I_LFO grows with S_d in every series at a0 = 4 mm (slope of ln I in ln S_d > 2 σ)."""
     found = claims.intensity_trends(rows)["S_d"]
-    assert len(found) == 2
-    assert all(s["rises"] for s in found), found
+    assert found and all(s["rises"] for s in found), found
 
 
+@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: d ln I_LFO / d ln F (F = 8 -> 12) = 2.96 +- 0.67 "
+                   "at S_d = 150 and 1.38 +- 0.54 at 250 (rises), -2.83 +- 0.45 at 400 (falls)")
 def test_intensity_falls_with_F(rows):
-    """Paper Fig. 10: at fixed d, a0, S_d, I_LFO is smaller for F = 6 than for F = 4 (slope < −2 σ)."""
+    """Paper Fig. 10: at fixed d, a0, S_d, I_LFO is smaller for F = 12 than for F = 8 (slope < −2 σ)."""
     found = claims.intensity_trends(rows)["F"]
-    assert len(found) == 3
-    assert all(s["falls"] for s in found), found
+    assert found and all(s["falls"] for s in found), found
 
 
 @pytest.mark.parametrize("args, words", [

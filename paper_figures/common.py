@@ -53,7 +53,8 @@ def by_series(rows) -> dict:
     out: dict = {}
     for r in rows:
         out.setdefault(series_key(r), []).append(r)
-    return {k: sorted(v, key=lambda r: (r["S_d"], r["a0"])) for k, v in sorted(out.items(), key=lambda kv: (kv[0][1], kv[0][0]))}
+    ordered = sorted(out.items(), key=lambda kv: (kv[0][1], kv[0][0]))
+    return {k: sorted(v, key=lambda r: (r["S_d"], r["a0"])) for k, v in ordered}
 
 
 def series_colors(rows) -> dict:

@@ -36,7 +36,8 @@ def draw(data: FigureInput) -> list:
     plain_log_ticks(axes[0], "x")
     records = [{"record": "point", **point_record(r, "i_lfo", "i_lfo_tilde", "i_lfo_tilde_caption", "v_t2",
                                                   "v_t2_tilde")} for r in rows]
-    panels = ((axes[1], "i_lfo_tilde_caption", "(b) Ĩ_LFO, the caption's ÷F (the CSV has eq.'s ÷F² too)", "Ĩ_LFO = I_LFO / [(a0f0)⁵ d² / (L² g³ F)]  (caption: ÷F)"),
+    panels = ((axes[1], "i_lfo_tilde_caption", "(b) Ĩ_LFO, the caption's ÷F (the CSV has eq.'s ÷F² too)",
+               "Ĩ_LFO = I_LFO / [(a0f0)⁵ d² / (L² g³ F)]  (caption: ÷F)"),
               (axes[2], "v_t2_tilde", "(c) Ṽ_T²", "Ṽ_T² = V_T² N / (a0 f0)²"))
     for ax, key, title, ylabel in panels:
         draw_points(ax, rows, "B", key, colors, label_series=False)

@@ -56,6 +56,22 @@ def contact_law(sweep) -> str:
     return f"particle–particle {c.particle.restitution}, particle–wall/plate {c.wall.restitution}"
 
 
+def paper_grid_estimate() -> str:
+    """One sentence: the paper grid's task count and estimated CPU time (lfo.sweep_estimate, as
+    ``lfo sweep paper_figures/paper_grid.toml --dry-run``)."""
+    from lfo.sweep_estimate import cpu_seconds
+    from lfo.sweep_run import unique_tasks
+
+    tasks = unique_tasks(read_sweep(GRID).tasks())
+    by_route: dict = {}
+    for task in tasks:
+        by_route[task.route] = by_route.get(task.route, 0.0) + (cpu_seconds(task, task.scene()) or 0.0)
+    parts = ", ".join(f"{route} {seconds / 3600:.2f} CPU-h" for route, seconds in by_route.items())
+    return (f"The paper grid ({GRID.name}) is not in this table: {len(tasks)} tasks, estimated "
+            f"{sum(by_route.values()) / 3600:.2f} CPU-h ({parts}; lfo.sweep_estimate), "
+            f"run it with `lfo figures --results paper_figures/RESULTS.md`.")
+
+
 def make_figures(out: str | Path, quick: bool = False, only: list[int] | None = None, workers: int | None = None,
                  scheduler: str | None = None, results: str | Path | None = None, progress: bool = True,
                  say=print) -> Made:
@@ -74,7 +90,8 @@ def make_figures(out: str | Path, quick: bool = False, only: list[int] | None = 
         say(f"figure {number}: " + ", ".join(str(p) for p in files[-3:]))
     command = "lfo figures" + (" --quick" if quick else "") + (f" --results {results}" if results else "")
     results = Path(results) if results else out / "RESULTS.md"
+    note = paper_grid_estimate() if quick else ""
     write_results(results, data.rows, ("QUICK grid (" + grid.name + "), not the paper's grid") if quick
-                  else f"the paper grid ({grid.name})", command, contact_law(sweep))
+                  else f"the paper grid ({grid.name})", command, contact_law(sweep), note)
     say(f"results: {results}")
     return Made(outcome, files, store, results)

@@ -154,3 +154,29 @@ def test_bad_only_is_one_line_and_exit_2(tmp_path, args, words):
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and words in proc.stderr
     assert not (tmp_path / "store").exists()
+
+
+@pytest.mark.slow
+def test_continuum_floquet_rows_are_drawn_as_lines_and_reported(made, rows, tmp_path):
+    """The continuum's Floquet LFO (route floquet; ≈ 15 CPU-s a point, hence slow) at the quick grid's
+    F = 12, a0 = 4 mm points: Figs. 6, 7, 9 draw it and RESULTS.md gives its α and τ/τ_d."""
+    from lfo.sweep_file import sweep_from_dict
+    from lfo.sweep_run import run_sweep
+    from paper_figures import fig6, fig7, fig9
+    from paper_figures.common import FigureInput
+    from paper_figures.results import markdown
+
+    sweep = sweep_from_dict({"set": {"driving.amplitude": 4e-3},
+                             "point": [{"grains.layers": 12, "driving.S_d": s} for s in (150.0, 250.0, 400.0)],
+                             "routes": {"floquet": {"model": "main"}}})
+    outcome = run_sweep(sweep.tasks(), tmp_path / "store", workers=2, progress=False, say=lambda *a: None)
+    floquet = [r for r in outcome.rows if r["status"] == "ok" and r["f_lfo_hz"] is not None]
+    assert len(floquet) == 3, [r["message"] for r in outcome.rows]
+    data = FigureInput(rows + floquet, made.store, tmp_path / "figures", "(test)")
+    for module in (fig6, fig7, fig9):
+        csv_path = [p for p in module.draw(data) if p.suffix == ".csv"][0]
+        with open(csv_path) as handle:
+            assert sum(r.get("route") == "floquet" for r in csv.DictReader(handle)) == 3, module
+    text = markdown(rows + floquet, "test", "test", "test")
+    line = next(t for t in text.splitlines() if t.startswith("| α, F = 12"))
+    assert line.rstrip(" |").endswith("(3 pts)") and "— (3 pts)" not in line, line

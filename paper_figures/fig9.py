@@ -51,7 +51,7 @@ def draw(data: FigureInput) -> list:
     ax.set_xlabel("B = a0 f0 F / √(g L)")
     ax.set_ylabel("τ / τ_d,  τ_d = a0 f0 / (g F)")
     ax.set_title("(c) τ in units of the dissipative time scale", fontsize=8)
-    ax.legend(fontsize=6, loc="upper right")
+    ax.legend(fontsize=6, loc="best")
     stem = "fig9_tau"
     write_csv(data.out / f"{stem}.csv", records)
     return save(fig, data.out, stem) + [data.out / f"{stem}.csv"]

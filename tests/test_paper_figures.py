@@ -148,8 +148,9 @@ def test_intensity_falls_with_F(rows):
 @pytest.mark.parametrize("args, words", [
     (["--only", "5,11"], "'11' is not a figure"),
     (["--only", "x"], "'x' is not a figure"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers 2 is not allowed with --scheduler"),
 ])
-def test_bad_only_is_one_line_and_exit_2(tmp_path, args, words):
+def test_bad_option_is_one_line_and_exit_2(tmp_path, args, words):
     proc = subprocess.run(LFO + ["figures", "--quick", "--out", str(tmp_path)] + args, capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and words in proc.stderr

@@ -31,8 +31,12 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from lfo.errors import UserError
     from paper_figures.make import make_figures, parse_only
 
+    if args.workers is not None and args.scheduler is not None:
+        raise UserError(f"--workers {args.workers} is not allowed with --scheduler {args.scheduler} "
+                        "(the cluster has its own workers); give one of them")
     only = parse_only(args.only)
     out = Path(args.out) if args.out else Path("out") / ("paper_figures_quick" if args.quick else "paper_figures")
     try:

@@ -3,7 +3,7 @@ one run's spectrum and ξ(t0) curves, and writing a figure as PNG + PDF with its
 
 A *series* is a fixed (F, d, L), as in :func:`lfo.sweep_report.route_fits` (its points may differ
 in a0 and S_d); symbols follow the paper's Fig. 6 caption: ○ a0 = 1 mm, □ 2 mm, ◇ 3 mm, ▽ 4 mm.
-Particle rows are the symbols, the continuum's Floquet rows (route ``floquet``) the lines.
+Particle rows are the symbols, the continuum's Floquet rows (route ``floquet``) the lines (style by a0).
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ PARTICLES = "particles"
 CONTINUUM = "floquet"
 #: a0 in mm -> the paper's symbol (Fig. 6 caption)
 A0_MARKERS = {1.0: "o", 2.0: "s", 3.0: "D", 4.0: "v"}
+#: a0 in mm -> the line style of the continuum's curves
+A0_LINES = {1.0: (0, (3, 1, 1, 1, 1, 1)), 2.0: "--", 3.0: "-.", 4.0: "-"}
 COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:gray")
 #: the paper's example scene (Figs. 5, 8): d = 1 mm, F = 12, a0 = 4 mm, S_d = 200
 EXAMPLE = {"d": 1e-3, "F": 12.0, "a0": 4e-3, "S_d": 200.0}
@@ -64,8 +66,7 @@ def series_colors(rows) -> dict:
 
 def marker(row) -> str:
     """The paper's symbol for the row's a0 (nearest of 1, 2, 3, 4 mm)."""
-    a0_mm = 1e3 * row["a0"]
-    return A0_MARKERS[min(A0_MARKERS, key=lambda a: abs(a - a0_mm))]
+    return A0_MARKERS[nearest_a0_mm(row)]
 
 
 ERR_KEYS = {"f_lfo_hz": "f_lfo_err_hz", "tau_s": "tau_err_s"}
@@ -96,14 +97,23 @@ def draw_points(ax, rows, x_key: str, y_key: str, colors: dict, label_series: bo
 
 
 def draw_continuum(ax, rows, x_key: str, y_key: str, colors: dict) -> None:
-    """The continuum's rows as lines, one per (series, a0), in the series' colour."""
+    """The continuum's rows as lines, one per (series, a0), in the series' colour, styled by a0
+    (:data:`A0_LINES`); one legend entry per a0."""
     groups: dict = {}
     for r in has(rows, y_key):
-        groups.setdefault((series_key(r), r["a0"]), []).append(r)
-    for (key, a0), rs in groups.items():
+        groups.setdefault((series_key(r), nearest_a0_mm(r)), []).append(r)
+    labelled = set()
+    for (key, a0_mm), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0][1], kv[0][0][0])):
         rs = sorted(rs, key=lambda r: r[x_key])
-        ax.plot([r[x_key] for r in rs], [r[y_key] for r in rs], "-", color=colors.get(key, "k"), lw=1.2,
-                alpha=0.8, label=f"continuum (Floquet), {series_label(key)}, a0 = {1e3 * a0:g} mm")
+        label = None if a0_mm in labelled else f"continuum (Floquet), a0 = {a0_mm:g} mm"
+        labelled.add(a0_mm)
+        ax.plot([r[x_key] for r in rs], [r[y_key] for r in rs], color=colors.get(key, "k"), ls=A0_LINES[a0_mm],
+                lw=1.2, alpha=0.8, label=label)
+
+
+def nearest_a0_mm(row) -> float:
+    """The row's a0 as the nearest of the paper's 1, 2, 3, 4 mm."""
+    return min(A0_MARKERS, key=lambda a: abs(a - 1e3 * row["a0"]))
 
 
 def a0_legend(ax, rows, loc="lower left") -> None:
@@ -111,7 +121,7 @@ def a0_legend(ax, rows, loc="lower left") -> None:
     from matplotlib.legend import Legend
     from matplotlib.lines import Line2D
 
-    present = sorted({min(A0_MARKERS, key=lambda a: abs(a - 1e3 * r["a0"])) for r in rows})
+    present = sorted({nearest_a0_mm(r) for r in rows})
     handles = [Line2D([], [], ls="none", marker=A0_MARKERS[a], mfc="none", color="k") for a in present]
     if handles:
         ax.add_artist(Legend(ax, handles, [f"a0 = {a:g} mm" for a in present], loc=loc, fontsize=7,

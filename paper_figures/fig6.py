@@ -20,16 +20,18 @@ from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, 
 NUMBER = 6
 
 
-def panel_rows(rows) -> tuple[list, list]:
-    """(a) the rows with d nearest 1 mm; (b) the rows of the F with the most diameters."""
+def panel_rows(rows, routes: tuple[str, ...] = (PARTICLES, CONTINUUM)) -> dict:
+    """{route: (rows of panel (a), rows of panel (b))}: (a) d nearest 1 mm, (b) the F with the most
+    diameters, both chosen on every route's rows together so that a panel's lines and symbols agree."""
     if not rows:
-        return [], []
+        return {route: ([], []) for route in routes}
     d_a = min({r["d"] for r in rows}, key=lambda d: abs(math.log(d / 1e-3)))
     per_F: dict = {}
     for r in rows:
         per_F.setdefault(round(r["F"], 6), set()).add(r["d"])
     F_b = max(per_F, key=lambda F: (len(per_F[F]), -abs(F - 8.0)))
-    return [r for r in rows if r["d"] == d_a], [r for r in rows if round(r["F"], 6) == F_b]
+    return {route: ([r for r in rows if r["route"] == route and r["d"] == d_a],
+                    [r for r in rows if r["route"] == route and round(r["F"], 6) == F_b]) for route in routes}
 
 
 def alpha_fits(rows) -> dict:
@@ -42,7 +44,8 @@ def draw(data: FigureInput) -> list:
     colors = series_colors(particles + continuum)
     fig, axes = figure(2, f"Fig. 6: f_LFO against S_d {data.label}")
     records = []
-    (pa, pb), (ca, cb) = panel_rows(particles), panel_rows(continuum)
+    panels = panel_rows(particles + continuum)
+    (pa, pb), (ca, cb) = panels[PARTICLES], panels[CONTINUUM]
     for ax, prow, crow, tag in ((axes[0], pa, ca, "(a)"), (axes[1], pb, cb, "(b)")):
         draw_points(ax, prow, "S_d", "f_lfo_hz", colors)
         draw_continuum(ax, crow, "S_d", "f_lfo_hz", colors)
@@ -64,7 +67,7 @@ def draw(data: FigureInput) -> list:
         ax.set_ylabel("f_LFO (Hz)")
         fixed = (f"d = {1e3 * prow[0]['d']:g} mm" if tag == "(a)" else f"F = {prow[0]['F']:g}") if prow else ""
         ax.set_title(f"{tag} {fixed}; symbols: particles, lines: continuum (Floquet)", fontsize=8)
-        ax.legend(fontsize=6, loc="upper right")
+        ax.legend(fontsize=6, loc="best")
         a0_legend(ax, has(prow, "f_lfo_hz"))
         plain_log_ticks(ax)
     stem = "fig6_f_lfo_vs_Sd"

@@ -16,7 +16,7 @@ from lfo.errors import UserError
 
 #: The sub-command modules, in the order ``lfo --help`` lists them.
 COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "export", "sweep",
-            "render", "camera")
+            "figures", "render", "camera")
 
 
 def build_parser() -> argparse.ArgumentParser:

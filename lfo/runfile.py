@@ -16,9 +16,29 @@ Layout (schema ``granular-lfo/run/1``)::
 Writing is done in blocks (``append_block``), never sample by sample. A run being
 written lives at ``RUN.h5.part``; after every block the file is flushed, so an interrupted
 run (also ``kill -9`` between blocks) leaves a readable file that says ``complete =
-False`` and holds every block written so far. ``finish()`` marks it complete and only then
-renames it to ``RUN.h5``. ``RunFileWriter.resume`` reopens the ``.part`` file, truncates
-the datasets to the last checkpoint and hands that checkpoint back.
+False`` and holds every block written so far. ``finish()`` marks it complete, fsyncs it
+and only then renames it to ``RUN.h5`` (``os.replace`` in the same folder: atomic).
+``RunFileWriter.resume`` reopens the ``.part`` file, truncates the datasets to the last
+checkpoint and hands that checkpoint back; ``resume(..., extend=True)`` continues a
+finished ``RUN.h5`` through a copy at ``RUN.h5.part`` (the finished file stays in place
+until the longer run replaces it).
+
+Ownership (:mod:`lfo.output_files`): the output must be a regular file or a new one; the
+writer holds an exclusive ``flock`` on the ``.part`` for its lifetime, so ``--force`` or a
+second ``--resume`` never touches a run that a live process is writing (HDF5's own file
+locking is off: the writer's lock is the one that counts).
+
+Integrity: every array dataset is chunked with the fletcher32 checksum filter, the time
+series and snapshots in chunks of one written block (one block = one chunk, written once),
+so a damaged block fails its checksum. ``resume`` reads every kept block back, and
+:class:`RunFile` checks them on read; a bad one is refused with its dataset and rows named.
+
+Full disk: before each block the writer compares its size (with a margin for HDF5's
+metadata) with the room left — free disk and the ``RLIMIT_FSIZE`` file-size limit
+(:func:`lfo.resources.room_for_file`) — and stops between blocks with a
+:class:`RunFileError` if it would not fit, so the ``.part`` stays at its last complete
+checkpoint and resumes once space is freed. A write that fails anyway (I/O error, file
+system turned read-only) ends in the same one-line error.
 
 Checkpoints are double-buffered so that a ``kill -9`` while one is written never leaves the
 run without a valid one: the new state goes into the slot that is not current, the file is
@@ -31,6 +51,8 @@ from __future__ import annotations
 
 import datetime as _dt
 import os
+import shutil
+from contextlib import contextmanager
 import platform
 import socket
 import subprocess
@@ -43,12 +65,18 @@ import numpy as np
 
 from lfo import __version__
 from lfo.errors import RunFileError, SceneError
+from lfo.output_files import RunLock, check_output_path
+from lfo.resources import room_for_file
 from lfo.scene import Scene
 
 SCHEMA = "granular-lfo/run/1"
 #: The two checkpoint groups that take turns (module docstring).
 CHECKPOINT_SLOTS = ("checkpoint_0", "checkpoint_1")
 PART_SUFFIX = ".part"
+#: Bytes kept free beyond a block's payload for HDF5's metadata (B-trees, heaps, superblock).
+METADATA_MARGIN = 256 * 1024
+#: Largest chunk (bytes) of a time series or snapshot dataset; longer blocks span several chunks.
+MAX_CHUNK_BYTES = 64 * 1024**2
 
 
 def _now() -> str:
@@ -89,9 +117,10 @@ def _as_f8(name: str, values) -> np.ndarray:
 class RunFileWriter:
     """Writes a run file block by block; see the module docstring for the layout."""
 
-    def __init__(self, handle: h5py.File, path: Path):
+    def __init__(self, handle: h5py.File, path: Path, lock: RunLock):
         self._h5 = handle
         self.path = path  # the .part file while writing
+        self._lock = lock
 
     # ------------------------------------------------------------------ opening
     @classmethod
@@ -102,19 +131,19 @@ class RunFileWriter:
         Refuses to replace an existing finished or in-progress run unless ``overwrite``.
         """
         target, part = final_path(path), part_path(path)
+        check_output_path(target, part)
         if not overwrite:
             for existing in (target, part):
                 if existing.exists():
                     raise RunFileError(f"{str(existing)!r} already exists; pass overwrite (--force) "
                                        "or resume it (--resume)")
-        if not target.parent.is_dir():
-            raise RunFileError(f"cannot write {str(target)!r}: directory {str(target.parent)!r} "
-                               "does not exist")
         if not (fs > 0 and np.isfinite(fs)):
             raise RunFileError(f"sample rate fs = {fs!r} Hz; allowed: > 0")
+        lock = RunLock(part, create=True)        # before the file is truncated
         try:
-            handle = h5py.File(part, "w")
+            handle = h5py.File(part, "w", locking=False)
         except OSError as exc:
+            lock.release()
             raise RunFileError(f"cannot write {str(part)!r}: {exc}") from None
         handle.attrs["schema"] = SCHEMA
         handle.attrs["route"] = route
@@ -130,28 +159,58 @@ class RunFileWriter:
         series.attrs["fs"] = float(fs)
         handle.create_group("snapshots")
         handle.create_group("stats")
-        handle.flush()
-        return cls(handle, part)
+        writer = cls(handle, part, lock)
+        with writer._writing(0):
+            handle.flush()
+        return writer
 
     @classmethod
-    def resume(cls, path: str | Path) -> RunFileWriter:
+    def resume(cls, path: str | Path, extend: bool = False) -> RunFileWriter:
         """Reopen an interrupted run (``RUN.h5`` or ``RUN.h5.part``) to continue it.
 
-        Datasets are truncated to the last checkpoint, so that the continued run appends
-        exactly where the checkpointed state stands.
+        ``extend``: a finished ``RUN.h5`` (and no ``.part``) is copied to ``RUN.h5.part``
+        and continued from there. Datasets are truncated to the last checkpoint, so that
+        the continued run appends exactly where the checkpointed state stands; every kept
+        block is checked against its checksum.
         """
-        part = part_path(path)
+        part, target = part_path(path), final_path(path)
+        check_output_path(target, part)
         if not part.exists():
-            if final_path(path).exists():
-                raise RunFileError(f"{str(final_path(path))!r} is already complete; nothing to resume")
-            raise RunFileError(f"no interrupted run at {str(part)!r} to resume")
-        _check_readable(part)
-        handle = h5py.File(part, "r+")
-        if _current_checkpoint(handle) is None:
-            handle.close()
-            raise RunFileError(f"{str(part)!r} holds no checkpoint to resume from; start the run anew")
-        writer = cls(handle, part)
-        writer._truncate_to_checkpoint()
+            if not target.exists():
+                raise RunFileError(f"no interrupted run at {str(part)!r} to resume")
+            if not extend:
+                raise RunFileError(f"{str(target)!r} is already complete; nothing to resume "
+                                   "(give a longer duration to extend it)")
+            _check_readable(target)
+            lock = RunLock(part, create=True)
+            try:
+                with open(target, "rb") as src, open(part, "r+b") as dst:
+                    dst.truncate(0)
+                    shutil.copyfileobj(src, dst, 1024**2)
+            except OSError as exc:
+                lock.release()
+                part.unlink(missing_ok=True)
+                raise RunFileError(f"cannot copy {str(target)!r} to {str(part)!r} to extend it "
+                                   f"({exc.strerror}); {str(target)!r} is unchanged") from None
+        else:
+            lock = RunLock(part)                 # a second writer stops here, before any change
+        try:
+            _check_readable(part)
+            handle = h5py.File(part, "r+", locking=False)
+        except BaseException:
+            lock.release()
+            raise
+        writer = cls(handle, part, lock)
+        try:
+            if _current_checkpoint(handle) is None:
+                raise RunFileError(f"{str(part)!r} holds no checkpoint to resume from; start the run anew")
+            with writer._writing(0):
+                handle.attrs["complete"] = False
+                writer._truncate_to_checkpoint()
+            writer.verify()
+        except BaseException:
+            writer.close()
+            raise
         return writer
 
     # ------------------------------------------------------------------ writing
@@ -175,35 +234,41 @@ class RunFileWriter:
         series = self._h5["timeseries"]
         if len(series) and set(block) != set(series):
             raise ValueError(f"time-series block names {sorted(block)} differ from the file's {sorted(series)}")
-        for name, values in block.items():
-            _append(series, name, _as_f8(name, values))
-        if checkpoint is not None:
-            self._write_checkpoint(checkpoint, checkpoint_attrs or {})
-        self._h5.flush()
+        arrays = {name: _as_f8(name, values) for name, values in block.items()}
+        size = sum(a.nbytes for a in arrays.values()) + sum(np.asarray(v).nbytes for v in (checkpoint or {}).values())
+        with self._writing(size):
+            for name, values in arrays.items():
+                _append(series, name, values)
+            if checkpoint is not None:
+                self._write_checkpoint(checkpoint, checkpoint_attrs or {})
+            self._h5.flush()
 
     def append_snapshots(self, t, fields: dict[str, Any]) -> None:
         """Append snapshots: times ``t`` (s, shape (k,)) and fields of shape (k, ...)."""
         t = np.atleast_1d(np.asarray(t, dtype="f8"))
         snaps = self._h5["snapshots"]
-        for name, values in fields.items():
-            values = _as_f8(name, values)
+        arrays = {name: _as_f8(name, values) for name, values in fields.items()}
+        for name, values in arrays.items():
             if values.shape[0] != t.shape[0]:
                 raise ValueError(f"snapshot field {name!r} has {values.shape[0]} entries for {t.shape[0]} times")
-            _append(snaps, name, values)
-        _append(snaps, "t", t)
-        self._h5.flush()
+        with self._writing(t.nbytes + sum(a.nbytes for a in arrays.values())):
+            for name, values in arrays.items():
+                _append(snaps, name, values, rows_per_chunk=1)
+            _append(snaps, "t", t, rows_per_chunk=1)
+            self._h5.flush()
 
     def set_stats(self, stats: dict[str, Any]) -> None:
         """Store (replace) named scalars or arrays in ``stats/``."""
         group = self._h5["stats"]
-        for name, value in stats.items():
-            if name in group:
-                del group[name]
-            if isinstance(value, str):
-                group.create_dataset(name, data=value)
-            else:
-                group.create_dataset(name, data=_as_f8(name, value))
-        self._h5.flush()
+        with self._writing(sum(np.asarray(v).nbytes for v in stats.values())):
+            for name, value in stats.items():
+                if name in group:
+                    del group[name]
+                if isinstance(value, str):
+                    group.create_dataset(name, data=value)
+                else:
+                    _create_checked(group, name, _as_f8(name, value))
+            self._h5.flush()
 
     @property
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -212,24 +277,102 @@ class RunFileWriter:
         if name is None:
             return {}, {}
         group = self._h5[name]
-        return {name: group[name][()] for name in group}, dict(group.attrs)
+        return {key: _verified(group[key], self.path) for key in group}, dict(group.attrs)
+
+    @property
+    def scene_text(self) -> str:
+        """The run's scene as TOML text."""
+        return _decoded(self._h5.attrs["scene"])
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        group = self._h5["stats"]
+        return {name: _decoded(_verified(group[name], self.path)) for name in group}
+
+    def clear_data(self) -> None:
+        """Drop every sample, snapshot and checkpoint (a run that starts again from t = 0 in this file)."""
+        with self._writing(0):
+            for group in ("timeseries", "snapshots"):
+                for name in list(self._h5[group]):
+                    del self._h5[group][name]
+            for slot in CHECKPOINT_SLOTS:
+                if slot in self._h5:
+                    del self._h5[slot]
+            self._h5.attrs.pop("checkpoint", None)
+            self._h5.flush()
+
+    @property
+    def checkpoints(self) -> dict[str, dict[str, Any]]:
+        """Every checkpoint slot in the file: {slot name: its attributes} (the current one and the one before)."""
+        return {name: dict(self._h5[name].attrs) for name in CHECKPOINT_SLOTS if name in self._h5}
+
+    def use_checkpoint(self, slot: str) -> None:
+        """Make ``slot`` (an earlier one of :attr:`checkpoints`) current and truncate the data to it."""
+        if slot not in self._h5:
+            raise RunFileError(f"{str(self.path)!r} has no checkpoint {slot!r}")
+        with self._writing(0):
+            self._h5.attrs["checkpoint"] = slot
+            self._truncate_to_checkpoint()
+        self.verify()
+
+    def verify(self) -> None:
+        """Read back every block of the time series, snapshots, stats and current checkpoint:
+        RunFileError naming the first one whose checksum (or HDF5 read) fails."""
+        groups = ["timeseries", "snapshots", "stats", _current_checkpoint(self._h5)]
+        for group in filter(None, groups):
+            for dataset in self._h5[group].values():
+                _check_blocks(dataset, self.path)
 
     def finish(self) -> Path:
-        """Mark the run complete, close it and rename it into place. Returns the final path."""
-        self._h5.attrs["complete"] = True
-        self._h5["provenance"].attrs["end_time"] = _now()
-        self._h5.flush()
-        self._h5.close()
+        """Mark the run complete, fsync it and rename it into place (atomic). Returns the final path."""
         target = final_path(self.path)
-        os.replace(self.path, target)
+        check_output_path(target)
+        with self._writing(0):
+            self._h5.attrs["complete"] = True
+            self._h5["provenance"].attrs["end_time"] = _now()
+            self._h5.flush()
+            self._h5.close()
+            self._lock.sync()
+            os.replace(self.path, target)
+            _sync_folder(target.parent)
+        self._lock.release()
         self.path = target
         return target
 
     def close(self) -> None:
-        """Close without finishing: the ``.part`` file stays, marked incomplete."""
-        if self._h5.id.valid:
-            self._h5["provenance"].attrs["end_time"] = _now()
-            self._h5.close()
+        """Close without finishing: the ``.part`` file stays, marked incomplete; the lock is released."""
+        try:
+            if self._h5.id.valid:
+                self._h5["provenance"].attrs["end_time"] = _now()
+                self._h5.close()
+        except (OSError, RuntimeError):     # a failed write left HDF5 unable to flush: the last flush stands
+            pass
+        finally:
+            self._lock.release()
+
+    @contextmanager
+    def _writing(self, payload: int):
+        """Room for ``payload`` bytes plus METADATA_MARGIN first, else stop between blocks; any failed
+        write becomes one RunFileError saying where the run stands."""
+        room, limit = room_for_file(self.path)
+        needed = 1.1 * payload + METADATA_MARGIN
+        if needed > room:
+            raise RunFileError(f"not enough room to write the next block of {str(self.path)!r}: it needs "
+                               f"~{needed / 1024**2:.3g} MiB and the {limit} leaves {room / 1024**2:.3g} MiB; "
+                               f"{self._where()}")
+        try:
+            yield
+        except (OSError, RuntimeError) as exc:
+            raise RunFileError(f"writing {str(self.path)!r} failed ({_reason(exc)}); {self._where()}") from None
+
+    def _where(self) -> str:
+        try:
+            attrs = self._h5[_current_checkpoint(self._h5)].attrs
+            at = f"t = {float(attrs['t']):.6g} s" if "t" in attrs else f"sample {int(attrs['n_samples'])}"
+        except Exception:          # the file may not be readable any more in this process
+            at = "its last checkpoint"
+        return (f"the run stands at its last complete checkpoint ({at}); free space or fix the file system, "
+                f"then continue with --resume {str(final_path(self.path))!r}")
 
     def __enter__(self) -> RunFileWriter:
         return self
@@ -245,7 +388,7 @@ class RunFileWriter:
             del self._h5[slot]
         group = self._h5.create_group(slot)
         for name, values in arrays.items():
-            group.create_dataset(name, data=_as_f8(name, values))
+            _create_checked(group, name, _as_f8(name, values))
         group.attrs.update(attrs)
         group.attrs["n_samples"] = self.n_samples
         group.attrs["n_snapshots"] = self.n_snapshots
@@ -270,10 +413,16 @@ def _current_checkpoint(handle: h5py.File) -> str | None:
     return name if name in handle else None
 
 
-def _append(group: h5py.Group, name: str, values: np.ndarray) -> None:
+def _append(group: h5py.Group, name: str, values: np.ndarray, rows_per_chunk: int | None = None) -> None:
+    """Append rows; a new dataset gets chunks of ``rows_per_chunk`` rows (default: this first block's
+    length, capped at MAX_CHUNK_BYTES), each with a fletcher32 checksum."""
     if name not in group:
+        row_bytes = max(1, values[:1].nbytes if values.shape[0] else values.itemsize)
+        rows = rows_per_chunk or max(1, values.shape[0])
+        rows = max(1, min(rows, MAX_CHUNK_BYTES // row_bytes))
         group.create_dataset(name, data=values, maxshape=(None, *values.shape[1:]),
-                             chunks=True, dtype=values.dtype if values.dtype.kind != "f" else "f8")
+                             chunks=(rows, *values.shape[1:]), fletcher32=True,
+                             dtype=values.dtype if values.dtype.kind != "f" else "f8")
         return
     dataset = group[name]
     if dataset.shape[1:] != values.shape[1:]:
@@ -281,6 +430,61 @@ def _append(group: h5py.Group, name: str, values: np.ndarray) -> None:
     start = dataset.shape[0]
     dataset.resize(start + values.shape[0], axis=0)
     dataset[start:] = values
+
+
+def _create_checked(group: h5py.Group, name: str, values: np.ndarray) -> None:
+    """A dataset with a fletcher32 checksum (arrays; scalars and empty arrays are stored plainly)."""
+    if values.ndim and values.size:
+        group.create_dataset(name, data=values, chunks=values.shape, fletcher32=True)
+    else:
+        group.create_dataset(name, data=values)
+
+
+def _verified(dataset: h5py.Dataset, path: Path) -> np.ndarray:
+    """The whole dataset, read; RunFileError naming the block (chunk rows) whose checksum fails."""
+    try:
+        return dataset[()]
+    except (OSError, RuntimeError):
+        _check_blocks(dataset, path)
+        raise RunFileError(f"{str(path)!r} is corrupted: {dataset.name} cannot be read") from None
+
+
+def _check_blocks(dataset: h5py.Dataset, path: Path) -> None:
+    """Read ``dataset`` block by block (its chunks' rows): RunFileError naming the first that fails."""
+    if not dataset.shape:
+        try:
+            dataset[()]
+        except (OSError, RuntimeError) as exc:
+            raise RunFileError(f"{str(path)!r} is corrupted: {dataset.name} cannot be read ({_reason(exc)})") from None
+        return
+    rows = dataset.chunks[0] if dataset.chunks else max(1, dataset.shape[0])
+    for start in range(0, dataset.shape[0], rows):
+        try:
+            dataset[start:start + rows]
+        except (OSError, RuntimeError) as exc:
+            raise RunFileError(f"{str(path)!r} is corrupted: block {start // rows} of {dataset.name} (rows "
+                               f"{start}-{min(start + rows, dataset.shape[0]) - 1}) fails its checksum "
+                               f"({_reason(exc)}); the data cannot be trusted") from None
+
+
+def _reason(exc: BaseException) -> str:
+    """The innermost reason of an h5py error, one line."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return text[-200:]
+
+
+def _sync_folder(folder: Path) -> None:
+    """fsync a folder, so that a rename in it is durable (where the platform allows)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 def _decoded(value):
@@ -345,7 +549,7 @@ class RunFile:
         if name not in series:
             raise RunFileError(f"{str(self.path)!r} has no time series {name!r}; it has "
                                f"{', '.join(series) or 'none'}")
-        return series[name][()]
+        return _verified(series[name], self.path)
 
     def required_timeseries(self, names) -> dict[str, np.ndarray]:
         """The named series; one RunFileError naming all that are missing (a run written by an
@@ -359,18 +563,18 @@ class RunFile:
     @property
     def snapshot_times(self) -> np.ndarray:
         snaps = self._h5["snapshots"]
-        return snaps["t"][()] if "t" in snaps else np.empty(0)
+        return _verified(snaps["t"], self.path) if "t" in snaps else np.empty(0)
 
     def snapshot(self, name: str) -> np.ndarray:
         snaps = self._h5["snapshots"]
         if name not in snaps:
             raise RunFileError(f"{str(self.path)!r} has no snapshot field {name!r}")
-        return snaps[name][()]
+        return _verified(snaps[name], self.path)
 
     @property
     def stats(self) -> dict[str, Any]:
         group = self._h5["stats"]
-        return {name: _decoded(group[name][()]) for name in group}
+        return {name: _decoded(_verified(group[name], self.path)) for name in group}
 
     def close(self) -> None:
         self._h5.close()

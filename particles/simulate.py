@@ -23,7 +23,22 @@ queue (:meth:`particles.engine.Engine.checkpoint_boundary`). Resuming (also afte
 
 Inelastic collapse (:mod:`particles.event_loop`): the samples up to the collapse are
 written, the run file is finished with ``stats/end_reason`` saying so, and
-:class:`lfo.errors.CollapseError` names the pair, the time and a remedy.
+:class:`lfo.errors.CollapseError` names the pair, the time and a remedy. A state that is
+no longer finite (NaN or inf positions or velocities, speeds beyond :data:`SPEED_LIMIT`) is
+named as such (:class:`lfo.errors.SolverError`), never as a collapse, and its block is not
+written.
+
+Extending: ``resume`` with a longer ``duration`` continues a finished run (a copy at
+``RUN.h5.part`` replaces it when done). A finished run's last checkpoint sits at its end;
+when that is not on the run's checkpoint grid (every ``checkpoint_interval``) the extension
+starts from the last checkpoint on the grid (or from t = 0), so that it is bitwise the run
+of the longer duration made from the start. A ``duration`` shorter than what the file
+already holds is refused.
+
+Cost: before anything is simulated, the output path is checked
+(:func:`lfo.output_files.check_output_path`) and the run's disk, memory and CPU time are
+estimated (:func:`lfo.resources.particle_estimate`): a run that does not fit is refused, a
+long one prints its estimate and goes on.
 """
 
 from __future__ import annotations
@@ -35,8 +50,11 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from lfo.errors import CollapseError, RunFileError, SceneError
-from lfo.runfile import RunFile, RunFileWriter, part_path
+from lfo.errors import CollapseError, RunFileError, SceneError, SolverError
+from lfo.output_files import check_output_path
+from lfo.resources import check_estimate, particle_estimate
+from lfo.runfile import RunFileWriter, final_path, part_path
+from lfo.scene import Scene
 from particles import event_loop as el
 from particles.contact_rules import Q_INERTIA
 from particles.engine import STATE_ARRAYS, Engine
@@ -54,6 +72,10 @@ FLUX_SERIES = {"plate_energy_in": el.A_PLATE_ENERGY, "wall_energy_loss": el.A_WA
                "lid_impulse_z": el.A_LID_IMPULSE}
 #: Events per call into the jitted loop between progress updates.
 EVENTS_PER_CALL = 1_000_000
+#: Speeds (m/s) beyond which the state is called overflowing: far above any drive's (the
+#: scene bounds plate speeds and initial thermal speeds at 1e3 m/s), where the event times'
+#: round-off exceeds a grain diameter.
+SPEED_LIMIT = 1e6
 
 
 def state_digest(arrays: dict) -> str:
@@ -119,33 +141,16 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
     Returns the path of the finished run file.
     """
     if resume is not None:
-        if not part_path(resume).exists():
-            RunFileWriter.resume(resume)       # raises the RunFileError that says why
-        with RunFile(part_path(resume)) as rf:   # closed before the writer opens the file
-            scene = rf.scene
-        writer = RunFileWriter.resume(resume)
-        arrays, attrs = writer.checkpoint
-        if arrays["acc"].shape != (el.N_ACC,):
+        writer = RunFileWriter.resume(resume, extend=duration is not None)
+        try:
+            engine, fs, next_sample, every, snapshots_every, duration, cpu_before, scene = _resumed(writer, duration)
+        except BaseException:
             writer.close()
-            raise RunFileError(f"{str(part_path(resume))!r} was written by an older engine "
-                               f"({arrays['acc'].shape[0]} accumulators, this one has "
-                               f"{el.N_ACC}); start the run anew")
-        if attrs.get("state_sha1") != state_digest(arrays):
-            writer.close()
-            raise RunFileError(f"{str(part_path(resume))!r}: the checkpoint does not match its "
-                               "checksum (the run was killed while writing it); start the run anew")
-        system = system_from_scene(scene)
-        engine = Engine.from_state(system, {k: arrays[k] for k in STATE_ARRAYS},
-                                   t=float(attrs["t"]), periods=int(attrs["periods"]))
-        fs = float(attrs["fs"])
-        next_sample = int(attrs["next_sample"])
-        every = int(attrs["checkpoint_every"])
-        snapshots_every = int(attrs["snapshots_every"]) or None
-        duration = float(attrs["duration"]) if duration is None else float(duration)
-        cpu_before = float(attrs["cpu_seconds"])
+            raise
     else:
         if scene is None or out is None:
             raise SceneError("simulate needs a scene and an output path (or resume=RUN.h5)")
+        check_output_path(final_path(out), part_path(out))
         duration = scene.run.duration if duration is None else float(duration)
         if not (duration > 0 and math.isfinite(duration)):
             raise SceneError(f"duration = {duration!r} s; allowed: > 0")
@@ -158,11 +163,12 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         if snapshots_every is not None and snapshots_every < 1:
             raise SceneError(f"snapshots every {snapshots_every!r} samples; allowed: an integer >= 1")
         fs = scene.run.sample_rate
+        every = max(1, int(round(checkpoint_interval * fs)))
+        check_estimate(particle_estimate(scene, duration, snapshots_every, every), final_path(out))
         system = system_from_scene(scene)
         pos, vel = initial_state(scene)
         engine = Engine(system, pos, vel)
         next_sample = 0
-        every = max(1, int(round(checkpoint_interval * fs)))
         cpu_before = 0.0
         writer = RunFileWriter.create(out, scene, route="particles", fs=fs, overwrite=overwrite)
     n_total = int(round(duration * fs))
@@ -171,6 +177,71 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
                     duration, cpu_before, progress)
     finally:
         writer.close()
+
+
+def _resumed(writer, duration):
+    """The engine and settings of the run ``writer`` reopened, at the checkpoint it continues from."""
+    scene = Scene.from_toml_text(writer.scene_text, source=f"{writer.path}:scene")
+    arrays, attrs = writer.checkpoint
+    fs, every = float(attrs["fs"]), int(attrs["checkpoint_every"])
+    snapshots_every = int(attrs["snapshots_every"]) or None
+    done = int(attrs["next_sample"])
+    duration = float(attrs["duration"]) if duration is None else float(duration)
+    n_total = int(round(duration * fs))
+    if not (math.isfinite(duration) and n_total >= done):
+        raise RunFileError(f"duration = {duration!r} s is shorter than the {done / fs:.6g} s that "
+                           f"{str(writer.path)!r} already holds; allowed: >= {done / fs:.6g} s (or no duration)")
+    reason = writer.stats.get("end_reason", "duration reached")
+    if reason != "duration reached":
+        raise RunFileError(f"{str(final_path(writer.path))!r} ended early ({reason[:80]}...); it cannot be extended")
+    if n_total > done and done % every:
+        # the checkpoint at a run's end is off the checkpoint grid: go back to the grid (or to t = 0)
+        on_grid = {slot: a for slot, a in writer.checkpoints.items()
+                   if int(a["next_sample"]) % every == 0 and int(a["next_sample"]) < done}
+        if on_grid:
+            writer.use_checkpoint(max(on_grid, key=lambda slot: int(on_grid[slot]["next_sample"])))
+            arrays, attrs = writer.checkpoint
+        else:
+            writer.clear_data()
+            system = system_from_scene(scene)
+            return (Engine(system, *initial_state(scene)), fs, 0, every, snapshots_every, duration, 0.0, scene)
+    if arrays["acc"].shape != (el.N_ACC,):
+        raise RunFileError(f"{str(writer.path)!r} was written by an older engine "
+                           f"({arrays['acc'].shape[0]} accumulators, this one has "
+                           f"{el.N_ACC}); start the run anew")
+    if attrs.get("state_sha1") != state_digest(arrays):
+        raise RunFileError(f"{str(writer.path)!r}: the checkpoint does not match its "
+                           "checksum (the run was killed while writing it); start the run anew")
+    check_estimate(particle_estimate(scene, max(duration - int(attrs["next_sample"]) / fs, 1 / fs),
+                                     snapshots_every, every), writer.path)
+    engine = Engine.from_state(system_from_scene(scene), {k: arrays[k] for k in STATE_ARRAYS},
+                               t=float(attrs["t"]), periods=int(attrs["periods"]))
+    return (engine, fs, int(attrs["next_sample"]), every, snapshots_every, duration,
+            float(attrs["cpu_seconds"]), scene)
+
+
+def _state_problem(engine, block) -> str | None:
+    """What is wrong with a state that is no longer finite, or None."""
+    for name in ("pos", "vel", "omega"):
+        values = getattr(engine, name)
+        if not np.all(np.isfinite(values)):
+            i = int(np.argmax(~np.all(np.isfinite(values.reshape(len(values), -1)), axis=1)))
+            return f"particle {i} has a non-finite {'position' if name == 'pos' else name} ({values[i].tolist()})"
+    speed = float(np.max(np.abs(engine.vel), initial=0.0))
+    if speed > SPEED_LIMIT:
+        return f"speeds overflow: a particle moves at {speed:.3g} m/s (allowed: <= {SPEED_LIMIT:g} m/s)"
+    for name, values in block.items():
+        if not np.all(np.isfinite(values)):
+            return f"the sampled {name} is {values[~np.isfinite(values)][0]}"
+    return None
+
+
+def _check_state(engine, block, fs, first):
+    problem = _state_problem(engine, block)
+    if problem:
+        raise SolverError(f"the particle state is no longer finite after t = {first / fs:.6g} s: {problem}; "
+                          "nothing after the last checkpoint is written (NaN/inf/overflow, not a collapse: "
+                          "check the scene's speeds and temperatures)")
 
 
 def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every, duration,
@@ -186,6 +257,7 @@ def _run(scene, engine, writer, fs, next_sample, n_total, every, snapshots_every
             end = min(next_sample + every, n_total)
             status, block = _run_block(engine, writer, fs, next_sample, end, snapshots_every,
                                        bar, cpu_start, events_start)
+            _check_state(engine, block, fs, next_sample)
             if status == el.STATUS_COLLAPSE:
                 if block:
                     writer.append_block(block)

@@ -126,6 +126,7 @@ def test_a_kill_while_a_checkpoint_is_written_leaves_the_previous_one(tmp_path, 
                        checkpoint_attrs={"k": 3})
     monkeypatch.setattr(type(w._h5), "flush", real_flush)
     w._h5.close()
+    w._lock.release()                    # the killed process's lock goes with it
     resumed = RunFileWriter.resume(tmp_path / "r.h5")
     arrays, attrs = resumed.checkpoint
     assert calls == [1] and attrs["k"] == 2 and arrays["x"][0] == 2.0

@@ -48,7 +48,14 @@ gas against the top wall in the first strokes and loses positivity there (hydro.
 Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
 ``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
 ``stats/`` holds the integrator's cost: nfev/njev/nlu (solve_ivp) or steps, rejected steps,
-smallest step, Jacobians, vacuum repairs and the grains they restored (θ route).
+smallest step, Jacobians, vacuum repairs and the grains they restored (θ route), and the wall
+time — all counted from the run's start: every checkpoint stores them (attribute ``cost``) and a
+resumed run adds to them (:func:`_total_cost`).
+
+Before anything is integrated the output path is checked (:mod:`lfo.output_files`) and the
+run's disk, memory and (θ route) CPU time are estimated (:func:`lfo.resources.continuum_estimate`):
+a run that does not fit is refused, a long one prints its estimate. A resumed run's
+``duration`` may not be shorter than what the file holds.
 
 Failures (a state that loses positivity, a step-size collapse, a wall-time budget exceeded)
 raise :class:`lfo.errors.SolverError` naming the time, the cell and the field; the run file
@@ -75,7 +82,10 @@ from hydro.plate_frame import PlateRamp
 from hydro.run_column import DEFAULT_CELLS, GRID_STRETCH, continuum_scene, run_grid
 from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.errors import RunFileError, SceneError, SolverError
-from lfo.runfile import RunFile, RunFileWriter, part_path
+from lfo.output_files import check_output_path
+from lfo.resources import check_estimate, continuum_estimate
+from lfo.runfile import RunFileWriter, final_path, part_path
+from lfo.scene import Scene
 
 METHODS = ("BDF", "Radau", "theta")
 
@@ -146,7 +156,16 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
     started = time.perf_counter()
     if resume:
         writer, scene, model, settings, y, t, scale = _reopen(out)
-        duration = duration if duration is not None else float(writer.checkpoint[1]["duration"])
+        try:
+            prior_cost = json.loads(writer.checkpoint[1].get("cost", "{}"))
+            duration = duration if duration is not None else float(writer.checkpoint[1]["duration"])
+            if not (duration * scene.run.sample_rate + 1e-9 >= writer.n_samples):
+                raise RunFileError(f"duration = {duration!r} s is shorter than the {t:.6g} s that "
+                                   f"{str(writer.path)!r} already holds; allowed: >= {t:.6g} s (or no duration)")
+            check_estimate(_estimate(scene, settings, max(duration - t, 0.0)), writer.path)
+        except BaseException:
+            writer.close()
+            raise
         op = _operator(scene, model, settings)
         rng = np.random.default_rng(settings.seed)
         if settings.noise:
@@ -162,6 +181,12 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
                             vacuum_grains=vacuum_grains, heat_noise=heat_noise, column_height=column_height,
                             stretch=stretch, ramp_periods=ramp_periods)
         settings.check()
+        check_output_path(final_path(out), part_path(out))
+        duration = duration if duration is not None else scene.run.duration
+        if not (duration > 0.0 and math.isfinite(duration)):
+            raise SceneError(f"duration = {duration!r} s is not allowed; use > 0")
+        check_estimate(_estimate(scene, settings, duration), final_path(out))
+        prior_cost = {}
         op = _operator(scene, model, settings)
         if initial is not None:
             y, description = np.array(initial, dtype=float), "given initial state"
@@ -170,7 +195,6 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
         t = 0.0
         scale = op.state_scale(y)
         rng = np.random.default_rng(settings.seed)
-        duration = duration if duration is not None else scene.run.duration
         writer = RunFileWriter.create(out, scene, route="hydro", fs=scene.run.sample_rate, overwrite=overwrite,
                                       attrs={"model": json.dumps(dataclasses.asdict(model)),
                                              "settings": json.dumps(dataclasses.asdict(settings)),
@@ -181,6 +205,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
         raise SceneError(f"duration = {duration!r} s is not allowed; use > 0")
     try:
         integrator = _integrator(op, settings, rng, y, scale)
+        integrator.prior_cost, integrator.started = prior_cost, started
         integrator.deadline = None if max_wall_time is None else started + max_wall_time
         run = _Run(op, writer, settings, integrator, scene, model, duration, max_wall_time, started)
         run.advance(t, y, progress)
@@ -188,9 +213,32 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
         writer.close()
         raise
     _, attrs = writer.checkpoint
-    writer.set_stats({"wall_time_s": time.perf_counter() - started, "mass_drift": attrs["mass_drift"],
-                      **integrator.cost()})
+    writer.set_stats({"mass_drift": attrs["mass_drift"], **_total_cost(integrator)})
     return writer.finish()
+
+
+def _estimate(scene, settings: Settings, duration: float):
+    """The run's cost (lfo.resources.continuum_estimate) on its grid with its step."""
+    step = None
+    if settings.method == "theta":
+        fs = scene.run.sample_rate
+        dt = settings.dt if settings.dt > 0.0 else 0.5 / fs
+        step = 1.0 / (fs * max(1, math.ceil((1.0 / fs) / dt - 1e-9)))
+    return continuum_estimate(scene, duration, settings.cells, settings.checkpoint_interval,
+                              settings.snapshot_interval, step)
+
+
+def _total_cost(integrator) -> dict:
+    """The integrator's counters and the wall time since the run's start: this process's added to
+    those of the processes before it (the checkpoint's ``cost``); smallest step: the minimum."""
+    now = {**integrator.cost(), "wall_time_s": time.perf_counter() - integrator.started}
+    total = dict(now)
+    for key, before in integrator.prior_cost.items():
+        if key == "smallest_step_s":
+            total[key] = min(before, now.get(key, math.inf))
+        elif key != "step_s" and key in now:
+            total[key] = before + now[key]
+    return total
 
 
 def _operator(scene, model: ContinuumModel, settings: Settings) -> FVOperator:
@@ -201,16 +249,16 @@ def _operator(scene, model: ContinuumModel, settings: Settings) -> FVOperator:
 
 def _reopen(out):
     """Writer, scene, model, settings, state and time of an interrupted run."""
-    path = part_path(out)
-    if not path.exists():
-        raise RunFileError(f"no interrupted run at {str(path)!r} to resume")
-    with RunFile(path) as rf:
-        scene = rf.scene
-        provenance = rf.provenance
     writer = RunFileWriter.resume(out)
-    arrays, attrs = writer.checkpoint
-    model = ContinuumModel(**json.loads(provenance["model"]))
-    settings = Settings(**json.loads(provenance["settings"]))
+    try:
+        scene = Scene.from_toml_text(writer.scene_text, source=f"{writer.path}:scene")
+        provenance = writer.provenance
+        arrays, attrs = writer.checkpoint
+        model = ContinuumModel(**json.loads(provenance["model"]))
+        settings = Settings(**json.loads(provenance["settings"]))
+    except BaseException:
+        writer.close()
+        raise
     return writer, scene, model, settings, np.asarray(arrays["y"], dtype=float), float(attrs["t"]), arrays["scale"]
 
 
@@ -259,7 +307,8 @@ class _Run:
                                  checkpoint={"y": y_end, "scale": self.integrator.scale},
                                  checkpoint_attrs={"t": float(times[-1]), "duration": self.duration,
                                                    "rng_state": self.integrator.rng_state(),
-                                                   "mass_drift": drift})
+                                                   "mass_drift": drift,
+                                                   "cost": json.dumps(_total_cost(self.integrator))})
 
 
 def _integrator(op, settings: Settings, rng, y0, scale):

@@ -2,13 +2,18 @@
 
 Each sub-command lives in ``lfo/commands/<name>.py`` and exposes ``register(subparsers)``.
 A :class:`~lfo.errors.UserError` becomes one line ``error: ...`` on stderr and exit code 2;
-Ctrl-C ends with exit code 130 after the command has saved what it had.
+Ctrl-C ends with exit code 130 after the command has saved what it had, SIGTERM alike (it is
+raised as :class:`Terminated`, a KeyboardInterrupt, so the commands print the same "continue
+with ..." hint) with exit code 143. A reader that closes the pipe early (``lfo eigen | head -1``)
+ends the command quietly with exit code 141 (as a process killed by SIGPIPE), no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
 
 from lfo import __version__
@@ -35,20 +40,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be, so that a run saves and says how to continue."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()               # a closed pipe shows here, inside the handler below
+        return code
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except BrokenPipeError:
+        _silence_stdout()
+        return 141
+    except KeyboardInterrupt as exc:
+        print("terminated" if isinstance(exc, Terminated) else "interrupted", file=sys.stderr)
+        return 143 if isinstance(exc, Terminated) else 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):   # no real file descriptor (captured output): nothing to flush
+        pass
 
 
 if __name__ == "__main__":

@@ -280,6 +280,10 @@ class RunFileWriter:
         return {key: _verified(group[key], self.path) for key in group}, dict(group.attrs)
 
     @property
+    def provenance(self) -> dict[str, Any]:
+        return {key: _decoded(value) for key, value in self._h5["provenance"].attrs.items()}
+
+    @property
     def scene_text(self) -> str:
         """The run's scene as TOML text."""
         return _decoded(self._h5.attrs["scene"])

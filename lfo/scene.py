@@ -4,7 +4,11 @@ A :class:`Scene` is a tree of frozen dataclasses in SI units — container, grai
 driving, contact laws and run settings — loaded from and saved to TOML. Every value is
 validated against its unit and allowed range when the scene is built; a bad value raises
 :class:`~lfo.errors.SceneError` with one line naming the key, the value and what is
-allowed.
+allowed. Every number has a lower and an upper limit — what the physics admits and what
+the machine can hold (finite derived groups, event times resolvable in float64) — and the
+message names both. A scene file is read only if it is a regular file of at most
+:data:`MAX_SCENE_BYTES`; a UTF-8 byte-order mark is accepted, nesting too deep for the
+parser is one error line.
 
 Coordinates: ``z = 0`` is the plate's mean position; the plate moves as
 ``z0(t) = a0 sin(2 pi f0 t)`` (paper, section II.A); the lid, if any, is at
@@ -42,6 +46,14 @@ MAX_PACKING_FRACTION = 0.58
 PERIODIC_CELLS = 3.03
 #: Largest number of grains a scene may hold.
 MAX_PARTICLES = 10_000_000   # < 2**26: the event engine's neighbour-list entries are int32 (j << 5 | image)
+#: Largest speed (m/s) of the plate (a0 omega0) and of an initial gas (sqrt(2 T0 / m)): far above
+#: any experiment's, and low enough that event times stay resolvable in float64.
+MAX_SPEED = 1e3
+#: A column's drive: the smallest gravity (m/s^2), amplitude (m) and frequency (Hz); below them the
+#: time scales a0 f0 / g and the groups Gamma, S_d leave what float64 and the solvers resolve.
+COLUMN_MINIMA = {"amplitude": 1e-9, "frequency": 1e-3, "gravity": 1e-2}
+#: Largest scene file read (bytes).
+MAX_SCENE_BYTES = 1024**2
 
 
 # --------------------------------------------------------------------------------------
@@ -110,8 +122,8 @@ def _did_you_mean(word: str, options) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def _positive(unit: str, doc: str) -> FieldSpec:
-    return FieldSpec(float, unit, low=0.0, low_open=True, doc=doc)
+def _positive(unit: str, doc: str, high: float) -> FieldSpec:
+    return FieldSpec(float, unit, low=0.0, low_open=True, high=high, doc=doc)
 
 
 def _fraction(doc: str) -> FieldSpec:
@@ -121,45 +133,45 @@ def _fraction(doc: str) -> FieldSpec:
 CONTAINER_SPECS = {
     "kind": FieldSpec(str, choices=("column", "periodic-box"),
                       doc='"column" (gravity, side walls, vibrating plate) or "periodic-box"'),
-    "width_x": _positive("m", "width along x"),
-    "width_y": _positive("m", "width along y"),
-    "height": _positive("m", "column: lid height above the plate's mean position; box: z-period"),
+    "width_x": _positive("m", "width along x", 10.0),
+    "width_y": _positive("m", "width along y", 10.0),
+    "height": _positive("m", "column: lid height above the plate's mean position; box: z-period", 100.0),
     "lid": FieldSpec(bool, doc="column: a fixed lid at `height`"),
     "lateral": FieldSpec(str, choices=("walls", "periodic"), doc='column: side "walls" or "periodic"'),
 }
 GRAINS_SPECS = {
-    "diameter": FieldSpec(float, "m", low=1e-9, doc="grain diameter d"),
-    "density": _positive("kg/m^3", "material density (steel: 7.9e3, an assumption)"),
-    "layers": _positive("", "F = N d^2 / L^2, layers at rest; or give count or packing_fraction"),
-    "count": FieldSpec(int, low=1, doc="number of grains N"),
+    "diameter": FieldSpec(float, "m", low=1e-9, high=1.0, doc="grain diameter d"),
+    "density": FieldSpec(float, "kg/m^3", low=1.0, high=1e5, doc="material density (steel: 7.9e3, an assumption)"),
+    "layers": _positive("", "F = N d^2 / L^2, layers at rest; or give count or packing_fraction", 1e5),
+    "count": FieldSpec(int, low=1, high=MAX_PARTICLES, doc="number of grains N"),
     "packing_fraction": FieldSpec(float, low=0.0, low_open=True, high=MAX_PACKING_FRACTION,
                                   doc="mean packing fraction N (pi d^3/6) / volume"),
 }
 DRIVING_SPECS = {
-    "amplitude": FieldSpec(float, "m", low=0.0, doc="plate amplitude a0 (column)"),
-    "frequency": FieldSpec(float, "Hz", low=0.0, doc="plate frequency f0 (column)"),
-    "gravity": FieldSpec(float, "m/s^2", low=0.0, doc="g (periodic-box: 0)"),
+    "amplitude": FieldSpec(float, "m", low=0.0, high=1.0, doc="plate amplitude a0 (column)"),
+    "frequency": FieldSpec(float, "Hz", low=0.0, high=1e5, doc="plate frequency f0 (column)"),
+    "gravity": FieldSpec(float, "m/s^2", low=0.0, high=1e4, doc="g (periodic-box: 0)"),
 }
 CONTACT_SPECS = {
-    "friction": FieldSpec(float, low=0.0, doc="Coulomb friction coefficient mu"),
+    "friction": FieldSpec(float, low=0.0, high=10.0, doc="Coulomb friction coefficient mu"),
     "tangential_restitution": FieldSpec(float, low=-1.0, high=1.0,
                                         doc="beta0, tangential restitution in the sticking limit"),
-    "tc": FieldSpec(float, "s", low=0.0, doc="TC model: collisions within tc of the last are elastic; 0 = off"),
+    "tc": FieldSpec(float, "s", low=0.0, high=1.0, doc="TC model: collisions within tc of the last are elastic; 0 = off"),
 }
 RESTITUTION_SPECS = {
     "law": FieldSpec(str, choices=("constant", "power"), doc="normal restitution law"),
     "r0": _fraction("constant law: r(v) = r0"),
     "r_bar": _fraction("power law: r at the reference speed v_bar"),
-    "v_bar": _positive("m/s", "power law: reference impact speed"),
-    "exponent": _positive("", "power law: exponent p"),
+    "v_bar": _positive("m/s", "power law: reference impact speed", MAX_SPEED),
+    "exponent": _positive("", "power law: exponent p", 10.0),
     "r_min": _fraction("power law: lower cap"),
 }
 RUN_SPECS = {
-    "duration": _positive("s", "simulated time"),
-    "transient": FieldSpec(float, "s", low=0.0, doc="discarded before analysis"),
-    "sample_rate": _positive("Hz", "output sample rate (paper's camera: 500)"),
-    "seed": FieldSpec(int, low=0, doc="random seed (same seed, same trajectory)"),
-    "initial_temperature": FieldSpec(float, "J", low=0.0,
+    "duration": _positive("s", "simulated time", 1e7),
+    "transient": FieldSpec(float, "s", low=0.0, high=1e7, doc="discarded before analysis"),
+    "sample_rate": _positive("Hz", "output sample rate (paper's camera: 500)", 1e6),
+    "seed": FieldSpec(int, low=0, high=2**63 - 1, doc="random seed (same seed, same trajectory)"),
+    "initial_temperature": FieldSpec(float, "J", low=0.0, high=1e6,
                                      doc="> 0 starts from a random gas instead of a packed bed"),
 }
 RESTITUTION_KEYS = {"constant": ("r0",), "power": ("r_bar", "v_bar", "exponent", "r_min")}
@@ -287,22 +299,42 @@ class Scene:
     @classmethod
     def from_toml_text(cls, text: str, source: str = "<scene>") -> Scene:
         """Parse a scene from TOML text; ``source`` names it in error messages."""
+        text = text.removeprefix("\ufeff")                 # a UTF-8 byte-order mark
         try:
             raw = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise SceneError(f"{source}: not valid TOML: {exc}") from None
+        except RecursionError:
+            raise SceneError(f"{source}: arrays or tables nested too deeply to read; a scene is "
+                             "at most 3 tables deep") from None
         return cls.from_dict(raw)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Scene:
         """Read a scene file."""
+        import os
+        import stat
+
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            info = os.stat(path)
         except FileNotFoundError:
             raise SceneError(f"scene file {str(path)!r} does not exist") from None
+        except OSError as exc:
+            raise SceneError(f"scene file {str(path)!r} cannot be read: {exc.strerror}") from None
+        if not stat.S_ISREG(info.st_mode):
+            kind = "a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode) else "not a regular file"
+            raise SceneError(f"scene file {str(path)!r} is {kind}; allowed: a regular TOML file")
+        if info.st_size > MAX_SCENE_BYTES:
+            raise SceneError(f"scene file {str(path)!r} has {info.st_size} bytes; allowed: <= {MAX_SCENE_BYTES}")
+        try:
+            with open(path, "rb") as fh:
+                data = fh.read(MAX_SCENE_BYTES + 1)
+            text = data.decode("utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise SceneError(f"scene file {str(path)!r} cannot be read: {exc}") from None
+        if len(data) > MAX_SCENE_BYTES:
+            raise SceneError(f"scene file {str(path)!r} is longer than {MAX_SCENE_BYTES} bytes")
         return cls.from_toml_text(text, source=str(path))
 
     def to_dict(self) -> dict:
@@ -550,11 +582,16 @@ def _check_consistency(scene: Scene) -> None:
         if dr.gravity != 0.0:
             raise SceneError(f"driving.gravity = {dr.gravity!r} m/s^2 in a periodic box; allowed: 0")
     else:
-        for key in ("amplitude", "frequency", "gravity"):
+        for key, low in COLUMN_MINIMA.items():
             value = getattr(dr, key)
-            if value <= 0.0:
-                raise SceneError(f"driving.{key} = {value!r} for a column; allowed: > 0 "
-                                 f"{DRIVING_SPECS[key].unit}")
+            if value < low:
+                spec = DRIVING_SPECS[key]
+                raise SceneError(f"driving.{key} = {value!r} {spec.unit} for a column; allowed: "
+                                 f">= {low:g} and <= {spec.high:g} {spec.unit}")
+        plate_speed = dr.amplitude * 2.0 * math.pi * dr.frequency
+        if plate_speed > MAX_SPEED:
+            raise SceneError(f"driving: the plate's peak speed a0 omega0 = {plate_speed:.4g} m/s; allowed: "
+                             f">= 0 and <= {MAX_SPEED:g} m/s (lower driving.amplitude or driving.frequency)")
     if c.kind == "column":
         bed = _amount_in_layers(g, scene.area, c.height) * d
         top = c.height - dr.amplitude
@@ -569,6 +606,11 @@ def _check_consistency(scene: Scene) -> None:
     if phi > MAX_PACKING_FRACTION:
         raise SceneError(f"grains: mean packing fraction {phi:.3g} of N = {scene.n_particles} grains in the "
                          f"container; allowed: <= {MAX_PACKING_FRACTION}")
+    thermal = math.sqrt(2.0 * r.initial_temperature / scene.mass)
+    if thermal > MAX_SPEED:
+        raise SceneError(f"run.initial_temperature = {r.initial_temperature!r} J gives grains of m = {scene.mass:.3g} kg "
+                         f"a thermal speed sqrt(2 T/m) = {thermal:.4g} m/s; allowed: 0 <= speed <= {MAX_SPEED:g} m/s, "
+                         f"i.e. T <= {0.5 * scene.mass * MAX_SPEED**2:.4g} J")
     if r.transient >= r.duration:
         raise SceneError(f"run.transient = {r.transient!r} s is not shorter than run.duration = "
                          f"{r.duration!r} s; allowed: transient < duration")

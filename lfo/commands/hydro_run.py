@@ -25,6 +25,7 @@ The subcommand is added to the ``lfo hydro`` parser by :func:`register_run`, whi
 from __future__ import annotations
 
 import argparse
+import sys
 
 from lfo.commands.common import add_scene_argument, load_scene
 from lfo.errors import UserError
@@ -74,6 +75,16 @@ def register_run(hydro_subparsers) -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
+    try:
+        path = _simulate(args)
+    except KeyboardInterrupt:
+        print(f"interrupted; continue with: lfo hydro run --resume {args.resume or args.out}", file=sys.stderr)
+        raise
+    print(f"wrote {path}")
+    return 0
+
+
+def _simulate(args: argparse.Namespace):
     from hydro.simulate import simulate
 
     if args.resume:
@@ -101,5 +112,4 @@ def _run(args: argparse.Namespace) -> int:
                         ramp_periods=ramp,
                         noise_amplitude=args.noise_amplitude, heat_noise=not args.no_heat_noise,
                         overwrite=args.force, progress=not args.quiet)
-    print(f"wrote {path}")
-    return 0
+    return path

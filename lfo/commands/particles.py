@@ -3,9 +3,10 @@
     lfo particles [SCENE] --duration T --out RUN.h5 [--snapshots K] [--force] [--quiet]
     lfo particles --resume RUN.h5 [--duration T]
 
-Shows a progress bar (simulated time, events per CPU-second, ETA). Ctrl-C or a kill leaves
-RUN.h5.part with every block up to the last checkpoint; ``--resume`` continues it and gives
-the same trajectory as an uninterrupted run. The work is done by
+Shows a progress bar (simulated time, events per CPU-second, ETA). Ctrl-C, SIGTERM or a kill
+leaves RUN.h5.part with every block up to the last checkpoint; ``--resume`` continues it and
+gives the same trajectory as an uninterrupted run. ``--resume RUN.h5 --duration LONGER`` extends
+a finished run (bitwise the run of the longer duration); a shorter duration is refused. The work is done by
 :func:`particles.simulate.simulate`.
 """
 
@@ -26,7 +27,8 @@ def register(subparsers) -> None:
     add_scene_argument(parser)
     parser.add_argument("--out", metavar="RUN.h5", help="run file to write (RUN.h5.part while running)")
     parser.add_argument("--resume", metavar="RUN.h5",
-                        help="continue the interrupted run RUN.h5(.part) from its last checkpoint")
+                        help="continue the interrupted run RUN.h5(.part) from its last checkpoint, "
+                             "or extend the finished RUN.h5 to a longer --duration")
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated time in s (default: the scene's run.duration)")
     parser.add_argument("--snapshots", type=int, default=None, metavar="K",

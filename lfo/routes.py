@@ -23,6 +23,7 @@ import numpy as np
 
 from lfo.analysis import analyze
 from lfo.errors import AnalysisError, RunFileError, SceneError, SolverError
+from lfo.output_files import ensure_folder
 from lfo.result import LFOResult
 from lfo.runfile import RunFile, part_path
 from lfo.scene import Scene
@@ -67,7 +68,7 @@ def particle_run(scene: Scene, workdir: Path, duration: float, progress: bool = 
     from particles.simulate import simulate
 
     check_duration(scene, duration)
-    workdir.mkdir(parents=True, exist_ok=True)
+    ensure_folder(workdir)
     path = workdir / run_file_name(scene, "particles", duration)
     snapshots_every = max(1, round(scene.run.sample_rate / SNAPSHOT_RATE))
     done = cached_run(path, make=lambda: simulate(scene, out=path, duration=duration,
@@ -248,7 +249,7 @@ def continuum_noise_route(scene: Scene, workdir: Path, duration: float, steady_s
         summary.notes.append(f"no noise-driven run: no linear mode on its grid ({exc})")
         return summary
     settings = {**NOISE_RUN, "cells": cells, "column_height": height}
-    workdir.mkdir(parents=True, exist_ok=True)
+    ensure_folder(workdir)
     route = "hydro-noise-" + hashlib.sha256(repr(sorted(settings.items())).encode()).hexdigest()[:6]
     path = workdir / run_file_name(scene, route, duration)
     done = cached_run(path, make=lambda: simulate(scene, path, duration=duration, noise=True, model=model,

@@ -10,7 +10,10 @@
   required when there is more than one column. ``fs`` (Hz) is required.
 * NumPy ``.npy``: a 1-D array, or 2-D with samples along axis 0 and ``column`` an index.
 
-Several files are several acquisitions of one experiment: they must share fs and f0.
+Several files are several acquisitions of one experiment: they must share fs and f0, and
+each is given once. Every input is checked before it is used: a path must be a regular file
+(not a folder or a FIFO), ``fs`` and ``f0`` finite and within (0, :data:`MAX_RATE`] Hz, and
+z_CM finite with |z_CM| <= :data:`MAX_HEIGHT` m.
 """
 
 from __future__ import annotations
@@ -24,6 +27,49 @@ import numpy as np
 from lfo.errors import AnalysisError
 
 RUN_SUFFIXES = (".h5", ".hdf5", ".part")
+#: Largest sample rate or drive frequency (Hz) accepted.
+MAX_RATE = 1e9
+#: Largest |z_CM| (m) accepted: heights of a laboratory column, far below where the spectra overflow.
+MAX_HEIGHT = 1e3
+
+
+def _check_rate(name: str, value: float | None) -> None:
+    if value is not None and not (math.isfinite(value) and 0 < value <= MAX_RATE):
+        raise AnalysisError(f"--{name} {value!r} Hz is not allowed; allowed: positive (> 0) and <= {MAX_RATE:g} Hz")
+
+
+def _check_inputs(paths) -> list[Path]:
+    """The paths, each an existing regular file given once (AnalysisError naming the first that is not)."""
+    import os
+
+    from lfo.output_files import file_kind
+
+    seen = {}
+    out = []
+    for p in map(Path, paths):
+        if not p.exists() and not (p.suffix == ".h5" and Path(str(p) + ".part").exists()):
+            raise AnalysisError(f"{p}: no such file")
+        real = p if p.exists() else Path(str(p) + ".part")
+        kind = file_kind(real)
+        if kind is not None:
+            raise AnalysisError(f"{p} is {kind}; allowed: a run file or a text/CSV/NPY file")
+        key = os.path.realpath(real)
+        if key in seen:
+            raise AnalysisError(f"{p} is given twice (also as {seen[key]}); give each acquisition once")
+        seen[key] = p
+        out.append(p)
+    return out
+
+
+def _check_signal(name: str, z: np.ndarray) -> None:
+    bad = ~np.isfinite(z)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise AnalysisError(f"{name}: z_CM sample {i} is {z[i]}; allowed: finite heights in m")
+    top = float(np.max(np.abs(z), initial=0.0))
+    if top > MAX_HEIGHT:
+        raise AnalysisError(f"{name}: z_CM reaches {top:.4g} m; allowed: |z_CM| <= {MAX_HEIGHT:g} m "
+                            "(heights in metres)")
 
 
 @dataclass
@@ -49,8 +95,10 @@ def read_acquisitions(paths, fs: float | None = None, f0: float | None = None,
         raise AnalysisError(f"transient = {transient} s: must be a number of seconds >= 0")
     if not paths:
         raise AnalysisError("no input file given")
+    _check_rate("fs", fs)
+    _check_rate("f0", f0)
     signals, names, rates, drives, scenes, routes = [], [], [], [], [], []
-    for p in map(Path, paths):
+    for p in _check_inputs(paths):
         if p.suffix.lower() in RUN_SUFFIXES:
             z, rate, scene, route = _read_run_file(p, transient)
             _agree(p, "fs", fs, rate)
@@ -61,6 +109,7 @@ def read_acquisitions(paths, fs: float | None = None, f0: float | None = None,
             if fs is None:
                 raise AnalysisError(f"{p}: the sample rate is unknown; give it with --fs (Hz)")
             rate, drive, scene, route = fs, f0, None, "signal"
+        _check_signal(str(p), z)
         signals.append(z)
         names.append(str(p))
         rates.append(rate)

@@ -114,7 +114,13 @@ class Mode:
             "quality_factor": float(self.quality_factor),
             "zcm_weight_m": float(self.zcm_weight),
             "residual": float(self.residual),
+            "stable": bool(self.decays),
         }
+
+    @property
+    def decays(self) -> bool:
+        """True for a decaying mode (σ > 0); a growing or neutral one makes its steady state unstable."""
+        return self.decay_rate > 0
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,11 @@ weight. ``predicted_result`` adds the z_CM spectrum driven by the fluctuating-hy
 noise (:mod:`linear_stability.spectrum`, :mod:`linear_stability.noise_covariance`) and
 returns the route's :class:`lfo.result.LFOResult` (route "linear").
 
+Stability: the steady state is linearly stable when every computed mode decays
+(:attr:`ContinuumModes.stable`). A growing mode is never the LFO: the summary of an unstable
+state has ``stable: false``, ``lfo: null`` and its ``growing_modes``; the LFO's spectrum and
+LFOResult exist only for a stable one (:func:`predicted_spectrum` raises SolverError).
+
 Shifts: for each guess frequency f (Hz) the complex shift 2π f (i − 0.3) (a damped
 oscillation with quality factor ≈ 1.7 — the paper's LFO has Q ≈ 3), plus the real shift
 −1/τ_heat for the slow non-oscillatory modes.
@@ -55,9 +60,22 @@ class ContinuumModes:
         """Non-oscillatory modes that move z_CM (weight ≥ SLOW_WEIGHT_FRACTION × LFO's), slowest first."""
         return [m for m in slow_modes(self.modes) if m.zcm_weight >= SLOW_WEIGHT_FRACTION * self.lfo.zcm_weight]
 
+    @property
+    def growing(self) -> list[Mode]:
+        """The computed modes that do not decay (σ <= 0), fastest growing first."""
+        return sorted([m for m in self.modes if not m.decays], key=lambda m: m.decay_rate)
+
+    @property
+    def stable(self) -> bool:
+        """True when every computed mode decays (a linearly stable steady state, with an LFO)."""
+        return not self.growing
+
     def summary(self, count: int = 6) -> dict:
-        """JSON-ready: the LFO, the leading modes, the slow modes, time scales, the steady state."""
-        return {"lfo": self.lfo.summary(), "modes": [m.summary() for m in self.modes[:count]],
+        """JSON-ready: stability, the LFO (None when unstable), the leading, growing and slow modes,
+        time scales, the steady state."""
+        return {"stable": self.stable, "lfo": self.lfo.summary() if self.stable else None,
+                "growing_modes": [m.summary() for m in self.growing],
+                "modes": [m.summary() for m in self.modes[:count]],
                 "slow_modes": [m.summary() for m in self.slow[:count]],
                 "vacuum_top_m": self.linearisation.z_top, "timescales": self.timescales,
                 "steady": {k: v for k, v in self.steady.summary().items() if k != "model"}}

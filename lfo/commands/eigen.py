@@ -6,7 +6,8 @@
 
 Prints a table of the K leading modes (by z_CM weight): ring-down frequency Im λ/2π, PSD-peak
 frequency √(Ω² − σ²)/2π, decay time 1/σ, quality factor ω_LFO/η, z_CM weight (m of z_CM per
-m/s of a uniform kick), marking the LFO; then the slow non-oscillatory modes and the
+m/s of a uniform kick), marking the LFO — or, when a mode grows, marking every growing mode
+"unstable" and naming no LFO (JSON: ``stable: false``, ``lfo: null``); then the slow non-oscillatory modes and the
 continuum's time scales. ``--spectrum`` adds the z_CM spectrum driven by the
 fluctuating-hydrodynamics noise and the predicted LFOResult (I_LFO, V_T²). ``--plot`` draws
 the mode shapes δφ(z), δT(z) (real parts) and |δu(z)|, each scaled to a maximum δφ of 1.
@@ -117,10 +118,15 @@ def _print_table(cm, count: int, predicted) -> None:
     print(f"steady state: z_CM = {1e3 * st.z_cm:.2f} mm, density maximum at {1e3 * st.z_density_max:.2f} mm, "
           f"T(plate) = {st.T_plate / (cm.scene.mass * cm.scene.driving.gravity * cm.scene.grains.diameter):.1f} m g d; "
           f"near vacuum (n < 1e-6 n_max, quasi-static) above z = {1e3 * cm.linearisation.z_top:.1f} mm")
-    print(f"{'':3}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'Q':>8}{'z_CM weight (m per m/s)':>26}")
+    if not cm.stable:
+        fastest = cm.growing[0]
+        print(f"warning: the steady state is linearly unstable: {len(cm.growing)} mode(s) grow, the fastest at "
+              f"{fastest.frequency:.4g} Hz by {-fastest.decay_rate:.4g} 1/s; no mode is the LFO (tau < 0 below: "
+              "growth times)")
+    print(f"{'':9}{'f (Hz)':>9}{'f_peak (Hz)':>12}{'tau (s)':>10}{'Q':>8}{'z_CM weight (m per m/s)':>26}")
     for m in cm.modes[:count]:
-        mark = "LFO" if m is cm.lfo else ""
-        print(f"{mark:3}{m.frequency:9.4g}{m.psd_peak_frequency:12.4g}{m.decay_time:10.4g}"
+        mark = "unstable" if not m.decays else "LFO" if m is cm.lfo and cm.stable else ""
+        print(f"{mark:9}{m.frequency:9.4g}{m.psd_peak_frequency:12.4g}{m.decay_time:10.4g}"
               f"{m.quality_factor:8.3g}{m.zcm_weight:26.3e}")
     slow = cm.slow[:count]
     if slow:
@@ -151,7 +157,7 @@ def _plot(cm, count: int, path: str) -> None:
     for m in [m for m in cm.modes if m.is_oscillatory][:count]:
         dn = lin.fields(m.vector)["n"]
         f = lin.fields(m.vector / (volume * dn[np.argmax(abs(dn))]))      # max δφ = 1, real there
-        label = f"{m.frequency:.3g} Hz, τ = {m.decay_time:.3g} s" + (" (LFO)" if m is cm.lfo else "")
+        label = f"{m.frequency:.3g} Hz, τ = {m.decay_time:.3g} s" + (" (LFO)" if m is cm.lfo and cm.stable else " (unstable)" if not m.decays else "")
         axes[1].plot(volume * f["n"].real, 1e3 * f["z_cells"], label=label)
         axes[2].plot(f["T"].real / (cm.scene.mass * cm.scene.driving.gravity * cm.scene.grains.diameter),
                      1e3 * f["z_cells"])

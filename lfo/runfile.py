@@ -121,6 +121,8 @@ class RunFileWriter:
         self._h5 = handle
         self.path = path  # the .part file while writing
         self._lock = lock
+        #: True when the .part is a copy of a finished run made to extend it (resume(extend=True))
+        self.copied = False
 
     # ------------------------------------------------------------------ opening
     @classmethod
@@ -175,7 +177,8 @@ class RunFileWriter:
         """
         part, target = part_path(path), final_path(path)
         check_output_path(target, part)
-        if not part.exists():
+        existed = part.exists()
+        if not existed:
             if not target.exists():
                 raise RunFileError(f"no interrupted run at {str(part)!r} to resume")
             if not extend:
@@ -201,6 +204,7 @@ class RunFileWriter:
             lock.release()
             raise
         writer = cls(handle, part, lock)
+        writer.copied = not existed
         try:
             if _current_checkpoint(handle) is None:
                 raise RunFileError(f"{str(part)!r} holds no checkpoint to resume from; start the run anew")
@@ -209,7 +213,7 @@ class RunFileWriter:
                 writer._truncate_to_checkpoint()
             writer.verify()
         except BaseException:
-            writer.close()
+            writer.abandon()
             raise
         return writer
 
@@ -353,6 +357,17 @@ class RunFileWriter:
             pass
         finally:
             self._lock.release()
+
+    def abandon(self) -> None:
+        """Close; a copy made to extend a finished run is removed again (the finished run is untouched)."""
+        if self.copied:
+            try:
+                if self._h5.id.valid:
+                    self._h5.close()
+            except (OSError, RuntimeError):
+                pass
+            self.path.unlink(missing_ok=True)      # still under the lock
+        self.close()
 
     @contextmanager
     def _writing(self, payload: int):

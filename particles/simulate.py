@@ -145,7 +145,7 @@ def simulate(scene=None, out=None, duration=None, snapshots_every=None, resume=N
         try:
             engine, fs, next_sample, every, snapshots_every, duration, cpu_before, scene = _resumed(writer, duration)
         except BaseException:
-            writer.close()
+            writer.abandon()
             raise
     else:
         if scene is None or out is None:

@@ -6,6 +6,8 @@ Ctrl-C ends with exit code 130 after the command has saved what it had, SIGTERM 
 raised as :class:`Terminated`, a KeyboardInterrupt, so the commands print the same "continue
 with ..." hint) with exit code 143. A reader that closes the pipe early (``lfo eigen | head -1``)
 ends the command quietly with exit code 141 (as a process killed by SIGPIPE), no traceback.
+Numerical RuntimeWarnings (overflow, invalid value) are held back while a command runs: shown
+after a result, dropped before the one error line that explains the failure.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import importlib
 import os
 import signal
 import sys
+import threading
+import warnings
 
 from lfo import __version__
 from lfo.errors import UserError
@@ -54,9 +58,14 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    in_main_thread = threading.current_thread() is threading.main_thread()    # where signals can be handled
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
-        code = int(args.func(args) or 0)
+        with warnings.catch_warnings(record=True) as held:
+            warnings.simplefilter("default", RuntimeWarning)
+            code = int(args.func(args) or 0)
+        for w in held:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
         sys.stdout.flush()               # a closed pipe shows here, inside the handler below
         return code
     except UserError as exc:
@@ -69,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
         print("terminated" if isinstance(exc, Terminated) else "interrupted", file=sys.stderr)
         return 143 if isinstance(exc, Terminated) else 130
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _silence_stdout() -> None:

@@ -117,6 +117,10 @@ PARTICLE_STATE_BYTES = 4096
 EVENTS_PER_GRAIN_SQRT_G_OVER_D = 22.0
 #: Events per CPU second of the engine (measured 0.9-2.2 M on the default scene; the low end).
 EVENTS_PER_CPU_SECOND = 1.0e6
+#: CPU seconds of one linearly implicit continuum step: fixed part and per cell (measured, default scene,
+#: refresh 1: 2.6 ms on 30 cells, 9.8 ms on 300 cells)
+THETA_STEP_SECONDS = 2e-3
+THETA_STEP_SECONDS_PER_CELL = 3e-5
 #: Time series per sample of a particle run (z_cm, plate_z, energies, momenta, counters, fluxes).
 PARTICLE_SERIES = 17
 
@@ -151,6 +155,5 @@ def continuum_estimate(scene, duration: float, cells: int, checkpoint_interval: 
     state = 3 * cells + 1
     disk = duration * fs * 3 * 8 + duration / snapshot_interval * (3 * cells + 1) * 8 + 64 * 1024
     memory = 2 * max(1.0, checkpoint_interval * fs) * state * 8 + 200 * state * 8
-    #: measured order of magnitude of one linearly implicit step: 3 us per cell
-    cpu = None if step is None else duration / step * cells * 3e-6
+    cpu = None if step is None else duration / step * (THETA_STEP_SECONDS + THETA_STEP_SECONDS_PER_CELL * cells)
     return Estimate(f"{duration:g} s of the continuum on {cells} cells", disk, memory, cpu)

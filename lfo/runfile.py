@@ -141,10 +141,13 @@ class RunFileWriter:
                                        "or resume it (--resume)")
         if not (fs > 0 and np.isfinite(fs)):
             raise RunFileError(f"sample rate fs = {fs!r} Hz; allowed: > 0")
+        existed = part.exists()
         lock = RunLock(part, create=True)        # before the file is truncated
         try:
             handle = h5py.File(part, "w", locking=False)
         except OSError as exc:
+            if not existed:
+                part.unlink(missing_ok=True)
             lock.release()
             raise RunFileError(f"cannot write {str(part)!r}: {exc}") from None
         handle.attrs["schema"] = SCHEMA

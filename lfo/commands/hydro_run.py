@@ -25,6 +25,7 @@ The work is done by :func:`hydro.simulate.simulate`.
 from __future__ import annotations
 
 import argparse
+import sys
 
 from pathlib import Path
 
@@ -80,26 +81,11 @@ SETTLE_PERIODS = 20
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hydro.simulate import simulate
-
-    if args.resume:
-        if args.scene is not None or args.out is not None or args.set:
-            raise UserError("--resume RUN.h5 continues a run with its own scene and file; "
-                            "do not give SCENE, --set or --out with it")
-        path = simulate(None, out=args.resume, duration=args.duration, resume=True, progress=not args.quiet)
-        print(f"wrote {path}")
-        return 0
-    if args.out is None:
-        raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
-    scene, model, _ = scene_with_model_arguments(load_scene(args.scene, args.set), args)
-    settings, model = run_settings(scene, model, args)
-    out = Path(args.out)
     try:
-        path = simulate(scene, out=out, duration=args.duration, noise=args.noise, model=model,
-                        overwrite=args.force, progress=not args.quiet, **settings)
-    except SolverError as exc:
-        part_path(out).unlink(missing_ok=True)
-        raise SolverError(f"{exc}; settings to change: {_hints(scene, args)}") from None
+        path = _simulate(args)
+    except KeyboardInterrupt:
+        print(f"interrupted; continue with: lfo hydro run --resume {args.resume or args.out}", file=sys.stderr)
+        raise
     print(f"wrote {path}")
     if args.plot:
         from lfo.kymograph import plot_kymographs
@@ -107,6 +93,28 @@ def _run(args: argparse.Namespace) -> int:
         plot_kymographs(path, args.plot)
         print(f"wrote {args.plot}")
     return 0
+
+
+def _simulate(args: argparse.Namespace):
+    """The run file of the run ``args`` describe (a new run, or ``--resume``)."""
+    from hydro.simulate import simulate
+
+    if args.resume:
+        if args.scene is not None or args.out is not None or args.set:
+            raise UserError("--resume RUN.h5 continues a run with its own scene and file; "
+                            "do not give SCENE, --set or --out with it")
+        return simulate(None, out=args.resume, duration=args.duration, resume=True, progress=not args.quiet)
+    if args.out is None:
+        raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
+    scene, model, _ = scene_with_model_arguments(load_scene(args.scene, args.set), args)
+    settings, model = run_settings(scene, model, args)
+    out = Path(args.out)
+    try:
+        return simulate(scene, out=out, duration=args.duration, noise=args.noise, model=model,
+                        overwrite=args.force, progress=not args.quiet, **settings)
+    except SolverError as exc:
+        part_path(out).unlink(missing_ok=True)
+        raise SolverError(f"{exc}; settings to change: {_hints(scene, args)}") from None
 
 
 def run_settings(scene, model, args) -> tuple[dict, object]:

@@ -1,4 +1,4 @@
-"""Particles against continuum on one scene (issue 9): the same figures side by side.
+"""Particles against continuum on one scene: the same figures side by side.
 
 The particle side is measured from one event-driven run file with snapshots: the mean
 height of the centre of mass above the plate's mean position (from the z_CM time series),
@@ -29,7 +29,7 @@ TARGETS = {"z_cm": 0.10, "f_lfo": 0.10, "tau": 0.30}
 
 @dataclass(frozen=True)
 class Row:
-    """One quantity for both routes (SI, or the unit named), with the issue's target if any."""
+    """One quantity for both routes (SI, or the unit named), with its agreement target if any."""
 
     key: str
     label: str

@@ -1,8 +1,8 @@
 """The jitted event loop: predict each particle's next event, pop the earliest, apply it.
 
-One event per particle (DESIGN.md): ``times[i]``, ``ev_type[i]``, ``ev_partner[i]``.
+One event per particle: ``times[i]``, ``ev_type[i]``, ``ev_partner[i]``.
 Positions are updated lazily: particle i's ``pos``/``vel`` hold at its own clock ``tloc[i]``,
-the time of its last prediction, and move on a parabola (PHYSICS.md §3) until its next event.
+the time of its last prediction, and move on a parabola (docs/physics.md §3.1) until its next event.
 A prediction tests the grains of i's neighbour list only (:mod:`particles.neighbours`); its
 candidate events are the pairs, the side walls, the plate, the lid and leaving the skin
 around the list centre (``EV_LIST``, which rebuilds the list).
@@ -102,7 +102,7 @@ WALL_IMPULSE_SLOT = (A_WALL_IMPULSE, A_PLATE_IMPULSE, A_LID_IMPULSE)
 #: fastmath flags of the event loop: only "contract", which lets the compiler fuse a * b + c
 #: into one fused multiply-add (one rounding instead of two: round-off changes, the physics
 #: does not); inf and NaN keep their IEEE meaning, which the predictors rely on
-#: (measured: 1.05-1.06x the events per CPU-s on the phi = 0.5 box).
+#: (a few % more events per CPU-s: docs/measurements.md §1.3).
 FASTMATH = {"contract"}
 
 STATUS_DONE = 0      # the next event is at or after t_stop
@@ -364,7 +364,7 @@ def _record_samples(ks, t, samples, grains, tally, g, friction):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def pair_collision(i, j, t, number, params, grains, events, tally, friction):
-    """Event source "pair": i (at t) collides with j at time t (PHYSICS.md §3): the
+    """Event source "pair": i (at t) collides with j at time t (docs/physics.md §3.3): the
     contact normal at the minimum image, the collision rule (TC model: elastic if either
     collided less than t_c ago), the virial and the energy lost, the collapse streaks and
     stamps. Returns True when either grain has collapsed (module docstring)."""

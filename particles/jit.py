@@ -2,8 +2,8 @@
 
 ``_nrt=False`` (private to numba) compiles a kernel without reference counting of its
 arrays. The event loop allocates nothing, and with reference counting numba increfs and
-decrefs the arrays handed to its inlined helpers on every event (measured: 15 % of the run
-time in NRT_incref/NRT_decref). numba checks a kernel's options when it compiles it, so a
+decrefs the arrays handed to its inlined helpers on every event (a sizeable share of the run
+time: docs/measurements.md §1.3). numba checks a kernel's options when it compiles it, so a
 numba that drops the option would fail at the first call; :data:`NO_NRT` holds the option
 only when this numba accepts it, and is empty otherwise (the kernels then compile with
 reference counting, slower and otherwise the same).

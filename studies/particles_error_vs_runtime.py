@@ -112,7 +112,7 @@ def analyse_pieces(z, fs, scene, length, failures):
     for k in range(len(z) // n):
         try:
             result = analyze(z[k * n:(k + 1) * n], fs, scene=scene)
-        except (AnalysisError, ValueError) as exc:   # ValueError: see the report of issue 5
+        except (AnalysisError, ValueError) as exc:   # ValueError: a piece too short for the Welch segments
             reason = f"D = {length:g} s: {type(exc).__name__}: {exc}"
         else:
             if result.peak_found:

@@ -38,5 +38,5 @@ def test_density_maximum_agrees_between_run_lengths(tmp_path):
 
 @pytest.mark.slow
 def test_density_maximum_agrees_at_45_and_60_s(tmp_path):
-    """The issue's case: the default scene, seed 1, 45 s and 60 s."""
+    """The reported instability: the default scene, seed 1, cut at 45 s and at 60 s."""
     _check(tmp_path, Scene.default(), 45.0, 60.0)

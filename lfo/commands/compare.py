@@ -1,6 +1,6 @@
 """``lfo compare [SCENE | --run RUN.h5] [--duration S] [--out DIR] [CONTINUUM MODEL OPTIONS] [--plate-frame] [--json] [--plot OUT.png]``.
 
-Particles against continuum on one scene (issue 9, lfo.compare): z_CM, the height and
+Particles against continuum on one scene (lfo.compare): z_CM, the height and
 value of the density maximum, the plate's energy flux, the side walls' share of the
 dissipation, f_LFO, tau, I_LFO and V_T^2 side by side, with the relative difference and
 the agreement targets (z_CM 10 %, f_LFO 10 %, tau 30 %).

@@ -27,7 +27,8 @@ from lfo.output_files import ensure_folder
 from lfo.result import LFOResult
 from lfo.runfile import RunFile, part_path
 from lfo.scene import Scene
-from lfo.signal_io import first_sample_after, mean_height_above_plate, read_acquisitions
+from lfo.sampling import first_sample_after
+from lfo.signal_io import mean_height_above_plate, read_acquisitions
 
 
 #: Snapshots per simulated second of the main job's particle run (for the height profiles).

@@ -27,7 +27,7 @@ import numpy as np
 
 from lfo import __version__
 from lfo.runfile import final_path
-from lfo.signal_io import first_sample_after
+from lfo.sampling import first_sample_after
 
 #: Thermo columns: (name, width, format).
 COLUMNS = (("t_s", 10, ".3f"), ("KE_J", 13, ".6e"), ("z_cm_m", 13, ".6e"), ("collisions", 12, "d"),

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo.errors import AnalysisError
+from lfo.sampling import first_sample_after
 
 RUN_SUFFIXES = (".h5", ".hdf5", ".part")
 #: Largest sample rate or drive frequency (Hz) accepted.
@@ -126,12 +127,6 @@ def read_acquisitions(paths, fs: float | None = None, f0: float | None = None,
     drive = next((d for d in drives if d is not None), f0)
     route = routes[0] if len(set(routes)) == 1 else "mixed"
     return Acquisitions(signals, names, rates[0], drive, scene, route)
-
-
-def first_sample_after(transient: float, fs: float) -> int:
-    """Index of the first sample at or after ``transient`` s of a series sampled at ``fs`` Hz from t = 0
-    (the one cut every reader of a run applies; a product t·fs within 1e-9 of an integer counts as it)."""
-    return int(math.ceil(transient * fs - 1e-9))
 
 
 def mean_height_above_plate(run, transient: float) -> float:

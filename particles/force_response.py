@@ -33,7 +33,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from lfo.errors import AnalysisError, RunFileError
 from lfo.runfile import RunFile
-from lfo.signal_io import first_sample_after
+from lfo.sampling import first_sample_after
 
 DEFAULT_BAND = (2.0, 30.0)
 """Hz; the LFO band of the fit."""

@@ -10,7 +10,7 @@ Layout (schema ``granular-lfo/run/1``)::
     /snapshots        dataset t (s) and one dataset per field, first axis = snapshot
     /stats            scalars and arrays (profiles, counters)
     /frames           optional camera frames: t (s, f8) and positions (k, N, 3), float32 (m),
-                      chunked by FRAME_CHUNK frames (lfo.camera.frames)
+                      chunked by FRAME_CHUNK frames (lfo.frame_window)
     /checkpoint_0, /checkpoint_1
                       two slots for the state a run resumes from; root attr
                       ``checkpoint`` names the valid one (see below)

@@ -15,7 +15,7 @@ Energy balance: kinetic_energy + N m g z_cm changes by plate_energy_in minus the
 momentum balance: momentum_z changes by the three impulses minus N m g t
 (:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples,
 and optional camera frames (positions only, float32, at a rate that divides fs over a window
-of the run: :class:`lfo.camera.frames.FrameWindow`), written with each block.
+of the run: :class:`lfo.frame_window.FrameWindow`), written with each block.
 
 Checkpoints: every ``checkpoint_interval`` simulated seconds (a whole number of samples,
 fixed when the run starts) the engine state is written with the block of samples it ends,
@@ -55,7 +55,7 @@ import time
 
 import numpy as np
 
-from lfo.camera.frames import FrameWindow
+from lfo.frame_window import FrameWindow
 from lfo.errors import CollapseError, RunFileError, SceneError, SolverError
 from lfo.output_files import check_output_path
 from lfo.progress import progress_bar

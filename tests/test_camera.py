@@ -13,7 +13,7 @@ import pytest
 
 from lfo import cli, langevin
 from lfo.analysis import analyze
-from lfo.camera.frames import FrameWindow
+from lfo.frame_window import FrameWindow
 from lfo.camera.profile import measure
 from lfo.camera.render import _require_encoder, render_run
 from lfo.errors import SceneError, UserError

@@ -6,20 +6,27 @@
     result = lfo.analyze("f8.h5")                             # or lfo.analyze(run), or a text file
     result.lfo.f_lfo_hz, result.lfo.tau_s                     # the LFOResult record (SI)
     result.plot("f8.png")
-    steady = lfo.steady(scene)                                # the continuum's steady state
-    modes = lfo.eigen(scene)                                  # its linear modes: the predicted LFO
+    state = lfo.steady(scene)                                 # the continuum's state: z_CM
+    modes = lfo.eigen(scene)                                  # its LFO (Floquet; linear modes if fixed)
     both = lfo.comparison("f8.h5")                            # particles beside the continuum
 
 Every route returns an object whose ``.lfo`` is the common :class:`~lfo.result.LFOResult`
 record and whose ``.plot(path)`` writes its figure (format from the suffix; returns the path).
-The continuum calls use the main job's model (:meth:`hydro.model.ContinuumModel.main_job`, what
-``lfo run`` uses) unless ``model`` is given. Each call is a thin layer over the functions
+The continuum calls solve the scene's ``[continuum]`` table (:class:`lfo.scene.Continuum`; default the
+moving plate with the full closures) through the functions the commands use
+(:func:`lfo.continuum.scene_continuum`), so that a scene gives the same numbers here as in ``lfo hydro
+steady``, ``lfo eigen``, ``lfo hydro run`` and ``lfo compare``; ``model`` replaces the table's model
+(research overrides). A moving plate has no steady state and no linear modes: ``lfo.steady`` gives its
+periodic state (z_CM the period mean) and ``.lfo`` its Floquet LFO; what only a fixed plate has
+(``Steady.state``, ``Eigen.modes`` and their mode-shape plot) raises :class:`lfo.errors.UserError`
+naming ``continuum.plate = "fixed"``. Each call is a thin layer over the functions
 named in its docstring (docs/interfaces.md); errors are :class:`lfo.errors.UserError`
 subclasses with one clear message.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,13 +39,6 @@ from lfo.scene import Scene
 
 __all__ = ["Analysis", "Comparison", "Eigen", "Run", "Steady", "analyze", "comparison", "eigen",
            "hydro_run", "simulate", "steady"]
-
-
-def _model(model):
-    """The continuum model of the API's calls: ``model``, or the main job's."""
-    from hydro.model import ContinuumModel
-
-    return ContinuumModel.main_job() if model is None else model
 
 
 # ------------------------------------------------------------------ the analysis
@@ -169,27 +169,67 @@ def simulate(scene: Scene, out, duration: float | None = None, snapshots_every: 
 
 def hydro_run(scene: Scene, out, duration: float | None = None, noise: bool = False, model=None,
               progress: bool = True, **settings) -> Run:
-    """The continuum in time (:func:`hydro.simulate.simulate`; ``settings`` are its keywords: method,
-    dt, theta, cells, column_height, stretch, noise_amplitude, initial, ...) into the run file ``out``."""
+    """The continuum of the scene's [continuum] table in time (``model``: a hydro.model.ContinuumModel
+    replacing it), integrated as ``lfo hydro run`` does (lfo.commands.hydro_run.run_settings: the moving
+    plate on the Floquet LFO's discretisation, the fixed plate on the noise route's) by
+    :func:`hydro.simulate.simulate` into the run file ``out``. ``settings`` override those defaults and take
+    simulate's other keywords: method, dt, theta, refresh, cells, column_height, stretch, ramp_periods,
+    noise_amplitude, heat_noise, noise_min_grains, initial, overwrite, ..."""
     from hydro.simulate import simulate as simulate_continuum
+    from lfo.commands.hydro_run import RUN_OPTIONS, run_settings
 
-    return Run(simulate_continuum(scene, out, duration=duration, noise=noise, model=_model(model),
-                                  progress=progress, **settings))
+    defaults, model = run_settings(scene, model, settings)
+    rest = {k: v for k, v in settings.items() if k not in RUN_OPTIONS}
+    return Run(simulate_continuum(scene, out, duration=duration, noise=noise, model=model, progress=progress,
+                                  **{**defaults, **rest}))
 
 
-# ------------------------------------------------------------------ the continuum's steady state and modes
+# ------------------------------------------------------------------ the continuum's state and LFO
+def _fixed_plate_only(what: str):
+    """The UserError for what only the fixed plate's steady state and linear modes have."""
+    from lfo.errors import UserError
+
+    return UserError(f"{what} belongs to the fixed plate's steady state and linear modes; this scene's continuum "
+                     "has the moving plate (periodic state, Floquet LFO): use scene.with_values("
+                     "{'continuum.plate': 'fixed'})")
+
+
 @dataclass
 class Eigen:
-    """The continuum's linear modes (linear_stability.modes.ContinuumModes) and the LFO they predict:
-    the LFO mode as a Langevin oscillator, driven by the fluctuating-hydrodynamics noise."""
+    """The LFO of the scene's continuum (lfo.continuum.ContinuumSolution as ``.solution``): for a moving plate
+    the Floquet mode of the plate frame's periodic state, for a fixed plate the linear modes of the steady
+    state with the noise-driven spectrum (as ``lfo eigen`` prints them)."""
 
-    modes: object
-    lfo: LFOResult
+    solution: object
+
+    @property
+    def lfo(self) -> LFOResult:
+        return self.solution.lfo
+
+    @property
+    def z_cm(self) -> float:
+        """Mean centre-of-mass height above the plate (m; the moving plate's period mean)."""
+        return self.solution.z_cm_mean_m
+
+    @property
+    def modes(self):
+        """The fixed plate's linear_stability.modes.ContinuumModes (UserError for a moving plate)."""
+        if self.solution.modes is None:
+            raise _fixed_plate_only("Eigen.modes")
+        return self.solution.modes
+
+    @property
+    def floquet(self):
+        """The moving plate's linear_stability.plate_frame_lfo.PlateFrameLFO (None for a fixed plate)."""
+        return self.solution.plate_frame
 
     def plot(self, path, count: int = 6) -> Path:
-        """Mode shapes δφ(z), δT(z), |δu(z)| of the ``count`` leading modes (as ``lfo eigen --plot``)."""
+        """Mode shapes δφ(z), δT(z), |δu(z)| of the ``count`` leading modes (as ``lfo eigen --plot``;
+        fixed plate only, like the command)."""
         from lfo.commands.eigen import _plot
 
+        if self.solution.modes is None:
+            raise _fixed_plate_only("the mode-shape plot (lfo eigen --plot)")
         _plot(self.modes, count, path)
         return Path(path)
 
@@ -197,40 +237,65 @@ class Eigen:
         return f"Eigen({_summary(self.lfo)})"
 
 
-def eigen(scene: Scene, model=None, steady=None, **options) -> Eigen:
-    """Linear modes of the continuum's steady state (``steady``: a :class:`Steady` or
-    hydro.steady.SteadyState to reuse) and the predicted LFO record (linear_stability.modes:
-    continuum_modes, predicted_spectrum, predicted_result). ``options``: continuum_modes' (cells, guesses)."""
-    from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
+def eigen(scene: Scene, model=None, steady=None, cells: int | None = None, guesses=None) -> Eigen:
+    """The LFO of the scene's continuum, solved as every command solves it
+    (:func:`lfo.continuum.scene_continuum`; ``lfo eigen`` prints the same record). ``model``: a
+    hydro.model.ContinuumModel replacing the table's; ``steady``: a :class:`Steady` of this scene to reuse;
+    ``cells``: the fixed plate's steady state on that many stretched cells instead of the plug grid;
+    ``guesses``: the fixed plate's shift-invert frequencies (Hz; default 1, 3, 10, 30)."""
+    from lfo.continuum import linear_lfo, scene_continuum
 
-    state = steady.state if isinstance(steady, Steady) else steady
-    modes = continuum_modes(scene, _model(model), steady=state, **options)
-    return Eigen(modes, predicted_result(modes, predicted_spectrum(modes)))
+    sol = steady.solution if steady is not None else scene_continuum(scene, model, cells=cells, lfo=guesses is None)
+    if sol.moving_plate:
+        if guesses is not None:
+            raise _fixed_plate_only(f"guesses={guesses}")
+        return Eigen(sol)
+    if sol.lfo is None or guesses is not None:
+        sol = linear_lfo(dataclasses.replace(sol) if steady is not None else sol, guesses)
+    return Eigen(sol)
 
 
 @dataclass
 class Steady:
-    """The continuum's steady Leidenfrost state (hydro.steady.SteadyState as ``.state``).
+    """The state of the scene's continuum (lfo.continuum.ContinuumSolution as ``.solution``): the steady
+    Leidenfrost state of a fixed plate, the periodic state of a moving plate (its z_CM the period mean,
+    its profiles those at drive phase 0), with the figures ``lfo hydro steady`` prints.
 
-    ``.lfo`` is the LFO its linear modes predict (:func:`eigen` on this state, computed on first use).
+    ``.lfo`` is the continuum's LFO (:func:`eigen` on this state: the moving plate's Floquet LFO is
+    solved with its state, the fixed plate's linear modes on first use).
     """
 
-    state: object
-    scene: Scene
-    model: object
+    solution: object
     _eigen: Eigen | None = field(default=None, repr=False)
 
     @property
+    def scene(self) -> Scene:
+        return self.solution.scene
+
+    @property
+    def model(self):
+        """The hydro.model.ContinuumModel solved (with the side-wall friction used)."""
+        return self.solution.model
+
+    @property
+    def state(self):
+        """The fixed plate's hydro.steady.SteadyState (UserError for a moving plate: it has no steady state)."""
+        if self.solution.steady is None:
+            raise _fixed_plate_only("Steady.state")
+        return self.solution.steady
+
+    @property
     def z_cm(self) -> float:
-        """Centre-of-mass height above the plate (m)."""
-        return self.state.z_cm
+        """Mean centre-of-mass height above the plate (m; the moving plate's period mean)."""
+        return self.solution.z_cm_mean_m
 
     def summary(self) -> dict:
-        return self.state.summary()
+        """z_cm_mean_m and the figures of ``lfo hydro steady --json`` (lfo.continuum.ContinuumSolution.summary)."""
+        return {"z_cm_mean_m": self.z_cm, **self.solution.summary()}
 
     def eigen(self) -> Eigen:
         if self._eigen is None:
-            self._eigen = eigen(self.scene, self.model, steady=self.state)
+            self._eigen = eigen(self.scene, steady=self)
         return self._eigen
 
     @property
@@ -241,16 +306,22 @@ class Steady:
         """φ(z) and T(z) (as ``lfo hydro steady --plot``)."""
         from lfo.commands.hydro import _plot
 
-        _plot(self.state, path)
+        _plot(self.solution, path)
         return Path(path)
 
+    def __repr__(self) -> str:
+        kind = "periodic" if self.solution.moving_plate else "steady"
+        return f"Steady({kind}, z_CM = {1e3 * self.z_cm:.3f} mm)"
 
-def steady(scene: Scene, model=None, **options) -> Steady:
-    """The continuum's steady state of ``scene`` (hydro.steady.steady; ``options``: cells, grid)."""
-    from hydro.steady import steady as solve
 
-    model = _model(model)
-    return Steady(solve(scene, model, **options), scene, model)
+def steady(scene: Scene, model=None, cells: int | None = None) -> Steady:
+    """The state of the scene's continuum, solved as ``lfo hydro steady`` solves it
+    (:func:`lfo.continuum.scene_continuum`: a fixed plate's steady state on the table's plug grid, a moving
+    plate's periodic state with its Floquet LFO). ``model``: a hydro.model.ContinuumModel replacing the
+    table's; ``cells``: the fixed plate's steady state on that many stretched cells."""
+    from lfo.continuum import scene_continuum
+
+    return Steady(scene_continuum(scene, model, cells=cells, lfo=False))
 
 
 # ------------------------------------------------------------------ particles against continuum
@@ -267,7 +338,7 @@ class Comparison:
 
     @property
     def continuum(self) -> LFOResult:
-        """The continuum's predicted LFO (its linear modes)."""
+        """The continuum's LFO (Floquet for a moving plate, linear modes for a fixed one)."""
         return self.comparison.continuum_lfo
 
     @property
@@ -290,12 +361,21 @@ class Comparison:
         return Path(path)
 
 
-def comparison(run, model=None, **options) -> Comparison:
-    """Compare the particle run ``run`` (a path or :class:`Run`, with snapshots) with the continuum of
-    its scene (:func:`lfo.compare.compare`; ``options``: cells, grid, plate_frame, measured_walls)."""
-    from lfo.compare import compare
+def comparison(run, scene: Scene | None = None, model=None, cells: int | None = None,
+               plate_frame: bool = False, measured_walls: bool = False) -> Comparison:
+    """Compare the particle run ``run`` (a path or :class:`Run`, with snapshots) with the continuum of the
+    [continuum] table of ``scene`` (default: the run's own scene), as ``lfo compare --run`` does
+    (:func:`lfo.compare.scene_comparison`). ``model``: a hydro.model.ContinuumModel replacing the table's;
+    ``cells``: the fixed plate's steady state on that many stretched cells; ``plate_frame``: a fixed plate's
+    comparison with the moving plate's rows beside; ``measured_walls``: μ_w calibrated on this run's side
+    walls (``continuum.wall_friction = "measured"`` with the run as calibration_run)."""
+    from lfo.compare import run_scene, scene_comparison
 
-    return Comparison(compare(os.fspath(run), model=_model(model), **options))
+    path = os.fspath(run)
+    scene = run_scene(path) if scene is None else scene
+    if measured_walls:
+        scene = scene.with_values({"continuum.wall_friction": "measured", "continuum.calibration_run": path})
+    return Comparison(scene_comparison(path, scene, model, cells, plate_frame=plate_frame))
 
 
 def _summary(r: LFOResult) -> str:

@@ -240,16 +240,17 @@ def _particle_side(run_path: Path, scene):
     return z_cm, run_profiles(run_path), run_fluxes(run_path), forces, forces_failure, lfo, curves, failure
 
 
-def moving_plate_comparison(run_path: str | Path, scene) -> Comparison:
-    """The particle run against the scene's moving-plate continuum (lfo.continuum.scene_continuum): the
-    periodic state's z_CM and profiles, the Floquet LFO, the LFO's band forces (the continuum's plate, walls
-    and lid against the particles' force response). ``continuum.wall_friction = "measured"`` calibrates on
-    ``calibration_run`` (lfo compare names the compared run)."""
+def moving_plate_comparison(run_path: str | Path, scene, model=None) -> Comparison:
+    """The particle run against the scene's moving-plate continuum (lfo.continuum.scene_continuum; ``model``:
+    a research model with plate motion replacing the table's): the periodic state's z_CM and profiles, the
+    Floquet LFO, the LFO's band forces (the continuum's plate, walls and lid against the particles' force
+    response). ``continuum.wall_friction = "measured"`` calibrates on ``calibration_run`` (lfo compare names
+    the compared run)."""
     from lfo.continuum import describe, scene_continuum
 
     run_path = Path(run_path)
     z_cm, profiles, fluxes, forces, forces_failure, particle_lfo, curves, failure = _particle_side(run_path, scene)
-    sol = scene_continuum(scene)
+    sol = scene_continuum(scene, model)
     pf, lfo = sol.plate_frame, sol.lfo
     mgd = scene.mass * scene.driving.gravity * scene.grains.diameter
     tau_p = _lfo_value(particle_lfo, "tau_s")
@@ -284,6 +285,35 @@ def moving_plate_comparison(run_path: str | Path, scene) -> Comparison:
     return Comparison(scene=scene, rows=rows, particle_lfo=particle_lfo, continuum_lfo=lfo, particle_curves=curves,
                       particle_profiles=profiles, continuum_state=sol, predicted_spectrum=None, run_path=run_path,
                       plate_frame=pf, notes=notes)
+
+
+def scene_comparison(run_path: str | Path, scene, model=None, cells: int | None = None,
+                     plate_frame: bool = False) -> Comparison:
+    """The particle run against the continuum of ``scene``'s [continuum] table, as ``lfo compare`` makes it.
+
+    Moving plate (or a ``model`` with plate motion): :func:`moving_plate_comparison`. Fixed plate: :func:`compare`
+    with the table's model (``model`` replaces it), its plug grid (``cells``: that many stretched cells
+    instead), μ_w calibrated on this run when the table says "measured", and with ``plate_frame`` the
+    moving plate's rows beside the fixed plate's. ``continuum.calibration_run`` must then name the run.
+    """
+    from hydro.model import ContinuumModel
+    from lfo.continuum import steady_grid
+    from lfo.errors import SceneError
+
+    moving = model.plate_motion if model is not None else scene.continuum.plate == "moving"
+    if moving:
+        if plate_frame:
+            raise SceneError("plate_frame (--plate-frame) adds the moving plate to a fixed plate's comparison; the "
+                             "scene's continuum already has the moving plate (set continuum.plate = \"fixed\")")
+        return moving_plate_comparison(run_path, scene, model)
+    measured = scene.continuum.wall_friction == "measured"
+    if model is None:
+        model = ContinuumModel.from_scene(dataclasses.replace(
+            scene, continuum=dataclasses.replace(scene.continuum, wall_friction=0.0, calibration_run=None)))
+    grid = steady_grid(scene) if cells is None else None
+    choice = None if not plate_frame else "measured" if measured else "model"
+    return compare(run_path, model=model, cells=cells, grid=grid, plate_frame=choice, measured_walls=measured,
+                   scene=scene)
 
 
 PLATE_FRAME_CHOICES = ("model", "measured")

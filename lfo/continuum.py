@@ -72,6 +72,15 @@ class ContinuumSolution:
         i = int(np.argmax(self.phi))
         return bool(i > 0 and self.phi[i] > 1.01 * self.phi[0])
 
+    def summary(self) -> dict:
+        """The state's figures (SI), as ``lfo hydro steady --json`` prints them under "steady" (without the
+        model's name and the profiles); a fixed plate adds hydro.steady.SteadyState.summary()'s."""
+        out = {"z_density_max_m": self.z_density_max_m, "phi_max": self.phi_max,
+               "is_leidenfrost": self.is_leidenfrost, "moving_plate": self.moving_plate, "notes": self.notes}
+        if self.steady is not None:
+            out.update({k: v for k, v in self.steady.summary().items() if k not in ("z_cm", "z_density_max")})
+        return out
+
 
 def plate_frame_config(scene) -> dict:
     """The moving plate's discretisation from ``scene.continuum`` (linear_stability.plate_frame_lfo.DEFAULTS keys)."""
@@ -136,10 +145,7 @@ def _calibration_gamma_walls(scene) -> float:
 
 def _fixed_plate(scene, model, gamma_walls, cells, lfo: bool) -> ContinuumSolution:
     from hydro.fv_operator import FVOperator
-    from hydro.steady import steady
-    from linear_stability.modes import continuum_modes, predicted_result, predicted_spectrum
-
-    from hydro.steady import DEFAULT_CELLS
+    from hydro.steady import DEFAULT_CELLS, steady
 
     grid = steady_grid(scene) if cells is None else None
     state = steady(scene, model, cells=DEFAULT_CELLS if cells is None else cells, grid=grid)
@@ -154,11 +160,19 @@ def _fixed_plate(scene, model, gamma_walls, cells, lfo: bool) -> ContinuumSoluti
         notes.append(f"mu_w = {mu:.4g} calibrated on gamma_walls = {gamma_walls:.4g} 1/s of {scene.continuum.calibration_run}")
     out = ContinuumSolution(scene=scene, model=model, z_cm_mean_m=state.z_cm, z=state.z, phi=state.phi, T=state.T,
                             widths=state.operator.grid.widths, steady=state, notes=notes)
-    if lfo:
-        out.modes = continuum_modes(scene, model, steady=state)
-        out.spectrum = predicted_spectrum(out.modes)
-        out.lfo = predicted_result(out.modes, out.spectrum)
-    return out
+    return linear_lfo(out) if lfo else out
+
+
+def linear_lfo(sol: ContinuumSolution, guesses=None) -> ContinuumSolution:
+    """The fixed plate's linear modes, noise-driven spectrum and LFO on the solved steady state of ``sol``
+    (set in place; linear_stability.modes), searched near the ``guesses`` (Hz; default GUESS_FREQUENCIES)."""
+    from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes, predicted_result, predicted_spectrum
+
+    sol.modes = continuum_modes(sol.scene, sol.model, steady=sol.steady,
+                                guesses=GUESS_FREQUENCIES if guesses is None else tuple(guesses))
+    sol.spectrum = predicted_spectrum(sol.modes)
+    sol.lfo = predicted_result(sol.modes, sol.spectrum)
+    return sol
 
 
 def _moving_plate(scene, model, gamma_walls, progress: bool) -> ContinuumSolution:

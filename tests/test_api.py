@@ -1,5 +1,6 @@
 """``import lfo``: fast, lazy, and its calls give the common record from paths or arrays."""
 
+import json
 import math
 import subprocess
 import sys
@@ -10,7 +11,8 @@ import pytest
 
 import lfo
 from lfo import synthetic
-from lfo.errors import AnalysisError
+from lfo.cli import main
+from lfo.errors import AnalysisError, UserError
 from lfo.result import LFOResult
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,11 +67,54 @@ def test_analyze_takes_text_files_and_arrays_alike(signals, tmp_path):
         lfo.analyze(paths[0])
 
 
-def test_eigen_gives_the_record_of_its_lfo_mode():
-    scene = lfo.Scene.default()
+#: A fixed plate without the frictional closures on the stretched grid: the cheap continuum (a few s).
+FIXED = {"continuum.plate": "fixed", "continuum.contact_friction": False, "continuum.tc_model": False,
+         "continuum.plug_grid": 0}
+
+
+def _command_json(capsys, *argv) -> dict:
+    """What ``lfo ARGV --json`` prints."""
+    assert main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_fixed_plate_steady_and_eigen_give_the_commands_numbers(capsys, tmp_path):
+    scene = lfo.Scene.default().with_values(FIXED)
+    sets = [f"--set={k}={str(v).lower()}" for k, v in FIXED.items()]
+    state = lfo.steady(scene)
+    assert state.z_cm == pytest.approx(_command_json(capsys, "hydro", "steady", *sets)["lfo"]["z_cm_mean_m"], rel=1e-12)
+    assert state.state.z_cm == state.z_cm and state.summary()["is_leidenfrost"]
     modes = lfo.eigen(scene)
+    record = _command_json(capsys, "eigen", *sets)["lfo"]
+    assert modes.lfo.f_lfo_hz == pytest.approx(record["f_lfo_hz"], rel=1e-9)
+    assert modes.lfo.tau_s == pytest.approx(record["tau_s"], rel=1e-9)
+    assert state.lfo.f_lfo_hz == pytest.approx(record["f_lfo_hz"], rel=1e-9)     # the same LFO from the state
     mode = modes.modes.lfo
     # the record is the LFO mode's Langevin oscillator: PSD maximum sqrt(Omega^2 - sigma^2)/2 pi, tau = 1/sigma
     assert modes.lfo.f_lfo_hz == pytest.approx(math.sqrt(mode.omega_lfo**2 - 2 * mode.decay_rate**2) / (2 * math.pi),
                                                rel=1e-12)
     assert modes.lfo.tau_s == pytest.approx(1 / mode.decay_rate, rel=1e-12)
+    assert modes.lfo.v_t2 > 0 and modes.floquet is None          # the noise-driven spectrum of the fixed plate
+    assert modes.plot(tmp_path / "m.png").read_bytes()[:4] == b"\x89PNG"
+    assert state.plot(tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_default_moving_plate_gives_the_floquet_lfo_of_lfo_eigen(capsys, tmp_path):
+    scene = lfo.Scene.default()
+    state = lfo.steady(scene)                     # periodic state and Floquet LFO in one solve (about 20 s)
+    record = _command_json(capsys, "eigen")["lfo"]
+    assert state.z_cm == pytest.approx(record["z_cm_mean_m"], rel=1e-9)
+    assert state.lfo.f_lfo_hz == pytest.approx(record["f_lfo_hz"], rel=1e-9)
+    assert state.lfo.tau_s == pytest.approx(record["tau_s"], rel=1e-9)
+    modes = lfo.eigen(scene, steady=state)
+    assert modes.lfo is state.lfo and modes.z_cm == state.z_cm
+    mode = modes.floquet.lfo          # the Floquet mode as a Langevin oscillator: PSD peak, tau = 1/sigma
+    assert modes.lfo.f_lfo_hz == pytest.approx(math.sqrt(mode.omega_lfo**2 - 2 * mode.decay_rate**2) / (2 * math.pi),
+                                               rel=1e-12)
+    assert modes.lfo.tau_s == pytest.approx(1 / mode.decay_rate, rel=1e-12)
+    assert state.summary()["moving_plate"] and state.summary()["z_cm_mean_m"] == state.z_cm
+    assert state.plot(tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
+    for what in (lambda: state.state, lambda: modes.modes, lambda: modes.plot(tmp_path / "m.png")):
+        with pytest.raises(UserError, match="continuum.plate"):
+            what()
+    assert not (tmp_path / "m.png").exists()

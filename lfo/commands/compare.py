@@ -45,10 +45,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    import dataclasses
-
-    from hydro.model import ContinuumModel
-    from lfo.compare import compare, format_comparison, run_scene
+    from lfo.compare import format_comparison, run_scene, scene_comparison
 
     wall_friction_choice(args)                     # a bad value stops before any particle run
     if args.cells is not None and args.cells < 20:
@@ -63,22 +60,7 @@ def run(args) -> int:
         duration = base.run.duration if args.duration is None else args.duration
         path = _main_job_run(base, Path(args.out), duration, not args.quiet)
     scene, model, cells = scene_with_model_arguments(base, args, calibration_run=str(path))
-    if scene.continuum.plate == "fixed":
-        measured = scene.continuum.wall_friction == "measured"
-        if model is None:
-            model = ContinuumModel.from_scene(dataclasses.replace(
-                scene, continuum=dataclasses.replace(scene.continuum, wall_friction=0.0, calibration_run=None)))
-        from lfo.continuum import steady_grid
-
-        grid = steady_grid(scene) if cells is None else None
-        plate_frame = None if not args.plate_frame else "measured" if measured else "model"
-        result = compare(path, model=model, cells=cells, grid=grid, plate_frame=plate_frame, measured_walls=measured,
-                         scene=scene)
-    else:
-        if args.plate_frame:
-            raise SceneError("--plate-frame adds the moving plate to a fixed plate's comparison; the scene's "
-                             "continuum already has the moving plate (add --plate fixed)")
-        result = compare(path, scene=scene)
+    result = scene_comparison(path, scene, model, cells, plate_frame=args.plate_frame)
     if args.plot:
         from lfo.compare_plot import plot_comparison  # matplotlib only when asked for
 

@@ -62,11 +62,7 @@ def _steady(args) -> int:
         _plot(sol, args.plot)
     dmax = sol.density_maximum
     if args.json:
-        extras = {"z_density_max_m": dmax.z, "phi_max": sol.phi_max, "is_leidenfrost": sol.is_leidenfrost,
-                  "moving_plate": sol.moving_plate, "model": describe(scene), "notes": sol.notes,
-                  "profiles": {"z": sol.z, "phi": sol.phi, "T": sol.T}}
-        if steady_state is not None:
-            extras.update({k: v for k, v in steady_state.summary().items() if k not in ("z_cm", "z_density_max")})
+        extras = {**sol.summary(), "model": describe(scene), "profiles": {"z": sol.z, "phi": sol.phi, "T": sol.T}}
         print_json({"lfo": {**_z_only(sol.z_cm_mean_m)}, "steady": extras})
         return 0
     mgd = scene.mass * scene.driving.gravity * scene.grains.diameter

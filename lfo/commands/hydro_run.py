@@ -92,7 +92,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.out is None:
         raise UserError("--out RUN.h5 is required (or --resume RUN.h5)")
     scene, model, _ = scene_with_model_arguments(load_scene(args.scene, args.set), args)
-    settings, model = run_settings(scene, model, args)
+    settings, model = run_settings(scene, model, {k: getattr(args, k) for k in RUN_OPTIONS})
     out = Path(args.out)
     try:
         path = simulate(scene, out=out, duration=args.duration, noise=args.noise, model=model,
@@ -109,37 +109,40 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_settings(scene, model, args) -> tuple[dict, object]:
-    """(hydro.simulate keyword settings, model) of a run of the scene's continuum with ``args``' overrides."""
+#: The integration options of a continuum run (hydro.simulate.simulate keywords; None or absent: the default).
+RUN_OPTIONS = ("method", "dt", "theta", "refresh", "column_height", "stretch", "cells", "ramp_periods",
+               "noise_amplitude", "heat_noise", "noise_min_grains")
+
+
+def run_settings(scene, model, options: dict) -> tuple[dict, object]:
+    """(hydro.simulate keyword settings, model) of a run of the scene's continuum (``model``: None for the
+    table's) with the RUN_OPTIONS in ``options`` overriding the defaults of the module docstring."""
     from hydro.model import ContinuumModel
     from lfo.continuum import plate_frame_config, scene_continuum
     from lfo.routes import NOISE_RUN, noise_run_grid
 
     c = scene.continuum
+    opt = {k: options.get(k) for k in RUN_OPTIONS}
     if model is None:
         model = ContinuumModel.from_scene(scene) if c.wall_friction != "measured" else scene_continuum(scene).model
     if model.plate_motion:
         pf = plate_frame_config(scene)
-        ramp = 10.0 if args.ramp_periods is None else args.ramp_periods
+        ramp = 10.0 if opt["ramp_periods"] is None else opt["ramp_periods"]
         base = {"method": "theta", "dt": 1.0 / (scene.driving.frequency * pf["steps"]), "theta": pf["theta"],
                 "refresh": 1, "column_height": pf["column_height"], "stretch": pf["stretch"], "cells": pf["cells"],
                 "ramp_periods": ramp}
         transient = (ramp + SETTLE_PERIODS) / scene.driving.frequency
     else:
-        if args.ramp_periods:
-            raise UserError(f"--ramp-periods {args.ramp_periods} is not allowed with a fixed plate")
+        if opt["ramp_periods"]:
+            raise UserError(f"ramp_periods (--ramp-periods) {opt['ramp_periods']} is not allowed with a fixed plate")
         height, cells = noise_run_grid(scene, scene_continuum(scene, model, lfo=False).z_cm_mean_m)
         base = {"method": "theta", "dt": NOISE_RUN["dt"], "theta": NOISE_RUN["theta"], "refresh": NOISE_RUN["refresh"],
-                "column_height": height, "stretch": NOISE_RUN["stretch"], "cells": args.cells or cells,
+                "column_height": height, "stretch": NOISE_RUN["stretch"], "cells": cells,
                 "vacuum_grains": NOISE_RUN["vacuum_grains"]}
         transient = SETTLE_PERIODS / scene.driving.frequency
-    given = {"method": args.method, "dt": args.dt, "theta": args.theta, "refresh": args.refresh,
-             "column_height": args.column_height, "stretch": args.stretch}
-    settings = {**base, **{k: v for k, v in given.items() if v is not None}}
-    settings.update(noise_amplitude=c.noise_amplitude if args.noise_amplitude is None else args.noise_amplitude,
-                    heat_noise=c.heat_noise if args.heat_noise is None else args.heat_noise,
-                    noise_min_grains=c.noise_min_grains if args.noise_min_grains is None else args.noise_min_grains,
-                    transient=transient)
+    base.update(noise_amplitude=c.noise_amplitude, heat_noise=c.heat_noise, noise_min_grains=c.noise_min_grains)
+    settings = {**base, **{k: v for k, v in opt.items() if v is not None and k != "ramp_periods"}}
+    settings["transient"] = transient
     return settings, model
 
 

@@ -344,7 +344,7 @@ class Comparison:
     @property
     def rows(self) -> dict:
         """{key: row dict (particles, continuum, relative_difference, target, within_target)}."""
-        return self.comparison.to_dict()["rows"]
+        return {r.key: r.to_dict() for r in self.comparison.rows}
 
     @property
     def notes(self) -> list[str]:

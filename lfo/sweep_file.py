@@ -29,7 +29,7 @@ Format (every key optional except at least one route)::
     seeds = [1]
     [routes.eigen]                       # linear modes of the steady continuum
     cells = 400                          # stretched cells (twice that where the steady solve fails)
-    model = "main"                       # "main" (lfo.routes.main_job_model) or "constant" (ContinuumModel())
+    model = "main"                       # "main" (ContinuumModel.main_job) or "constant" (ContinuumModel())
     spectrum = true                      # also I_LFO and V_T^2 from the fluctuating-hydrodynamics noise
     [routes.floquet]                     # the moving-plate Floquet LFO (linear_stability.plate_frame_lfo)
     model = "main"

@@ -15,7 +15,8 @@ import math
 
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from hydro.steady import DEFAULT_STRETCH, _build, _NewtonFailure, newton, steady
+from hydro.numerics.newton import NewtonFailure
+from hydro.steady import DEFAULT_STRETCH, _build, newton, steady
 from hydro.steady_branch import ArclengthPath
 from lfo.errors import SolverError
 
@@ -38,7 +39,7 @@ def steady_by_arclength(scene, model: ContinuumModel, cells: int, max_points: in
     path.op_at(1.0)
     try:
         x, it, norm = newton(problem.res, x)
-    except _NewtonFailure as fail:
+    except NewtonFailure as fail:
         raise SolverError(f"no steady state by arclength on {cells} cells: Newton at s = 1 failed ({fail})") from None
     return _build(path.op, x, {"newton_iterations": it, "continuation_steps": len(branch.points),
                                "residual": norm, "s_start": path.s_start, "arclength": 1})

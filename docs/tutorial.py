@@ -1,12 +1,13 @@
 """Tutorial: one scene through every route of granular-lfo, from Python.
 
-    python docs/tutorial.py --out tutorial/            # about 15 CPU seconds
+    python docs/tutorial.py --out tutorial/            # about a minute of CPU
     python docs/tutorial.py --out tutorial/ --duration 60   # closer to the published values
 
 Runs as a script, or cell by cell (the ``# %%`` marks open as notebook cells in Jupyter with
 jupytext, VS Code or Spyder). Each step uses one call of the Python API (``import lfo``,
-docs/interfaces.md): a scene, the event-driven particles, the LFO analysis, the continuum's
-steady state and linear modes, and the particles beside the continuum. The figures and a
+docs/interfaces.md): a scene, the event-driven particles, the LFO analysis, the scene's continuum
+(its periodic state and Floquet LFO; the plate at rest with its linear modes), and the particles
+beside the continuum. The figures and a
 ``summary.json`` of the numbers go to the ``--out`` folder. The test suite runs this script
 on a 20 s run (tests/test_tutorial.py).
 """
@@ -43,13 +44,19 @@ measured = lfo.analyze(out / "f8.h5")      # a run file path (or the Run itself,
 print(measured)
 measured.plot(out / "analysis.png")
 
-# %% 4. The continuum: its steady Leidenfrost state, and the LFO its linear modes predict
+# %% 4. The continuum of the scene's [continuum] table: by default the moving plate with the full closures
+# Its state is periodic (z_CM the period mean, the profiles at drive phase 0) and its LFO is the Floquet mode
+# of that state, solved together (about 20 s); the same numbers as `lfo hydro steady` and `lfo eigen`.
 continuum = lfo.steady(scene)
-print(f"continuum z_CM = {1e3 * continuum.z_cm:.2f} mm above the plate")
+print(f"continuum z_CM = {1e3 * continuum.z_cm:.2f} mm above the plate (period mean)")
 continuum.plot(out / "steady.png")
-modes = lfo.eigen(scene, steady=continuum)
-print(modes)
-modes.plot(out / "modes.png")
+floquet = lfo.eigen(scene, steady=continuum)      # reuses the state: its Floquet LFO
+print(floquet)
+
+# %% 4b. The same closures on a plate at rest: a steady state, and linear modes whose shapes can be drawn
+fixed = lfo.eigen(scene.with_values({"continuum.plate": "fixed"}))
+print(f"plate at rest: {fixed}")
+fixed.plot(out / "modes.png")
 
 # %% 5. Particles beside the continuum: profiles, fluxes, the LFO, and the targets
 both = lfo.comparison(run)
@@ -61,7 +68,7 @@ for key in ("z_cm", "f_lfo", "tau"):
 both.plot(out / "compare.png")
 
 # %% The numbers, for a script that reads them
-summary = {"particles": measured.lfo.to_dict(), "continuum": modes.lfo.to_dict(),
+summary = {"particles": measured.lfo.to_dict(), "continuum": floquet.lfo.to_dict(), "fixed_plate": fixed.lfo.to_dict(),
            "continuum_z_cm_m": continuum.z_cm, "rows": both.rows}
 (out / "summary.json").write_text(json.dumps(summary, indent=1))
 print(f"figures and summary.json in {out}/")

@@ -35,7 +35,7 @@ def test_eigen_command_json(capsys):
     (["eigen", "--main-model", "--wall-friction", "-0.1"], "--wall-friction"),
     (["eigen", "--main-model", "--wall-friction", "measured"], "--calibration-run"),
     (["hydro", "steady", "--restitution", "0.9", "--tc-model"], "closures"),
-    (["eigen", "--sweep", "x.jsonl"], "--plate fixed"),
+    (["eigen", "--plot", "modes.png"], "--plate fixed"),
     (["eigen", "--bottom", "thermal"], "--plate fixed"),
 ])
 def test_eigen_command_user_errors(argv, needle, capsys):

@@ -118,3 +118,20 @@ def test_the_default_moving_plate_gives_the_floquet_lfo_of_lfo_eigen(capsys, tmp
         with pytest.raises(UserError, match="continuum.plate"):
             what()
     assert not (tmp_path / "m.png").exists()
+
+
+def test_hydro_run_integrates_the_scene_as_lfo_hydro_run(tmp_path, capsys):
+    """The same scene through the API and the command: the same model, settings and z_CM(t) (seeded noise)."""
+    from lfo.runfile import RunFile
+
+    api = lfo.hydro_run(lfo.Scene.default(), tmp_path / "api.h5", duration=0.05, noise=True, progress=False)
+    assert main(["hydro", "run", "--noise", "--duration", "0.05", "--out", str(tmp_path / "cli.h5"), "--quiet"]) == 0
+    with RunFile(api) as a, RunFile(tmp_path / "cli.h5") as c:
+        assert json.loads(a.provenance["model"]) == json.loads(c.provenance["model"])
+        assert json.loads(a.provenance["model"])["plate_motion"]
+        assert json.loads(a.provenance["settings"]) == json.loads(c.provenance["settings"])
+        np.testing.assert_array_equal(a.timeseries("z_cm"), c.timeseries("z_cm"))
+    quicker = lfo.hydro_run(lfo.Scene.default(), tmp_path / "dt.h5", duration=0.01, dt=1.0 / (55.7 * 32),
+                            progress=False)
+    with RunFile(quicker) as rf:                          # a setting overrides the table's default
+        assert json.loads(rf.provenance["settings"])["dt"] == pytest.approx(1.0 / (55.7 * 32), rel=1e-12)

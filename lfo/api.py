@@ -174,14 +174,23 @@ def hydro_run(scene: Scene, out, duration: float | None = None, noise: bool = Fa
     plate on the Floquet LFO's discretisation, the fixed plate on the noise route's) by
     :func:`hydro.simulate.simulate` into the run file ``out``. ``settings`` override those defaults and take
     simulate's other keywords: method, dt, theta, refresh, cells, column_height, stretch, ramp_periods,
-    noise_amplitude, heat_noise, noise_min_grains, initial, overwrite, ..."""
+    noise_amplitude, heat_noise, noise_min_grains, initial, overwrite, ... A solve that cannot go on raises
+    SolverError; a fresh run's unfinished ``.part`` is then removed."""
     from hydro.simulate import simulate as simulate_continuum
     from lfo.commands.hydro_run import RUN_OPTIONS, run_settings
 
+    from lfo.errors import SolverError
+    from lfo.runfile import part_path
+
     defaults, model = run_settings(scene, model, settings)
     rest = {k: v for k, v in settings.items() if k not in RUN_OPTIONS}
-    return Run(simulate_continuum(scene, out, duration=duration, noise=noise, model=model, progress=progress,
-                                  **{**defaults, **rest}))
+    try:
+        return Run(simulate_continuum(scene, out, duration=duration, noise=noise, model=model, progress=progress,
+                                      **{**defaults, **rest}))
+    except SolverError:
+        if not rest.get("resume"):             # a fresh run that cannot go on leaves nothing behind
+            part_path(out).unlink(missing_ok=True)
+        raise
 
 
 # ------------------------------------------------------------------ the continuum's state and LFO

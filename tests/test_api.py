@@ -135,3 +135,12 @@ def test_hydro_run_integrates_the_scene_as_lfo_hydro_run(tmp_path, capsys):
                             progress=False)
     with RunFile(quicker) as rf:                          # a setting overrides the table's default
         assert json.loads(rf.provenance["settings"])["dt"] == pytest.approx(1.0 / (55.7 * 32), rel=1e-12)
+    # at the fluctuation-dissipation amplitude the plate frame's dilute gas loses positivity at once
+    from lfo.errors import SolverError
+
+    failed = tmp_path / "fd"
+    failed.mkdir()
+    with pytest.raises(SolverError):
+        lfo.hydro_run(lfo.Scene.default(), failed / "fd.h5", duration=0.05, noise=True, noise_amplitude=1.0,
+                      heat_noise=True, progress=False)
+    assert list(failed.iterdir()) == []

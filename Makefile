@@ -35,6 +35,7 @@ run: $(STAMP)
 	$(BIN)/lfo run
 
 test: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 test-slow: $(STAMP)

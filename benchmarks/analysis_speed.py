@@ -1,4 +1,4 @@
-"""Time the LFO analysis (lfo.analysis.analyze) on a synthetic test signal.
+"""Time the LFO analysis (lfo.analysis.pipeline.analyze) on a synthetic test signal.
 
 5 acquisitions x 120 s at 500 Hz (the paper's acquisitions), exact Langevin LFO plus drive
 and noise. Prints the machine, the command and the median over repeated runs.
@@ -15,8 +15,9 @@ import time
 
 import numpy as np
 
-from lfo import provenance, synthetic
-from lfo.analysis import analyze
+from lfo.core import provenance
+from lfo.analysis import synthetic
+from lfo.analysis.pipeline import analyze
 
 
 def main() -> None:

@@ -34,7 +34,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from lfo.camera.profile import measure  # noqa: E402
 from lfo.camera.render import Camera, render_chunk  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 
 
 def acquisition_frames(n: int, rng) -> np.ndarray:

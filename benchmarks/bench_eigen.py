@@ -22,8 +22,8 @@ import numpy as np
 
 from hydro.model import ContinuumModel
 from hydro.steady import steady
-from lfo import provenance
-from lfo.scene import Scene
+from lfo.core import provenance
+from lfo.core.scene import Scene
 from linear_stability.eigen import lfo_mode, modes_near
 from linear_stability.fv_linearised import fv_linear_system
 from linear_stability.modes import GUESS_FREQUENCIES, MODES_PER_SHIFT

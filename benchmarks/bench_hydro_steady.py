@@ -4,7 +4,7 @@
         [--model default|main-job|both] [--layers 8 12 16] [--cells 800]
 
 For the default scene (paper Fig. 8) at each F = ``--layers`` and each model — the library
-default ``ContinuumModel()`` (constant e = 0.93, flux wall) and/or ``lfo.routes.ContinuumModel.main_job()``
+default ``ContinuumModel()`` (constant e = 0.93, flux wall) and/or ``lfo.app.routes.ContinuumModel.main_job()``
 (ε_eff(T), kinetic plate) — prints the median, min and max over ``--repeat`` runs of the wall
 time and of the process CPU time of ``steady(scene)`` from scratch, and the Newton iterations
 and continuation steps it took; then, for the first F, a warm start from a neighbouring scene's
@@ -26,9 +26,9 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import DEFAULT_CELLS, steady  # noqa: E402
-from lfo import provenance  # noqa: E402
-from lfo.errors import SolverError  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core import provenance  # noqa: E402
+from lfo.core.errors import SolverError  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 
 MODELS = {"default": ("ContinuumModel()", ContinuumModel),
           "main-job": ("ContinuumModel.main_job() = ContinuumModel(inelasticity='effective', bottom='kinetic')",

@@ -34,8 +34,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from lfo import provenance  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core import provenance  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 from particles import event_loop as el  # noqa: E402
 from particles.engine import Engine  # noqa: E402
 from particles.initial_state import initial_state  # noqa: E402

@@ -1,4 +1,4 @@
-"""Time of the scene's continuum (lfo.continuum.scene_continuum) on the default scene, median of several runs.
+"""Time of the scene's continuum (lfo.app.continuum.scene_continuum) on the default scene, median of several runs.
 
     OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/bench_scene_continuum.py [--repeats R] [--plate fixed]
 
@@ -16,8 +16,8 @@ import statistics
 import sys
 import time
 
-from lfo.continuum import scene_continuum
-from lfo.scene import Scene
+from lfo.app.continuum import scene_continuum
+from lfo.core.scene import Scene
 
 
 def main() -> int:

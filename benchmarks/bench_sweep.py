@@ -4,7 +4,7 @@
 
 The tasks: the default column (N = 300) with seeds 1..TASKS, DURATION simulated seconds each, the
 particle route of ``lfo sweep`` (simulation, then the LFO analysis and the profiles). Each sweep runs
-into a fresh store with ``lfo.sweep_run.run_sweep`` (cluster start-up included). Printed:
+into a fresh store with ``lfo.app.sweep.run.run_sweep`` (cluster start-up included). Printed:
 
 - wall time with 1 and 2 workers (median of the repeats) and the speed-up;
 - the tasks' own CPU seconds (the engine's, from the run files);
@@ -29,8 +29,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from lfo.sweep_file import sweep_from_dict
-from lfo.sweep_run import run_sweep
+from lfo.app.sweep.file import sweep_from_dict
+from lfo.app.sweep.run import run_sweep
 
 
 def _noop(i):

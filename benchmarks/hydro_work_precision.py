@@ -4,14 +4,14 @@ Two scenes, each started from its steady state with a 5 % density perturbation a
 500 Hz:
 
 - "default": the default scene under the main job's model (ε_eff(T), kinetic plate) on the
-  column of the main job's noise run (cut at 2.7 z_CM ≈ 30 mm, lfo.routes.noise_run_grid) with
+  column of the main job's noise run (cut at 2.7 z_CM ≈ 30 mm, lfo.app.routes.noise_run_grid) with
   ``--refine`` uniform grids (its 100 cells, then 2× and 4× finer), ``--duration`` s (default 1)
   of the LFO's ring-down. Errors: max |z_CM(t) − z_ref(t)| against BDF at rtol = 1e-10 on the same
   grid (the integrator's error) and on the finest grid (integrator + grid), and |f − f_ref| of
   the ring-down frequency fitted to z_CM(t) (c + B e^{−rt} + A e^{−σt} cos(ωt + ψ) on
   t ≥ 0.1 s), f_ref the same fit on the finest grid's reference. Integrators: solve_ivp BDF and
   Radau with the operator's Jacobian sparsity, the fixed-step linearly implicit θ-method of
-  hydro.dynamics (θ = 0.6 with the Jacobian reused over 8 steps is the main job's noise run),
+  hydro.numerics.theta_stepper (θ = 0.6 with the Jacobian reused over 8 steps is the main job's noise run),
   explicit RK45 on the coarsest grid (capped: the dense plug's sound speed makes it stiff).
 - "mild": what an explicit method can do — F = 2 layers (a dilute gas, no plug) in a 30 mm
   column, e = e_w = 0.98, a thermal wall, 30 equal cells, 0.5 s; here also py-pde's adaptive
@@ -41,12 +41,12 @@ from scipy.optimize import curve_fit  # noqa: E402
 
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
-from hydro.positive_steps import PositiveSteps  # noqa: E402
+from hydro.numerics.positive_steps import PositiveSteps  # noqa: E402
 from hydro.steady import steady  # noqa: E402
 from hydro.run_column import continuum_scene  # noqa: E402
-from lfo import provenance  # noqa: E402
-from lfo.routes import NOISE_RUN, noise_run_grid  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core import provenance  # noqa: E402
+from lfo.app.routes import NOISE_RUN, noise_run_grid  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 from linear_stability.modes import continuum_modes  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -93,7 +93,7 @@ def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP):
 
 def run_theta(op, y0, duration, dt, theta, refresh=1):
     """The θ-method as hydro.simulate runs it: steps that would leave n or E ≤ 0 (or the linear
-    solve singular) are redone in halves (hydro.positive_steps)."""
+    solve singular) are redone in halves (hydro.numerics.positive_steps)."""
     steps = PositiveSteps(op, op.theta_stepper(op.state_scale(y0), theta, refresh), vacuum_grains=NOISE_RUN["vacuum_grains"])
     per = int(round(1.0 / (FS * dt)))
     h, y, z = 1.0 / (FS * per), y0.copy(), []

@@ -12,7 +12,7 @@ Prints one line per case:
   continuum state under the main job's model and under the constant-e library model.
 
 Run it on two commits and compare the lines: equal hashes mean bitwise equal states.
-``--restitution NAME`` puts a named restitution law (lfo.contact_law.NAMED_RESTITUTION) on every
+``--restitution NAME`` puts a named restitution law (lfo.core.contact_law.NAMED_RESTITUTION) on every
 contact of the column and the steady scene, to compare with a commit whose default law was that one
 (``power-floor-0.5`` for commits before the cited law became the default).
 """
@@ -32,7 +32,7 @@ from benchmarks.bench_particles import box_scene, engine_for  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import steady  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 
 PARTICLE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")
 STEADY_FIELDS = ("z", "n", "T", "phi", "p", "state")

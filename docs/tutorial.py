@@ -27,7 +27,7 @@ out = Path(args.out)
 out.mkdir(parents=True, exist_ok=True)
 
 # %% 1. A scene: the paper's Fig. 8 column with F = 8 layers of grains instead of 12
-# Every key has a unit and an allowed range (lfo/scene.py); a bad value raises SceneError.
+# Every key has a unit and an allowed range (lfo/core/scene.py); a bad value raises SceneError.
 scene = lfo.Scene.default().with_values({"grains.layers": 8})
 groups = scene.derived()
 print(f"N = {groups['N']} grains, Gamma = {groups['Gamma']:.2f}, S_d = {groups['S_d']:.0f}, "

@@ -18,9 +18,9 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 from hydro.fv_operator import P_E, P_G, P_PHI_C, P_PHI_F, FVOperator
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 
 
 def isothermal_column(op: FVOperator, T: float) -> np.ndarray:
@@ -91,7 +91,7 @@ def fixed_wall_model(model):
     The time-resolved plate (``plate_motion``) with an ``"inelastic"`` bottom gets its energy only
     through the oscillating gravity; without the motion that wall feeds nothing and there is no
     steady state. Its fixed-wall counterpart is the cycle-averaged input of the same plate at
-    finite speed, ``bottom = "kinetic"`` (:mod:`hydro.plate_input`, the a0 -> 0 limit at fixed a0 f0).
+    finite speed, ``bottom = "kinetic"`` (:mod:`hydro.physics.plate_input`, the a0 -> 0 limit at fixed a0 f0).
     Any other bottom is kept.
     """
     if model.plate_motion and model.bottom == "inelastic":

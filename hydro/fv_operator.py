@@ -12,18 +12,18 @@ Equations (docs/physics.md §4.1), conservative form, z upward from the plate (p
 
 Restitution: constant e, e_w (``par[P_E]``, ``par[P_EW]``), or with ``inelasticity = "effective"``
 e = √(1 − s ε_eff(T)) and e_w = √(1 − s ε_eff,wall(T)) at each cell's T (the plate's T_w at the
-bottom wall), ε_eff from the per-scene table of :mod:`hydro.inelasticity_table` (kernel argument
+bottom wall), ε_eff from the per-scene table of :mod:`hydro.physics.inelasticity_table` (kernel argument
 ``table``), s = ``par[P_EPS_SCALE]``.
 
 Energy sinks. The energy lost per pair collision is ε T with ε = 1 − e² (normal law only, the
 default) or, with ``model.contact_friction``, ε = 1 − e² + s ε_f(T) (the frictional part of
-:mod:`hydro.frictional_inelasticity`, table rows ROW_*_FRICTION); likewise ε_w = 1 − e_w² (+ s ε_f,wall)
+:mod:`hydro.physics.frictional_inelasticity`, table rows ROW_*_FRICTION); likewise ε_w = 1 − e_w² (+ s ε_f,wall)
 per wall impact. With ``model.tc_model`` both are multiplied by the inelastic share of the TC model,
 f = exp(−2 ν t_c) (pairs) and f_w = exp(−ν t_c) (walls), ν the collision rate per grain
-(:mod:`hydro.tc_model`). Then (3/2) n ζ T uses ζ* = ``cooling_star(f ε, e, χ)`` and
+(:mod:`hydro.physics.tc_model`). Then (3/2) n ζ T uses ζ* = ``cooling_star(f ε, e, χ)`` and
 Q_side = ``wall_loss(p, T, m, f_w ε_w, P/A)``; the transport closures keep e.
 
-The closures are :mod:`hydro.closures`; the options :class:`hydro.model.ContinuumModel`.
+The closures are :mod:`hydro.physics.closures`; the options :class:`hydro.model.ContinuumModel`.
 
 Discretisation (staggered, second order on smooth grids, :class:`hydro.grid.Grid`):
 n, E in cells i = 0 … N−1; the momentum density G = m n u on the interior faces k = 1 … N−1
@@ -40,7 +40,7 @@ Bottom wall (face 0): wall values n_w, T_w are log-linear extrapolations from ce
 (second order, positive); the contact density is p_w/T_w = n_w p*(φ_w), times
 ``model.plate_contact_factor`` (1 by default).
   "flux":      q(0) = J(p_w/T_w, T_w) of docs/physics.md §4.10 with V = a0 ω0;
-  "kinetic":   q(0) = the phase-averaged flux of :mod:`hydro.plate_input` at (p_w/T_w, T_w), V = a0 ω0;
+  "kinetic":   q(0) = the phase-averaged flux of :mod:`hydro.physics.plate_input` at (p_w/T_w, T_w), V = a0 ω0;
   "thermal":   q(0) = −κ_0 (T_0 − T0)/z_c[0] − μ_0 (n_1 − n_0)/(z_c[1] − z_c[0]),  T0 = c m (a0ω0)²;
   "inelastic": q(0) = J with V = 0 (the loss at an inelastic wall at rest);
   "adiabatic": q(0) = 0.
@@ -84,16 +84,16 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from hydro import closures as cl
-from hydro.dynamics import LinearlyImplicitStepper
+from hydro.physics import closures as cl
+from hydro.numerics.theta_stepper import LinearlyImplicitStepper
 from hydro.grid import Grid
-from hydro import tc_model as tc
-from hydro.inelasticity_table import (ROW_PARTICLE, ROW_PARTICLE_FRICTION, ROW_WALL, ROW_WALL_FRICTION,
+from hydro.physics import tc_model as tc
+from hydro.physics.inelasticity_table import (ROW_PARTICLE, ROW_PARTICLE_FRICTION, ROW_WALL, ROW_WALL_FRICTION,
                                       inelasticity_at, inelasticity_table)
 from hydro.model import ContinuumModel
-from hydro.plate_input import kinetic_plate_flux_scalar, plate_impact_rate_scalar
-from hydro.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
-from lfo.errors import SceneError
+from hydro.physics.plate_input import kinetic_plate_flux_scalar, plate_impact_rate_scalar
+from hydro.numerics.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
+from lfo.core.errors import SceneError
 
 # ------------------------------------------------------------------ parameter vector layout
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
@@ -259,7 +259,7 @@ def _losses_per_collision(n, T, p, chi_, e, e_w, par, table):
     """(f ε, f_w ε_w, f): energy lost per pair collision and per wall impact in units of T, TC share f.
 
     ε = 1 − e² (+ s ε_f(T) with contact friction), ε_w likewise; f = exp(−2 ν t_c), f_w = exp(−ν t_c)
-    with the TC model (both 1 without it), ν = :func:`hydro.tc_model.collision_rate_scalar`.
+    with the TC model (both 1 without it), ν = :func:`hydro.physics.tc_model.collision_rate_scalar`.
     """
     m = par[P_MASS]
     eps = 1.0 - e * e
@@ -527,7 +527,7 @@ class FVOperator:
         return self._pattern.copy()
 
     def theta_stepper(self, scale: np.ndarray, theta: float, refresh: int = 1):
-        """The linearly implicit θ-method of :mod:`hydro.dynamics` on this operator (its sparsity,
+        """The linearly implicit θ-method of :mod:`hydro.numerics.theta_stepper` on this operator (its sparsity,
         colouring, and the mass rows, which are linear in the state)."""
         return LinearlyImplicitStepper(self.rhs, self.jac_sparsity(), scale, theta=theta, colours=self._fd.colours,
                                        linear_rows=np.arange(self.n_cells), refresh=refresh)

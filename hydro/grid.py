@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 
 MIN_CELLS = 8
 PLUG_TOP_CELLS = 200

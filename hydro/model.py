@@ -1,14 +1,14 @@
 """The options of the 1-D continuum model, in one frozen dataclass.
 
 :class:`ContinuumModel` holds every modelling choice of docs/physics.md §4 that is not a scene
-value; the scene (:class:`lfo.scene.Scene`) gives the grains, the container and the drive.
+value; the scene (:class:`lfo.core.scene.Scene`) gives the grains, the container and the drive.
 ``ContinuumModel()`` is the library's reference point (constant e, small-amplitude plate flux); the
 named constructors give the validated models: :meth:`ContinuumModel.main_job` (the scene's contact
 laws as ε_eff(T), the finite-speed plate input), :meth:`ContinuumModel.full` (plus contact friction
 and the TC model) and :meth:`ContinuumModel.from_scene`, the model a scene's ``[continuum]`` table
 describes — the one every command uses. Change one option with
 ``dataclasses.replace(model, bottom="thermal")`` or ``ContinuumModel(bottom="thermal")``.
-A value that is not allowed raises :class:`lfo.errors.SceneError` naming the option.
+A value that is not allowed raises :class:`lfo.core.errors.SceneError` naming the option.
 
 Options and defaults
 --------------------
@@ -22,17 +22,17 @@ inelasticity : "constant" (default) | "effective"
     - "constant": e = ``restitution`` (or the scene law's nominal value) in every closure, e_w
       likewise at the plate and the side walls;
     - "effective": the scene's own restitution laws, averaged over the impact speeds of a
-      Maxwellian gas at the local temperature (docs/physics.md §4.6, :mod:`hydro.effective_inelasticity`):
+      Maxwellian gas at the local temperature (docs/physics.md §4.6, :mod:`hydro.physics.effective_inelasticity`):
       e(T) = √(1 − ε_eff(T)) of ``contacts.particle`` (pairs) in every closure (p*, η*, γ*,
       κ*, μ*, ζ*), e_w(T) = √(1 − ε_eff,wall(T)) of ``contacts.wall`` at the plate and the side
-      walls, each at its own cell's (or the plate's) T; tabulated by :mod:`hydro.inelasticity_table`.
+      walls, each at its own cell's (or the plate's) T; tabulated by :mod:`hydro.physics.inelasticity_table`.
       ``restitution`` and ``wall_restitution`` must then be None.
 contact_friction : bool (default False)
     Add the frictional (tangential) dissipation of the scene's Walton rule (Coulomb ``friction``
     μ, ``tangential_restitution`` β₀ of ``contacts.particle`` and ``contacts.wall``) to the energy
     sinks: ε = ε_eff + ε_f(T) per collision, ε_f the translational energy lost through the
     tangential impulse in a Maxwellian gas whose rotational temperature is set by its own
-    steady balance (:mod:`hydro.frictional_inelasticity`, tabulated per scene). It enters the
+    steady balance (:mod:`hydro.physics.frictional_inelasticity`, tabulated per scene). It enters the
     cooling rate ζ, the side-wall loss and the plate's loss term; the transport closures (p*, η*,
     γ*, κ*, μ*) keep the normal e (friction changes the normal impulse not at all, and the
     tangential momentum transfer is not modelled). Needs ``inelasticity = "effective"``.
@@ -40,7 +40,7 @@ contact_friction : bool (default False)
 tc_model : bool (default False)
     The scene's TC model (``contacts.particle.tc``, ``contacts.wall.tc``): the energy sinks of
     pair collisions scale with exp(−2 ν t_c), those of wall and plate impacts with exp(−ν t_c), ν
-    the collision rate per grain (:mod:`hydro.tc_model`, with the derivation); at the plate the
+    the collision rate per grain (:mod:`hydro.physics.tc_model`, with the derivation); at the plate the
     elastic impacts act as a wall with e_w = 1. t_c = 0 leaves the model unchanged, exactly.
 plate_contact_factor : float (default 1.0)
     Multiplies the contact density p_w/T_w that the "flux", "kinetic" and "inelastic" plates meet
@@ -53,7 +53,7 @@ chi_form : "torquato" (default) | "carnahan-starling"
 phi_freeze, phi_close : 0.49, 0.64
 mu_term : bool (default True)
     Keep the density-gradient heat flux −μ ∂_z n (GD99). ``mu_form`` "gd99" (default, with
-    ∂_φ ln χ) or "mfix" (with dχ/dφ); see :mod:`hydro.closures`.
+    ∂_φ ln χ) or "mfix" (with dχ/dφ); see :mod:`hydro.physics.closures`.
 side_walls : bool (default True)
     Energy loss at the side walls, Q_side = (P/A)(1 − e_w²) (p/T) T √(T/(2π m)), for a scene
     with lateral walls (a laterally periodic scene never has it).
@@ -76,7 +76,7 @@ bottom : "flux" (default) | "kinetic" | "thermal" | "inelastic" | "adiabatic"
     The plate (z = 0, u = 0):
     - "flux": the small-amplitude vibrating-wall energy flux J(n_w, T_w) of docs/physics.md §4.10;
     - "kinetic": the phase-averaged first-impact flux of a plate moving at U = a0 ω0 cos θ into
-      the Maxwellian gas at the plate, to all orders in a0 ω0 / √(T_w/m) (:mod:`hydro.plate_input`;
+      the Maxwellian gas at the plate, to all orders in a0 ω0 / √(T_w/m) (:mod:`hydro.physics.plate_input`;
       J is its small-speed limit);
     - "thermal": T(0) = T0 = ``thermal_prefactor`` · m (a0 ω0)²  (prefactor default 1.0, the
       naive estimate of docs/physics.md §2.6);
@@ -99,7 +99,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 
 BOTTOM_KINDS = ("flux", "kinetic", "thermal", "inelastic", "adiabatic")
 CHI_FORMS = ("torquato", "carnahan-starling")
@@ -184,7 +184,7 @@ class ContinuumModel:
 
     @classmethod
     def from_scene(cls, scene, wall_friction: float | None = None) -> ContinuumModel:
-        """The model of ``scene.continuum`` (:class:`lfo.scene.Continuum`), the one function that reads it.
+        """The model of ``scene.continuum`` (:class:`lfo.core.scene.Continuum`), the one function that reads it.
 
         closures "effective": :meth:`main_job`'s ε_eff(T); "constant": the scene laws' nominal e.
         ``contact_friction``, ``tc_model`` as the table says; a numeric ``wall_friction`` is the
@@ -192,13 +192,13 @@ class ContinuumModel:
         (:func:`hydro.plate_frame.plate_frame_model`: plate frame, inelastic plate, upwind advection);
         "fixed": the finite-speed plate input at rest, with the table's ``advection``.
         ``wall_friction`` (μ_w) replaces the table's value; it is required when the table says
-        "measured" (the caller calibrates it on the named particle run, :mod:`lfo.continuum`).
+        "measured" (the caller calibrates it on the named particle run, :mod:`lfo.app.continuum`).
         """
         c = scene.continuum
         mu = c.wall_friction if wall_friction is None else wall_friction
         if mu == "measured":
             raise SceneError("continuum.wall_friction = 'measured' needs its calibration on a particle run "
-                             "(continuum.calibration_run, lfo.continuum.scene_continuum); or give a number mu_w >= 0")
+                             "(continuum.calibration_run, lfo.app.continuum.scene_continuum); or give a number mu_w >= 0")
         model = cls(inelasticity=c.closures, contact_friction=c.contact_friction, tc_model=c.tc_model,
                     bottom="kinetic", advection=c.advection)
         if mu > 0.0:

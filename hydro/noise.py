@@ -50,7 +50,7 @@ independent of the grid. That is the model used here:
 - (F̃, q̃_w) is Gaussian, white, with the covariance of the sums of the impulses Δp and
   energies ΔE of the collisions per area and time (:func:`plate_collision_moments`),
   divided by A Δt. The collisions are those of the kinetic plate model of
-  :mod:`hydro.plate_input`: a Maxwellian gas of contact density n_w p*(φ_w) and
+  :mod:`hydro.physics.plate_input`: a Maxwellian gas of contact density n_w p*(φ_w) and
   temperature T_w meets a plate moving at U = V cos θ (V = a0 ω0 for the "kinetic" and
   "flux" plates, 0 for the "inelastic" wall at rest), a grain of approach speed w = U − v
   gets Δp = m(1 + e_w) w and ΔE = m(1 + e_w) U w − (m/2)(1 − e_w²) w², at the rate density
@@ -101,8 +101,8 @@ import numpy as np
 from scipy.special import ndtr
 
 from hydro.fv_operator import P_VPLATE
-from hydro.plate_input import PHASES
-from lfo.errors import SceneError
+from hydro.physics.plate_input import PHASES
+from lfo.core.errors import SceneError
 
 WALL_CELLS = 2
 """Cells read by the plate law of :mod:`hydro.fv_operator` (its wall values extrapolate cells 0 and 1)."""
@@ -148,7 +148,7 @@ def plate_collision_moments(n_w, T_w, m, e_w, v_plate, phases: int = PHASES):
     intensities ⟨Σ Δp²⟩, ⟨Σ Δp ΔE⟩, ⟨Σ ΔE²⟩ (kg² m⁻² s⁻³ etc.: the variance of the sums over a
     plate area a and a time t is cov·a·t). n_w contact density (m⁻³), T_w (J), m (kg), e_w the
     grain–plate restitution, v_plate the plate speed amplitude V (m/s); averaged over the plate
-    phase (trapezoidal rule, ``phases`` nodes, as :func:`hydro.plate_input.kinetic_plate_flux`).
+    phase (trapezoidal rule, ``phases`` nodes, as :func:`hydro.physics.plate_input.kinetic_plate_flux`).
     With c = √(T_w/m), a = U/c (module docstring for Δp, ΔE):
 
         Σ Δp      = m (1 + e_w) n c² M_2,

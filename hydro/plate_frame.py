@@ -10,9 +10,9 @@ column is a fixed point of Φ, y* = Φ(y*) (periodic in time, not steady), and i
 are the eigenvalues of DΦ(y*), the Floquet multipliers (docs/physics.md §5.2,
 :mod:`linear_stability.floquet`).
 
-Method. Φ is integrated with the linearly implicit θ-method of :mod:`hydro.dynamics` at
+Method. Φ is integrated with the linearly implicit θ-method of :mod:`hydro.numerics.theta_stepper` at
 ``steps_per_period`` fixed steps phase-locked to the drive (step j of every period at
-t = j P / steps), every step under the positivity control of :mod:`hydro.positive_steps`
+t = j P / steps), every step under the positivity control of :mod:`hydro.numerics.positive_steps`
 (bisection, and the mass-conserving repair of cells holding < ``vacuum_grains`` grains). The
 operator is the shared :class:`hydro.fv_operator.FVOperator`; ``advection = "upwind"``
 (:func:`plate_frame_model`) keeps the gas slamming back into the plate, a shock once per cycle,
@@ -58,10 +58,10 @@ import numpy as np
 
 from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import P_PLATE_ACC, P_VPLATE, FVOperator
-from hydro.positive_steps import PositiveSteps
+from hydro.numerics.positive_steps import PositiveSteps
 from hydro.run_column import continuum_scene, run_grid
-from lfo.errors import SceneError, SolverError
-from lfo.progress import progress_bar
+from lfo.core.errors import SceneError, SolverError
+from lfo.core.progress import progress_bar
 
 DEFAULT_STEPS_PER_PERIOD = 64
 """Fixed steps per drive period (0.28 ms on the default scene)."""
@@ -84,11 +84,11 @@ class PeriodMap:
     ----------
     op : :class:`hydro.fv_operator.FVOperator` with ``model.plate_motion`` and a driving frequency > 0.
     steps_per_period : fixed θ-steps per period P = 1/f0 (step h = P / steps_per_period, s).
-    theta : of :class:`hydro.dynamics.LinearlyImplicitStepper`, with a fresh Jacobian every step, so
+    theta : of :class:`hydro.numerics.theta_stepper.LinearlyImplicitStepper`, with a fresh Jacobian every step, so
         that every call is a function of y alone (what the Floquet modes need).
     The finite-difference scale of the Jacobians is ``op.state_scale`` of the first state mapped (or
     of the state given to :meth:`fix_scale`); the steps are those of
-    :class:`hydro.positive_steps.PositiveSteps` with its defaults.
+    :class:`hydro.numerics.positive_steps.PositiveSteps` with its defaults.
     """
 
     def __init__(self, op: FVOperator, steps_per_period: int = DEFAULT_STEPS_PER_PERIOD, theta: float = 1.0):
@@ -224,7 +224,7 @@ def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, toleranc
     the fixed-wall start against the top wall in one shock; convergence is only tested after the
     ramp. Stops unconverged after ``max_periods`` (``converged`` False, the last state kept: pass
     it as ``y0`` with ``ramp_periods=0`` to continue). A state that loses positivity raises
-    :class:`lfo.errors.SolverError`.
+    :class:`lfo.core.errors.SolverError`.
     """
     if not tolerance > 0.0:
         raise SceneError(f"tolerance = {tolerance!r} is not allowed; use > 0")

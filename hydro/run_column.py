@@ -6,7 +6,7 @@ Shared by :mod:`hydro.simulate` and :mod:`hydro.plate_frame`.
 from __future__ import annotations
 
 from hydro.grid import Grid
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 
 DEFAULT_CELLS = 100
 GRID_STRETCH = 20.0

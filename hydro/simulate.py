@@ -3,7 +3,7 @@
 ``simulate(scene, out=RUN.h5, duration=..., noise=False, model=None, cells=100, method="BDF")``
 integrates :class:`hydro.fv_operator.FVOperator` (docs/physics.md §4.1) from
 :func:`hydro.dynamics_initial.initial_state` and writes, through
-:class:`lfo.runfile.RunFileWriter` (route ``"hydro"``), in the particles' layout:
+:class:`lfo.core.runfile.RunFileWriter` (route ``"hydro"``), in the particles' layout:
 
 - ``timeseries/z_cm`` (m) at the scene's sample rate: the centre of mass in the lab frame,
   i.e. ∫ z n dz/∫ n dz of the plate-frame profile plus the plate position when the model
@@ -24,15 +24,15 @@ Integrators
   ``atol = atol_scale × op.state_scale(y0)`` (per component: the near-vacuum under the lid
   needs relative accuracy, or T there turns negative).
 - ``method="theta"`` or ``noise=True``: the fixed-step linearly implicit θ-method of
-  :mod:`hydro.dynamics` with step ``dt`` (an integer fraction of the sample interval), with
+  :mod:`hydro.numerics.theta_stepper` with step ``dt`` (an integer fraction of the sample interval), with
   the Landau–Lifshitz increments of :mod:`hydro.noise` when ``noise``. Default θ = 1
   (L-stable, weak order 1): with θ = 1/2 (weak order 2, equilibrium fluctuations exact for
   any dt in the linear limit) the undamped stiff modes of the near-vacuum cells — very
   large conductivity and viscosity per grain — blow up once the heat noise is on
   (docs/measurements.md §2.4). θ = 1 damps the variance of a mode with rate |λ| by
   ≈ 1/(1 + |λ| dt/2): choose dt ≪ 1/(2π f_LFO); a linear mode λ is propagated as
-  exp(λ_eff t), λ_eff = :func:`hydro.dynamics.effective_eigenvalue`. Positivity
-  (:mod:`hydro.positive_steps`): a failure confined to cells holding < ``vacuum_grains``
+  exp(λ_eff t), λ_eff = :func:`hydro.numerics.theta_stepper.effective_eigenvalue`. Positivity
+  (:mod:`hydro.numerics.positive_steps`): a failure confined to cells holding < ``vacuum_grains``
   grains is repaired (old n, T back, the column's mass restored exactly); any other step
   leaving n ≤ 0 or E ≤ 0 is bisected up to ``max_halvings`` times (the noise split by a
   Brownian bridge), then SolverError. ``refresh`` reuses the Jacobian (and its band LU) over
@@ -52,13 +52,13 @@ smallest step, Jacobians, vacuum repairs and the grains they restored (θ route)
 time — all counted from the run's start: every checkpoint stores them (attribute ``cost``) and a
 resumed run adds to them (:func:`_total_cost`).
 
-Before anything is integrated the output path is checked (:mod:`lfo.output_files`) and the
-run's disk, memory and (θ route) CPU time are estimated (:func:`lfo.resources.continuum_estimate`):
+Before anything is integrated the output path is checked (:mod:`lfo.core.output_files`) and the
+run's disk, memory and (θ route) CPU time are estimated (:func:`lfo.core.resources.continuum_estimate`):
 a run that does not fit is refused, a long one prints its estimate. A resumed run's
 ``duration`` may not be shorter than what the file holds.
 
 Failures (a state that loses positivity, a step-size collapse, a wall-time budget exceeded)
-raise :class:`lfo.errors.SolverError` naming the time, the cell and the field; the run file
+raise :class:`lfo.core.errors.SolverError` naming the time, the cell and the field; the run file
 then stays ``RUN.h5.part`` holding every block up to the last checkpoint.
 """
 
@@ -79,13 +79,13 @@ from hydro.model import ContinuumModel
 from hydro.noise import LandauLifshitzNoise
 from hydro.plate_frame import PlateRamp
 from hydro.run_column import DEFAULT_CELLS, GRID_STRETCH, continuum_scene, run_grid
-from hydro.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
-from lfo.errors import RunFileError, SceneError, SolverError
-from lfo.output_files import check_output_path
-from lfo.progress import progress_bar
-from lfo.resources import check_estimate, continuum_estimate
-from lfo.runfile import RunFile, RunFileWriter, final_path, part_path
-from lfo.scene import Scene
+from hydro.numerics.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
+from lfo.core.errors import RunFileError, SceneError, SolverError
+from lfo.core.output_files import check_output_path
+from lfo.core.progress import progress_bar
+from lfo.core.resources import check_estimate, continuum_estimate
+from lfo.core.runfile import RunFile, RunFileWriter, final_path, part_path
+from lfo.core.scene import Scene
 
 METHODS = ("BDF", "Radau", "theta")
 
@@ -109,9 +109,9 @@ class Settings:
     checkpoint_interval: float = 1.0   # s of simulated time
     snapshot_interval: float = 0.02    # s
     seed: int = 1
-    refresh: int = 1              # theta route: Jacobian every `refresh` steps (hydro.dynamics)
+    refresh: int = 1              # theta route: Jacobian every `refresh` steps (hydro.numerics.theta_stepper)
     max_halvings: int = DEFAULT_MAX_HALVINGS   # theta route: bisection of rejected steps
-    vacuum_grains: float = DEFAULT_VACUUM_GRAINS   # theta route: near-vacuum repair (hydro.positive_steps)
+    vacuum_grains: float = DEFAULT_VACUUM_GRAINS   # theta route: near-vacuum repair (hydro.numerics.positive_steps)
     ramp_periods: float = 0.0     # plate_motion: the plate's acceleration ramped up over this many drive periods
 
     def check(self) -> None:
@@ -154,7 +154,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
     file; ``duration`` may extend it). ``initial``: a state vector to start from instead of
     :func:`~hydro.dynamics_initial.initial_state`. ``transient`` (s): the run's start-up transient, stored
     as the provenance attribute ``transient_s`` that the analysis cuts instead of the scene's
-    run.transient (lfo.signal_io). Returns the finished run file's path.
+    run.transient (lfo.analysis.signal_io). Returns the finished run file's path.
     """
     started = time.perf_counter()
     if resume:
@@ -222,7 +222,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
 
 
 def _estimate(scene, settings: Settings, duration: float):
-    """The run's cost (lfo.resources.continuum_estimate) on its grid with its step."""
+    """The run's cost (lfo.core.resources.continuum_estimate) on its grid with its step."""
     step = None
     if settings.method == "theta":
         fs = scene.run.sample_rate
@@ -396,7 +396,7 @@ class _SolveIvp:
 class _FixedStep:
     """The θ-method with an integer number of steps per sample, with or without noise.
 
-    Every step goes through :class:`hydro.positive_steps.PositiveSteps`: a step that leaves
+    Every step goes through :class:`hydro.numerics.positive_steps.PositiveSteps`: a step that leaves
     n ≤ 0 or E ≤ 0 is redone in halves (the noise split by a Brownian bridge), and a step
     that still fails at h/2^max_halvings raises SolverError naming field, cell, height, time.
     """

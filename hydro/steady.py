@@ -44,7 +44,7 @@ e = 0.93 on 600 and 800 (the default) cells and e = 0.91 on 1600. 200 cells adap
 do reach s = 1 for the default scene (F = 8, 12; and F = 8, 12, 16 with the main job's model),
 100 do not. A SolverError at a continuation step therefore usually means: more cells.
 
-Failures raise :class:`lfo.errors.SolverError` saying what happened and where: the
+Failures raise :class:`lfo.core.errors.SolverError` saying what happened and where: the
 packing fraction reaching φ_c at a height z, or Newton failing at a continuation step e.
 """
 
@@ -58,7 +58,7 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import expit
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 from hydro.fv_operator import (BOTTOM_FLUX, BOTTOM_KINETIC, BOTTOM_THERMAL, D_DISS, D_KAPPA, D_Q, D_SIDE, D_T,
                                 N_DIAG, P_E, P_EPS_SCALE, P_EW, FVOperator, evaluate)
 from hydro.grid import Grid
@@ -66,9 +66,9 @@ from hydro.model import ContinuumModel
 from hydro.numerics.banded_lu import BandedLU, factor_storage
 from hydro.numerics.newton import NewtonFailure
 from hydro.numerics.newton import newton as damped_newton
-from hydro.plate_input import kinetic_plate_flux
-from hydro.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
-from lfo.errors import SolverError
+from hydro.physics.plate_input import kinetic_plate_flux
+from hydro.numerics.sparse_jacobian import ColouredDifferences, band_colours, band_pattern
+from lfo.core.errors import SolverError
 
 DEFAULT_CELLS = 800
 """Enough for the default scene at e = 0.93 (400 stretched cells are not, 600 are)."""
@@ -299,7 +299,7 @@ def isothermal_guess(op: FVOperator) -> np.ndarray:
     """x = (u, ln T) of the isothermal barometric column whose global energy balance holds.
 
     For the flux wall (and the kinetic plate, with its flux in place of J): T solves J(n_w(T), T) = ∫ [(3/2) n ζ T + Q_side] dz over the barometric
-    profile n ∝ exp(−m g z/T) with ∫ n dz = N/A (closures of :mod:`hydro.closures`). For the
+    profile n ∝ exp(−m g z/T) with ∫ n dz = N/A (closures of :mod:`hydro.physics.closures`). For the
     thermal wall T = T0; for walls that only remove energy the hottest bracket end is used.
     """
     from hydro.fv_operator import P_BOTTOM, P_DIAMETER, P_MASS, P_PHI_C, P_PHI_F, P_SIDE_PA, P_TWALL, P_VPLATE

@@ -8,7 +8,7 @@ Parameter: λ = ln s, s the factor multiplying every inelasticity of the model �
 Unknowns and residual: those of :class:`hydro.steady.SteadyResidual` (u = ln(n/(n_c − n)),
 ln T in each cell; momentum and energy rows, the mass row), with the row weights refreshed at
 each accepted point; a point is accepted at the steady solver's noise floor (weighted
-max-norm ``STALL_TOLERANCE``, 1e-8). Continuation: :func:`hydro.continuation.arclength` (J⁻¹ by the steady
+max-norm ``STALL_TOLERANCE``, 1e-8). Continuation: :func:`hydro.numerics.continuation.arclength` (J⁻¹ by the steady
 solver's banded LU; ∂F/∂λ by a forward difference in λ of step ``DLAMBDA``).
 
 A fold of this branch in s is a physical statement — no steady state of this model exists for
@@ -23,13 +23,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydro.continuation import Branch, arclength
+from hydro.numerics.continuation import Branch, arclength
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.numerics.newton import NewtonFailure
 from hydro.steady import DEFAULT_STRETCH, STALL_TOLERANCE, _Continuation, density, isothermal_guess, newton
-from lfo.errors import SolverError
-from lfo.progress import progress_bar
+from lfo.core.errors import SolverError
+from lfo.core.progress import progress_bar
 
 S_END = 0.999
 """The path ends where s × (largest inelasticity) reaches this (e → 0 would follow)."""
@@ -76,7 +76,7 @@ class SteadyBranch:
 
 class ArclengthPath:
     """The steady problem F(x, λ) = 0 on ``grid`` as a function of λ = ln s, ready for
-    :func:`hydro.continuation.arclength`: its start x0 at λ0 = ln s₀ (Newton from the
+    :func:`hydro.numerics.continuation.arclength`: its start x0 at λ0 = ln s₀ (Newton from the
     isothermal guess at the nearly elastic start), ``residual``, ``jacobian`` (the banded LU of
     ∂F/∂x and the forward difference ∂F/∂λ) and ``accept`` (refreshes the row weights at an
     accepted point). Used by :func:`steady_branch` and by linear_stability.sweep.
@@ -116,7 +116,7 @@ class ArclengthPath:
 
     def follow(self, lam_max: float, step: float, max_points: int, progress=None) -> Branch:
         """The branch from (x0, λ0) towards larger λ until λ >= ``lam_max`` or back below λ0, by
-        :func:`hydro.continuation.arclength` (first step ``step``, at most 10× that; a stalled corrector
+        :func:`hydro.numerics.continuation.arclength` (first step ``step``, at most 10× that; a stalled corrector
         ends it with the reason in ``Branch.stalled``); ``progress(x, λ)`` at each accepted point,
         default :meth:`accept`."""
         lam0 = self.lam0

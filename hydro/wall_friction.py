@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from hydro.fv_operator import P_OMEGA, P_USLIP, P_VPLATE, P_WALLS_PA
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 
 
 def friction_rate_per_mu(op, y: np.ndarray, t: float = 0.0) -> float:

@@ -10,7 +10,7 @@ shared FV operator's Jacobian, with the near vacuum eliminated quasi-statically)
 ``noise_covariance`` (predicted S(ω), I_LFO, V_T²), ``timescales``, ``sweep``.
 """
 
-import lfo.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)
+import lfo.core.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)
 from linear_stability.modes import continuum_modes, predict_lfo
 
 __all__ = ["continuum_modes", "predict_lfo"]

@@ -2,7 +2,7 @@
 
 The P2 cross-check must linearise the same physics as the finite-volume operator but
 share none of its discretisation, so this module composes only the pointwise closures of
-:mod:`hydro.closures` with the options of :class:`hydro.model.ContinuumModel`
+:mod:`hydro.physics.closures` with the options of :class:`hydro.model.ContinuumModel`
 (docs/physics.md §4):
 
     p    = n T p*(φ, e, χ)                               (Pa)
@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydro import closures as C
+from hydro.physics import closures as C
 from hydro.model import ContinuumModel
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from linear_stability.p2_linearised import Medium
 
 

@@ -31,7 +31,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 from hydro.numerics.banded_lu import BandedPencil, ReorderedBandedLU
 
 #: |λ| below this fraction of the largest |λ| found marks a neutral (conservation) mode.

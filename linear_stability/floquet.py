@@ -45,8 +45,8 @@ import dataclasses
 import numpy as np
 import scipy.linalg
 
-from lfo.errors import SceneError, SolverError
-from lfo.progress import progress_bar
+from lfo.core.errors import SceneError, SolverError
+from lfo.core.progress import progress_bar
 from linear_stability.eigen import Mode, lfo_mode
 from linear_stability.fv_linearised import velocity_kick, zcm_functional
 

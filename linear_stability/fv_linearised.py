@@ -34,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 from linear_stability.eigen import LinearSystem
 
 DEFAULT_VACUUM_CUTOFF = 1e-6

@@ -5,7 +5,7 @@ operator there (:mod:`linear_stability.fv_linearised`), finds the modes near a f
 frequencies by shift-invert (:mod:`linear_stability.eigen`) and picks the LFO by its z_CM
 weight. ``predicted_result`` adds the z_CM spectrum driven by the fluctuating-hydrodynamics
 noise (:mod:`linear_stability.spectrum`, :mod:`linear_stability.noise_covariance`) and
-returns the route's :class:`lfo.result.LFOResult` (route "linear").
+returns the route's :class:`lfo.core.result.LFOResult` (route "linear").
 
 Stability: the steady state is linearly stable when every computed mode decays
 (:attr:`ContinuumModes.stable`). A growing mode is never the LFO: the summary of an unstable
@@ -25,8 +25,8 @@ import numpy as np
 
 from hydro.model import ContinuumModel
 from hydro.steady import DEFAULT_CELLS, steady as steady_state
-from lfo.errors import SolverError
-from lfo.result import LFOResult
+from lfo.core.errors import SolverError
+from lfo.core.result import LFOResult
 from linear_stability.eigen import Mode, lfo_mode, modes_near, slow_modes
 from linear_stability.fv_linearised import DEFAULT_VACUUM_CUTOFF, FVLinearisation, fv_linear_system
 from linear_stability.noise_covariance import fv_noise_covariance

@@ -39,7 +39,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementLineP2, LinearForm, MeshLine, asm
 
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 from linear_stability.eigen import LinearSystem
 
 Law = Callable[[np.ndarray, np.ndarray], np.ndarray]

@@ -23,7 +23,7 @@ from hydro.plate_frame import (DEFAULT_RAMP_PERIODS, DEFAULT_STEPS_PER_PERIOD, P
                                plate_frame_operator)
 from hydro.run_column import DEFAULT_CELLS
 from hydro.wall_friction import calibrated_wall_friction
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from linear_stability.floquet import floquet_modes
 from linear_stability.mode_forces import floquet_response
 

@@ -28,8 +28,8 @@ import scipy.linalg
 import scipy.sparse as sp
 from scipy.optimize import minimize_scalar
 
-from lfo.errors import SolverError
-from lfo.langevin import v_t2_from_intensity
+from lfo.core.errors import SolverError
+from lfo.core.langevin import v_t2_from_intensity
 from linear_stability.eigen import LinearSystem, Mode
 
 NEUTRAL_GAP = 1e-2

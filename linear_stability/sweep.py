@@ -1,10 +1,10 @@
 """Steady states for the points of a sweep: the plain continuation, then pseudo-arclength, on more cells.
 
-The eigen route of ``lfo sweep`` (:mod:`lfo.sweep_tasks`; the paper-range sweep is
+The eigen route of ``lfo sweep`` (:mod:`lfo.app.sweep.tasks`; the paper-range sweep is
 ``sweeps/eigen_paper.toml``) solves each point's steady state with :func:`point_steady`:
 :func:`hydro.steady.steady` (its continuation in the inelasticity) on ``cells`` stretched cells;
 where that fails, the pseudo-arclength continuation of the same path (:func:`steady_by_arclength`,
-:mod:`hydro.continuation`), which passes folds of the path in s that the plain continuation cannot;
+:mod:`hydro.numerics.continuation`), which passes folds of the path in s that the plain continuation cannot;
 then both again on twice the cells. A point whose branch turns back before s = 1 (a fold: no
 Leidenfrost state of the model there) raises SolverError with that message.
 """
@@ -18,7 +18,7 @@ from hydro.model import ContinuumModel
 from hydro.numerics.newton import NewtonFailure
 from hydro.steady import DEFAULT_STRETCH, _build, newton, steady
 from hydro.steady_branch import ArclengthPath
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 
 ARCLENGTH_STEP = 5.0
 """First arclength step of :func:`steady_by_arclength` (the units of hydro.steady_branch)."""

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 
 
 def continuum_timescales(steady, model, scene) -> dict[str, float]:

@@ -3,7 +3,7 @@
 Every decision compares a measured difference with its own propagated standard error: a claim
 holds when the effect is at least ``Z`` standard errors in the claimed direction (or, for "no
 trend" and "agrees", within ``Z`` of zero). The errors are the rows' jackknife errors
-(lfo.analysis), carried through the weighted fits of :mod:`lfo.sweep_report` (scaled by the
+(lfo.analysis.pipeline), carried through the weighted fits of :mod:`lfo.app.sweep.report` (scaled by the
 Birge ratio where the points scatter beyond them). Nothing here is tuned to an outcome.
 
 - :func:`alpha_claims`: f_LFO ∝ S_d^(−α) per series; falls (α > Z σ_α) and α compatible with the
@@ -22,7 +22,7 @@ from __future__ import annotations
 import itertools
 import math
 
-from lfo.sweep_report import log_fit, weighted_line
+from lfo.app.sweep.report import log_fit, weighted_line
 from paper_figures.common import by_series, has, series_key, series_label
 
 Z = 2.0                 # standard errors: the band of every decision
@@ -141,7 +141,7 @@ def caption_intensity(rows) -> list[dict]:
 
 
 def decay_in_B(rows, key: str) -> dict:
-    """The exponential decay rate k of ``key`` ∝ exp(−k B) (lfo.sweep_report.log_fit)."""
+    """The exponential decay rate k of ``key`` ∝ exp(−k B) (lfo.app.sweep.report.log_fit)."""
     fit = log_fit(has(rows, key), key, "B", log_x=False)
     if "slope" not in fit:
         return {"points": fit["points"]}

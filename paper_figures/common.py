@@ -1,7 +1,7 @@
 """What every figure module shares: the store's rows by route and series, the paper's symbols,
 one run's spectrum and ξ(t0) curves, and writing a figure as PNG + PDF with its CSV.
 
-A *series* is a fixed (F, d, L), as in :func:`lfo.sweep_report.route_fits` (its points may differ
+A *series* is a fixed (F, d, L), as in :func:`lfo.app.sweep.report.route_fits` (its points may differ
 in a0 and S_d); symbols follow the paper's Fig. 6 caption: ○ a0 = 1 mm, □ 2 mm, ◇ 3 mm, ▽ 4 mm.
 Particle rows are the symbols, the continuum's Floquet rows (route ``floquet``) the lines (style by a0).
 """
@@ -13,8 +13,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from lfo.figures import pyplot, save_figure
-from lfo.sweep_report import SERIES_DIGITS
+from lfo.analysis.plotting import pyplot, save_figure
+from lfo.app.sweep.report import SERIES_DIGITS
 
 PARTICLES = "particles"
 CONTINUUM = "floquet"
@@ -31,7 +31,7 @@ EXAMPLE = {"d": 1e-3, "F": 12.0, "a0": 4e-3, "S_d": 200.0}
 class FigureInput:
     """What a figure module draws from: the store's rows with status "ok" and where things are."""
 
-    rows: list          # the summary rows (lfo.sweep_store) with status "ok"
+    rows: list          # the summary rows (lfo.app.sweep.store) with status "ok"
     store: Path         # the sweep's folder (run files are named relative to it)
     out: Path           # where the figure's PNG, PDF and CSV go
     label: str = ""     # e.g. "quick grid", shown in the figure's title
@@ -188,9 +188,9 @@ def point_record(row, *keys) -> dict:
 
 def run_curves(store: Path, row):
     """The analysis pipeline's (LFOResult, Curves) of a particle row's run file: the same call as the
-    route's (lfo.routes), so the curves belong to the row's numbers."""
-    from lfo.analysis import analyze_with_curves
-    from lfo.signal_io import read_acquisitions
+    route's (lfo.app.routes), so the curves belong to the row's numbers."""
+    from lfo.analysis.pipeline import analyze_with_curves
+    from lfo.analysis.signal_io import read_acquisitions
 
     data = read_acquisitions([Path(store) / row["run_file"]])
     return analyze_with_curves(data.signals, data.fs, data.f0, scene=data.scene, acquisitions=data.names,

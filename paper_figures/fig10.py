@@ -1,9 +1,9 @@
 """Paper Fig. 10: the intensity I_LFO of the LFO and the centre of mass's thermal velocity V_T².
 
-(a) I_LFO (the maximum of the paper's two-sided S(ω), m² s; lfo.result) against S_d; (b) the
+(a) I_LFO (the maximum of the paper's two-sided S(ω), m² s; lfo.core.result) against S_d; (b) the
 caption's rescaling Ĩ_LFO = I_LFO / [(a0 f0)⁵ d² / (L² g³ F)] against B; (c) Ṽ_T² = V_T² N / (a0 f0)²
 (the paper's non-dimensionalisation of its Fig. 10d) against B. (b) and (c) carry the weighted exponential fit exp(−k B)
-(:func:`paper_figures.claims.decay_in_B`, on lfo.sweep_report.log_fit). The paper's caption divides
+(:func:`paper_figures.claims.decay_in_B`, on lfo.app.sweep.report.log_fit). The paper's caption divides
 by F, its eq. (ILFOscaling) by F²: the figure draws the caption's; the CSV also gives the equation's
 (``i_lfo_tilde``, as in the sweep's table) and the fits of both. The continuum's Floquet route has
 no noise amplitude, so no continuum line here.

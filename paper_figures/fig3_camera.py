@@ -25,7 +25,7 @@ FRAME_RATE = 500.0
 def particle_run_with_frames(path: Path, duration: float, start: float | None = None) -> Path:
     """The particle run at ``path``, simulated (default scene, frames at FRAME_RATE from ``start``,
     default the scene's transient) unless it exists."""
-    from lfo.scene import Scene
+    from lfo.core.scene import Scene
     from particles.simulate import simulate
 
     if path.exists():
@@ -39,7 +39,7 @@ def camera_round_trip(run: Path, folder: Path, defects: dict | None = None):
     """Render ``run``'s frames to ``folder``/movie.mp4 and read them back into ``folder``/camera.h5."""
     from lfo.camera.profile import measure
     from lfo.camera.render import render_run
-    from lfo.runfile import RunFile
+    from lfo.core.runfile import RunFile
 
     movie = folder / f"{run.stem}_movie.mp4"
     info = render_run(run, movie, dict(px_per_mm=PX_PER_MM, **(defects or {})))
@@ -58,7 +58,7 @@ def main(argv=None) -> None:
     args.out_dir.mkdir(parents=True, exist_ok=True)
     run = args.run or particle_run_with_frames(args.out_dir / "fig3_run.h5", 8.0)
     from lfo.camera.figure import draw_fig3
-    from lfo.figures import save_figure
+    from lfo.analysis.plotting import save_figure
 
     info, result = camera_round_trip(run, args.out_dir)
     fig, d = draw_fig3(result.path, result.stills, result.stills_t)

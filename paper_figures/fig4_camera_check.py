@@ -24,9 +24,9 @@ WINDOW_S = 3.0
 
 def compare(run: Path, camera: Path) -> dict:
     """Both z_CM(t) on the frames' times and the numbers of the check."""
-    from lfo.analysis import analyze
-    from lfo.decorrelation import lowpass
-    from lfo.runfile import RunFile
+    from lfo.analysis.pipeline import analyze
+    from lfo.analysis.decorrelation import lowpass
+    from lfo.core.runfile import RunFile
 
     with RunFile(run) as rf:
         t = rf.frame_times
@@ -49,7 +49,7 @@ def compare(run: Path, camera: Path) -> dict:
 
 
 def draw(c: dict):
-    from lfo.figures import pyplot
+    from lfo.analysis.plotting import pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
@@ -82,7 +82,7 @@ def main(argv=None) -> None:
     args.out_dir.mkdir(parents=True, exist_ok=True)
     run = args.run or particle_run_with_frames(args.out_dir / "fig4_run.h5", 45.0)
     camera = args.camera or camera_round_trip(run, args.out_dir)[1].path
-    from lfo.figures import save_figure
+    from lfo.analysis.plotting import save_figure
 
     c = compare(run, camera)
     fig = draw(c)

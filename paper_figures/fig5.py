@@ -2,8 +2,8 @@
 
 (a) the series nearest to the paper's (d = 1 mm, F = 12, a0 = 4 mm), every S_d; (b) the points at
 S_d nearest 200 and a0 = 4 mm of the F that has the most diameters (F = 8 in the paper grid).
-Each run's Welch PSD (one-sided, m²/Hz; lfo.analysis) is solid, its Langevin curve dashed: paper
-eq. (PSD) with the run's fitted ω_LFO, η and V_T² (lfo.langevin.psd_one_sided_per_hz). The axis
+Each run's Welch PSD (one-sided, m²/Hz; lfo.analysis.pipeline) is solid, its Langevin curve dashed: paper
+eq. (PSD) with the run's fitted ω_LFO, η and V_T² (lfo.core.langevin.psd_one_sided_per_hz). The axis
 runs to the Nyquist frequency, so the drive f0 and its harmonics stay visible (marked ▼).
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo import langevin
+from lfo.core import langevin
 from paper_figures.common import (EXAMPLE, PARTICLES, FigureInput, by_series, figure, has, nearest, run_curves,
                                   save, series_key, write_csv)
 

@@ -2,7 +2,7 @@
 (b) the series of the F with most diameters (F = 8: d = 0.5, 1, 2.5 mm).
 
 Open symbols by a0 (the paper's), colours by series, error bars the jackknife standard errors;
-per series the weighted power law f_LFO ∝ S_d^(−α) of :func:`lfo.sweep_report.log_fit` (dotted,
+per series the weighted power law f_LFO ∝ S_d^(−α) of :func:`lfo.app.sweep.report.log_fit` (dotted,
 α in the legend) and the continuum's Floquet LFO (route ``floquet``) as a solid line.
 """
 
@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from lfo.sweep_report import log_fit
+from lfo.app.sweep.report import log_fit
 from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, by_series, draw_continuum,
                                   draw_points, figure, has, plain_log_ticks, point_record, save, series_colors,
                                   series_label, write_csv)

@@ -1,7 +1,7 @@
 """Paper Fig. 7: f̃_LFO = f_LFO a0 f0 / g against B = a0 f0 F / √(g L), every series: the collapse.
 
 Symbols by a0, colours by series, as in Fig. 6; the dotted line is one weighted power law
-f̃ ∝ B^β through every particle point (:func:`lfo.sweep_report.log_fit`); the continuum's
+f̃ ∝ B^β through every particle point (:func:`lfo.app.sweep.report.log_fit`); the continuum's
 Floquet LFO as lines. The title gives the collapse measure of :mod:`paper_figures.claims`:
 χ²/dof of one power law through every series, here and for f_LFO against S_d.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.sweep_report import log_fit
+from lfo.app.sweep.report import log_fit
 from paper_figures.claims import collapse
 from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, draw_continuum, draw_points, figure,
                                   has, plain_log_ticks, point_record, save, series_colors, write_csv)

@@ -4,7 +4,7 @@
 f_LFO)/2) for the run nearest the paper's (a0 = 4 mm, d = 1 mm, F = 12, S_d = 200); (b) the
 low-passed ξ(t0) of the d = 1 mm, a0 = 4 mm runs at the S_d nearest 200, one per F, with the
 extrema the fit used and the fitted envelope ±exp(−t0/τ) (dashed). The curves are the pipeline's
-own (lfo.analysis.analyze_with_curves), so τ is the one in the store's row.
+own (lfo.analysis.pipeline.analyze_with_curves), so τ is the one in the store's row.
 """
 
 from __future__ import annotations

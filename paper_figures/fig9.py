@@ -2,14 +2,14 @@
 
 (b) τ against S_d for every series (the paper's panel (a) is the experiment's, which we do not
 have); (c) τ/τ_d, τ_d = a0 f0 / (g F), against B with the weighted mean of the particle points
-(:func:`lfo.sweep_report.tau_statistics`; solid line, its standard error shaded) and the spread of
+(:func:`lfo.app.sweep.report.tau_statistics`; solid line, its standard error shaded) and the spread of
 the points (dotted, ± one standard deviation); the paper's simulations give ≈ 50 (grey dashed).
 The continuum's Floquet τ = 1/σ as lines in both panels.
 """
 
 from __future__ import annotations
 
-from lfo.sweep_report import tau_statistics
+from lfo.app.sweep.report import tau_statistics
 from paper_figures.claims import PAPER_TAU_OVER_TAU_D
 from paper_figures.common import (CONTINUUM, PARTICLES, FigureInput, a0_legend, draw_continuum, draw_points, figure,
                                   has, plain_log_ticks, point_record, save, series_colors, write_csv)

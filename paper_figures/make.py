@@ -2,7 +2,7 @@
 
 The grid is :data:`GRID` (paper_grid.toml, the paper's simulations) or :data:`QUICK_GRID`
 (quick_grid.toml: a few short runs). Its tasks go through the sweep engine exactly as with
-``lfo sweep`` (:func:`lfo.sweep_run.run_sweep` into ``OUT/store``: finished points are reused,
+``lfo sweep`` (:func:`lfo.app.sweep.run.run_sweep` into ``OUT/store``: finished points are reused,
 interrupted ones resumed), then every requested figure module draws from the store's rows and
 run files into ``OUT``, and RESULTS.md is written (:mod:`paper_figures.results`).
 """
@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from lfo.errors import UserError
-from lfo.sweep_file import read_sweep
-from lfo.sweep_run import SweepOutcome, run_sweep
+from lfo.core.errors import UserError
+from lfo.app.sweep.file import read_sweep
+from lfo.app.sweep.run import SweepOutcome, run_sweep
 from paper_figures import fig5, fig6, fig7, fig8, fig9, fig10
 from paper_figures.common import FigureInput
 from paper_figures.results import write_results
@@ -57,10 +57,10 @@ def contact_law(sweep) -> str:
 
 
 def paper_grid_estimate() -> str:
-    """One sentence: the paper grid's task count and estimated CPU time (lfo.sweep_estimate, as
+    """One sentence: the paper grid's task count and estimated CPU time (lfo.app.sweep.estimate, as
     ``lfo sweep paper_figures/paper_grid.toml --dry-run``)."""
-    from lfo.sweep_estimate import cpu_seconds
-    from lfo.sweep_run import unique_tasks
+    from lfo.app.sweep.estimate import cpu_seconds
+    from lfo.app.sweep.run import unique_tasks
 
     tasks = unique_tasks(read_sweep(GRID).tasks())
     by_route: dict = {}
@@ -68,7 +68,7 @@ def paper_grid_estimate() -> str:
         by_route[task.route] = by_route.get(task.route, 0.0) + (cpu_seconds(task, task.scene()) or 0.0)
     parts = ", ".join(f"{route} {seconds / 3600:.2f} CPU-h" for route, seconds in by_route.items())
     return (f"The paper grid ({GRID.name}) is not in this table: {len(tasks)} tasks, estimated "
-            f"{sum(by_route.values()) / 3600:.2f} CPU-h ({parts}; lfo.sweep_estimate), "
+            f"{sum(by_route.values()) / 3600:.2f} CPU-h ({parts}; lfo.app.sweep.estimate), "
             f"run it with `lfo figures --results paper_figures/RESULTS.md`.")
 
 

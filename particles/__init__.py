@@ -14,7 +14,7 @@
 - :mod:`particles.fluxes`        plate energy input, wall/pair/lid losses, weight shares
 """
 
-import lfo.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)
+import lfo.core.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)
 from particles.simulate import simulate
 
 __all__ = ["simulate"]

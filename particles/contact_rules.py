@@ -40,8 +40,8 @@ changed by J, so Δg_n = J_n/m, Δg_t = (1 + 1/q) J_t/m (reduced mass m instead 
 with the same β (the factor 2 cancels in |J_t| ≤ μ |J_n|). In the wall's frame the
 kinetic plus rotational energy does not increase for 0 ≤ e ≤ 1, −1 ≤ β ≤ 1.
 
-Normal restitution: the law of :mod:`lfo.contact_law` (its one written form,
-:func:`~lfo.contact_law.power_restitution`, compiled here), evaluated at the normal impact
+Normal restitution: the law of :mod:`lfo.core.contact_law` (its one written form,
+:func:`~lfo.core.contact_law.power_restitution`, compiled here), evaluated at the normal impact
 speed v_n = −g·n̂ > 0 (m/s).
 
 TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): when the engine decides that
@@ -54,8 +54,8 @@ import math
 import numpy as np
 from numba import njit
 
-from lfo.contact_law import Q_INERTIA, power_restitution
-from lfo.errors import SceneError
+from lfo.core.contact_law import Q_INERTIA, power_restitution
+from lfo.core.errors import SceneError
 
 # Indices into a contact parameter row.
 LAW = 0          # 0.0 constant, 1.0 power
@@ -76,7 +76,7 @@ _LAW_CODES = {"constant": LAW_CONSTANT, "power": LAW_POWER}
 
 
 def contact_params(contact_law):
-    """The float64 parameter row of an ``lfo.scene.ContactLaw`` (docs/interfaces.md).
+    """The float64 parameter row of an ``lfo.core.scene.ContactLaw`` (docs/interfaces.md).
 
     Power-law entries are NaN for a constant law and vice versa, so that using the wrong
     one shows up as NaN rather than as a plausible number.

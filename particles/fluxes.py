@@ -29,8 +29,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from lfo.errors import RunFileError
-from lfo.runfile import RunFile
+from lfo.core.errors import RunFileError
+from lfo.core.runfile import RunFile
 from particles.simulate import FLUX_SERIES
 
 #: Run-file series that :func:`run_fluxes` reads (docs/interfaces.md, particles).

@@ -31,9 +31,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
-from lfo.errors import AnalysisError, RunFileError
-from lfo.runfile import RunFile
-from lfo.sampling import first_sample_after
+from lfo.core.errors import AnalysisError, RunFileError
+from lfo.core.runfile import RunFile
+from lfo.core.sampling import first_sample_after
 
 DEFAULT_BAND = (2.0, 30.0)
 """Hz; the LFO band of the fit."""

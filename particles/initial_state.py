@@ -18,7 +18,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 
 #: Smallest allowed gap between grains and to the walls, as a fraction of d.
 GAP_REL = 1e-9

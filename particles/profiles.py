@@ -11,7 +11,7 @@ In the plate's mean frame (z = 0 at the plate's mean position), with bins of hei
   time-averaged velocity, keeps it. ``temperature_z`` and ``temperature_xy`` split the local
   T into its vertical and (mean) horizontal components, T = (T_z + 2 T_xy) / 3; their ratio
   shows how far the gas is from the isotropy the continuum assumes;
-- the density maximum's height (:mod:`lfo.density_maximum`: the centroid of the top decile, with
+- the density maximum's height (:mod:`lfo.analysis.density_maximum`: the centroid of the top decile, with
   its standard error from BLOCKS contiguous blocks of snapshots) and value, and z_CM of the
   averaged profile.
 
@@ -26,9 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.density_maximum import block_error, density_maximum
-from lfo.errors import RunFileError
-from lfo.runfile import RunFile
+from lfo.analysis.density_maximum import block_error, density_maximum
+from lfo.core.errors import RunFileError
+from lfo.core.runfile import RunFile
 
 #: Bin height in grain diameters.
 DEFAULT_BIN_DIAMETERS = 0.25
@@ -57,7 +57,7 @@ class Profiles:
 
     @property
     def z_density_max(self) -> float:
-        """Height (m) of the density maximum: the top decile's centroid (lfo.density_maximum)."""
+        """Height (m) of the density maximum: the top decile's centroid (lfo.analysis.density_maximum)."""
         return density_maximum(self.z, self.phi).z
 
     @property

@@ -15,7 +15,7 @@ Energy balance: kinetic_energy + N m g z_cm changes by plate_energy_in minus the
 momentum balance: momentum_z changes by the three impulses minus N m g t
 (:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples,
 and optional camera frames (positions only, float32, at a rate that divides fs over a window
-of the run: :class:`lfo.frame_window.FrameWindow`), written with each block.
+of the run: :class:`lfo.core.frame_window.FrameWindow`), written with each block.
 
 Checkpoints: every ``checkpoint_interval`` simulated seconds (a whole number of samples,
 fixed when the run starts) the engine state is written with the block of samples it ends,
@@ -23,15 +23,15 @@ at a boundary where the engine moves every particle to the boundary time and reb
 queue (:meth:`particles.engine.Engine.checkpoint_boundary`). Resuming (also after
 ``kill -9``) restarts from the last checkpoint and reproduces the uninterrupted run bitwise.
 
-Beside ``RUN.h5`` the text log ``RUN.log`` (:mod:`lfo.runlog`) gets the command, the versions,
+Beside ``RUN.h5`` the text log ``RUN.log`` (:mod:`lfo.core.runlog`) gets the command, the versions,
 the scene and one line per simulated second (t, kinetic energy, z_CM, collisions, events per
 CPU second), flushed as the run goes and appended to on resume.
 
 Inelastic collapse (:mod:`particles.event_loop`): the samples up to the collapse are
 written, the run file is finished with ``stats/end_reason`` saying so, and
-:class:`lfo.errors.CollapseError` names the pair, the time and a remedy. A state that is
+:class:`lfo.core.errors.CollapseError` names the pair, the time and a remedy. A state that is
 no longer finite (NaN or inf positions or velocities, speeds beyond :data:`SPEED_LIMIT`) is
-named as such (:class:`lfo.errors.SolverError`), never as a collapse, and its block is not
+named as such (:class:`lfo.core.errors.SolverError`), never as a collapse, and its block is not
 written.
 
 Extending: ``resume`` with a longer ``duration`` continues a finished run (a copy at
@@ -42,8 +42,8 @@ of the longer duration made from the start. A ``duration`` shorter than what the
 already holds is refused.
 
 Cost: before anything is simulated, the output path is checked
-(:func:`lfo.output_files.check_output_path`) and the run's disk, memory and CPU time are
-estimated (:func:`lfo.resources.particle_estimate`): a run that does not fit is refused, a
+(:func:`lfo.core.output_files.check_output_path`) and the run's disk, memory and CPU time are
+estimated (:func:`lfo.core.resources.particle_estimate`): a run that does not fit is refused, a
 long one prints its estimate and goes on.
 """
 
@@ -55,14 +55,14 @@ import time
 
 import numpy as np
 
-from lfo.frame_window import FrameWindow
-from lfo.errors import CollapseError, RunFileError, SceneError, SolverError
-from lfo.output_files import check_output_path
-from lfo.progress import progress_bar
-from lfo.resources import check_estimate, particle_estimate
-from lfo.runfile import RunFileWriter, final_path, part_path
-from lfo.runlog import RunLog
-from lfo.scene import Scene
+from lfo.core.frame_window import FrameWindow
+from lfo.core.errors import CollapseError, RunFileError, SceneError, SolverError
+from lfo.core.output_files import check_output_path
+from lfo.core.progress import progress_bar
+from lfo.core.resources import check_estimate, particle_estimate
+from lfo.core.runfile import RunFileWriter, final_path, part_path
+from lfo.core.runlog import RunLog
+from lfo.core.scene import Scene
 from particles import event_loop as el
 from particles.contact_rules import Q_INERTIA
 from particles.engine import STATE_ARRAYS, Engine

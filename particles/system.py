@@ -1,6 +1,6 @@
 """The engine's view of a scene: geometry, cell grid, flags and contact rows as flat arrays.
 
-A :class:`System` is what the jitted event loop needs from a :class:`lfo.scene.Scene`, in
+A :class:`System` is what the jitted event loop needs from a :class:`lfo.core.scene.Scene`, in
 SI units: two small arrays (``fp`` floats, ``ip`` integers, addressed by the constants
 below), the particle–particle and particle–wall contact rows of
 :mod:`particles.contact_rules`, and the particle count. Flags in ``ip`` decide which event
@@ -8,7 +8,7 @@ sources and collision rules the loop runs, so that a scene compiles in only the 
 it needs: without friction no angular velocity is read or written, without a lid
 no lid event is predicted, a periodic direction has no walls.
 
-Geometry (docs/interfaces.md, lfo/scene.py): a column has side walls at x = 0, width_x and
+Geometry (docs/interfaces.md, lfo/core/scene.py): a column has side walls at x = 0, width_x and
 y = 0, width_y (or is periodic there), the plate at z0(t) = a0 sin(omega0 t) and an optional
 lid at z = height; a periodic box is periodic in x, y, z with periods width_x, width_y,
 height and has no gravity.
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from particles import contact_rules as cr
 
 # ---- indices into fp (float64)
@@ -132,7 +132,7 @@ class System:
 
 
 def system_from_scene(scene, skin_rel: float = SKIN_REL) -> System:
-    """Compile a :class:`lfo.scene.Scene` into a :class:`System` (neighbour-list skin
+    """Compile a :class:`lfo.core.scene.Scene` into a :class:`System` (neighbour-list skin
     ``skin_rel`` d, 0 < skin_rel <= 1; the default is the measured optimum)."""
     if not 0.0 < skin_rel <= 1.0:
         raise SceneError(f"neighbour-list skin = {skin_rel!r} diameters; allowed: 0 < skin <= 1")
@@ -140,7 +140,7 @@ def system_from_scene(scene, skin_rel: float = SKIN_REL) -> System:
     d = scene.grains.diameter
     box = c.kind == "periodic-box"
     periodic_xy = box or c.lateral == "periodic"
-    # the Scene keeps periodic lengths >= lfo.scene.PERIODIC_CELLS d, so the skin stays >= 0.01 d
+    # the Scene keeps periodic lengths >= lfo.core.scene.PERIODIC_CELLS d, so the skin stays >= 0.01 d
     periodic_lengths = [c.width_x, c.width_y] * periodic_xy + [c.height] * box
     skin = skin_for(d, periodic_lengths, skin_rel)
     a0 = 0.0 if box else dr.amplitude

@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from lfo import langevin, provenance, synthetic
-from lfo.analysis import analyze
+from lfo.core import langevin, provenance
+from lfo.analysis import synthetic
+from lfo.analysis.pipeline import analyze
 
 
 def main() -> None:

@@ -1,11 +1,11 @@
 """`lfo compare` for F = 8, 12, 16: the particles against the main job's and the full continuum, as one page.
 
 For each F the default scene with ``grains.layers`` = F is run once by the particles
-(:func:`lfo.routes.particle_run`: ``--duration`` s, snapshots at 20 Hz, cached and resumed in
+(:func:`lfo.app.routes.particle_run`: ``--duration`` s, snapshots at 20 Hz, cached and resumed in
 ``--runs``, the same runs as ``studies/particles_reference.py``), then compared, by the ``lfo``
 command itself, with two continua on it:
 
-- the main job's model (``lfo.routes.main_job_model()``, 800 cells):
+- the main job's model (``lfo.app.routes.main_job_model()``, 800 cells):
   ``lfo compare --run RUN.h5``;
 - the full one (+ contact friction + TC model + side-wall friction with μ_w calibrated on the run's
   measured wall friction rate, on the plug grid): ``lfo compare --run RUN.h5 --contact-friction
@@ -25,9 +25,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from lfo import provenance
-from lfo.routes import particle_run
-from lfo.scene import Scene
+from lfo.core import provenance
+from lfo.app.routes import particle_run
+from lfo.core.scene import Scene
 
 RESULTS = Path(__file__).resolve().parent / "results"
 RUNS = provenance.REPOSITORY / "out" / "reference_runs"
@@ -41,7 +41,7 @@ def lfo_compare(args: list[str]) -> str:
     """The output of ``lfo compare ARGS`` (run as a user runs it), or its error line."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(provenance.REPOSITORY),
                                                                      os.environ.get("PYTHONPATH")])))
-    done = subprocess.run([sys.executable, "-m", "lfo.cli", "compare", "--quiet", *args],
+    done = subprocess.run([sys.executable, "-m", "lfo.app.cli", "compare", "--quiet", *args],
                           capture_output=True, text=True, env=env)
     if done.returncode not in (0, 2):
         raise RuntimeError(f"lfo compare {' '.join(args)} failed ({done.returncode}): {done.stderr.strip()}")
@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     record = provenance.stamp()
     base = Scene.default()
     lines = [f"Particle runs: {args.duration:g} s each (the scene's {base.run.transient:g} s transient cut), snapshots "
-             "at 20 Hz, the default scene with `grains.layers` = F, made by `lfo.routes.particle_run` as `lfo compare "
+             "at 20 Hz, the default scene with `grains.layers` = F, made by `lfo.app.routes.particle_run` as `lfo compare "
              "SCENE --duration` makes them. Commands per run (`RUN.h5` named in each section):", "", "```sh"]
     lines += [f"lfo compare --run RUN.h5 {' '.join(options)}".rstrip() for _, options in CONTINUA]
     lines += ["```"]

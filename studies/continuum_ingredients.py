@@ -6,10 +6,10 @@ Ingredients (cumulative, :class:`hydro.model.ContinuumModel` options):
                   side-wall losses on, no wall friction  (= ContinuumModel(), the project default)
   +eps_eff        inelasticity = "effective": ε_eff(T) of the scene's laws (pairs, walls, plate)
   +kinetic plate  bottom = "kinetic": the plate's phase-averaged first-impact flux at any
-                  a0 ω0 / √(T_w/m) (hydro.plate_input) instead of its small-speed limit J
+                  a0 ω0 / √(T_w/m) (hydro.physics.plate_input) instead of its small-speed limit J
   +contact friction  contact_friction = True: the tangential (Coulomb μ, β0) loss of the Walton rule
-                  at the rotational temperature of its own balance (hydro.frictional_inelasticity)
-  +TC             tc_model = True: sinks × the TC model's Poisson inelastic share (hydro.tc_model)
+                  at the rotational temperature of its own balance (hydro.physics.frictional_inelasticity)
+  +TC             tc_model = True: sinks × the TC model's Poisson inelastic share (hydro.physics.tc_model)
   +wall friction  wall_friction = μ of contacts.wall (0.08), friction_form = "kinetic" (momentum)
 
 and, from "+TC", a plate calibrated on the particles' measured plate energy flux (steady data,
@@ -60,14 +60,14 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 from hydro.grid import PLUG_TOP_CELLS, Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
-from lfo import provenance
-from lfo.errors import SolverError
+from lfo.core import provenance
+from lfo.core.errors import SolverError
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.modes import continuum_modes
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -104,7 +104,7 @@ def sensitivities(scene) -> list[tuple[str, ContinuumModel]]:
 
 def tc_elastic_share(st) -> float:
     """Share of all grain collisions (pairs + side-wall impacts) the TC model makes elastic, predicted
-    from the steady state (hydro.tc_model): pair collisions n ω/2 per volume, elastic with probability
+    from the steady state (hydro.physics.tc_model): pair collisions n ω/2 per volume, elastic with probability
     1 − exp(−2 ν t_c); side-wall impacts n ν_side, elastic with 1 − exp(−ν t_c); ν = ω + ν_side."""
     op = st.operator
     sc, d = op.scene, op.diagnostics(0.0, st.state)
@@ -194,7 +194,7 @@ def sink_bands(op, n, T) -> dict:
 def particle_sinks(path, model) -> tuple[int, dict]:
     """(F, sink_bands) of the continuum's closures on a particle run's time-averaged profiles."""
     from particles.profiles import run_profiles
-    from lfo.runfile import RunFile
+    from lfo.core.runfile import RunFile
     with RunFile(path) as rf:
         scene = rf.scene
     pr = run_profiles(path)

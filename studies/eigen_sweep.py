@@ -2,17 +2,17 @@
 
 The paper sweep is the sweep file ``sweeps/eigen_paper.toml`` (d × F × S_d at a0 = 4 mm, the eigen
 route under ``hydro.model.ContinuumModel.main_job()`` on its ``cells`` stretched cells), run by the sweep
-engine as ``lfo sweep`` runs it (:func:`lfo.sweep_run.run_sweep` on dask.distributed, into the
+engine as ``lfo sweep`` runs it (:func:`lfo.app.sweep.run.run_sweep` on dask.distributed, into the
 store ``--store``, default ``out/eigen_paper`` of the repository: the folder of
 ``lfo sweep sweeps/eigen_paper.toml --out out/eigen_paper``). The page gives its fits as
-``lfo sweep --report`` does (:mod:`lfo.sweep_report`: α of f_LFO ∝ S_d^−α per series, β of
+``lfo sweep --report`` does (:mod:`lfo.app.sweep.report`: α of f_LFO ∝ S_d^−α per series, β of
 f̃ ∝ B^β, τ/τ_d; the decays of Ĩ_LFO, Ṽ_T² in B) and every point's row, then the grid error: the
 five GRID_POINTS as the ``[[point]]`` tables of an in-memory sweep with the same route on each of
 ``--grid-cells`` (400, 800, 1600), one store per grid beside the sweep's (``STORE_gridN``; on the sweep
 file's own ``cells`` the points are its tasks, read from its store, not solved again), f_LFO and τ side
 by side with the relative error of the coarsest against the finest grid.
 
-Every task's row is stored as it finishes, so an interrupted run resumes (lfo.sweep_store).
+Every task's row is stored as it finishes, so an interrupted run resumes (lfo.app.sweep.store).
 
     OMP_NUM_THREADS=1 python studies/eigen_sweep.py [--grid-cells 400 800 1600] [--workers N]
     python studies/eigen_sweep.py --sweep small.toml --store /tmp/s --grid-points 1 --grid-cells 60 120
@@ -25,11 +25,11 @@ import re
 import sys
 from pathlib import Path
 
-from lfo import provenance
-from lfo.sweep_file import read_sweep, sweep_from_dict
-from lfo.sweep_report import fit_report, markdown
-from lfo.sweep_run import final_line, run_sweep
-from lfo.sweep_store import stored_row
+from lfo.core import provenance
+from lfo.app.sweep.file import read_sweep, sweep_from_dict
+from lfo.app.sweep.report import fit_report, markdown
+from lfo.app.sweep.run import final_line, run_sweep
+from lfo.app.sweep.store import stored_row
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SWEEP = provenance.REPOSITORY / "sweeps" / "eigen_paper.toml"
@@ -41,9 +41,9 @@ GRID_POINTS = tuple({"grains.diameter": d, "grains.layers": F, "driving.S_d": S_
 
 
 def model_description(route: dict) -> str:
-    """The eigen route's model (its ``model`` option, lfo.sweep_file.MODELS) in words."""
+    """The eigen route's model (its ``model`` option, lfo.app.sweep.file.MODELS) in words."""
     from hydro.model import ContinuumModel
-    from lfo.compare import describe_model
+    from lfo.app.compare import describe_model
 
     return describe_model(ContinuumModel.main_job() if route["model"] == "main" else ContinuumModel())
 

@@ -22,9 +22,9 @@ import sys
 import time
 from pathlib import Path
 
-from lfo import provenance
+from lfo.core import provenance
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.plate_frame_lfo import DEFAULTS, plate_frame_lfo
 
 VARIANTS = ((1.0, 1.0), (0.5, 1.0), (2.0, 1.0), (1.0, 0.5), (1.0, 2.0))

@@ -3,7 +3,7 @@
 How precisely do f_LFO, τ and I_LFO come out of a particle simulation of a given length?
 One long run of a scene (default: the paper's Fig. 8 scene) is cut, after its transient,
 into K non-overlapping pieces of duration D, for D in a ladder of lengths; each piece is
-analysed on its own by ``lfo.analysis.analyze``. For each D the table gives:
+analysed on its own by ``lfo.analysis.pipeline.analyze``. For each D the table gives:
 
 - the scatter (sample standard deviation over the K pieces) of each quantity: the
   standard error of a single D-long measurement, measured without any model;
@@ -32,11 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo import provenance
-from lfo.analysis import analyze
-from lfo.errors import AnalysisError
-from lfo.runfile import RunFile, final_path, part_path
-from lfo.scene import Scene
+from lfo.core import provenance
+from lfo.analysis.pipeline import analyze
+from lfo.core.errors import AnalysisError
+from lfo.core.runfile import RunFile, final_path, part_path
+from lfo.core.scene import Scene
 
 QUANTITIES = (  # (label, LFOResult value, LFOResult standard error, unit scale, unit)
     ("f_LFO", "f_lfo_hz", "f_lfo_err_hz", 1.0, "Hz"),
@@ -198,7 +198,7 @@ def print_table(rows):
                      f"{s['jackknife'] * scale:7.3g} {100 * s['scatter'] / s['mean']:6.2f} |")
         print(line)
     print("units: f_LFO Hz, tau ms, I_LFO mm^2 s; SE = scatter over the K pieces (SE of one "
-          "D-long run); jack = mean jackknife SE reported by lfo.analysis")
+          "D-long run); jack = mean jackknife SE reported by lfo.analysis.pipeline")
 
 
 def reliable(rows):

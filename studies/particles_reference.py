@@ -2,10 +2,10 @@
 
 The default scene (paper Fig. 8: a0 = 4 mm, f0 = 55.7 Hz, d = 1 mm, power-law restitution, μ = 0.08,
 TC model) with ``grains.layers`` = F, one event-driven run each, made as ``lfo compare`` and
-``lfo run`` make theirs (:func:`lfo.routes.particle_run`: ``--duration`` s with snapshots at 20 Hz,
+``lfo run`` make theirs (:func:`lfo.app.routes.particle_run`: ``--duration`` s with snapshots at 20 Hz,
 cached and resumed in ``--runs``). The scene's transient is cut. Per F:
 
-- the LFO of z_CM(t) (:func:`lfo.analysis.analyze`: f_LFO, τ from the ξ(t0) envelope, 2/η from the
+- the LFO of z_CM(t) (:func:`lfo.analysis.pipeline.analyze`: f_LFO, τ from the ξ(t0) envelope, 2/η from the
   spectrum fit, I_LFO, with their jackknife standard errors), the mean height of the centre of mass
   above the plate's mean position, the height and value of the density maximum
   (:mod:`particles.profiles`, grain centres in bins of d/4), the engine's events per CPU-second and its
@@ -24,14 +24,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from lfo import provenance
-from lfo.analysis import analyze
-from lfo.errors import AnalysisError
-from lfo.result import format_value
-from lfo.routes import particle_run
-from lfo.runfile import RunFile
-from lfo.scene import Scene
-from lfo.signal_io import mean_height_above_plate, read_acquisitions
+from lfo.core import provenance
+from lfo.analysis.pipeline import analyze
+from lfo.core.errors import AnalysisError
+from lfo.core.result import format_value
+from lfo.app.routes import particle_run
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
+from lfo.analysis.signal_io import mean_height_above_plate, read_acquisitions
 from particles.fluxes import run_fluxes
 from particles.profiles import run_profiles
 

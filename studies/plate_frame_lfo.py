@@ -51,11 +51,11 @@ from hydro.grid import PLUG_FINE_CELLS, plug_grid
 from hydro.plate_frame import DEFAULT_RAMP_PERIODS, PeriodMap, periodic_state, plate_frame_operator, transfer_state
 from hydro.steady import steady
 from hydro.wall_friction import calibrated_wall_friction
-from lfo.commands.common import wall_friction_choice
-from lfo import provenance
-from lfo.errors import SolverError
+from lfo.app.commands.common import wall_friction_choice
+from lfo.core import provenance
+from lfo.core.errors import SolverError
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.floquet import CONVERGED_RESIDUAL, floquet_modes, ring_down
 from linear_stability.mode_forces import floquet_response
 from linear_stability.modes import continuum_modes

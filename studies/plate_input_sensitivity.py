@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from hydro.steady import DEFAULT_CELLS, steady
-from lfo import provenance
+from lfo.core import provenance
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.modes import continuum_modes
 
 FACTORS = (1.5, 2.0, 3.0)

@@ -20,8 +20,8 @@ from tqdm import tqdm
 
 from hydro.model import ContinuumModel
 from hydro.steady_branch import steady_branch
-from lfo import provenance
-from lfo.scene import Scene
+from lfo.core import provenance
+from lfo.core.scene import Scene
 
 RESULTS = Path(__file__).resolve().parent / "results"
 CASES = [(12, "constant e = 0.93", ContinuumModel(), 1.5, cells) for cells in (400, 800, 1600)] + \

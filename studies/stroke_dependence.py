@@ -12,7 +12,7 @@ sets the particles (``lfo compare``'s rows) beside two continua on the same scen
   grid (``hydro.grid.plug_grid``: 3000 equal cells up to 3 packed heights) that its sharp plug
   edge needs;
 - "full + walls": full + side-wall friction in the kinetic form with the μ_w that gives the run's
-  own measured wall friction rate (``lfo.compare.compare(..., measured_walls=True)``: calibrated on the
+  own measured wall friction rate (``lfo.app.compare.compare(..., measured_walls=True)``: calibrated on the
   walls' momentum flux against the column's momentum, not on f_LFO or τ).
 
 Command (the particle runs are cached and resumed in ``--out``, default ``out/stroke`` of the repository;
@@ -29,12 +29,12 @@ import time
 from pathlib import Path
 
 from hydro.grid import PLUG_FINE_CELLS, plug_grid
-from lfo import provenance
-from lfo.compare import compare
-from lfo.errors import UserError
-from lfo.routes import particle_run
+from lfo.core import provenance
+from lfo.app.compare import compare
+from lfo.core.errors import UserError
+from lfo.app.routes import particle_run
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles.force_response import run_force_response
 
 REFERENCE_AMPLITUDE = 4e-3
@@ -55,7 +55,7 @@ ROUTES = ("particles", "main", "full", "full + walls")
 
 
 def measure(scene: Scene, workdir: Path, duration: float) -> dict:
-    """Particle and continuum values of ``scene`` (lfo.compare rows), keyed by route and row."""
+    """Particle and continuum values of ``scene`` (lfo.app.compare rows), keyed by route and row."""
     run, _ = particle_run(scene, workdir, duration)
     main = ContinuumModel.main_job()
     full = ContinuumModel.full()

@@ -1,5 +1,5 @@
 """Seeded Monte-Carlo of the particle engine's own contact rule in a Maxwellian gas with rotation:
-the energy changes per collision that :mod:`hydro.frictional_inelasticity` computes by
+the energy changes per collision that :mod:`hydro.physics.frictional_inelasticity` computes by
 quadrature, measured by colliding sampled pairs (or grain–wall impacts) with
 :func:`particles.contact_rules.collide_pair` / :func:`~particles.contact_rules.collide_wall`.
 
@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from lfo.contact_law import Q_INERTIA
+from lfo.core.contact_law import Q_INERTIA
 from particles.contact_rules import collide_pair, collide_wall, contact_params
 
 
@@ -81,7 +81,7 @@ def _sample(samples, t_over_m, tr_over_m, radius, p, pair, seed):
 def collision_energy_changes(t_over_m, tau, contact_law, radius, partner="particle", samples=400_000, seed=1):
     """(ε, σ_ε, ρ, σ_ρ): −⟨ΔE_tr⟩/T and ⟨ΔE_rot⟩/T per collision and their standard errors.
 
-    ``t_over_m``: T/m (m²/s²); ``tau``: T_r/T; ``contact_law``: an ``lfo.scene.ContactLaw``.
+    ``t_over_m``: T/m (m²/s²); ``tau``: T_r/T; ``contact_law``: an ``lfo.core.scene.ContactLaw``.
     """
     if partner not in ("particle", "wall"):
         raise ValueError(f"partner = {partner!r}; allowed: 'particle' or 'wall'")

@@ -1,6 +1,6 @@
 """The LFO analysis pipeline against signals whose LFO is known exactly.
 
-The test signal: the Langevin oscillator sampled exactly (lfo.langevin), with
+The test signal: the Langevin oscillator sampled exactly (lfo.core.langevin), with
 omega_lfo = 2 pi 10 Hz and tau = 2/eta = 0.1 s, plus a drive at f0 = 55.7 Hz with two
 harmonics and white measurement noise; 5 acquisitions of 120 s at 500 Hz. The true values
 of what the pipeline reports follow from the exact Langevin relations, written out here:
@@ -14,11 +14,12 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from lfo import langevin, spectrum, synthetic
-from lfo.analysis import analyze, block_layout, jackknife_se
-from lfo.errors import AnalysisError
-from lfo.result import LFOResult
-from lfo.scene import Scene
+from lfo.core import langevin
+from lfo.analysis import spectrum, synthetic
+from lfo.analysis.pipeline import analyze, block_layout, jackknife_se
+from lfo.core.errors import AnalysisError
+from lfo.core.result import LFOResult
+from lfo.core.scene import Scene
 
 FS, F0 = 500.0, 55.7
 OMEGA, TAU, V_T2 = 2 * math.pi * 10.0, 0.1, 4e-3

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from lfo import synthetic
-from lfo.analysis import analyze, block_layout, minimum_record
-from lfo.scene import Scene
+from lfo.analysis import synthetic
+from lfo.analysis.pipeline import analyze, block_layout, minimum_record
+from lfo.core.scene import Scene
 
 FS, F0 = 500.0, 55.7
 # the default scene's LFO (studies/results/particles_error_vs_runtime.md): 11.8 Hz, tau = 0.265 s

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from lfo import synthetic
-from lfo.cli import main
-from lfo.runfile import RunFileWriter
-from lfo.scene import Scene
+from lfo.analysis import synthetic
+from lfo.app.cli import main
+from lfo.core.runfile import RunFileWriter
+from lfo.core.scene import Scene
 
 FS, F0 = 500.0, 55.7
 OMEGA, ETA, V_T2 = 2 * math.pi * 10.0, 20.0, 4e-3

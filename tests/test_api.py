@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import lfo
-from lfo import synthetic
-from lfo.cli import main
-from lfo.errors import AnalysisError, UserError
-from lfo.result import LFOResult
+from lfo.analysis import synthetic
+from lfo.app.cli import main
+from lfo.core.errors import AnalysisError, UserError
+from lfo.core.result import LFOResult
 
 ROOT = Path(__file__).resolve().parents[1]
 FS, F0 = 500.0, 55.7
@@ -24,7 +24,7 @@ F_TRUE = math.sqrt(OMEGA**2 - ETA**2 / 2) / (2 * math.pi)
 def test_import_lfo_loads_nothing_else():
     code = ("import sys, lfo; heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
             "('numpy', 'h5py', 'scipy', 'numba', 'particles', 'hydro', 'linear_stability') "
-            "or m in ('lfo.api', 'lfo.cli', 'lfo.commands')); print(heavy)")
+            "or m in ('lfo.app.api', 'lfo.app.cli', 'lfo.app.commands')); print(heavy)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                           env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}, timeout=60)
     assert done.returncode == 0, done.stderr
@@ -33,8 +33,8 @@ def test_import_lfo_loads_nothing_else():
 
 def test_the_main_objects_are_reached():
     from lfo import Scene, analyze, simulate   # from-imports go through the module __getattr__
-    from lfo.api import analyze as api_analyze, simulate as api_simulate
-    from lfo.scene import Scene as scene_class
+    from lfo.app.api import analyze as api_analyze, simulate as api_simulate
+    from lfo.core.scene import Scene as scene_class
 
     assert (Scene, analyze, simulate) == (scene_class, api_analyze, api_simulate)
     assert callable(lfo.eigen) and callable(lfo.comparison)
@@ -122,7 +122,7 @@ def test_the_default_moving_plate_gives_the_floquet_lfo_of_lfo_eigen(capsys, tmp
 
 def test_hydro_run_integrates_the_scene_as_lfo_hydro_run(tmp_path, capsys):
     """The same scene through the API and the command: the same model, settings and z_CM(t) (seeded noise)."""
-    from lfo.runfile import RunFile
+    from lfo.core.runfile import RunFile
 
     api = lfo.hydro_run(lfo.Scene.default(), tmp_path / "api.h5", duration=0.05, noise=True, progress=False)
     assert main(["hydro", "run", "--noise", "--duration", "0.05", "--out", str(tmp_path / "cli.h5"), "--quiet"]) == 0
@@ -136,7 +136,7 @@ def test_hydro_run_integrates_the_scene_as_lfo_hydro_run(tmp_path, capsys):
     with RunFile(quicker) as rf:                          # a setting overrides the table's default
         assert json.loads(rf.provenance["settings"])["dt"] == pytest.approx(1.0 / (55.7 * 32), rel=1e-12)
     # at the fluctuation-dissipation amplitude the plate frame's dilute gas loses positivity at once
-    from lfo.errors import SolverError
+    from lfo.core.errors import SolverError
 
     failed = tmp_path / "fd"
     failed.mkdir()

@@ -5,7 +5,7 @@ import pytest
 import scipy.sparse as sp
 
 from hydro.numerics.banded_lu import BandedLU, BandedPencil, factor_storage
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 
 
 def scrambled_band(n, width, rng, dtype=float):

@@ -11,14 +11,15 @@ import math
 import numpy as np
 import pytest
 
-from lfo import cli, langevin
-from lfo.analysis import analyze
-from lfo.frame_window import FrameWindow
+from lfo.app import cli
+from lfo.core import langevin
+from lfo.analysis.pipeline import analyze
+from lfo.core.frame_window import FrameWindow
 from lfo.camera.profile import measure
 from lfo.camera.render import _require_encoder, render_run
-from lfo.errors import SceneError, UserError
-from lfo.runfile import RunFile, RunFileWriter, part_path
-from lfo.scene import Scene
+from lfo.core.errors import SceneError, UserError
+from lfo.core.runfile import RunFile, RunFileWriter, part_path
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 tifffile = pytest.importorskip("tifffile")
@@ -250,7 +251,7 @@ def test_bad_inputs_end_in_one_line_and_exit_2(tmp_path, capsys):
 
 # ---------------------------------------------------------------- the full round trip (slow)
 def _lowpassed_correlation(a, b, fs, f_c):
-    from lfo.decorrelation import lowpass
+    from lfo.analysis.decorrelation import lowpass
 
     return float(np.corrcoef(lowpass(a - a.mean(), fs, f_c), lowpass(b - b.mean(), fs, f_c))[0, 1])
 
@@ -275,7 +276,7 @@ def test_round_trip_on_the_default_scene(tmp_path, default_scene_run, defects, t
     run = default_scene_run
     render_run(run, tmp_path / "movie.mp4", dict(px_per_mm=10.0, **defects), progress=False)
     measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene, progress=False)
-    from lfo.signal_io import read_acquisitions
+    from lfo.analysis.signal_io import read_acquisitions
 
     grains, image = (read_acquisitions([p]) for p in (run, tmp_path / "cam.h5"))
     r_grains = analyze(grains.signals, grains.fs, grains.f0)
@@ -288,7 +289,7 @@ def _round_trip_signals(tmp_path, run):
     render_run(run, tmp_path / "movie.mp4", {"px_per_mm": 10.0}, progress=False)
     measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=Scene.default(),
             progress=False)
-    from lfo.signal_io import read_acquisitions
+    from lfo.analysis.signal_io import read_acquisitions
 
     return (read_acquisitions([p]).signals[0] for p in (run, tmp_path / "cam.h5"))
 

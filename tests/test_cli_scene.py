@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from lfo.cli import main
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.scene import Scene
 
 
 def test_scene_json_has_scene_and_derived(capsys):
@@ -40,7 +40,7 @@ def test_scene_write_then_read_back(tmp_path, capsys):
 def test_bad_scene_gives_one_line_and_exit_code_2(tmp_path, toml, words):
     path = tmp_path / "bad.toml"
     path.write_text(toml)
-    proc = subprocess.run([sys.executable, "-m", "lfo.cli", "scene", str(path)], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "lfo.app.cli", "scene", str(path)], capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()

@@ -18,15 +18,15 @@ from pathlib import Path
 
 import pytest
 
-from lfo.runfile import RunFile
+from lfo.core.runfile import RunFile
 
 CHILD_TIMEOUT_S = 300     # kills a hanging engine (includes a cold numba compile)
 MAX_RUN_WALL_S = 120      # the engine must stop within this (s), a cold JIT compile included
 
 CHILD = r"""
 import json, sys, time
-from lfo.errors import UserError
-from lfo.scene import Scene
+from lfo.core.errors import UserError
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 tc, duration, temperature = (float(a) for a in sys.argv[1:4])

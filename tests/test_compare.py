@@ -10,11 +10,11 @@ import pytest
 
 from hydro.model import ContinuumModel
 
-from lfo.cli import main
-from lfo.compare import TARGETS, Row, compare, measured_wall_friction
-from lfo.signal_io import mean_height_above_plate
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.app.compare import TARGETS, Row, compare, measured_wall_friction
+from lfo.analysis.signal_io import mean_height_above_plate
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 from particles.force_response import run_force_response
 
 

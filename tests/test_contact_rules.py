@@ -6,7 +6,7 @@ import types
 import numpy as np
 import pytest
 
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from particles import contact_rules as cr
 
 Q = 0.4
@@ -337,7 +337,7 @@ def test_receding_from_wall_is_left_alone():
 # --- parameters from a Scene -------------------------------------------------------------
 
 def test_default_scene_law_matches_scene_restitution_and_paper_values():
-    from lfo.scene import Scene
+    from lfo.core.scene import Scene
     law = Scene.default().contacts.particle
     p = cr.contact_params(law)
     assert cr.restitution(0.3, p) == pytest.approx(0.93, abs=1e-15)
@@ -348,7 +348,7 @@ def test_default_scene_law_matches_scene_restitution_and_paper_values():
 
 
 def test_constant_scene_law_has_no_power_parameters():
-    from lfo.scene import ContactLaw, Restitution
+    from lfo.core.scene import ContactLaw, Restitution
     p = cr.contact_params(ContactLaw(restitution=Restitution(
         law="constant", r0=0.8, r_bar=None, v_bar=None, exponent=None, r_min=None)))
     assert p[cr.LAW] == cr.LAW_CONSTANT and p[cr.R0] == 0.8

@@ -10,11 +10,11 @@ import pytest
 
 from hydro.model import ContinuumModel
 from hydro.plate_frame import plate_frame_model
-from lfo.cli import main
-from lfo.density_maximum import block_error, density_maximum
-from lfo.errors import SceneError
-from lfo.result import RECORD_KEYS, LFOResult, lfo_record
-from lfo.scene import DEFAULT_WALL_FRICTION, Scene
+from lfo.app.cli import main
+from lfo.analysis.density_maximum import block_error, density_maximum
+from lfo.core.errors import SceneError
+from lfo.core.result import RECORD_KEYS, LFOResult, lfo_record
+from lfo.core.scene import DEFAULT_WALL_FRICTION, Scene
 
 
 def test_default_table_builds_the_moving_plate_full_model():
@@ -80,8 +80,8 @@ def test_density_maximum_of_a_peak_and_of_a_flat_plug():
 
 def test_analysis_cuts_a_continuum_runs_own_transient(tmp_path):
     """A run file with transient_s in its provenance is cut there, not at the scene's run.transient."""
-    from lfo.runfile import RunFileWriter
-    from lfo.signal_io import read_acquisitions
+    from lfo.core.runfile import RunFileWriter
+    from lfo.analysis.signal_io import read_acquisitions
 
     scene = Scene.default()
     fs = scene.run.sample_rate
@@ -94,7 +94,7 @@ def test_analysis_cuts_a_continuum_runs_own_transient(tmp_path):
 
 def test_hydro_run_noise_takes_the_tables_settings(tmp_path):
     """--noise on the default model: the moving plate with the table's noise settings."""
-    from lfo.runfile import RunFile
+    from lfo.core.runfile import RunFile
 
     out = tmp_path / "noise.h5"
     assert main(["hydro", "run", "--noise", "--duration", "0.05", "--out", str(out), "--quiet"]) == 0
@@ -118,7 +118,7 @@ def test_hydro_run_failure_names_the_settings_and_leaves_nothing(tmp_path, capsy
 
 def test_particle_run_name_ignores_the_continuum_table():
     """Another continuum model does not make the main job simulate the particles again."""
-    from lfo.routes import run_file_name
+    from lfo.app.routes import run_file_name
 
     scene = Scene.default()
     other = scene.with_values({"continuum.plate": "fixed"})

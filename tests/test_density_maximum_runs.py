@@ -1,7 +1,7 @@
 """The density maximum of a particle run does not depend on the run's length beyond its block error.
 
 The argmax of the default scene's flat plug jumps between the plug's edges with the run length (seed
-1: 14.4 mm after 45 s, 11.6 mm after 60 s); the top decile's centroid (lfo.density_maximum) of the same
+1: 14.4 mm after 45 s, 11.6 mm after 60 s); the top decile's centroid (lfo.analysis.density_maximum) of the same
 runs must agree within twice the combined standard error of its snapshot blocks (particles.profiles).
 """
 
@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles.profiles import run_profiles
 
 

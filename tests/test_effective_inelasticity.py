@@ -1,7 +1,7 @@
-"""ε_eff(T) of hydro/effective_inelasticity.py: closed form against quadrature, exact
+"""ε_eff(T) of hydro/physics/effective_inelasticity.py: closed form against quadrature, exact
 limits, and against a Monte-Carlo Maxwellian gas (which checks the flux weighting and
 the 4T/m vs 2T/m speed scales of pairs and walls). The frictional part ε_f(T) of
-hydro/frictional_inelasticity.py: exact smooth limits, the rough-sphere homogeneous-cooling
+hydro/physics/frictional_inelasticity.py: exact smooth limits, the rough-sphere homogeneous-cooling
 result for constant β, and a Monte-Carlo of the particle engine's own contact rule."""
 
 import math
@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from contact_monte_carlo import collision_energy_changes
-from hydro.effective_inelasticity import (effective_inelasticity,
+from hydro.physics.effective_inelasticity import (effective_inelasticity,
                                           effective_inelasticity_quadrature,
                                           effective_restitution)
-from hydro.frictional_inelasticity import frictional_inelasticity, rotation_ratio
-from hydro.inelasticity_table import (ROW_PARTICLE_FRICTION, ROW_WALL_FRICTION, inelasticity_lookup,
+from hydro.physics.frictional_inelasticity import frictional_inelasticity, rotation_ratio
+from hydro.physics.inelasticity_table import (ROW_PARTICLE_FRICTION, ROW_WALL_FRICTION, inelasticity_lookup,
                                       inelasticity_table, table_grid)
-from lfo.contact_law import NAMED_RESTITUTION
-from lfo.scene import ContactLaw, Contacts, Restitution, Scene
+from lfo.core.contact_law import NAMED_RESTITUTION
+from lfo.core.scene import ContactLaw, Contacts, Restitution, Scene
 
 MASS = 7.9e3 * math.pi / 6 * 1e-3 ** 3          # 1 mm steel bead, kg
 DEFAULT = NAMED_RESTITUTION["power-floor-0.5"]   # r̄ = 0.93 at 0.3 m/s, p = 3/4, r_min = 0.5

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from lfo.cli import main
+from lfo.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

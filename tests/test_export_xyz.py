@@ -6,9 +6,9 @@ import ase.io
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 PROPERTIES = "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1"

@@ -3,7 +3,7 @@
 Independent checks:
 - a0 → 0 at fixed f0: the periodic state tends to the fixed-wall steady state and the Floquet
   exponents of the discrete period map to the θ-method's image of the fixed-wall eigenvalues,
-  λ_eff = ln R(λh)/h (hydro.dynamics.effective_eigenvalue), λ from the shift-invert eigen-solver
+  λ_eff = ln R(λh)/h (hydro.numerics.theta_stepper.effective_eigenvalue), λ from the shift-invert eigen-solver
   of linear_stability.modes on the same grid. The exponents are even in a0 (a0 → −a0 is a
   half-period shift of the drive), so the deviation is O(Γ²): at Γ = 0.01 well below 1e-3.
   The z_CM weight of the Arnoldi mode (its residue after the velocity kick) must equal the
@@ -16,16 +16,16 @@ Independent checks:
 import numpy as np
 import pytest
 
-from hydro.dynamics import effective_eigenvalue
+from hydro.numerics.theta_stepper import effective_eigenvalue
 from hydro.dynamics_initial import fixed_wall_model
 from hydro.fv_operator import FVOperator
 from hydro.model import ContinuumModel
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
 from hydro.run_column import continuum_scene, run_grid
 from hydro.steady import steady
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.floquet import damped_modes, floquet_modes, ring_down
 from linear_stability.mode_forces import floquet_response, plate_response
 from linear_stability.modes import continuum_modes

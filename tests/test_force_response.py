@@ -14,10 +14,10 @@ from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.steady import steady
 from hydro.wall_friction import friction_rate_per_mu
-from lfo import langevin
-from lfo.errors import AnalysisError, RunFileError
+from lfo.core import langevin
+from lfo.core.errors import AnalysisError, RunFileError
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.mode_forces import plate_response
 from linear_stability.modes import continuum_modes
 from particles.force_response import force_response, run_force_response

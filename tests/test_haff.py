@@ -24,8 +24,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydro.effective_inelasticity import effective_inelasticity
-from lfo.scene import Scene
+from hydro.physics.effective_inelasticity import effective_inelasticity
+from lfo.core.scene import Scene
 from particles.engine import Engine
 from particles.event_loop import EV_PAIR, STATUS_DONE
 from particles.initial_state import initial_state
@@ -137,7 +137,7 @@ def test_haff_law_many_seeds_one_and_a_half_decades():
 
 def test_cooling_with_power_law_follows_effective_inelasticity():
     """Velocity-dependent e: d ln T / ds = −ε_eff(T) / 3 (each collision removes ε_eff(T) T
-    on average in a Maxwellian gas), with ε_eff of hydro.effective_inelasticity. Checks the
+    on average in a Maxwellian gas), with ε_eff of hydro.physics.effective_inelasticity. Checks the
     engine's power law and the closed form of ε_eff against each other.
 
     ln T is compared to 3 %: the gas cools about 1 % slower than the Maxwellian estimate

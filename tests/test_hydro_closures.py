@@ -1,4 +1,4 @@
-"""Closures of hydro.closures against the published values and exact limits (docs/physics.md §4.2–4.5)."""
+"""Closures of hydro.physics.closures against the published values and exact limits (docs/physics.md §4.2–4.5)."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 
 PHI_F, PHI_C = cl.PHI_FREEZE, cl.PHI_CLOSE
 

@@ -3,7 +3,7 @@
 Manufactured solution (method of manufactured solutions): smooth fields n*, u*, T* that obey
 the wall conditions (u = 0 and ∂_z n = ∂_z T = 0 at both walls, so the adiabatic walls carry
 no heat flux), and the source s = ∂_t y* − F(y*) with F the CONTINUOUS equations of
-docs/physics.md §4.1 written out point-wise below (closures from hydro.closures, derivatives of the
+docs/physics.md §4.1 written out point-wise below (closures from hydro.physics.closures, derivatives of the
 analytic fields by a fourth-order difference with a tiny step). The discrete system
 dy/dt = f_h(y) + s then has y* as its solution up to the truncation error: O(Δz²) in space
 (BDF at tight tolerance), O(h²) (θ = 1/2) or O(h) (θ = 1) in time.
@@ -17,12 +17,12 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from hydro import closures as cl
-from hydro.dynamics import LinearlyImplicitStepper
+from hydro.physics import closures as cl
+from hydro.numerics.theta_stepper import LinearlyImplicitStepper
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 
 H = 0.02                 # m, column height of the manufactured test
 E_GRAIN = 0.9
@@ -188,7 +188,7 @@ def test_manufactured_solution_converges_in_time_at_the_scheme_order(theta, orde
 hydro_simulate = importlib.import_module("hydro.simulate")   # the module, even if hydro exports the function
 from hydro.simulate import simulate  # noqa: E402
 from hydro.steady import steady  # noqa: E402
-from lfo.runfile import RunFile  # noqa: E402
+from lfo.core.runfile import RunFile  # noqa: E402
 
 RELAX_MODEL = ContinuumModel(restitution=0.98, wall_restitution=0.98)   # e = 0.93 has no steady state yet
 
@@ -247,7 +247,7 @@ def test_noisy_run_resumes_bit_identically(tmp_path, monkeypatch):
 
 
 def test_cli_hydro_run_writes_a_run_file_and_rejects_missing_out(tmp_path, capsys):
-    from lfo.cli import main
+    from lfo.app.cli import main
 
     out = tmp_path / "cli.h5"
     assert main(["hydro", "run", "--duration", "0.02", "--cells", "40", "--out", str(out), "--quiet"]) == 0
@@ -278,7 +278,7 @@ def test_rejected_step_is_bisected_with_the_same_wiener_increment():
     """dy = −y dt + dW-type noise on E, with the first try of a step forced to "fail": its two
     halves must receive Brownian-bridge increments that add up to the rejected one, and the
     result must be the scheme's two half steps with those increments."""
-    from hydro.positive_steps import PositiveSteps
+    from hydro.numerics.positive_steps import PositiveSteps
 
     class Op:                      # a two-component "operator": state (n, E), f = −y + noise on E
         n_slice, energy_slice, momentum_slice = slice(0, 1), slice(1, 2), slice(2, 2)
@@ -320,7 +320,7 @@ def test_rejected_step_is_bisected_with_the_same_wiener_increment():
 def test_failure_confined_to_the_near_vacuum_is_repaired_with_the_mass_conserved():
     """A step whose only non-positive cell held < 1e-3 grains: that cell gets its old n, E back
     and the column's mass is restored exactly; a failure in a cell with more grains is bisected."""
-    from hydro.positive_steps import PositiveSteps
+    from hydro.numerics.positive_steps import PositiveSteps
 
     scene = Scene.default().with_values({"container.height": 0.03})
     grid = Grid.uniform(0.03, 8)
@@ -344,8 +344,8 @@ def test_time_resolved_plate_puts_f0_and_its_harmonics_into_z_cm(tmp_path):
     """Mild scene: Γ = a0 ω0²/g = 1/2 (the grains never leave a rigid plate), energy from a hot
     wall (T0 = 2000 m (a0 ω0)² ≈ 40 m g d), e = 0.98; the plate frame's gravity
     g − a0 ω0² sin(ω0 t) must show in z_CM as lines at f0 and 2 f0 (the second harmonic from the
-    column's nonlinear response) far above the spectrum around them (lfo.spectrum's line test)."""
-    from lfo import spectrum
+    column's nonlinear response) far above the spectrum around them (lfo.analysis.spectrum's line test)."""
+    from lfo.analysis import spectrum
 
     base = Scene.default()
     scene = base.with_values({"driving.amplitude": 0.5 * base.driving.gravity / base.omega0 ** 2})

@@ -1,11 +1,11 @@
 """Stiff and extreme scenes: each run converges or stops with one clear SolverError.
 
 Contract checked for every scene, within a bounded wall time: the run either finishes with a
-finite z_CM and the mass conserved to round-off, or raises :class:`lfo.errors.SolverError`
+finite z_CM and the mass conserved to round-off, or raises :class:`lfo.core.errors.SolverError`
 whose message is one line naming what failed (a field, a cell, a time). Nothing hangs: the
 wall-time budget is enforced inside the integration (``max_wall_time``).
 Both integrators: BDF (solve_ivp) and the fixed-step θ-method with the positivity control of
-hydro.positive_steps (bisection of failed steps, repair of the near vacuum).
+hydro.numerics.positive_steps (bisection of failed steps, repair of the near vacuum).
 The slow version runs 2 s of each scene with 100 cells; the fast one 0.1 s with 40 cells.
 """
 
@@ -16,9 +16,9 @@ import pytest
 
 from hydro.model import ContinuumModel
 from hydro.simulate import simulate
-from lfo.errors import SolverError
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.core.errors import SolverError
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 
 BASE = Scene.default()
 OMEGA = BASE.omega0

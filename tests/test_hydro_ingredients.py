@@ -1,7 +1,7 @@
 """The continuum's further ingredients: ε_eff(T) in the operator, kinetic side-wall friction,
 contact friction and the TC model in the energy sinks, pseudo-arclength continuation.
 
-Independent references: the exact closed form of ε_eff (hydro.effective_inelasticity), the
+Independent references: the exact closed form of ε_eff (hydro.physics.effective_inelasticity), the
 constant-e operator (a constant law must give it back), the global energy balance of a steady
 state (input at the plate = bulk dissipation + side-wall loss, exact for the conservative
 scheme), the kinetic friction formula written out with scipy's erf, and the fold of
@@ -15,20 +15,20 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import erf
 
-from hydro import closures as cl
-from hydro.continuation import Fold, arclength
-from hydro.effective_inelasticity import effective_inelasticity
+from hydro.physics import closures as cl
+from hydro.numerics.continuation import Fold, arclength
+from hydro.physics.effective_inelasticity import effective_inelasticity
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
-from hydro.inelasticity_table import ROW_PARTICLE, ROW_WALL, inelasticity_lookup, inelasticity_table
-from hydro.closures import plate_flux
+from hydro.physics.inelasticity_table import ROW_PARTICLE, ROW_WALL, inelasticity_lookup, inelasticity_table
+from hydro.physics.closures import plate_flux
 from hydro.model import ContinuumModel
-from hydro.frictional_inelasticity import frictional_inelasticity
-from hydro.plate_input import kinetic_plate_flux, plate_impact_rate
+from hydro.physics.frictional_inelasticity import frictional_inelasticity
+from hydro.physics.plate_input import kinetic_plate_flux, plate_impact_rate
 from hydro.steady import steady
 from hydro.steady_branch import steady_branch
-from lfo.errors import SceneError
-from lfo.scene import Scene
+from lfo.core.errors import SceneError
+from lfo.core.scene import Scene
 
 DEFAULT = Scene.default()
 MILD = DEFAULT.with_values({"grains.layers": 6})
@@ -276,7 +276,7 @@ def _diagnostics_without_and_with(seed, **option):
 
 
 def _collision_rate(n, T, p, chi_):
-    """ν per grain: Enskog pair rate + side-wall impact rate (hydro.tc_model), written out."""
+    """ν per grain: Enskog pair rate + side-wall impact rate (hydro.physics.tc_model), written out."""
     m, d, L = DEFAULT.mass, DEFAULT.grains.diameter, DEFAULT.container.width_x
     return (4 * math.sqrt(math.pi) * n * d ** 2 * chi_ * np.sqrt(T / m)
             + (4 / L) * p / (n * T) * np.sqrt(T / (2 * math.pi * m)))
@@ -297,7 +297,7 @@ def test_tc_model_scales_the_sinks_by_the_poisson_inelastic_shares():
 
 
 def test_contact_friction_adds_the_frictional_loss_per_collision():
-    """Bulk and side-wall sinks grow by (ε_n + ε_f)/ε_n with ε_f of hydro.frictional_inelasticity."""
+    """Bulk and side-wall sinks grow by (ε_n + ε_f)/ε_n with ε_f of hydro.physics.frictional_inelasticity."""
     _, _, a, b = _diagnostics_without_and_with(seed=13, contact_friction=True)
     m = DEFAULT.mass
     for partner, loss, key in (("particle", "dissipation", "e"), ("wall", "side_loss", "e_w")):
@@ -348,7 +348,7 @@ def test_friction_cools_and_compacts_the_column(kinetic_mild, all_on_mild):
 
 def test_plate_at_rest_loses_the_same_per_impact_as_a_side_wall():
     """bottom = "inelastic" with friction and TC: q(0) = −R T_w f_w (ε_n,w + ε_f,w), R = n_c √(T_w/(2πm))
-    the impact rate at a wall at rest, ε from hydro.effective_inelasticity + hydro.frictional_inelasticity,
+    the impact rate at a wall at rest, ε from hydro.physics.effective_inelasticity + hydro.physics.frictional_inelasticity,
     f_w = exp(−ν t_c) with ν written out (n_w, T_w: the operator's log-linear extrapolation to z = 0)."""
     grid = Grid.stretched(0.15, 40, 5.0)
     model = ContinuumModel(inelasticity="effective", bottom="inelastic", contact_friction=True, tc_model=True)

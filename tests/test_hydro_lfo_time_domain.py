@@ -4,13 +4,13 @@ Default scene, main-job model (ε_eff(T), kinetic plate), the column cut at 30 m
 uniform cells (hydro.simulate ``column_height``). The LFO eigenvalue λ = −σ + iΩ comes from
 shift-invert ARPACK on the linearised operator (linear_stability.modes); the time-domain
 runs integrate the nonlinear equations with the θ-method, which propagates a linear mode
-with λ_eff = ln R(λh)/h (hydro.dynamics.effective_eigenvalue) — the number the time domain
+with λ_eff = ln R(λh)/h (hydro.numerics.theta_stepper.effective_eigenvalue) — the number the time domain
 must reproduce.
 
 - fast: the ring-down of a 5 % density perturbation (deterministic), fitted by a damped
   cosine plus a slow exponential: frequency and decay rate of λ_eff within 0.2 % and 0.5 %
   (also with the Jacobian reused over 8 steps; the margin: docs/measurements.md §6.1);
-- slow: 60 s of the noise-driven run through lfo.analysis: f_LFO and τ within 2.5 standard
+- slow: 60 s of the noise-driven run through lfo.analysis.pipeline: f_LFO and τ within 2.5 standard
   errors of the Langevin oscillator with λ_eff.
 """
 
@@ -18,18 +18,18 @@ import numpy as np
 import pytest
 from scipy.optimize import curve_fit
 
-from hydro.dynamics import effective_eigenvalue
+from hydro.numerics.theta_stepper import effective_eigenvalue
 from hydro.grid import Grid
 from hydro.run_column import continuum_scene
 from hydro.simulate import simulate
 from hydro.steady import steady
-from lfo.analysis import analyze
-from lfo.result import LFOResult
-from lfo.routes import NOISE_RUN
+from lfo.analysis.pipeline import analyze
+from lfo.core.result import LFOResult
+from lfo.app.routes import NOISE_RUN
 from hydro.model import ContinuumModel
-from lfo.runfile import RunFile
-from lfo.scene import Scene
-from lfo.signal_io import read_acquisitions
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
+from lfo.analysis.signal_io import read_acquisitions
 from linear_stability.modes import continuum_modes
 
 HEIGHT, CELLS, DT = 0.03, 100, 2e-3

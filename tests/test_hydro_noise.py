@@ -1,6 +1,6 @@
 """Fluctuating hydrodynamics: the stochastic scheme's weak order and the noise amplitude.
 
-The scheme (hydro/dynamics.py) is checked on a linear SDE whose moments are known exactly
+The scheme (hydro/numerics/theta_stepper.py) is checked on a linear SDE whose moments are known exactly
 (a damped oscillator driven by white noise, the Langevin model of the LFO itself):
 
     dx = v dt,   dv = (−ω² x − η v) dt + s dW.
@@ -13,7 +13,7 @@ import pytest
 import scipy.sparse as sp
 from scipy.linalg import expm, solve_continuous_lyapunov
 
-from hydro.dynamics import LinearlyImplicitStepper, colour_columns
+from hydro.numerics.theta_stepper import LinearlyImplicitStepper, colour_columns
 
 OMEGA2, ETA, S = 4.0, 1.0, 1.0
 A = np.array([[0.0, 1.0], [-OMEGA2, -ETA]])
@@ -123,8 +123,8 @@ from hydro.fv_operator import FVOperator  # noqa: E402
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.noise import LandauLifshitzNoise  # noqa: E402
-from lfo.errors import SceneError  # noqa: E402
-from lfo.scene import Scene  # noqa: E402
+from lfo.core.errors import SceneError  # noqa: E402
+from lfo.core.scene import Scene  # noqa: E402
 
 LAMBDA = 0.03  # barometric height T/(m g) of the test column (m); the column is 2 LAMBDA high
 
@@ -253,7 +253,7 @@ def test_noisy_column_z_cm_variance_within_ten_percent():
 from scipy.integrate import quad  # noqa: E402
 
 from hydro.noise import plate_collision_moments  # noqa: E402
-from hydro.plate_input import kinetic_plate_flux  # noqa: E402
+from hydro.physics.plate_input import kinetic_plate_flux  # noqa: E402
 
 
 def collision_sums_by_quadrature(n_w, T_w, m, e_w, V, phases=64):
@@ -283,7 +283,7 @@ def test_plate_collision_moments_against_quadrature(V):
     expected = collision_sums_by_quadrature(n_w, T_w, m, e_w, V)
     got = np.array([means[0], means[1], cov[0, 0], cov[0, 1], cov[1, 1]])
     assert got == pytest.approx(expected, rel=1e-8)
-    # independent limits: the mean energy flux is hydro.plate_input's; at rest the mean momentum
+    # independent limits: the mean energy flux is hydro.physics.plate_input's; at rest the mean momentum
     # flux is the kinetic pressure on a wall of restitution e_w, (1 + e_w)/2 n T
     assert means[1] == pytest.approx(kinetic_plate_flux(n_w, T_w, m, e_w, V), rel=1e-10)
     if V == 0.0:

@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson, solve_bvp, solve_ivp
 
-from hydro import closures as cl
+from hydro.physics import closures as cl
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
 from hydro.steady import COARSE_CELLS, _build, _follow_path, _plug_edge, steady
-from lfo.errors import SceneError, SolverError, UserError
-from lfo.scene import Scene
+from lfo.core.errors import SceneError, SolverError, UserError
+from lfo.core.scene import Scene
 
 DEFAULT = Scene.default()
 MILD = DEFAULT.with_values({"grains.layers": 6})          # a Leidenfrost state with a soft plug

@@ -7,10 +7,10 @@ import sys
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.errors import SolverError
-from lfo.resources import ResourceError, check_estimate, particle_estimate
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.errors import SolverError
+from lfo.core.resources import ResourceError, check_estimate, particle_estimate
+from lfo.core.scene import Scene
 
 
 def one_error_line(capsys, *words):
@@ -94,7 +94,7 @@ def test_the_disk_estimate_matches_a_real_run_file(tmp_path):
 
 
 def test_a_run_that_does_not_fit_is_refused_before_it_starts_and_a_long_one_says_so(tmp_path, capsys, monkeypatch):
-    import lfo.resources as resources
+    import lfo.core.resources as resources
 
     long_run = particle_estimate(Scene.default(), 1e4, None, 500)
     # events of the dense bed: N x 22 sqrt(g/d) per simulated second
@@ -170,7 +170,7 @@ def test_a_growing_mode_is_marked_unstable_and_never_the_lfo(tmp_path, capsys):
 def test_the_table_of_an_unstable_state_says_unstable(capsys):
     from types import SimpleNamespace
 
-    from lfo.commands.eigen import _print_table
+    from lfo.app.commands.eigen import _print_table
     from linear_stability.eigen import Mode
 
     grow = Mode(eigenvalue=complex(0.43, 2 * np.pi * 3.26), vector=np.zeros(1), zcm_weight=2e-2)
@@ -191,7 +191,7 @@ def test_the_table_of_an_unstable_state_says_unstable(capsys):
 # ---------------------------------------------------------------- D19: counters survive a resume
 def test_continuum_counters_count_from_the_run_start_across_a_resume(tmp_path, monkeypatch):
     from hydro.simulate import simulate
-    from lfo.runfile import RunFile, RunFileWriter
+    from lfo.core.runfile import RunFile, RunFileWriter
 
     args = dict(duration=0.3, method="theta", cells=30, checkpoint_interval=0.1, progress=False)
     calls = {"n": 0}

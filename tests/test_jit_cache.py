@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from lfo import jit_cache
+from lfo.core import jit_cache
 from particles import jit
 
 ROOT = jit_cache.source_root()

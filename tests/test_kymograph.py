@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from hydro.grid import Grid
-from lfo.errors import RunFileError
-from lfo.kymograph import plot_kymographs, uniform_fields
-from lfo.runfile import RunFileWriter
-from lfo.scene import Scene
+from lfo.core.errors import RunFileError
+from lfo.analysis.kymograph import plot_kymographs, uniform_fields
+from lfo.core.runfile import RunFileWriter
+from lfo.core.scene import Scene
 
 HEIGHT, CELLS, TIMES = 0.03, 40, np.linspace(0.0, 0.5, 11)
 

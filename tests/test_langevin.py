@@ -1,4 +1,4 @@
-"""The Langevin oscillator of lfo.langevin against exact results.
+"""The Langevin oscillator of lfo.core.langevin against exact results.
 
 Independent references: closed forms of the damped oscillator, numerical quadrature of
 S(omega), the stationarity identity Q = Sigma - Phi Sigma Phi^T, a plain Python loop of the
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from lfo import langevin
+from lfo.core import langevin
 
 DT = 1.0 / 500.0
 # (omega_lfo, eta): under-damped (the test signal of the analysis), strongly damped, critical, over-damped

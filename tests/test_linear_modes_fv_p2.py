@@ -6,7 +6,7 @@ equilibrium is isothermal (q = 0 needs T' = 0 since μ = 0 at e = 1; no cooling)
 hydrostatic, dp/dz = −m g n with the Enskog p(n, T0); it is integrated here as an ODE,
 independently of both discretisations. The lowest acoustic mode of this gas is a damped
 z_CM oscillation (≈ 6.2 Hz, viscous and thermal damping), found by both discretisations
-from the same pointwise closures (hydro.closures) but no shared discretisation.
+from the same pointwise closures (hydro.physics.closures) but no shared discretisation.
 """
 
 import numpy as np
@@ -17,7 +17,7 @@ from scipy.optimize import brentq
 from hydro.fv_operator import FVOperator
 from hydro.grid import Grid
 from hydro.model import ContinuumModel
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.continuum_medium import continuum_medium
 from linear_stability.eigen import lfo_mode, modes_near
 from linear_stability.fv_linearised import fv_linear_system

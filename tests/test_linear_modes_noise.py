@@ -17,14 +17,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from hydro.dynamics import LinearlyImplicitStepper
+from hydro.numerics.theta_stepper import LinearlyImplicitStepper
 from hydro.noise import LandauLifshitzNoise
 from hydro.model import ContinuumModel
 from linear_stability.modes import continuum_modes
 from linear_stability.noise_covariance import fv_noise_covariance
 from linear_stability.spectrum import predict_spectrum, zcm_psd, zcm_variance
-from lfo.overrides import apply_overrides
-from lfo.scene import Scene
+from lfo.core.overrides import apply_overrides
+from lfo.core.scene import Scene
 
 POINT = {"grains.diameter": 0.5e-3, "grains.layers": 4, "driving.amplitude": 4e-3, "driving.S_d": 100.0}
 

@@ -20,7 +20,7 @@ from scipy.optimize import curve_fit
 
 from hydro.model import ContinuumModel
 from hydro.steady import steady
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from linear_stability.continuum_medium import continuum_medium
 from linear_stability.eigen import lfo_mode, modes_near
 from linear_stability.fv_linearised import fv_linear_system

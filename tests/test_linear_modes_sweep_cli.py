@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.overrides import apply_overrides
-from lfo.scene import Scene
-from lfo.sweep_file import sweep_from_dict
-from lfo.sweep_tasks import run_task
+from lfo.app.cli import main
+from lfo.core.overrides import apply_overrides
+from lfo.core.scene import Scene
+from lfo.app.sweep.file import sweep_from_dict
+from lfo.app.sweep.tasks import run_task
 
 
 def test_eigen_command_json(capsys):

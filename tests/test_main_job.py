@@ -1,9 +1,9 @@
 """`lfo run` end to end on a small scene: every route runs, a second call reuses the run file."""
 
-from lfo.cli import main
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.scene import Scene
 
-#: The fixed-plate main-job model as [continuum] values (lfo.commands.common.MAIN_MODEL).
+#: The fixed-plate main-job model as [continuum] values (lfo.app.commands.common.MAIN_MODEL).
 FIXED_MAIN = {"continuum.plate": "fixed", "continuum.contact_friction": False, "continuum.tc_model": False,
               "continuum.wall_friction": 0.0, "continuum.plug_grid": 0}
 
@@ -37,7 +37,7 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     """The noise-driven continuum route keeps its docstring's promise: the f_LFO and τ that the
     analysis pipeline measures on its z_CM(t) agree, within their error bars, with the LFO mode of
     the same model on the same grid as the θ-method propagates it (``mode_f_lfo_hz``,
-    ``mode_tau_s``: ARPACK on the linearised operator, then hydro.dynamics.effective_eigenvalue);
+    ``mode_tau_s``: ARPACK on the linearised operator, then hydro.numerics.theta_stepper.effective_eigenvalue);
     its run file is reused by a second call.
 
     Scene: the default one at a0 = 2 mm, whose LFO (τ ≈ 0.11 s, ≈ 10 Hz) is broad enough for the
@@ -49,8 +49,8 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     standard errors (≈ 2 %) below the mode in all five: a bias that longer runs would resolve."""
     from scipy.stats import t as student_t
 
-    from lfo.continuum import scene_continuum
-    from lfo.routes import continuum_noise_route, noise_run_grid
+    from lfo.app.continuum import scene_continuum
+    from lfo.app.routes import continuum_noise_route, noise_run_grid
 
     scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0, **FIXED_MAIN})
     solution = scene_continuum(scene, lfo=False)

@@ -28,7 +28,7 @@ from paper_figures import claims
 from paper_figures.common import PARTICLES
 from paper_figures.make import FIGURES, make_figures
 
-LFO = [sys.executable, "-m", "lfo.cli"]
+LFO = [sys.executable, "-m", "lfo.app.cli"]
 
 
 @pytest.fixture(scope="module")
@@ -161,8 +161,8 @@ def test_bad_option_is_one_line_and_exit_2(tmp_path, args, words):
 def test_continuum_floquet_rows_are_drawn_as_lines_and_reported(made, rows, tmp_path):
     """The continuum's Floquet LFO (route floquet; ≈ 15 CPU-s a point, hence slow) at the quick grid's
     F = 12, a0 = 4 mm points: Figs. 6, 7, 9 draw it and RESULTS.md gives its α and τ/τ_d."""
-    from lfo.sweep_file import sweep_from_dict
-    from lfo.sweep_run import run_sweep
+    from lfo.app.sweep.file import sweep_from_dict
+    from lfo.app.sweep.run import run_sweep
     from paper_figures import fig6, fig7, fig9
     from paper_figures.common import FigureInput
     from paper_figures.results import markdown

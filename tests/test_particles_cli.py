@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from lfo.cli import main
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 
 
 def test_particles_command_writes_a_run(tmp_path, capsys):

@@ -12,9 +12,9 @@ import time
 import numpy as np
 import pytest
 
-from lfo.errors import CollapseError
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.core.errors import CollapseError
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 from particles.system import I_COLLAPSE_STREAK, system_from_scene
 
 # the module (the package attribute particles.simulate is the function)

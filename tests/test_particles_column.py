@@ -4,8 +4,8 @@ the plate or the lid at any snapshot; the centre of mass stays above the plate."
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 

@@ -14,10 +14,10 @@ import json
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.errors import RunFileError
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.errors import RunFileError
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 from particles.fluxes import run_fluxes, wall_fluxes
 from particles.simulate import simulate
 from test_particles_scenes import ELASTIC, box_scene

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from lfo.errors import SceneError
-from lfo.scene import Scene
+from lfo.core.errors import SceneError
+from lfo.core.scene import Scene
 from particles.initial_state import initial_state
 from test_particles_scenes import box_scene
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles import event_loop as el
 from particles.engine import Engine
 from particles.initial_state import initial_state

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles import event_loop as el
 from particles.engine import Engine
 from particles.system import F_A0, F_CURV, F_G, F_OMEGA0, system_from_scene

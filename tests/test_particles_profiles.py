@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles.profiles import height_profiles
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 from particles import event_loop as el
 from particles.engine import Engine
 from particles.initial_state import initial_state

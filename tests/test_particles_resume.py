@@ -9,8 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from lfo.runfile import RunFile, RunFileWriter, part_path
-from lfo.scene import Scene
+from lfo.core.runfile import RunFile, RunFileWriter, part_path
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 DURATION, CHECKPOINT, SNAPSHOTS = 0.3, 0.05, 20
@@ -76,7 +76,7 @@ def test_resume_after_kill_9_is_bitwise_identical(tmp_path):
                              checkpoint_interval=0.25, progress=False))
     out = tmp_path / "killed.h5"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
-    cmd = [sys.executable, "-m", "lfo.cli", "particles", "--duration", "12", "--checkpoint",
+    cmd = [sys.executable, "-m", "lfo.app.cli", "particles", "--duration", "12", "--checkpoint",
            "0.25", "--out", str(out), "--quiet"]
     child = subprocess.Popen(cmd, env=env)
     deadline = time.monotonic() + 300
@@ -90,7 +90,7 @@ def test_resume_after_kill_9_is_bitwise_identical(tmp_path):
     child.send_signal(signal.SIGKILL)
     child.wait()
     assert part_path(out).exists()
-    subprocess.run([sys.executable, "-m", "lfo.cli", "particles", "--resume", str(out), "--quiet"],
+    subprocess.run([sys.executable, "-m", "lfo.app.cli", "particles", "--resume", str(out), "--quiet"],
                    env=env, check=True)
     assert_bitwise_equal(full, contents(out))
 
@@ -99,7 +99,7 @@ def test_resume_refuses_a_checkpoint_that_does_not_match_its_checksum(tmp_path, 
     """A checkpoint left half-replaced (kill -9 inside an HDF5 write) is refused, not resumed."""
     import h5py
 
-    from lfo.errors import RunFileError
+    from lfo.core.errors import RunFileError
 
     original = RunFileWriter.append_block
 

@@ -2,7 +2,7 @@
 
 import math
 
-from lfo.scene import Scene
+from lfo.core.scene import Scene
 
 ELASTIC = {"restitution": {"law": "constant", "r0": 1.0}, "friction": 0.0, "tc": 0.0}
 

@@ -25,10 +25,10 @@ import pytest
 from hydro.fv_operator import P_G, P_PLATE_ACC
 from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_model, plate_frame_operator
 from hydro.simulate import simulate
-from lfo.errors import SceneError
+from lfo.core.errors import SceneError
 from hydro.model import ContinuumModel
-from lfo.runfile import RunFile
-from lfo.scene import Scene
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
 
 BASE = Scene.default()
 
@@ -95,7 +95,7 @@ def test_period_map_refuses_a_fixed_plate():
 def test_cli_hydro_run_plate_frame(tmp_path):
     import json
 
-    from lfo.cli import main
+    from lfo.app.cli import main
 
     out = tmp_path / "plate.h5"
     assert main(["hydro", "run", "--duration", "0.1", "--out", str(out), "--quiet"]) == 0   # the scene's model

@@ -7,7 +7,7 @@ import sys
 
 from tqdm import tqdm
 
-from lfo.progress import LOG_STEPS, LogProgress, progress_bar
+from lfo.core.progress import LOG_STEPS, LogProgress, progress_bar
 
 
 class Terminal(io.StringIO):
@@ -43,7 +43,7 @@ def test_close_writes_the_last_state_once():
 
 def test_particles_command_writes_few_lines_to_a_pipe(tmp_path):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([os.getcwd(), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-m", "lfo.cli", "particles", "--duration", "0.5", "--out",
+    done = subprocess.run([sys.executable, "-m", "lfo.app.cli", "particles", "--duration", "0.5", "--out",
                            str(tmp_path / "r.h5")], capture_output=True, text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "\r" not in done.stderr

@@ -1,4 +1,4 @@
-"""The provenance stamp of result files (lfo.provenance) against git, numba and the OS themselves."""
+"""The provenance stamp of result files (lfo.core.provenance) against git, numba and the OS themselves."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import sys
 import numba
 import pytest
 
-from lfo import provenance
+from lfo.core import provenance
 
 ROOT = provenance.REPOSITORY
 

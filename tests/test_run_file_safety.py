@@ -15,23 +15,23 @@ import h5py
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.errors import RunFileError
-from lfo.resources import particle_estimate
-from lfo.runfile import RunFile, RunFileWriter, part_path
-from lfo.scene import Scene
+from lfo.app.cli import main
+from lfo.core.errors import RunFileError
+from lfo.core.resources import particle_estimate
+from lfo.core.runfile import RunFile, RunFileWriter, part_path
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
 
 def lfo(*args, preexec_fn=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "lfo.cli", *map(str, args)], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "lfo.app.cli", *map(str, args)], capture_output=True, text=True,
                           env=ENV, preexec_fn=preexec_fn, timeout=timeout)
 
 
 def start(*args):
-    return subprocess.Popen([sys.executable, "-m", "lfo.cli", *map(str, args)], stdout=subprocess.PIPE,
+    return subprocess.Popen([sys.executable, "-m", "lfo.app.cli", *map(str, args)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=ENV)
 
 
@@ -299,7 +299,7 @@ def _closed_pipe_run(*args, timeout=300):
     read, write = os.pipe()
     os.close(read)                                   # the reader is gone before anything is written
     try:
-        return subprocess.run([sys.executable, "-m", "lfo.cli", *map(str, args)], stdout=write,
+        return subprocess.run([sys.executable, "-m", "lfo.app.cli", *map(str, args)], stdout=write,
                               stderr=subprocess.PIPE, text=True, env=ENV, timeout=timeout)
     finally:
         os.close(write)

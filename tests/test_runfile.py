@@ -4,9 +4,9 @@ import h5py
 import numpy as np
 import pytest
 
-from lfo.errors import RunFileError
-from lfo.runfile import SCHEMA, RunFile, RunFileWriter, part_path
-from lfo.scene import Scene
+from lfo.core.errors import RunFileError
+from lfo.core.runfile import SCHEMA, RunFile, RunFileWriter, part_path
+from lfo.core.scene import Scene
 
 
 def _write_blocks(path, blocks, finish=True):

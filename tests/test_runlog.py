@@ -4,9 +4,9 @@ file's own samples, written as the run goes, appended on resume."""
 import numpy as np
 import pytest
 
-from lfo.runfile import RunFile, RunFileWriter
-from lfo.runlog import COLLISION_SERIES, log_path, read_thermo
-from lfo.scene import Scene
+from lfo.core.runfile import RunFile, RunFileWriter
+from lfo.core.runlog import COLLISION_SERIES, log_path, read_thermo
+from lfo.core.scene import Scene
 from particles.simulate import simulate
 
 DURATION, CHECKPOINT = 2.5, 0.5

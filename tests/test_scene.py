@@ -7,8 +7,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lfo.errors import SceneError
-from lfo.scene import Scene
+from lfo.core.errors import SceneError
+from lfo.core.scene import Scene
 
 G = 9.81
 

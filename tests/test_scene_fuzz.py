@@ -1,4 +1,4 @@
-"""A scene fuzzer over the TOML schema (lfo.scene's field specifications).
+"""A scene fuzzer over the TOML schema (lfo.core.scene's field specifications).
 
 Every mutated scene — values of every type at and beyond the limits, NaN and inf, huge
 integers, nested arrays, unknown keys, missing or non-table sections — ends in a result or
@@ -17,8 +17,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lfo.cli import main
-from lfo.scene import (CONTACT_SPECS, CONTAINER_SPECS, DRIVING_SPECS, GRAINS_SPECS, RESTITUTION_SPECS, RUN_SPECS,
+from lfo.app.cli import main
+from lfo.core.scene import (CONTACT_SPECS, CONTAINER_SPECS, DRIVING_SPECS, GRAINS_SPECS, RESTITUTION_SPECS, RUN_SPECS,
                        Scene)
 
 TABLES = {("container",): CONTAINER_SPECS, ("grains",): GRAINS_SPECS, ("driving",): DRIVING_SPECS,
@@ -138,7 +138,7 @@ ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 def test_mutated_scenes_through_a_real_process(tmp_path, text):
     path = tmp_path / "s.toml"
     path.write_text(text, encoding="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "lfo.cli", "scene", str(path), "--json"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "lfo.app.cli", "scene", str(path), "--json"], capture_output=True,
                           text=True, env=ENV, timeout=60)
     assert_clean(proc.returncode, proc.stdout, proc.stderr)
 
@@ -161,7 +161,7 @@ def test_mutated_scenes_through_every_route(tmp_path, route, text):
     path.write_text(text, encoding="utf-8")
     argv = [a.format(scene=path, out=tmp_path / "r.h5") for a in ROUTES[route]]
     try:
-        proc = subprocess.run([sys.executable, "-m", "lfo.cli", *argv], capture_output=True, text=True, env=ENV,
+        proc = subprocess.run([sys.executable, "-m", "lfo.app.cli", *argv], capture_output=True, text=True, env=ENV,
                               timeout=ROUTE_TIME_LIMIT)
     except subprocess.TimeoutExpired as exc:
         err = exc.stderr.decode() if isinstance(exc.stderr, bytes) else (exc.stderr or "")

@@ -17,16 +17,16 @@ import h5py
 import numpy as np
 import pytest
 
-from lfo.cli import main
-from lfo.errors import UserError
-from lfo.overrides import apply_overrides
-from lfo.runfile import RunFile
-from lfo.scene import Scene
-from lfo.sweep_file import read_sweep, sweep_from_dict
-from lfo.sweep_report import fit_report, weighted_line
-from lfo.sweep_store import read_table
+from lfo.app.cli import main
+from lfo.core.errors import UserError
+from lfo.core.overrides import apply_overrides
+from lfo.core.runfile import RunFile
+from lfo.core.scene import Scene
+from lfo.app.sweep.file import read_sweep, sweep_from_dict
+from lfo.app.sweep.report import fit_report, weighted_line
+from lfo.app.sweep.store import read_table
 
-LFO = [sys.executable, "-m", "lfo.cli"]
+LFO = [sys.executable, "-m", "lfo.app.cli"]
 #: A small column: F = 3 layers of 1 mm grains (N = 75) under a 50 mm lid, 0.5 s transient.
 TINY = {"container.height": 0.05, "grains.layers": 3, "run.transient": 0.5}
 
@@ -243,7 +243,7 @@ def _part_has_checkpoint(runs: Path) -> bool:
 def test_killed_worker_is_retried_and_every_task_appears_once(tmp_path):
     from distributed import Client, LocalCluster
 
-    from lfo.sweep_run import run_sweep
+    from lfo.app.sweep.run import run_sweep
     from particles.simulate import simulate
 
     base = {"container.height": 0.05, "grains.layers": 12, "run.transient": 0.5}   # N = 300: ~1 CPU-s per 3 s

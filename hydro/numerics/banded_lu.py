@@ -18,7 +18,7 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from lfo.errors import SolverError
+from lfo.core.errors import SolverError
 
 _TRANS = {"N": 0, "T": 1, "H": 2}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo.runfile import RunFile
+from lfo.core.runfile import RunFile
 
 KYMOGRAPH_S = 1.0      # seconds of the profile shown in (b)
 
@@ -33,7 +33,7 @@ def fig3_data(run_path, kymograph_s: float = KYMOGRAPH_S) -> dict:
 def plot_fig3(run_path, out, stills=None, stills_t=None) -> dict:
     """Draw Fig. 3 to ``out``; ``stills`` (k, rows, cols) are ROI frames over one drive period.
     Returns the arrays behind it (:func:`fig3_data`)."""
-    from lfo.figures import save_figure
+    from lfo.analysis.plotting import save_figure
 
     fig, d = draw_fig3(run_path, stills, stills_t)
     save_figure(fig, out)
@@ -42,7 +42,7 @@ def plot_fig3(run_path, out, stills=None, stills_t=None) -> dict:
 
 def draw_fig3(run_path, stills=None, stills_t=None):
     """The Fig. 3 matplotlib figure and its data."""
-    from lfo.figures import pyplot
+    from lfo.analysis.plotting import pyplot
 
     d = fig3_data(run_path)
     rows = d["rows"]

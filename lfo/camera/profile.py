@@ -46,11 +46,11 @@ import numba as nb
 import numpy as np
 
 from lfo.camera.read import DEFAULT_CHUNK, CameraInputError, open_frames
-from lfo.errors import UserError
+from lfo.core.errors import UserError
 
 PLATE_MARGIN_PX = 1.0
 FIT_OUTLIER_SIGMAS = 4.0
-LFO_MAX_FRACTION_OF_F0 = 0.9   # as lfo.analysis: an LFO is below 0.9 f0, its period above 1 / (0.9 f0)
+LFO_MAX_FRACTION_OF_F0 = 0.9   # as lfo.analysis.pipeline: an LFO is below 0.9 f0, its period above 1 / (0.9 f0)
 BLOCK = 4096                   # frames per block written to the run file
 
 
@@ -239,7 +239,7 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
             f0: float | None = None, scene=None, overwrite: bool = False, progress: bool = True,
             chunk: int | None = None) -> CameraResult:
     """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring."""
-    from lfo.scene import Scene
+    from lfo.core.scene import Scene
 
     if fps is None:
         raise UserError("--fps is required: the camera's frame rate in Hz (a video's own playback rate is "
@@ -312,8 +312,8 @@ def _measure(frames, store, target, started, source, fps, m_per_px, roi, thresho
 
 
 def _check_target(target: Path, overwrite: bool) -> None:
-    from lfo.errors import RunFileError
-    from lfo.runfile import part_path
+    from lfo.core.errors import RunFileError
+    from lfo.core.runfile import part_path
 
     if not target.parent.is_dir():
         raise RunFileError(f"cannot write {str(target)!r}: directory {str(target.parent)!r} does not exist")
@@ -378,7 +378,7 @@ def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
 
 
 def _write_run(target, scene, counts, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, attrs):
-    from lfo.runfile import RunFileWriter, part_path
+    from lfo.core.runfile import RunFileWriter, part_path
 
     writer = RunFileWriter.create(target, scene, route="camera", fs=fps, overwrite=True, attrs=attrs)
     try:

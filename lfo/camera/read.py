@@ -10,7 +10,7 @@ of at most ``chunk`` frames, uint8 or uint16, whatever the input holds:
 
 Colour frames become grey as the mean of their channels. Anything that is not such an input,
 a video codec ffmpeg has no decoder for and frames of changing size are
-:class:`lfo.errors.UserError`\\ s naming the file and, where it applies, the frame.
+:class:`lfo.core.errors.UserError`\\ s naming the file and, where it applies, the frame.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.errors import UserError
+from lfo.core.errors import UserError
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
 TIFF_SUFFIXES = (".tif", ".tiff")

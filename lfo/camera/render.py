@@ -27,7 +27,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 
-from lfo.errors import UserError
+from lfo.core.errors import UserError
 
 AMBIENT = 0.15
 PLATE_LEVEL = 0.7
@@ -155,7 +155,7 @@ def render_run(run_path, out, camera_options: dict, fps: float | None = None, pr
     """
     from tqdm import tqdm
 
-    from lfo.runfile import RunFile
+    from lfo.core.runfile import RunFile
 
     with RunFile(run_path) as rf:
         times = rf.frame_times

@@ -1,0 +1,2 @@
+"""The application on top of the routes: the `lfo` command, the main job's routes, compare,
+sweeps and figures."""

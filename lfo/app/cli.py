@@ -1,0 +1,97 @@
+"""The ``lfo`` command: parses, calls the library, prints.
+
+Each sub-command lives in ``lfo/app/commands/<name>.py`` and exposes ``register(subparsers)``.
+A :class:`~lfo.core.errors.UserError` becomes one line ``error: ...`` on stderr and exit code 2;
+Ctrl-C ends with exit code 130 after the command has saved what it had, SIGTERM alike (it is
+raised as :class:`Terminated`, a KeyboardInterrupt, so the commands print the same "continue
+with ..." hint) with exit code 143. A reader that closes the pipe early (``lfo eigen | head -1``)
+ends the command quietly with exit code 141 (as a process killed by SIGPIPE), no traceback.
+Numerical RuntimeWarnings (overflow, invalid value) are held back while a command runs: shown
+after a result, dropped before the one error line that explains the failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import signal
+import sys
+import threading
+import warnings
+
+from lfo import __version__
+from lfo.core.errors import UserError
+
+#: The sub-command modules, in the order ``lfo --help`` lists them.
+COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "export", "sweep",
+            "figures", "render", "camera")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lfo",
+        description="The low-frequency oscillation (LFO) of a vibrated granular column.")
+    parser.add_argument("--version", action="version", version=f"granular-lfo {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"lfo.app.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"lfo.app.commands.{name}":
+                raise
+            continue
+        module.register(subparsers)
+    return parser
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be, so that a run saves and says how to continue."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    in_main_thread = threading.current_thread() is threading.main_thread()    # where signals can be handled
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
+    try:
+        with warnings.catch_warnings(record=True) as held:
+            warnings.simplefilter("default", RuntimeWarning)
+            code = int(args.func(args) or 0)
+        for w in held:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        sys.stdout.flush()               # a closed pipe shows here, inside the handler below
+        return code
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        _silence_stdout()
+        return 141
+    except KeyboardInterrupt as exc:
+        print("terminated" if isinstance(exc, Terminated) else "interrupted", file=sys.stderr)
+        return 143 if isinstance(exc, Terminated) else 130
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):   # no real file descriptor (captured output): nothing to flush
+        pass
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -13,8 +13,11 @@ command itself, with two continua on it:
 
 The page holds each command's output as it printed it (or its one-line error); ``--plot F`` also draws
 ``lfo compare --plot`` of the main job's model at that F next to the page (``compare_F<F>.png``).
+``--restitution NAME`` puts a named restitution law (:data:`lfo.contact_law.NAMED_RESTITUTION`) on the
+particle and wall contacts of every scene (default: the scene's, the paper's cited law); the page is then
+``compare_reference_NAME.md`` unless ``--out`` says otherwise.
 
-    OMP_NUM_THREADS=1 python studies/compare_reference.py [--layers 8 12 16] [--duration 60] [--plot 12]
+    OMP_NUM_THREADS=1 python studies/compare_reference.py [--layers 8 12 16] [--duration 60] [--plot 12] [--restitution NAME]
 """
 
 from __future__ import annotations
@@ -25,13 +28,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+from particles_reference import RESULTS, RUNS, layer_scene
+
 from lfo import provenance
+from lfo.contact_law import NAMED_RESTITUTION
 from lfo.routes import particle_run
 from lfo.scene import Scene
 
-RESULTS = Path(__file__).resolve().parent / "results"
-RUNS = provenance.REPOSITORY / "out" / "reference_runs"
-"""Default folder of the particle runs (git-ignored ``out/`` of the repository), shared with particles_reference.py."""
 CONTINUA = (("main job's model", ()),
             ("full model with measured wall friction",
              ("--contact-friction", "--tc-model", "--plug-grid", "3000", "--wall-friction", "measured")))
@@ -54,20 +57,26 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=60.0, help="simulated s per particle run, transient included")
     parser.add_argument("--runs", default=str(RUNS), help="folder of the cached, resumable runs (default: %(default)s)")
     parser.add_argument("--plot", type=int, metavar="F", help="also draw the main job's comparison at this F")
-    parser.add_argument("--out", default=str(RESULTS / "compare_reference.md"), help="page to write (default: %(default)s)")
+    parser.add_argument("--restitution", choices=sorted(NAMED_RESTITUTION), metavar="NAME",
+                        help="a named restitution law on the particle and wall contacts (default: the scene's)")
+    parser.add_argument("--out", help="page to write (default: results/compare_reference.md, or "
+                        "compare_reference_NAME.md with --restitution NAME)")
     args = parser.parse_args(argv)
+    if args.out is None:
+        args.out = str(RESULTS / (f"compare_reference_{args.restitution}.md" if args.restitution else "compare_reference.md"))
     record = provenance.stamp()
     base = Scene.default()
     lines = [f"Particle runs: {args.duration:g} s each (the scene's {base.run.transient:g} s transient cut), snapshots "
-             "at 20 Hz, the default scene with `grains.layers` = F, made by `lfo.routes.particle_run` as `lfo compare "
+             "at 20 Hz, the default scene with `grains.layers` = F"
+             + (f" and the restitution law `{args.restitution}` ({NAMED_RESTITUTION[args.restitution]}) on the particle "
+                "and wall contacts" if args.restitution else "") + ", made by `lfo.routes.particle_run` as `lfo compare "
              "SCENE --duration` makes them. Commands per run (`RUN.h5` named in each section):", "", "```sh"]
     lines += [f"lfo compare --run RUN.h5 {' '.join(options)}".rstrip() for _, options in CONTINUA]
     lines += ["```"]
     for F in args.layers:
-        scene = base if F == base.layers else base.with_values({"grains.layers": F})
-        path, _ = particle_run(scene, Path(args.runs), args.duration)
+        path, _ = particle_run(layer_scene(F, args.restitution), Path(args.runs), args.duration)
         lines += ["", f"## F = {F}", "", f"Run file: `{path.name}`."]
-        png = Path(args.out).with_name(f"compare_F{F}.png") if args.plot == F else None
+        png = Path(args.out).with_name(f"compare_F{F}{'_' + args.restitution if args.restitution else ''}.png") if args.plot == F else None
         for k, (label, options) in enumerate(CONTINUA):
             plot = ["--plot", str(png)] if png and k == 0 else []
             output = lfo_compare(["--run", str(path), *options, *plot])

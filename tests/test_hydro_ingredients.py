@@ -32,17 +32,14 @@ from lfo.scene import Scene
 
 DEFAULT = Scene.default()
 MILD = DEFAULT.with_values({"grains.layers": 6})
-DEFAULT_LAW = '{ law = "power", r_bar = 0.93, v_bar = 0.3, exponent = 0.75, r_min = 0.5 }'
+FLOORED = {"contacts.particle.restitution": "power-floor-0.5", "contacts.wall.restitution": "power-floor-0.5"}
+"""The power law floored at r_min = 0.5 (far below r̄ = 0.93) on every contact: fast impacts lose more than 1 − 0.93²."""
 
 
 def constant_law_scene(r_particle, r_wall):
     """The default scene with constant restitution laws (different for pairs and walls)."""
-    text = DEFAULT.to_toml()
-    first = text.index(DEFAULT_LAW)
-    second = text.index(DEFAULT_LAW, first + 1)
-    text = (text[:first] + f'{{ law = "constant", r0 = {r_particle} }}' + text[first + len(DEFAULT_LAW):second]
-            + f'{{ law = "constant", r0 = {r_wall} }}' + text[second + len(DEFAULT_LAW):])
-    return Scene.from_toml_text(text)
+    return DEFAULT.with_values({"contacts.particle.restitution": {"law": "constant", "r0": r_particle},
+                                "contacts.wall.restitution": {"law": "constant", "r0": r_wall}})
 
 
 def _state(op, rng, speed=0.05):
@@ -83,12 +80,14 @@ def test_effective_option_with_constant_laws_is_the_constant_model():
 
 
 def test_effective_restitution_follows_the_local_temperature():
-    """Each cell's e is √(1 − ε_eff(T_i)) of the pair law and e_w of the wall law."""
-    op = FVOperator(DEFAULT, ContinuumModel(inelasticity="effective"), Grid.stretched(0.15, 30, 5.0))
+    """Each cell's e is √(1 − ε_eff(T_i)) of the pair law and e_w of the wall law (the floored power law,
+    whose e spans 0.5 to 1)."""
+    scene = DEFAULT.with_values(FLOORED)
+    op = FVOperator(scene, ContinuumModel(inelasticity="effective"), Grid.stretched(0.15, 30, 5.0))
     y = _state(op, np.random.default_rng(4))
     d = op.diagnostics(0.0, y)
-    law = DEFAULT.contacts.particle.restitution
-    m = DEFAULT.mass
+    law = scene.contacts.particle.restitution
+    m = scene.mass
     np.testing.assert_allclose(d["e"], np.sqrt(1 - effective_inelasticity(d["T"], m, law, "particle")), atol=1e-6)
     np.testing.assert_allclose(d["e_w"], np.sqrt(1 - effective_inelasticity(d["T"], m, law, "wall")), atol=1e-6)
     assert d["e"].min() < 0.9 < 0.97 < d["e"].max()       # hot gas more inelastic, cold plug less
@@ -177,13 +176,16 @@ def test_energy_balance_closes_with_the_new_options(which, request):
     assert st.is_leidenfrost
 
 
-def test_effective_inelasticity_cools_the_gas_and_lowers_the_plug(effective_mild):
-    """At the plate T ≫ m v̄²: ε_eff > 1 − 0.93², so the column is colder and lower than with e = 0.93."""
-    const = steady(MILD, ContinuumModel(), cells=300)
-    assert effective_mild.T_plate < const.T_plate
-    assert effective_mild.z_cm < const.z_cm
-    e_plate = float(np.sqrt(1 - effective_inelasticity(effective_mild.T_plate, MILD.mass,
-                                                       MILD.contacts.particle.restitution, "particle")))
+def test_effective_inelasticity_cools_the_gas_and_lowers_the_plug():
+    """The power law floored at 0.5: at the plate T ≫ m v̄², ε_eff > 1 − 0.93², so the column is colder
+    and lower than with e = 0.93."""
+    scene = MILD.with_values(FLOORED)
+    effective = steady(scene, ContinuumModel(inelasticity="effective"), cells=300)
+    const = steady(scene, ContinuumModel(), cells=300)
+    assert effective.T_plate < const.T_plate
+    assert effective.z_cm < const.z_cm
+    e_plate = float(np.sqrt(1 - effective_inelasticity(effective.T_plate, scene.mass,
+                                                       scene.contacts.particle.restitution, "particle")))
     assert e_plate < 0.93
 
 

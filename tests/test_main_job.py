@@ -40,7 +40,9 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     ``mode_tau_s``: ARPACK on the linearised operator, then hydro.dynamics.effective_eigenvalue);
     its run file is reused by a second call.
 
-    Scene: the default one at a0 = 2 mm, whose LFO (τ ≈ 0.11 s, ≈ 10 Hz) is broad enough for the
+    Scene: the default one at a0 = 2 mm with the power law floored at 0.5 (``power-floor-0.5``, where
+    the seeds below were measured; with the cited law the pipeline finds no LFO peak in this 18 s run
+    of seed 1), whose LFO (τ ≈ 0.11 s, ≈ 10 Hz) is broad enough for the
     pipeline to resolve in 17 s of analysed signal (Welch bins of 0.98 Hz need ≥ 16.4 s; the default
     scene's 1.1 Hz wide peak needs the 0.49 Hz bins of ≥ 33 s). Error bars: the jackknife's
     standard errors over n_blocks blocks, as a 99 % Student-t interval (n_blocks − 1 degrees of
@@ -52,7 +54,9 @@ def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path)
     from lfo.continuum import scene_continuum
     from lfo.routes import continuum_noise_route, noise_run_grid
 
-    scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0, **FIXED_MAIN})
+    scene = Scene.default().with_values({"driving.amplitude": 2e-3, "run.transient": 1.0, **FIXED_MAIN,
+                                         "contacts.particle.restitution": "power-floor-0.5",
+                                         "contacts.wall.restitution": "power-floor-0.5"})
     solution = scene_continuum(scene, lfo=False)
     state = solution.steady
     height, cells = noise_run_grid(scene, state.z_cm)

@@ -2,7 +2,7 @@
 
     OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/bench_scene_continuum.py [--repeats R] [--plate fixed]
 
-Times the default [continuum] model (moving plate, full closures, mu_w = 0.0528): the periodic state of
+Times the default [continuum] model (moving plate, full closures, mu_w = 0.0487): the periodic state of
 the plate frame from the fixed-wall steady state with the plate ramped up, and its Floquet LFO
 (linear_stability.plate_frame_lfo); with ``--plate fixed`` the fixed plate's steady state on the plug
 grid and its linear modes with the noise spectrum. Wall and CPU seconds of this process (after one

@@ -163,10 +163,12 @@ RUN_SPECS = {
 }
 #: The default side-wall friction of the continuum (kinetic form, moving plate): the μ_w under which the
 #: plate-frame continuum's period-mean wall friction rate equals the side walls' momentum removal
-#: γ_walls measured in a 60 s particle run of the default scene (particles.force_response), F = 12;
-#: 0.050 / 0.0528 / 0.059 at F = 8 / 12 / 16 (benchmarks/results/plate_frame_lfo_full.md). It is
-#: calibrated on γ_walls only, never on f_LFO or τ.
-DEFAULT_WALL_FRICTION = 0.0528
+#: γ_walls measured in a 60 s particle run of the default scene (particles.force_response), F = 12, with
+#: the default contact law (McNamara & Falcon's, r_min = r̄): γ_walls = 15.54 1/s, μ_w = 0.04866
+#: (``lfo compare --run RUN.h5 --wall-friction measured``, studies/compare_reference.py); 0.0454 / 0.0487 /
+#: 0.0547 at F = 8 / 12 / 16 (studies/results/compare_reference.md). With the earlier default law
+#: (power-floor-0.5) it was 0.050 / 0.0528 / 0.059. It is calibrated on γ_walls only, never on f_LFO or τ.
+DEFAULT_WALL_FRICTION = 0.0487
 CONTINUUM_SPECS = {
     "closures": FieldSpec(str, choices=("effective", "constant"),
                           doc='"effective": the contact laws averaged over impact speeds, e(T); "constant": nominal e'),
@@ -666,8 +668,8 @@ def _continuum_lines(c: Continuum) -> list[str]:
              "# Default: the model that agrees best with the particles (docs/continuum_vs_particles.md): moving",
              "# plate, full closures, side walls at rest in the lab. The default wall_friction was calibrated on",
              "# the particles' measured side-wall friction rate gamma_walls (particles.force_response) of a 60 s",
-             "# run of the default scene: 0.050 / 0.0528 / 0.059 at F = 8 / 12 / 16 with the moving plate, 0.017-",
-             "# 0.031 with a fixed one (docs/continuum_vs_particles.md); never on f_LFO or tau.",
+             "# run of the default scene: 0.0454 / 0.0487 / 0.0547 at F = 8 / 12 / 16 with the moving plate",
+             "# (docs/continuum_vs_particles.md); never on f_LFO or tau.",
              "# wall_friction = \"measured\" with calibration_run = \"RUN.h5\" calibrates it on that run instead.",
              "# Noise runs at noise_amplitude < 1 are the linear response: their f_LFO and tau are the model's,",
              "# their I_LFO, V_T^2 and std z_CM scale with the amplitude and are not physical."]

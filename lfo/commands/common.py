@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo.errors import UserError
-from lfo.scene import Scene
+from lfo.scene import DEFAULT_WALL_FRICTION, Scene
 
 
 def add_scene_argument(parser) -> None:
@@ -34,11 +34,12 @@ def load_scene(path: str | None, assignments=()) -> Scene:
 
 def add_model_arguments(parser) -> None:
     """The continuum-model options of a command: overrides of the scene's [continuum] table
-    (default: moving plate, full closures, mu_w 0.0528 — lfo.scene.Continuum) and the research options."""
+    (default: moving plate, full closures, mu_w = lfo.scene.DEFAULT_WALL_FRICTION — lfo.scene.Continuum) and
+    the research options."""
     group = parser.add_argument_group(
         "continuum model", "Overrides of the scene's [continuum] table; its default is the model that agrees best "
         "with the particles: the moving plate (Floquet LFO) with the full closures (e_eff(T), contact friction, TC) "
-        "and side-wall friction mu_w = 0.0528 (calibrated on the particles' measured gamma_walls)")
+        f"and side-wall friction mu_w = {DEFAULT_WALL_FRICTION:g} (calibrated on the particles' measured gamma_walls)")
     group.add_argument("--plate", choices=("moving", "fixed"), default=None,
                        help="moving: plate frame, periodic state, Floquet LFO (default); fixed: plate at rest, "
                             "steady state, linear modes")
@@ -49,7 +50,7 @@ def add_model_arguments(parser) -> None:
     group.add_argument("--tc-model", action=argparse.BooleanOptionalAction, default=None,
                        help="the scene's TC model in the energy sinks (default: on)")
     group.add_argument("--wall-friction", default=None, metavar="MU",
-                       help="side-wall Coulomb mu_w, kinetic form (default 0.0528); 'measured': calibrated on the "
+                       help=f"side-wall Coulomb mu_w, kinetic form (default {DEFAULT_WALL_FRICTION:g}); 'measured': calibrated on the "
                             "particle run's side-wall friction rate (--calibration-run, or lfo compare's run)")
     group.add_argument("--calibration-run", default=None, metavar="RUN.h5",
                        help="particle run on which --wall-friction measured calibrates mu_w")

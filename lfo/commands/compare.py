@@ -8,7 +8,7 @@ the agreement targets (z_CM 10 %, f_LFO 10 %, tau 30 %).
 The particle side comes from ``--run RUN.h5`` (a particle run file with snapshots), or from
 the main job's cached run of SCENE in ``--out`` (simulated for ``--duration`` s, default the
 scene's run.duration, if it is not there yet; resumed if interrupted). The continuum side is the
-scene's [continuum] model (default: the moving plate with the full closures and mu_w = 0.0528:
+scene's [continuum] model (default: the moving plate with the full closures and mu_w = 0.0487:
 periodic state and Floquet LFO, about 20 s); the model options override it, e.g. ``--plate fixed``
 for the steady state and its linear modes. ``--wall-friction measured`` calibrates mu_w on the
 compared run's side walls (particles.force_response). ``--plate-frame`` (with a fixed plate) adds

@@ -5,11 +5,15 @@ For each F the default scene with ``grains.layers`` = F is run once by the parti
 ``--runs``, the same runs as ``studies/particles_reference.py``), then compared, by the ``lfo``
 command itself, with two continua on it:
 
-- the main job's model (``lfo.routes.main_job_model()``, 800 cells):
-  ``lfo compare --run RUN.h5``;
-- the full one (+ contact friction + TC model + side-wall friction with μ_w calibrated on the run's
-  measured wall friction rate, on the plug grid): ``lfo compare --run RUN.h5 --contact-friction
-  --tc-model --plug-grid 3000 --wall-friction measured``.
+- the main job's model (``ContinuumModel.main_job()``, fixed plate, 800 cells):
+  ``lfo compare --run RUN.h5 --main-model``;
+- the full one with a fixed plate (+ contact friction + TC model + side-wall friction with μ_w calibrated
+  on the run's measured wall friction rate, on the plug grid): ``lfo compare --run RUN.h5 --plate fixed
+  --contact-friction --tc-model --plug-grid 3000 --wall-friction measured``;
+- the scene's default model (the moving plate with the full closures: periodic state, Floquet LFO) with
+  μ_w calibrated on the run's measured wall friction rate against the period mean of the plate frame's
+  (the calibration of the scene's default ``continuum.wall_friction``, at F = 12):
+  ``lfo compare --run RUN.h5 --wall-friction measured``.
 
 The page holds each command's output as it printed it (or its one-line error); ``--plot F`` also draws
 ``lfo compare --plot`` of the main job's model at that F next to the page (``compare_F<F>.png``).
@@ -35,9 +39,10 @@ from lfo.contact_law import NAMED_RESTITUTION
 from lfo.routes import particle_run
 from lfo.scene import Scene
 
-CONTINUA = (("main job's model", ()),
+CONTINUA = (("main job's model", ("--main-model",)),
             ("full model with measured wall friction",
-             ("--contact-friction", "--tc-model", "--plug-grid", "3000", "--wall-friction", "measured")))
+             ("--plate", "fixed", "--contact-friction", "--tc-model", "--plug-grid", "3000", "--wall-friction", "measured")),
+            ("the scene's default model (moving plate) with measured wall friction", ("--wall-friction", "measured")))
 
 
 def lfo_compare(args: list[str]) -> str:

@@ -266,12 +266,12 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
 def _measure(frames, store, target, started, source, fps, m_per_px, roi, threshold, invert, plate, f0, scene,
              progress) -> CameraResult:
     """Both passes of :func:`measure`; ``store`` holds the row counts between them."""
-    from tqdm import tqdm
+    from lfo.core.progress import progress_bar
 
     edges, total = [], 0
     box = level = None
     stills, stills_t = [], []
-    with tqdm(unit="frame", disable=not progress, desc="reading") as bar:
+    with progress_bar(unit="frame", disable=not progress, desc="reading") as bar:
         for block in frames:
             if box is None:
                 box = Roi.parse(roi, frames.shape)

@@ -153,7 +153,7 @@ def render_run(run_path, out, camera_options: dict, fps: float | None = None, pr
 
     Returns {"frames", "seconds" (wall clock of rendering alone), "fps_render", "shape", "out"}.
     """
-    from tqdm import tqdm
+    from lfo.core.progress import progress_bar
 
     from lfo.core.runfile import RunFile
 
@@ -171,7 +171,7 @@ def render_run(run_path, out, camera_options: dict, fps: float | None = None, pr
         writer = FrameWriter(out, camera.shape, fps)
         busy = 0.0
         try:
-            with tqdm(total=times.size, unit="frame", disable=not progress) as bar:
+            with progress_bar(total=times.size, unit="frame", disable=not progress) as bar:
                 for start in range(0, times.size, CHUNK):
                     stop = min(start + CHUNK, times.size)
                     positions = rf.frame_positions(start, stop)

@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from tqdm import tqdm
+from lfo.core.progress import progress_bar
 
 from lfo.core.errors import UserError
 from lfo.app.sweep.store import FAILED, TABLE_CSV, rebuild, stored_row
@@ -134,7 +134,7 @@ def _submit_all(todo, out: Path, workers, scheduler, progress: bool, say) -> Non
         for task in todo:
             future = client.submit(run_task, task, str(out), key=task.name, retries=RETRIES, pure=False)
             by_key[future.key] = (future, task)
-        bar = tqdm(total=len(todo), unit="task", desc="sweep", disable=not progress, file=sys.stderr)
+        bar = progress_bar(total=len(todo), unit="task", desc="sweep", disable=not progress, file=sys.stderr)
         for future in as_completed([f for f, _ in by_key.values()]):
             task = by_key[future.key][1]
             if future.status == "cancelled":                 # the cluster is shutting down

@@ -11,9 +11,10 @@ factor 1.5 in I_LFO over the S_d or F range. It cannot test the paper's d = 0.5 
 F = 16, a0 = 1 and 3 mm, S_d = 100 or 500, nor the continuum (no Floquet route: its cost exceeds
 these runs'); one seed per point, so the errors are within-run only.
 
-The claims these runs contradict are strict xfails: each records the measured numbers (Scene
-default contact law at the time of writing: power law with r_min = 0.5) and flips to a failure
-when the physics changes so that the claim holds.
+The claims these runs contradict are strict xfails: each records the measured numbers (with the
+Scene's default contact law, McNamara & Falcon's saturating law that the paper cites) and flips to
+a failure when the physics changes so that the claim holds. Under the earlier default (the power
+law floored at r_min = 0.5) five claims failed; under the cited law three of them hold.
 """
 
 from __future__ import annotations
@@ -90,38 +91,37 @@ def test_every_claim_has_the_points_it_needs(rows):
 
 
 def test_f_lfo_falls_with_S_d(rows):
-    """Paper Fig. 6: f_LFO ∝ S_d^(−α) in every series; α > 2 σ_α (measured: 0.19 ± 0.03, 0.15 ± 0.05)."""
+    """Paper Fig. 6: f_LFO ∝ S_d^(−α) in every series; α > 2 σ_α (measured: 0.32 ± 0.05, 0.39 ± 0.02)."""
     found = claims.alpha_claims(rows)
     assert found and all(a["falls"] for a in found), found
 
 
-@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: alpha = 0.186 +- 0.025 (F = 8) and 0.150 +- 0.045 "
-                   "(F = 12), both more than 2 sigma below the paper's 0.3; f_LFO falls too slowly with S_d")
+@pytest.mark.xfail(strict=True, reason="quick grid, cited contact law: alpha = 0.318 +- 0.050 at F = 8 agrees with the "
+                   "paper's 0.3, but 0.388 +- 0.017 at F = 12 is 5 sigma above it: f_LFO falls faster with S_d at F = 12")
 def test_alpha_agrees_with_the_paper_within_two_errors(rows):
     """Paper Fig. 6: α ≈ 0.3; |α − 0.3| < 2 σ_α in every series."""
     found = claims.alpha_claims(rows)
     assert found and all(a["agrees_with_paper"] for a in found), found
 
 
-@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: S_d = 250, F = 12: f_LFO = 10.59 Hz at a0 = 2 mm "
-                   "against 11.50 Hz at 4 mm, difference 0.91 +- 0.13 Hz (7 sigma, 8 %): f_LFO is not a function "
-                   "of S_d alone")
 def test_two_amplitudes_at_one_S_d_agree(rows):
-    """Paper Fig. 6: at S_d = 250, F = 12, a0 = 2 and 4 mm (f0 = 111 and 56 Hz) give one f_LFO within 2 σ."""
+    """Paper Fig. 6: at S_d = 250, F = 12, a0 = 2 and 4 mm (f0 = 111 and 56 Hz) give one f_LFO within 2 σ
+    (measured with the cited contact law: 8.05 and 8.08 Hz, Δ = 0.04 ± 0.11 Hz; with the floor r_min = 0.5
+    they differed by 7 σ)."""
     pairs = claims.a0_agreement(rows)
     assert pairs and all(p["agree"] for p in pairs), pairs
 
 
 def test_f_tilde_against_B_collapses_better_than_f_against_S_d(rows):
     """Paper Fig. 7: one power law through both series fits f̃(B) with a smaller χ²/dof than f_LFO(S_d)
-    (measured: 18.7 against 168)."""
+    (measured: 8.5 against 107)."""
     measure = claims.collapse(rows)
     assert measure["better_in_B"], measure
 
 
-@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: tau/tau_d = 29-105 (errors 5-9 %); a constant 36.4 "
-                   "has chi2 = 196 for 6 dof (5 % limit 12.6); slope 0.43 +- 0.39 per unit B. Not a trend in B but "
-                   "scatter far beyond the errors: F = 12 at S_d = 150, 250 gives ~100, the other points 30-60")
+@pytest.mark.xfail(strict=True, reason="quick grid, cited contact law: tau/tau_d = 29-95 (errors 5-13 %); a constant "
+                   "37.8 has chi2 = 68.4 for 6 dof (5 % limit 12.6); slope 1.14 +- 0.41 per unit B. The lowest S_d "
+                   "(150) gives 67 and 95 at F = 8 and 12, the other points 29-47")
 def test_tau_over_tau_d_has_no_trend_in_B(rows):
     """Paper Fig. 9c: τ/τ_d roughly constant: the weighted slope in B within 2 σ of 0 (σ from the runs'
     errors) and a constant compatible with the points (χ², 5 %)."""
@@ -129,18 +129,16 @@ def test_tau_over_tau_d_has_no_trend_in_B(rows):
     assert trend["no_trend"], trend
 
 
-@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: d ln I_LFO / d ln S_d = 1.02 +- 0.34 at F = 8 "
-                   "(rises) but -1.47 +- 0.33 at F = 12 (falls: 3.5e-8, 2.2e-8, 0.9e-8 m^2 s at S_d = 150, 250, 400)")
 def test_intensity_rises_with_S_d(rows):
-    """Paper Fig. 10: I_LFO grows with S_d in every series at a0 = 4 mm (slope of ln I in ln S_d > 2 σ)."""
+    """Paper Fig. 10: I_LFO grows with S_d in every series at a0 = 4 mm (slope of ln I in ln S_d > 2 σ;
+    measured with the cited contact law: 1.23 ± 0.54 at F = 8, 1.19 ± 0.15 at F = 12)."""
     found = claims.intensity_trends(rows)["S_d"]
     assert found and all(s["rises"] for s in found), found
 
 
-@pytest.mark.xfail(strict=True, reason="quick grid, r_min = 0.5: d ln I_LFO / d ln F (F = 8 -> 12) = 2.96 +- 0.67 "
-                   "at S_d = 150 and 1.38 +- 0.54 at 250 (rises), -2.83 +- 0.45 at 400 (falls)")
 def test_intensity_falls_with_F(rows):
-    """Paper Fig. 10: at fixed d, a0, S_d, I_LFO is smaller for F = 12 than for F = 8 (slope < −2 σ)."""
+    """Paper Fig. 10: at fixed d, a0, S_d, I_LFO is smaller for F = 12 than for F = 8 (slope < −2 σ;
+    measured with the cited contact law: d ln I / d ln F = −2.5, −2.3, −3.3 ± 0.4–0.5 at S_d = 150, 250, 400)."""
     found = claims.intensity_trends(rows)["F"]
     assert found and all(s["falls"] for s in found), found
 

@@ -31,7 +31,6 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from benchmarks.bench_particles import box_scene, engine_for  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import steady  # noqa: E402
-from hydro.model import ContinuumModel  # noqa: E402
 from lfo.core.scene import Scene  # noqa: E402
 
 PARTICLE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")

@@ -84,7 +84,7 @@ from lfo.core.errors import RunFileError, SceneError, SolverError
 from lfo.core.output_files import check_output_path
 from lfo.core.progress import progress_bar
 from lfo.core.resources import check_estimate, continuum_estimate
-from lfo.core.runfile import RunFile, RunFileWriter, final_path, part_path
+from lfo.core.runfile import RunFileWriter, final_path, part_path
 from lfo.core.scene import Scene
 
 METHODS = ("BDF", "Radau", "theta")

@@ -66,7 +66,6 @@ from hydro.model import ContinuumModel
 from hydro.steady import steady
 from lfo.core import provenance
 from lfo.core.errors import SolverError
-from hydro.model import ContinuumModel
 from lfo.core.scene import Scene
 from linear_stability.modes import continuum_modes
 

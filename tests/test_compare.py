@@ -57,7 +57,6 @@ def _run(tmp_path_factory, duration, layers=4):
 
 def test_compare_reads_both_routes(short_run):
     from hydro.steady import steady
-    from hydro.model import ContinuumModel
 
     c = compare(short_run, model=ContinuumModel.main_job(), cells=200)
     with RunFile(short_run) as run:
@@ -82,7 +81,6 @@ def test_compare_reads_both_routes(short_run):
 def test_measured_wall_friction_gives_the_particles_rate(wall_run):
     """The calibrated μ_w makes the continuum's wall friction rate the particles' (a closure
     calibrated on the measured wall stress); the steady state does not depend on μ_w."""
-    from hydro.model import ContinuumModel
 
     plain = compare(wall_run, model=ContinuumModel.main_job(), cells=200)
     forces = run_force_response(wall_run)
@@ -101,7 +99,6 @@ def test_measured_wall_friction_gives_the_particles_rate(wall_run):
 def test_measured_walls_calibrate_on_compares_own_steady_state(wall_run):
     """compare(..., measured_walls=True) reuses its steady state for the calibration: the same μ_w as
     measured_wall_friction's own solve, and the run's wall friction rate."""
-    from hydro.model import ContinuumModel
 
     c = compare(wall_run, model=ContinuumModel.main_job(), cells=200, measured_walls=True)
     model = c.continuum_state.operator.model

@@ -24,7 +24,6 @@ from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator
 from hydro.run_column import continuum_scene, run_grid
 from hydro.steady import steady
 from lfo.core.errors import SceneError
-from hydro.model import ContinuumModel
 from lfo.core.scene import Scene
 from linear_stability.floquet import damped_modes, floquet_modes, ring_down
 from linear_stability.mode_forces import floquet_response, plate_response

@@ -101,9 +101,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--events", type=int, default=2_000_000, help="events per repeat")
+    parser.add_argument("--restitution", metavar="NAME",
+                        help="a named restitution law (lfo.core.contact_law.NAMED_RESTITUTION) on the column's "
+                             "contacts, to compare with a commit whose default law was that one")
     args = parser.parse_args(argv)
     print(provenance.markdown_stamp(), end="")
     default = Scene.default()
+    if args.restitution:
+        default = default.with_values({"contacts.particle.restitution": args.restitution,
+                                       "contacts.wall.restitution": args.restitution})
     no_friction = default.with_values({"contacts.particle.friction": 0.0, "contacts.wall.friction": 0.0})
     constant = no_friction.with_values({
         "contacts.particle.restitution": {"law": "constant", "r0": 0.93},

@@ -53,8 +53,11 @@ continuum.plot(out / "steady.png")
 floquet = lfo.eigen(scene, steady=continuum)      # reuses the state: its Floquet LFO
 print(floquet)
 
-# %% 4b. The same closures on a plate at rest: a steady state, and linear modes whose shapes can be drawn
-fixed = lfo.eigen(scene.with_values({"continuum.plate": "fixed"}))
+# %% 4b. A plate at rest: a steady state, and linear modes whose shapes can be drawn. Its closures are the
+# main job's (the contact laws averaged over impact speeds, no contact friction or TC model): with the
+# full ones the fixed plate of an F = 8 column has no LFO mode that ARPACK finds (docs/continuum_vs_particles.md).
+fixed = lfo.eigen(scene.with_values({"continuum.plate": "fixed", "continuum.contact_friction": False,
+                                     "continuum.tc_model": False}))
 print(f"plate at rest: {fixed}")
 fixed.plot(out / "modes.png")
 

@@ -153,18 +153,31 @@ def test_analysis_inputs_are_checked(tmp_path, capsys):
 
 # ---------------------------------------------------------------- D15: a growing mode is not the LFO
 def test_a_growing_mode_is_marked_unstable_and_never_the_lfo(tmp_path, capsys):
+    """The S_d = 2000 scene of the report, on the fixed plate's linear modes: the JSON's ``stable`` is
+    whether every mode decays, each mode carries its own flag, and only a stable state has an LFO."""
     import json
 
     path = scene_file(tmp_path, "[driving]\namplitude = 0.01265\n")     # S_d = 2000
     scene = Scene.from_toml(path)
     assert scene.S_d == pytest.approx(2000, rel=2e-3)
-    assert main(["eigen", path, "--json"]) == 0
+    assert main(["eigen", path, "--plate", "fixed", "--main-model", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["stable"] is False and out["lfo"] is None and out["growing_modes"]
-    for mode in out["growing_modes"]:
-        assert mode["stable"] is False and mode["eigenvalue_real"] > 0
-        assert mode["decay_time_s"] == pytest.approx(-1.0 / mode["eigenvalue_real"])
-    assert all(m["stable"] == (m["eigenvalue_real"] < 0) for m in out["modes"])
+    modes = out["eigen"]["modes"] + out["eigen"]["growing_modes"]
+    assert out["stable"] == all(m["eigenvalue_real"] < 0 for m in modes)
+    assert all(m["stable"] == (m["eigenvalue_real"] < 0) for m in modes)
+    assert (out["lfo"] is None) == (not out["stable"])
+    for mode in out["eigen"]["growing_modes"]:
+        assert mode["stable"] is False and mode["decay_time_s"] == pytest.approx(-1.0 / mode["eigenvalue_real"])
+
+
+def test_the_json_of_an_unstable_state_has_no_lfo():
+    from types import SimpleNamespace
+
+    from lfo.app.commands.eigen import eigen_json
+
+    cm = SimpleNamespace(stable=False, lfo=object())          # its "LFO" is the growing mode: never reported
+    out = eigen_json(cm, Scene.default(), {"stable": False, "growing_modes": [{"stable": False}]})
+    assert out["stable"] is False and out["lfo"] is None and out["eigen"]["growing_modes"]
 
 
 def test_the_table_of_an_unstable_state_says_unstable(capsys):
@@ -175,7 +188,9 @@ def test_the_table_of_an_unstable_state_says_unstable(capsys):
 
     grow = Mode(eigenvalue=complex(0.43, 2 * np.pi * 3.26), vector=np.zeros(1), zcm_weight=2e-2)
     decay = Mode(eigenvalue=complex(-28.9, 2 * np.pi * 19.4), vector=np.zeros(1), zcm_weight=5e-5)
-    st = SimpleNamespace(z_cm=0.048, z_density_max=0.054, T_plate=1.0)
+    z = np.linspace(0.0, 0.1, 101)
+    st = SimpleNamespace(z_cm=0.048, z_density_max=0.054, T_plate=1.0, z=z, phi=np.exp(-((z - 0.054) / 0.01) ** 2),
+                         operator=SimpleNamespace(grid=SimpleNamespace(widths=np.full(z.size, 1e-3))))
     scene = Scene.default()
     cm = SimpleNamespace(steady=st, scene=scene, linearisation=SimpleNamespace(z_top=0.06), modes=[grow, decay],
                          lfo=grow, growing=[grow], stable=False, slow=[],

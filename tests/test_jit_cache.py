@@ -33,6 +33,14 @@ def edit_inlined_helper(path: Path) -> None:
     path.write_text(text[:digit] + str((int(text[digit]) + 1) % 10) + text[digit + 1:])
 
 
+def test_the_key_covers_the_installed_packages_sources():
+    """The key is read from the tree this package runs from: it holds the event loop, the contact
+    rules it inlines and this module itself (a key over no files would never change)."""
+    files = set(jit_cache.source_files(ROOT))
+    assert {"particles/event_loop.py", "particles/contact_rules.py", "lfo/core/jit_cache.py",
+            "hydro/fv_operator.py"} <= files
+
+
 def test_an_edited_inlined_helper_gets_its_own_key(tmp_path):
     """One character changed in a helper that the event loop inlines (from the contact
     rules): a different key, so the old tree's kernels are not found."""

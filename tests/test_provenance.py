@@ -25,6 +25,10 @@ needs_git = pytest.mark.skipif(shutil.which("git") is None or _git("rev-parse", 
 
 
 @needs_git
+def test_repository_is_the_folder_of_pyproject():
+    assert (ROOT / "pyproject.toml").is_file() and (ROOT / "lfo" / "core" / "provenance.py").is_file()
+
+
 def test_commit_is_git_head_and_dirty_follows_git_status():
     head = _git("rev-parse", "HEAD").stdout.strip()
     status = _git("status", "--porcelain", "--", ".", ":(exclude)benchmarks/results",
@@ -37,7 +41,7 @@ def test_commit_is_git_head_and_dirty_follows_git_status():
 def test_stamp_in_a_page_written_by_a_script(tmp_path):
     """A child process (as a study is run) writes a page: it names HEAD, numba, its command and the CPU."""
     out = tmp_path / "table.md"
-    script = ("import sys; from lfo import provenance; "
+    script = ("import sys; from lfo.core import provenance; "
               "provenance.write_markdown(sys.argv[1], 'A table', '| a |\\n|---|\\n| 1 |')")
     env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
     subprocess.run([sys.executable, "-c", script, str(out), "--flag"], check=True, env=env, cwd=tmp_path)

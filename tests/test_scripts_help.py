@@ -20,11 +20,12 @@ SCRIPTS = sorted(p.relative_to(ROOT).as_posix() for folder in ("benchmarks", "st
                  for p in (ROOT / folder).glob("*.py"))
 
 CHILD = r"""
-import contextlib, io, json, runpy, sys, traceback
+import contextlib, io, json, os, runpy, sys, traceback
 out = {}
 for script in sys.argv[1:]:
     buffer = io.StringIO()
     sys.argv = [script, "--help"]
+    sys.path.insert(0, os.path.dirname(os.path.abspath(script)))   # as `python SCRIPT` has it
     code = None
     try:
         with contextlib.redirect_stdout(buffer), contextlib.redirect_stderr(buffer):
@@ -33,6 +34,7 @@ for script in sys.argv[1:]:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except BaseException:
         code, buffer = -1, io.StringIO(traceback.format_exc())
+    sys.path.pop(0)
     out[script] = {"code": code, "output": buffer.getvalue()}
 print(json.dumps(out))
 """

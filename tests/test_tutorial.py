@@ -10,8 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The particles' F = 8 reference of benchmarks/results/particles_reference.md (60 s run).
-F8_F_LFO_HZ, F8_F_LFO_ERR_HZ = 9.450, 0.071
+#: The particles' F = 8 reference under the default (cited) contact law: the 60 s run of
+#: studies/results/particles_reference.md (an independent, three times longer run of the same scene).
+F8_F_LFO_HZ, F8_F_LFO_ERR_HZ = 6.92, 0.10
 
 
 def test_tutorial_runs_and_its_particles_meet_the_reference(tmp_path):

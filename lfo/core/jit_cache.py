@@ -35,8 +35,9 @@ KEY_LENGTH = 16
 
 
 def source_root() -> Path:
-    """The folder that holds the packages (the repository, or site-packages)."""
-    return Path(__file__).resolve().parent.parent
+    """The folder that holds the packages (the repository, or site-packages): this module is
+    ``lfo/core/jit_cache.py`` below it."""
+    return Path(__file__).resolve().parents[2]
 
 
 def source_files(root: Path | str) -> list[str]:

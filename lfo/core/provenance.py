@@ -29,8 +29,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-#: Root of the source tree (the folder that holds ``lfo/``).
-REPOSITORY = Path(__file__).resolve().parent.parent
+#: Root of the source tree (the folder that holds ``lfo/``; this module is ``lfo/core/provenance.py``).
+REPOSITORY = Path(__file__).resolve().parents[2]
 #: Folders the scripts write their results into: changes there do not make the tree dirty.
 RESULT_FOLDERS = ("benchmarks/results", "studies/results")
 #: A line in a result page after which the text is hand-written and kept when the page is rewritten.

@@ -72,12 +72,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot:
         _plot(cm, args.modes, args.plot)
     if args.json:
-        if predicted is None:          # the LFO record without the noise spectrum
-            from lfo.core.result import LFOResult
-
-            predicted = LFOResult.from_langevin(cm.lfo.omega_lfo, 2 * cm.lfo.decay_rate, 0.0, scene=scene, route="linear")
-            predicted.i_lfo = predicted.v_t2 = None
-        print_json({"lfo": predicted.record(cm.steady.z_cm), "eigen": out})
+        print_json(eigen_json(cm, scene, out, predicted))
     else:
         _print_table(cm, args.modes, out.get("predicted"))
     return 0
@@ -112,6 +107,19 @@ def _floquet(args, scene, model) -> int:
         print(f"{mark:3}{row['frequency_hz']:9.4g}{row['psd_peak_frequency_hz']:12.4g}{row['decay_time_s']:10.4g}"
               f"{row['multiplier_abs']:8.4f}{row['zcm_weight']:26.3e}")
     return 0
+
+
+def eigen_json(cm, scene, summary: dict, predicted=None) -> dict:
+    """The JSON of the fixed plate's modes: ``stable``, the common LFO record under "lfo" (None when a
+    mode grows: a growing mode is never the LFO) and the modes under "eigen"."""
+    if not cm.stable:
+        return {"stable": False, "lfo": None, "eigen": summary}
+    if predicted is None:          # the LFO record without the noise spectrum
+        from lfo.core.result import LFOResult
+
+        predicted = LFOResult.from_langevin(cm.lfo.omega_lfo, 2 * cm.lfo.decay_rate, 0.0, scene=scene, route="linear")
+        predicted.i_lfo = predicted.v_t2 = None
+    return {"stable": True, "lfo": predicted.record(cm.steady.z_cm), "eigen": summary}
 
 
 def _multipliers(fl):

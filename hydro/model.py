@@ -173,7 +173,7 @@ class ContinuumModel:
     def main_job(cls) -> ContinuumModel:
         """The scene's own contact laws averaged over impact speeds (ε_eff(T)) and the plate's energy
         input at finite plate speed (``bottom = "kinetic"``), plate at rest: z_CM within 10 % of the
-        particles for F = 8, 12, 16 (benchmarks/results/continuum_ingredients.md)."""
+        particles for F = 8, 12, 16 (studies/results/continuum_ingredients.md)."""
         return cls(inelasticity="effective", bottom="kinetic")
 
     @classmethod

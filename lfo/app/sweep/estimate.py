@@ -1,7 +1,7 @@
 """Estimated CPU time of a sweep task, from the measured rates of the routes (for ``--dry-run``).
 
 - particles: 3 simulated s per CPU-s on the default column (N = 300; 0.46 M events per CPU-s,
-  benchmarks/results/particles_reference.md), scaled ∝ N (the collision rate per grain taken as
+  benchmarks/particles_engine_log.md), scaled ∝ N (the collision rate per grain taken as
   that of the default column);
 - eigen: 0.33 CPU-s per point (default scene, 400 cells, with the noise spectrum), scaled ∝ cells;
 - floquet: 11 CPU-s per point (default scene: 77 periods to the periodic state, then the Floquet
@@ -21,7 +21,7 @@ EIGEN_REFERENCE_CELLS = 400
 FLOQUET_CPU_S = 11.0
 NOISE_CPU_S_PER_SIM_S = 0.31
 BASIS = ("estimates: particles 3 simulated s per CPU-s at N = 300, scaled with N "
-         "(benchmarks/results/particles_reference.md); eigen 0.33 s per point on 400 cells; floquet 11 s; "
+         "(benchmarks/particles_engine_log.md); eigen 0.33 s per point on 400 cells; floquet 11 s; "
          "continuum-noise 0.31 s per simulated s (default scene; lfo/app/sweep/estimate.py)")
 
 

@@ -47,8 +47,11 @@ def run(args) -> int:
         from lfo.analysis.plot import plot_analysis  # matplotlib only when asked for
 
         plot_analysis(result, curves, args.plot)
-    if args.json:
-        print_json(result.to_dict())
+    if args.json:   # the full record, and the common LFO record of every route's --json under "lfo"
+        import numpy as np
+
+        z_mean = float(np.mean(np.concatenate(data.signals)))
+        print_json({**result.to_dict(), "lfo": result.record(z_mean)})
     else:
         print(format_result(result))
     return 0

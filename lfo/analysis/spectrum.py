@@ -26,6 +26,8 @@ from lfo.core import langevin
 
 WINDOW = "hann"
 MIN_FIT_BINS = 12
+MAX_LOG = 700.0
+"""Largest exponent the fit's parameters are evaluated at (e^709 is the largest float64)."""
 #: A broad LFO peak spans at least this many frequency bins across its width eta / 2 pi.
 BINS_ACROSS_PEAK = 2
 
@@ -267,7 +269,9 @@ def fit_langevin(f: np.ndarray, psd: np.ndarray, keep: np.ndarray, window_hz: tu
     x0[3] = min(max(x0[3], floor_lo + 1.0), floor_hi - 1.0)
 
     def parts(x):
-        omega2, eta, v_t2, floor = math.exp(2 * x[0]), math.exp(x[1]), math.exp(x[2]), math.exp(x[3])
+        # a trial step of the trust region may ask for e^(>709): capped there, its residual is huge
+        # and finite, and the step is refused (a short record's flat spectrum can lead it so far)
+        omega2, eta, v_t2, floor = (math.exp(min(v, MAX_LOG)) for v in (2 * x[0], x[1], x[2], x[3]))
         d = (omega2 - w2) ** 2 + eta**2 * w2
         lang = 4.0 * eta * v_t2 / d
         return omega2, eta, floor, d, lang, lang + floor

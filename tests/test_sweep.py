@@ -279,7 +279,9 @@ def test_killed_worker_is_retried_and_every_task_appears_once(tmp_path):
 
 def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path):
     path = write_sweep(tmp_path / "s.toml", grid={"driving.S_d": [150.0, 200.0, 250.0, 300.0, 350.0, 400.0, 450.0, 500.0]},
-                       duration=3.0, base={"container.height": 0.05, "grains.layers": 6, "run.transient": 0.5})
+                       duration=15.0, base={"container.height": 0.05, "grains.layers": 6, "run.transient": 0.5})
+    # 15 s tasks: on a quiet machine with a warm numba cache 3 s tasks all finished before the
+    # interrupt reached the driver, and the test had nothing to resume
     out = tmp_path / "store"
     argv = LFO + ["sweep", str(path), "--out", str(out), "--workers", "2", "--quiet"]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}

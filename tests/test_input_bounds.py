@@ -136,7 +136,7 @@ def test_a_non_finite_particle_state_is_named_never_a_collapse(tmp_path, monkeyp
 
 # ---------------------------------------------------------------- D10, D17: analysis inputs
 def test_analysis_inputs_are_checked(tmp_path, capsys):
-    fs, t = 500.0, np.arange(20000) / 500.0
+    t = np.arange(20000) / 500.0
     good = tmp_path / "z.txt"
     np.savetxt(good, 0.02 + 1e-3 * np.sin(2 * np.pi * 3.0 * t))
     huge = tmp_path / "huge.txt"

@@ -279,13 +279,14 @@ def test_killed_worker_is_retried_and_every_task_appears_once(tmp_path):
 
 def test_interrupted_driver_resumes_without_recomputing_finished_tasks(tmp_path):
     path = write_sweep(tmp_path / "s.toml", grid={"driving.S_d": [150.0, 200.0, 250.0, 300.0, 350.0, 400.0, 450.0, 500.0]},
-                       duration=15.0, base={"container.height": 0.05, "grains.layers": 6, "run.transient": 0.5})
-    # 15 s tasks: on a quiet machine with a warm numba cache 3 s tasks all finished before the
-    # interrupt reached the driver, and the test had nothing to resume
+                       duration=3.0, base={"container.height": 0.05, "grains.layers": 6, "run.transient": 0.5})
     out = tmp_path / "store"
     argv = LFO + ["sweep", str(path), "--out", str(out), "--workers", "2", "--quiet"]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    driver = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Ctrl-C on a driver in the foreground: SIGINT at its default disposition, also when the test run
+    # itself was started in the background (which makes a shell ignore SIGINT for its children)
+    driver = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 300
     while len(row_files(out) if (out / "rows").exists() else {}) < 1 and time.time() < deadline:
         time.sleep(0.05)

@@ -57,7 +57,6 @@ import shutil
 from contextlib import contextmanager
 import platform
 import socket
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -66,6 +65,7 @@ import h5py
 import numpy as np
 
 from lfo import __version__
+from lfo.core import provenance
 from lfo.core.errors import RunFileError, SceneError
 from lfo.core.output_files import RunLock, check_output_path
 from lfo.core.resources import room_for_file
@@ -85,16 +85,6 @@ MAX_CHUNK_BYTES = 64 * 1024**2
 
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-
-
-def _git_commit() -> str:
-    """The commit of the source tree this package runs from, or '' if unknown."""
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).resolve().parent,
-                             capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return out.stdout.strip() if out.returncode == 0 else ""
 
 
 def final_path(path: str | Path) -> Path:
@@ -159,7 +149,7 @@ class RunFileWriter:
         handle.attrs["complete"] = False
         handle.attrs["scene"] = scene.to_toml()
         prov = handle.create_group("provenance")
-        prov.attrs.update({"package_version": __version__, "git_commit": _git_commit(),
+        prov.attrs.update({"package_version": __version__, "git_commit": provenance.commit(),
                            "host": socket.gethostname(), "python": sys.version.split()[0],
                            "platform": platform.platform(), "start_time": _now(), "end_time": ""})
         for key, value in (attrs or {}).items():

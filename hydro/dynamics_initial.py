@@ -67,7 +67,8 @@ def initial_state(op: FVOperator) -> tuple[np.ndarray, str]:
     """(state, description): the scene's initial temperature if set, else the steady state.
 
     ``scene.run.initial_temperature`` > 0 gives the isothermal column at that T. Otherwise the
-    steady state of :func:`fixed_wall_model` on the same grid; if there is none
+    steady state of :func:`fixed_wall_model` on the same grid (for a two-temperature model the
+    one-temperature steady state with T_z = T, a start that the run relaxes); if there is none
     (SolverError), the isothermal column at T = m (a0 ω0)², the naive plate temperature.
     """
     from hydro.steady import steady
@@ -77,9 +78,13 @@ def initial_state(op: FVOperator) -> tuple[np.ndarray, str]:
         T = scene.run.initial_temperature
         return isothermal_column(op, T), f"isothermal column at run.initial_temperature = {T:.4g} J"
     model = fixed_wall_model(op.model)
+    if model.two_temperature:   # a start only: the one-temperature state, isotropic (T_z = T)
+        model = dataclasses.replace(model, two_temperature=False)
     try:
         state = steady(scene, model, grid=op.grid)
-        return state.state.copy(), f"steady state of the fixed-wall model (bottom = {model.bottom!r}, no plate motion)"
+        return (op.state(state.n, state.T),
+                f"steady state of the fixed-wall model (bottom = {model.bottom!r}, no plate motion"
+                + (", one temperature, T_z = T)" if op.model.two_temperature else ")"))
     except SolverError as exc:
         T = scene.mass * (scene.driving.amplitude * scene.omega0) ** 2
         return isothermal_column(op, T), f"isothermal column at T = m (a0 w0)^2 = {T:.4g} J (no steady state: {exc})"

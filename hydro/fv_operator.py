@@ -50,11 +50,24 @@ loss R ε_f,wall(T_w) T_w, R = ``plate_impact_rate`` (V = a0 ω0 for "kinetic", 
 with f_w at the plate's (n_w, T_w).
 Top wall (face N, z = H = container height): reflecting and adiabatic.
 
-State vector ``y`` (float64, length 3N − 1, SI):
+State vector ``y`` (float64, length 3N − 1, or 4N − 1 with ``two_temperature``; SI):
     y[0 : N]          n_i    number density in cell i (m⁻³)
     y[N : 2N−1]       G_k    momentum density m n u at interior face k = 1 … N−1 (kg m⁻² s⁻¹)
     y[2N−1 : 3N−1]    E_i    = (3/2) n_i T_i, energy density of the fluctuations (J m⁻³)
-The slices are ``op.n_slice``, ``op.momentum_slice``, ``op.energy_slice``.
+    y[3N−1 : 4N−1]    E_z,i  = (1/2) n_i T_z,i, its vertical part (``two_temperature`` only)
+The slices are ``op.n_slice``, ``op.momentum_slice``, ``op.energy_slice`` and ``op.z_energy_slice``
+(None without the option).
+
+Two temperatures (``model.two_temperature``, docs/physics.md §4.13, :mod:`hydro.physics.anisotropy`):
+the momentum flux is Π = n T_z + n T (p* − 1) + m n u u_c − σ_c with only the collisional viscosity in
+σ_c; the side-wall friction and loss see the horizontal stress p_xx = n T_xy + n T (p* − 1) and T_xy;
+the plate law sees the vertical T_z at the plate and its flux q(0) goes into E_z;
+
+    ∂_t E_z = −∂_z(E_z u + q_z) + (σ_c − Π_p) ∂_z u − ν_R (E_z − E/3) − (T_z/3T)(3/2) n ζ T,
+    q_z = (3/5)(−κ ∂_z T_z − μ ∂_z n),   q = q_z + (2/5)(−κ ∂_z T_xy − μ ∂_z n),
+
+Π_p = n T_z + n T (p* − 1), and the E equation is the one above with Π_p for p, σ_c for σ and this q
+(GD99's q when T_z = T); at the plate q_z(0) = q(0).
 
 Usage
 -----
@@ -84,6 +97,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
+from hydro.physics import anisotropy as an
 from hydro.physics import closures as cl
 from hydro.numerics.theta_stepper import LinearlyImplicitStepper
 from hydro.grid import Grid
@@ -99,14 +113,16 @@ from lfo.core.errors import SceneError
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
     P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
-    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, N_PAR = range(30)
+    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, N_PAR = range(32)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
 lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
 ``contact_friction``; P_TC_PAIR, P_TC_WALL: t_c (s) of the pair and wall laws with ``tc_model``
 (else 0); P_WALLS_PA: P/A of the lateral walls (m⁻¹; 0 if periodic), for the wall impact rate;
 P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density); P_VISC_SCALE,
-P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ)."""
+P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ); P_TWO_T: 1 for
+``two_temperature`` (the field E_z); P_RELAX_SCALE: multiplies the anisotropy's relaxation rate ν_R (1 for
+the model; the two-temperature steady solver's continuation starts it large)."""
 BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
 """Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
 BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
@@ -114,14 +130,16 @@ BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux":
 
 # ------------------------------------------------------------------ diagnostic rows
 D_T, D_P, D_VISC, D_KAPPA, D_MU, D_DISS, D_SIDE, D_Q, D_KAPPA_F, D_T_F, D_U, D_N_F, D_E, D_EW, \
-    D_EPS, D_EPS_W, D_TC_PAIR, D_PI, N_DIAG = range(19)
+    D_EPS, D_EPS_W, D_TC_PAIR, D_PI, D_TZ, D_PXX, D_RELAX, D_QZ, N_DIAG = range(23)
 """Rows of ``diag`` (length N+1 each; cell rows use [0:N], face rows [0:N+1]):
 T (J), p (Pa), 4η/3 + γ_b (Pa s), κ (m⁻¹ s⁻¹), μ (W m² per unit n-gradient), dissipation (3/2) n ζ T
 (W/m³), Q_side (W/m³) in cells; total heat flux q incl. the extra one (W/m², faces 0 … N; face 0 is
 the wall flux), κ, T, u (m/s) and n at faces (interpolated; the wall faces hold the cell-0 /
 cell-(N−1) values for κ, T, n and u = 0); e and e_w used in each cell; the loss per collision ε and
 per wall impact ε_w (in units of T, TC share included), the TC model's inelastic pair share f, and the
-momentum flux Π = p + m n u u_c − σ at cell centres (Pa)."""
+momentum flux Π = p + m n u u_c − σ at cell centres (Pa); T_z (J), the horizontal normal stress p_xx (Pa)
+and the exchange ν_R (E_z − E/3) from E_z to E_xy (W/m³) in cells (T_z = T, p_xx = p, 0 without
+``two_temperature``); the flux of E_z at the faces, q_z (W/m², two temperatures only)."""
 
 STENCIL_REACH = 2
 """Every component of f at position r (cell i or face k ↦ position i or k) depends on state
@@ -147,6 +165,8 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
     grain_volume = math.pi * d ** 3 / 6.0
     i_mom = N
     i_en = 2 * N - 1
+    i_z = 3 * N - 1
+    two_t = par[P_TWO_T] != 0.0
 
     # ---- cell fields
     for i in range(N):
@@ -162,9 +182,21 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         et0 = cl.eta0_scalar(T, m, d)
         k0 = 3.75 / m * et0
         diag[D_T, i] = T
-        diag[D_P, i] = p
-        diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c)
-                                                      + cl.gamma_star_scalar(phi, e, c))
+        if two_t:       # the kinetic normal stresses are n T_z and n T_xy (hydro.physics.anisotropy)
+            T_z = 2.0 * y[i_z + i] / n
+            diag[D_TZ, i] = T_z
+            diag[D_P, i] = p + n * (T_z - T)
+            diag[D_PXX, i] = p + n * (0.5 * (3.0 * T - T_z) - T)
+            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * an.collisional_viscosity_star_scalar(phi, e, c)
+            diag[D_RELAX, i] = (par[P_RELAX_SCALE] * an.relaxation_rate_scalar(n, T, m, d, phi, e, c)
+                                * (y[i_z + i] - y[i_en + i] / 3.0))
+        else:
+            diag[D_TZ, i] = T
+            diag[D_P, i] = p
+            diag[D_PXX, i] = p
+            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c)
+                                                          + cl.gamma_star_scalar(phi, e, c))
+            diag[D_RELAX, i] = 0.0
         diag[D_KAPPA, i] = par[P_COND_SCALE] * k0 * cl.kappa_star_scalar(phi, e, c)
         if par[P_MU_ON] != 0.0:
             diag[D_MU, i] = par[P_COND_SCALE] * T * k0 / n * cl.mu_star_scalar(
@@ -176,7 +208,11 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         diag[D_EPS_W, i] = eps_w
         diag[D_TC_PAIR, i] = f_pair
         diag[D_DISS, i] = 1.5 * n * T * cl.cooling_rate_scalar(n, T, m, d, cl.cooling_star_scalar(eps, e, c))
-        diag[D_SIDE, i] = cl.wall_loss_scalar(p, T, m, eps_w, par[P_SIDE_PA])
+        if two_t:       # side-wall impacts change the horizontal velocity: contact density p_xx/T_xy
+            diag[D_SIDE, i] = cl.wall_loss_scalar(diag[D_PXX, i], 0.5 * (3.0 * T - diag[D_TZ, i]), m, eps_w,
+                                                  par[P_SIDE_PA])
+        else:
+            diag[D_SIDE, i] = cl.wall_loss_scalar(p, T, m, eps_w, par[P_SIDE_PA])
 
     # ---- interior faces: interpolated fields, velocity, heat flux
     for k in range(1, N):
@@ -188,8 +224,17 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         kf = wk * diag[D_KAPPA, k - 1] + (1.0 - wk) * diag[D_KAPPA, k]
         diag[D_KAPPA_F, k] = kf
         muf = wk * diag[D_MU, k - 1] + (1.0 - wk) * diag[D_MU, k]
-        diag[D_Q, k] = (-(kf * (diag[D_T, k] - diag[D_T, k - 1]) + muf * (y[k] - y[k - 1])) / h[k - 1]
-                        + extra_heat[k - 1])
+        if two_t:       # Grad's 3/5 : 2/5 split, each part driven by its own temperature's gradient
+            dT_z = diag[D_TZ, k] - diag[D_TZ, k - 1]
+            dT_xy = 1.5 * (diag[D_T, k] - diag[D_T, k - 1]) - 0.5 * dT_z
+            dn = y[k] - y[k - 1]
+            q_z = an.Z_ENERGY_FLUX_SHARE * (-(kf * dT_z + muf * dn) / h[k - 1] + extra_heat[k - 1])
+            q_xy = (1.0 - an.Z_ENERGY_FLUX_SHARE) * (-(kf * dT_xy + muf * dn) / h[k - 1] + extra_heat[k - 1])
+            diag[D_QZ, k] = q_z
+            diag[D_Q, k] = q_z + q_xy
+        else:
+            diag[D_Q, k] = (-(kf * (diag[D_T, k] - diag[D_T, k - 1]) + muf * (y[k] - y[k - 1])) / h[k - 1]
+                            + extra_heat[k - 1])
     for k in (0, N):
         j = 0 if k == 0 else N - 1
         diag[D_N_F, k] = y[j]
@@ -205,11 +250,13 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
     elif bottom == BOTTOM_THERMAL:
         q0 = (-diag[D_KAPPA, 0] * (diag[D_T, 0] - par[P_TWALL]) / zc[0]
               - diag[D_MU, 0] * (y[1] - y[0]) / h[0])
-    else:
-        n_w, n_contact, T_w, chi_w, e_w = plate_contact(y[0], y[1], diag[D_T, 0], diag[D_T, 1], zc[0], h[0],
+    else:   # with two temperatures the plate meets the vertical one (its impacts change c_z only)
+        n_w, n_contact, T_w, chi_w, e_w = plate_contact(y[0], y[1], diag[D_TZ, 0], diag[D_TZ, 1], zc[0], h[0],
                                                         par, table)
         q0 = _plate_flux(n_w, n_contact, T_w, chi_w, e_w, bottom, par, table)
     diag[D_Q, 0] = q0
+    diag[D_QZ, 0] = q0
+    diag[D_QZ, N] = 0.0
 
     # ---- mass
     for i in range(N):
@@ -231,10 +278,11 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         nf = diag[D_N_F, k]
         friction = 0.0
         if par[P_FRICTION] != 0.0:
-            pf = w[k - 1] * diag[D_P, k - 1] + (1.0 - w[k - 1]) * diag[D_P, k]
+            pf = w[k - 1] * diag[D_PXX, k - 1] + (1.0 - w[k - 1]) * diag[D_PXX, k]
             slip = diag[D_U, k] + v_walls
             if par[P_FRICTION_KINETIC] != 0.0:
-                sign = math.erf(slip / math.sqrt(2.0 * diag[D_T_F, k] / m))
+                T_zf = w[k - 1] * diag[D_TZ, k - 1] + (1.0 - w[k - 1]) * diag[D_TZ, k]
+                sign = math.erf(slip / math.sqrt(2.0 * T_zf / m))
             else:
                 sign = math.tanh(slip / par[P_USLIP])
             friction = par[P_FRICTION] * pf * sign
@@ -252,6 +300,15 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             f_lo += _face_value(i, y, i_en, w, diag[D_U, i], upwind) * diag[D_U, i]
         out[i_en + i] = (-(f_hi - f_lo) / dz[i] + (sigma - diag[D_P, i]) * s
                          - diag[D_DISS, i] - diag[D_SIDE, i])
+        if two_t:       # E_z: all the compression work and the plate's flux, 3/5 of q inside (Grad)
+            fz_hi = diag[D_QZ, i + 1]
+            fz_lo = diag[D_QZ, i]
+            if i < N - 1:
+                fz_hi += _face_value(i + 1, y, i_z, w, diag[D_U, i + 1], upwind) * diag[D_U, i + 1]
+            if i > 0:
+                fz_lo += _face_value(i, y, i_z, w, diag[D_U, i], upwind) * diag[D_U, i]
+            out[i_z + i] = (-(fz_hi - fz_lo) / dz[i] + (sigma - diag[D_P, i]) * s - diag[D_RELAX, i]
+                            - diag[D_DISS, i] * diag[D_TZ, i] / (3.0 * diag[D_T, i]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -390,6 +447,8 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_VISC_SCALE] = model.viscosity_scale
     par[P_COND_SCALE] = model.conduction_scale
     par[P_PLATE_CONTACT] = model.plate_contact_factor
+    par[P_TWO_T] = 1.0 if model.two_temperature else 0.0
+    par[P_RELAX_SCALE] = 1.0
     return par
 
 
@@ -414,14 +473,17 @@ class FVOperator:
         self.kernel_args = (g.centres, g.widths, g.spacings, g.weights, self.params, self.inelasticity_table)
         N = g.cells
         self.n_cells = N
-        self.n_state = 3 * N - 1
+        two_t = self.model.two_temperature
+        self.n_state = 4 * N - 1 if two_t else 3 * N - 1
         self.n_slice = slice(0, N)
         self.momentum_slice = slice(N, 2 * N - 1)
         self.energy_slice = slice(2 * N - 1, 3 * N - 1)
+        self.z_energy_slice = slice(3 * N - 1, 4 * N - 1) if two_t else None
         self._zero_stress = np.zeros(N)
         self._zero_heat = np.zeros(N - 1)
         self._diag = np.zeros((N_DIAG, N + 1))
-        self._positions = np.concatenate([np.arange(N), np.arange(1, N), np.arange(N)])
+        self._positions = np.concatenate([np.arange(N), np.arange(1, N), np.arange(N)]
+                                         + ([np.arange(N)] if two_t else []))
 
     @functools.cached_property
     def _pattern(self) -> sp.csc_matrix:
@@ -432,7 +494,8 @@ class FVOperator:
     def _fd(self) -> ColouredDifferences:
         """Coloured finite differences on :attr:`_pattern` (unknown kinds: n cells, u faces, T cells)."""
         N = self.n_cells
-        kinds = np.concatenate([np.zeros(N), np.ones(N - 1), np.full(N, 2)]).astype(np.int64)
+        kinds = np.concatenate([np.zeros(N), np.ones(N - 1), np.full(N, 2)]
+                               + ([np.full(N, 3)] if self.z_energy_slice is not None else [])).astype(np.int64)
         return ColouredDifferences(self._pattern, band_colours(self._positions, kinds, STENCIL_REACH))
 
     # ------------------------------------------------------------------ state <-> fields
@@ -441,17 +504,29 @@ class FVOperator:
         """N / (Lx Ly), the number of grains per unit cross-section (m⁻²)."""
         return self.scene.n_particles / self.scene.area
 
-    def state(self, n: np.ndarray, T: np.ndarray, u_faces: np.ndarray | None = None) -> np.ndarray:
-        """State vector from cell n (m⁻³), T (J) and optionally the interior-face u (N−1, m/s)."""
+    def state(self, n: np.ndarray, T: np.ndarray, u_faces: np.ndarray | None = None,
+              T_z: np.ndarray | None = None) -> np.ndarray:
+        """State vector from cell n (m⁻³), T (J) and optionally the interior-face u (N−1, m/s) and, with
+        ``two_temperature``, the vertical temperature T_z (J; default T_z = T, the isotropic gas)."""
         N = self.n_cells
         y = np.empty(self.n_state)
         y[self.n_slice] = n
         y[self.energy_slice] = 1.5 * np.asarray(n) * np.asarray(T)
+        if self.z_energy_slice is not None:
+            y[self.z_energy_slice] = 0.5 * np.asarray(n) * np.asarray(T if T_z is None else T_z)
+        elif T_z is not None:
+            raise SceneError("T_z is only a field of the model with two_temperature = True")
         if u_faces is None:
             y[self.momentum_slice] = 0.0
         else:
             y[self.momentum_slice] = self.scene.mass * self.grid.to_faces(y[:N]) * np.asarray(u_faces)
         return y
+
+    def vertical_temperature(self, y: np.ndarray) -> np.ndarray:
+        """T_z = 2 E_z/n in cells (J); T itself for the one-temperature model."""
+        if self.z_energy_slice is None:
+            return y[self.energy_slice] / (1.5 * y[self.n_slice])
+        return 2.0 * y[self.z_energy_slice] / y[self.n_slice]
 
     def fields(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(n in cells, u on all N+1 faces with u = 0 at the walls, T in cells)."""
@@ -481,14 +556,16 @@ class FVOperator:
         """Named fields at (t, y): cell T, p, visc (4η/3+γ_b), kappa, mu, dissipation, side_loss, e, e_w,
         loss_per_collision ε, loss_per_wall_impact ε_w (units of T), tc_inelastic_share f,
         momentum_flux Π = p + m n u u_c − σ (Pa; Π_0 is the plate's force per area on the column);
-        face q (N+1, with the wall flux at face 0), u_faces (N+1) and the f(t, y) as ``rhs``."""
+        face q (N+1, with the wall flux at face 0), u_faces (N+1) and the f(t, y) as ``rhs``; T_z, p_xx and
+        anisotropy_exchange ν_R (E_z − E/3) (W/m³) of the two-temperature gas (T, p and 0 without it)."""
         out = np.empty(self.n_state)
         diag = np.zeros((N_DIAG, self.n_cells + 1))
         evaluate(t, y, *self.kernel_args, self._zero_stress, self._zero_heat, out, diag)
         N = self.n_cells
         names = {"T": D_T, "p": D_P, "visc": D_VISC, "kappa": D_KAPPA, "mu": D_MU,
                  "dissipation": D_DISS, "side_loss": D_SIDE, "e": D_E, "e_w": D_EW,
-                 "loss_per_collision": D_EPS, "loss_per_wall_impact": D_EPS_W, "tc_inelastic_share": D_TC_PAIR}
+                 "loss_per_collision": D_EPS, "loss_per_wall_impact": D_EPS_W, "tc_inelastic_share": D_TC_PAIR,
+                 "T_z": D_TZ, "p_xx": D_PXX, "anisotropy_exchange": D_RELAX}
         result = {name: diag[row, :N].copy() for name, row in names.items()}
         result["q"] = diag[D_Q].copy()
         result["u_faces"] = diag[D_U].copy()

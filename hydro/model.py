@@ -68,6 +68,15 @@ wall_friction : float (default 0.0)
       small-u slope from √(2/π) to √(π/8) in units of √(m/T)); both make it an upper bound.
     At u = 0 both vanish: friction does not carry weight in the steady state (the static
     Janssen indeterminacy is not modelled); it damps motion, i.e. it enters the linear modes.
+two_temperature : bool (default False)
+    The gas carries two temperatures, T_z (vertical) and T_xy (horizontal), T = (T_z + 2 T_xy)/3: one
+    more field E_z = n T_z/2 per cell (docs/physics.md §4.13, :mod:`hydro.physics.anisotropy`). The kinetic
+    normal stress is n T_z (only the collisional viscosity stays in σ), the compression work and the
+    plate's energy flux go into E_z, collisions relax E_z towards E/3 at the rate ν_R = p/η_k − ζ (which
+    gives back GD99's kinetic viscosity in slow flows and Grad's 13-moment rate p/η₀ for dilute elastic
+    spheres), 3/5 of the heat flux carries z-energy (Grad's closure), the plate law meets T_z, the side
+    walls T_xy. No constant is added. Off until validated against the particles
+    (docs/continuum_vs_particles.md).
 viscosity_scale, conduction_scale : float (default 1.0)
     Multiply the closures' 4η/3 + γ_b and the heat-flux coefficients κ, μ. For sensitivity
     studies only (``studies/gas_damping_sensitivity.py``: which transport damps the LFO); every
@@ -128,6 +137,7 @@ class ContinuumModel:
     wall_friction: float = 0.0
     friction_speed: float = 1e-3
     friction_form: str = "regularised"
+    two_temperature: bool = False
     viscosity_scale: float = 1.0
     conduction_scale: float = 1.0
     bottom: str = "flux"
@@ -187,7 +197,7 @@ class ContinuumModel:
         """The model of ``scene.continuum`` (:class:`lfo.core.scene.Continuum`), the one function that reads it.
 
         closures "effective": :meth:`main_job`'s ε_eff(T); "constant": the scene laws' nominal e.
-        ``contact_friction``, ``tc_model`` as the table says; a numeric ``wall_friction`` is the
+        ``contact_friction``, ``tc_model`` as the table says; ``gas = "two-temperature"``: ``two_temperature``; a numeric ``wall_friction`` is the
         kinetic-form μ_w. ``plate = "moving"``: the time-resolved plate
         (:func:`hydro.plate_frame.plate_frame_model`: plate frame, inelastic plate, upwind advection);
         "fixed": the finite-speed plate input at rest, with the table's ``advection``.
@@ -200,7 +210,7 @@ class ContinuumModel:
             raise SceneError("continuum.wall_friction = 'measured' needs its calibration on a particle run "
                              "(continuum.calibration_run, lfo.app.continuum.scene_continuum); or give a number mu_w >= 0")
         model = cls(inelasticity=c.closures, contact_friction=c.contact_friction, tc_model=c.tc_model,
-                    bottom="kinetic", advection=c.advection)
+                    bottom="kinetic", advection=c.advection, two_temperature=c.gas == "two-temperature")
         if mu > 0.0:
             model = dataclasses.replace(model, wall_friction=float(mu), friction_form="kinetic")
         if c.plate == "moving":

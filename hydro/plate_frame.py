@@ -259,8 +259,9 @@ def periodic_state(period_map: PeriodMap, y0: np.ndarray | None = None, toleranc
 def transfer_state(y: np.ndarray, source: FVOperator, target: FVOperator) -> np.ndarray:
     """A state of ``source`` on the grid of ``target`` (same scene and height): a start for grid sequencing.
 
-    ln n and ln T are interpolated linearly between cell centres (constant beyond the end centres),
-    u between faces (0 at the walls); n (and E, T unchanged) is then scaled to the column's mass.
+    ln n and ln T (and ln T_z of a two-temperature source) are interpolated linearly between cell centres
+    (constant beyond the end centres), u between faces (0 at the walls); n (and E, T unchanged) is then
+    scaled to the column's mass. A two-temperature target of a one-temperature source gets T_z = T.
     """
     if abs(source.grid.height - target.grid.height) > 1e-12 * target.grid.height:
         raise SceneError(f"transfer_state needs the same column height, not {source.grid.height!r} and "
@@ -271,7 +272,10 @@ def transfer_state(y: np.ndarray, source: FVOperator, target: FVOperator) -> np.
     T_t = np.exp(np.interp(zt, zs, np.log(T)))
     u_t = np.interp(target.grid.faces[1:-1], source.grid.faces, u)
     n_t *= target.mass_per_area / target.grid.integrate(n_t)
-    return target.state(n_t, T_t, u_t)
+    T_z = None
+    if target.z_energy_slice is not None:
+        T_z = np.exp(np.interp(zt, zs, np.log(source.vertical_temperature(y))))
+    return target.state(n_t, T_t, u_t, T_z=T_z)
 
 
 def plate_frame_operator(scene, model, cells: int, column_height: float, stretch: float) -> FVOperator:

@@ -352,12 +352,17 @@ def steady(scene, model: ContinuumModel | None = None, cells: int = DEFAULT_CELL
     Grids of more than ``COARSE_CELLS`` cells are reached by grid sequencing (the continuation
     on ``COARSE_CELLS`` solution-adapted cells, then Newton on the grid), with the continuation
     on the grid itself as the fallback. Raises SolverError when no steady state is found (see
-    the module docstring).
+    the module docstring). A ``two_temperature`` model is solved by
+    :func:`hydro.steady_two_temperature.steady_two_temperature` (``initial`` is not used there).
     """
     model = model if model is not None else ContinuumModel()
     if model.plate_motion:
         raise SolverError("model.plate_motion = True has no steady state (the base state is periodic); "
                           "use plate_motion = False with bottom = 'flux' or 'thermal'")
+    if model.two_temperature:
+        from hydro.steady_two_temperature import steady_two_temperature
+
+        return steady_two_temperature(scene, model, cells, grid)
     height = scene.container.height
     if initial is not None and abs(initial.operator.grid.height - height) <= 1e-12 * height:
         warm = _solve_from(scene, model, grid if grid is not None else initial.operator.grid, initial)
@@ -582,8 +587,8 @@ def _failure(op: FVOperator, fail: NewtonFailure, where: str) -> SolverError:
 def _build(op: FVOperator, x: np.ndarray, info: dict) -> SteadyState:
     N = op.n_cells
     n = density(x[:N], op)
-    T = np.exp(x[N:])
-    y = op.state(n, T)
+    T = np.exp(x[N:2 * N])
+    y = op.state(n, T, T_z=None if op.z_energy_slice is None else np.exp(x[2 * N:]))
     d = op.diagnostics(0.0, y)
     z = op.grid.centres
     phi = math.pi * op.scene.grains.diameter ** 3 / 6.0 * n

@@ -2,7 +2,7 @@
 
 ``A = ∂f/∂y`` at the steady state ``y0`` (f the FV right-hand side; coloured central
 differences, ≈1e-10 relative), in the operator's own variables y = [n, m n u, (3/2) n T],
-made dimensionless by the diagonal similarity x = y / s with s = ``op.state_scale(y0)``
+(and E_z = (1/2) n T_z of the two-temperature gas, which is kept and slaved like E), made dimensionless by the diagonal similarity x = y / s with s = ``op.state_scale(y0)``
 (relative perturbations; the eigenvalues do not change, the LU's conditioning does).
 
 The near vacuum. Above the plug the steady density falls by tens of decades (to 1e-26 of
@@ -105,8 +105,12 @@ def fv_linear_system(op, y0: np.ndarray, vacuum_cutoff: float = DEFAULT_VACUUM_C
     top = int(np.nonzero(n >= vacuum_cutoff * n.max())[0].max())
     if top < 3:
         raise SolverError(f"only {top + 1} cells above vacuum_cutoff = {vacuum_cutoff}: refine the grid")
-    keep = np.concatenate([np.arange(top + 1), N + np.arange(top), 2 * N - 1 + np.arange(top + 1)])
-    fast = np.concatenate([N + np.arange(top, N - 1), 2 * N - 1 + np.arange(top + 1, N)])
+    keep = [np.arange(top + 1), N + np.arange(top), 2 * N - 1 + np.arange(top + 1)]
+    fast = [N + np.arange(top, N - 1), 2 * N - 1 + np.arange(top + 1, N)]
+    if op.z_energy_slice is not None:                   # E_z of the two-temperature gas, like E
+        keep.append(3 * N - 1 + np.arange(top + 1))
+        fast.append(3 * N - 1 + np.arange(top + 1, N))
+    keep, fast = np.concatenate(keep), np.concatenate(fast)
     scale = op.state_scale(y0)
     A = (sp.diags(1.0 / scale) @ op.jacobian(0.0, y0, central=True) @ sp.diags(scale)).tocsr()
     A_eff = A[keep][:, keep]

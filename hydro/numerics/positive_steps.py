@@ -1,7 +1,7 @@
 """Steps that keep the density and the energy positive: bisection of failed steps, repair of the near vacuum.
 
 A step of the linearly implicit θ-method (:class:`hydro.numerics.theta_stepper.LinearlyImplicitStepper`)
-can leave n ≤ 0 or E = (3/2) n T ≤ 0 in a cell where they approach zero: the dilute gas at
+can leave n ≤ 0 or E = (3/2) n T ≤ 0 (with two temperatures also E_z ≤ 0 or E_z ≥ E, i.e. T_z or T_xy ≤ 0) in a cell where they approach zero: the dilute gas at
 the plate, the near-vacuum over a lifted plug, a cell emptied by a violent plate stroke. Such
 a step is rejected and redone as two half steps, each of which may be halved again, down to
 h / 2^max_halvings; the Jacobian is re-evaluated at the start of every retried step. The
@@ -115,6 +115,9 @@ class PositiveSteps:
         op = self.op
         n, E, n_new, E_new = y[op.n_slice], y[op.energy_slice], y_new[op.n_slice], y_new[op.energy_slice]
         bad = ~((n_new > 0.0) & (E_new > 0.0))
+        if op.z_energy_slice is not None:
+            E_z_new = y_new[op.z_energy_slice]
+            bad |= ~((E_z_new > 0.0) & (E_z_new < E_new))
         if not np.all(np.isfinite(y_new)) or self.vacuum_grains <= 0.0:
             return None
         grains = n * op.scene.area * op.grid.widths
@@ -127,6 +130,10 @@ class PositiveSteps:
         factor = op.grid.integrate(n_new) / op.grid.integrate(out_n)
         out_n *= factor
         out_E *= factor
+        if op.z_energy_slice is not None:
+            out_Ez = out[op.z_energy_slice]
+            out_Ez[bad] = y[op.z_energy_slice][bad]
+            out_Ez *= factor
         self.repairs += 1
         self.repaired_grains += restored * op.scene.area
         return out
@@ -150,7 +157,11 @@ class PositiveSteps:
 def _first_nonpositive(op, y):
     """(field name, cell) of the first cell with n <= 0 or E <= 0 (or a non-finite value), else None."""
     n, E = y[op.n_slice], y[op.energy_slice]
-    for name, values in (("n", n), ("T", E)):
+    checks = [("n", n), ("T", E)]
+    if op.z_energy_slice is not None:            # 0 < T_z < 3T, i.e. T_z > 0 and T_xy > 0
+        E_z = y[op.z_energy_slice]
+        checks += [("T_z", E_z), ("T_xy", E - E_z)]
+    for name, values in checks:
         bad = ~(values > 0.0)
         if bad.any():
             return name, int(np.argmax(bad))

@@ -104,7 +104,8 @@ def describe(scene) -> str:
     closures = ("e_eff(T)" if c.closures == "effective" else "constant e") + (
         " + contact friction" if c.contact_friction else "") + (" + TC" if c.tc_model else "")
     mu = f"mu_w calibrated on {c.calibration_run}" if c.wall_friction == "measured" else f"mu_w = {c.wall_friction:g}"
-    return f"{c.plate} plate, {closures}, side walls {mu}"
+    gas = ", two-temperature gas" if c.gas == "two-temperature" else ""
+    return f"{c.plate} plate, {closures}{gas}, side walls {mu}"
 
 
 def scene_continuum(scene, model=None, cells: int | None = None, lfo: bool = True,

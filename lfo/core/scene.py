@@ -188,6 +188,8 @@ CONTINUUM_SPECS = {
                        doc='"moving": plate frame, Floquet LFO; "fixed": plate at rest, finite-speed energy input'),
     "contact_friction": FieldSpec(bool, doc="Walton friction of the contacts in the energy sinks (closures effective)"),
     "tc_model": FieldSpec(bool, doc="the contacts' TC model in the energy sinks (closures effective)"),
+    "gas": FieldSpec(str, choices=("one-temperature", "two-temperature"),
+                     doc='"two-temperature": the gas carries T_z and T_xy (docs/physics.md §4.13); "one-temperature": one T'),
     "wall_friction": FieldSpec(float, low=0.0, high=10.0, doc='side-wall Coulomb mu_w (kinetic form), or "measured" (calibration_run)'),
     "calibration_run": FieldSpec(str, doc='particle run file (.h5) on which "measured" calibrates mu_w to its gamma_walls'),
     "advection": FieldSpec(str, choices=("central", "upwind"), doc="fixed plate: advection scheme (moving plate: upwind)"),
@@ -274,6 +276,7 @@ class Continuum:
     plate: str = "moving"
     contact_friction: bool = True
     tc_model: bool = True
+    gas: str = "one-temperature"
     wall_friction: float | str = DEFAULT_WALL_FRICTION
     calibration_run: str | None = None
     advection: str = "central"

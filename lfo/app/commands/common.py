@@ -49,6 +49,9 @@ def add_model_arguments(parser) -> None:
                        help="the frictional dissipation of the scene's Walton rule (default: on)")
     group.add_argument("--tc-model", action=argparse.BooleanOptionalAction, default=None,
                        help="the scene's TC model in the energy sinks (default: on)")
+    group.add_argument("--gas", choices=("one-temperature", "two-temperature"), default=None,
+                       help="one-temperature: the Navier-Stokes gas (default); two-temperature: T_z and T_xy, "
+                            "collisions relaxing the anisotropy (docs/physics.md section 4.13)")
     group.add_argument("--wall-friction", default=None, metavar="MU",
                        help=f"side-wall Coulomb mu_w, kinetic form (default {DEFAULT_WALL_FRICTION:g}); 'measured': calibrated on the "
                             "particle run's side-wall friction rate (--calibration-run, or lfo compare's run)")
@@ -85,7 +88,7 @@ def continuum_overrides(args, calibration_run: str | None = None) -> dict:
             raise UserError(f"--restitution {args.restitution} is not allowed with --main-model "
                             "(it uses the scene's own contact laws)")
         values.update(closures="constant", contact_friction=False, tc_model=False)
-    for name in ("plate", "closures", "contact_friction", "tc_model", "plug_grid", "cells", "calibration_run"):
+    for name in ("plate", "closures", "contact_friction", "tc_model", "gas", "plug_grid", "cells", "calibration_run"):
         if getattr(args, name, None) is not None:
             values[name] = getattr(args, name)
     mu = wall_friction_choice(args)

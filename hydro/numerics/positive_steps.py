@@ -115,7 +115,7 @@ class PositiveSteps:
         op = self.op
         n, E, n_new, E_new = y[op.n_slice], y[op.energy_slice], y_new[op.n_slice], y_new[op.energy_slice]
         bad = ~((n_new > 0.0) & (E_new > 0.0))
-        if op.z_energy_slice is not None:
+        if getattr(op, "z_energy_slice", None) is not None:
             E_z_new = y_new[op.z_energy_slice]
             bad |= ~((E_z_new > 0.0) & (E_z_new < E_new))
         if not np.all(np.isfinite(y_new)) or self.vacuum_grains <= 0.0:
@@ -130,7 +130,7 @@ class PositiveSteps:
         factor = op.grid.integrate(n_new) / op.grid.integrate(out_n)
         out_n *= factor
         out_E *= factor
-        if op.z_energy_slice is not None:
+        if getattr(op, "z_energy_slice", None) is not None:
             out_Ez = out[op.z_energy_slice]
             out_Ez[bad] = y[op.z_energy_slice][bad]
             out_Ez *= factor
@@ -158,7 +158,7 @@ def _first_nonpositive(op, y):
     """(field name, cell) of the first cell with n <= 0 or E <= 0 (or a non-finite value), else None."""
     n, E = y[op.n_slice], y[op.energy_slice]
     checks = [("n", n), ("T", E)]
-    if op.z_energy_slice is not None:            # 0 < T_z < 3T, i.e. T_z > 0 and T_xy > 0
+    if getattr(op, "z_energy_slice", None) is not None:            # 0 < T_z < 3T, i.e. T_z > 0 and T_xy > 0
         E_z = y[op.z_energy_slice]
         checks += [("T_z", E_z), ("T_xy", E - E_z)]
     for name, values in checks:

@@ -1,0 +1,151 @@
+"""The two-temperature gas (docs/physics.md §4.13, hydro.physics.anisotropy) against independent numbers.
+
+- the elastic column with an adiabatic plate: the exact state is the isothermal barometric column with
+  T_z = T_xy everywhere (equipartition), and the operator must hold it to round-off;
+- the uniform elastic gas's linear modes at k → 0: a uniform anisotropy δE_z = −δE_xy relaxes at the
+  rate ν_R = p/η_k, which for dilute hard spheres is Grad's 13-moment rate p/η₀ = (16/5)√π n d² √(T/m)
+  (Grad 1949; Struchtrup 2005) and at finite density the Enskog value with GD99's η_k at e = 1,
+  ν₀ χ (1 + 4φχ)/(1 + 1.6φχ), both written out here, not taken from the code;
+- the finite-k modes of the uniform gas against the dispersion relation of the continuous equations,
+  written out here (the 4 × 4 matrix of a Fourier mode).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from hydro.dynamics_initial import isothermal_column
+from hydro.fv_operator import FVOperator
+from hydro.grid import Grid
+from hydro.model import ContinuumModel
+from hydro.physics import closures as cl
+from lfo.core.scene import Scene
+
+ELASTIC = ContinuumModel(restitution=1.0, wall_restitution=1.0, side_walls=False, bottom="adiabatic",
+                         two_temperature=True)
+
+
+def nearly_uniform_column(layers: float, cells: int, height: float = 0.15):
+    """A weak-gravity elastic column whose barometric length is 1e4 heights: a uniform gas to 1e-4."""
+    scene = Scene.default().with_values({"container.height": height, "driving.gravity": 1e-2,
+                                         "grains.layers": layers})
+    op = FVOperator(scene, ELASTIC, Grid.uniform(height, cells))
+    T = 1e4 * scene.mass * scene.driving.gravity * height
+    return scene, op, isothermal_column(op, T), T
+
+
+def test_equilibrium_column_is_isotropic_and_steady():
+    scene = Scene.default().with_values({"container.height": 0.06})
+    op = FVOperator(scene, ELASTIC, Grid.stretched(0.06, 120, 5.0))
+    T = 5.0 * scene.mass * scene.driving.gravity * scene.grains.diameter
+    y = isothermal_column(op, T)
+    d = op.diagnostics(0.0, y)
+    T_z = op.vertical_temperature(y)
+    T_xy = 0.5 * (3.0 * d["T"] - T_z)
+    np.testing.assert_allclose(T_z / T_xy, 1.0, rtol=1e-13)
+    # every row of f vanishes to round-off, relative to its own scale
+    n = y[op.n_slice]
+    momentum = d["rhs"][op.momentum_slice] / (scene.mass * scene.driving.gravity * op.grid.to_faces(n))
+    assert np.max(np.abs(momentum)) < 1e-9
+    kappa_scale = d["kappa"] * T / op.grid.widths ** 2
+    for rows in (op.energy_slice, op.z_energy_slice):
+        assert np.max(np.abs(d["rhs"][rows]) / kappa_scale) < 1e-9
+
+
+def test_anisotropic_start_relaxes_to_equipartition():
+    """The elastic column started with T_z = 1.5 T everywhere returns to T_z = T_xy (and keeps its energy)."""
+    scene = Scene.default().with_values({"container.height": 0.06})
+    op = FVOperator(scene, ELASTIC, Grid.stretched(0.06, 60, 5.0))
+    T = 5.0 * scene.mass * scene.driving.gravity * scene.grains.diameter
+    y0 = isothermal_column(op, T)
+    n = y0[op.n_slice]
+    y = op.state(n, np.full(n.size, T), T_z=np.full(n.size, 1.5 * T))
+    energy0 = op.grid.integrate(y[op.energy_slice])
+    stepper = op.theta_stepper(op.state_scale(y), 1.0, 1)
+    nu = op.diagnostics(0.0, y)["anisotropy_exchange"] / (y[op.z_energy_slice] - y[op.energy_slice] / 3.0)
+    h = 0.2 / float(np.min(nu[n > 1e-3 * n.max()]))          # steps of a fifth of the slowest relaxation time
+    for k in range(150):
+        y = stepper.step(k * h, y, h)
+    T_z = op.vertical_temperature(y)
+    T_now = y[op.energy_slice] / (1.5 * y[op.n_slice])
+    dense = y[op.n_slice] > 1e-3 * y[op.n_slice].max()
+    np.testing.assert_allclose((T_z / (0.5 * (3.0 * T_now - T_z)))[dense], 1.0, atol=1e-3)
+    # elastic, adiabatic: the fluctuation energy changes only by the work against gravity it does
+    assert abs(op.grid.integrate(y[op.energy_slice]) / energy0 - 1.0) < 0.2
+
+
+def enskog_relaxation_rate(n, T, m, d, phi):
+    """p/η_k at e = 1 (Enskog; GD99's η_k* = (1 + 1.6 φχ)/χ there), written out: ν₀ χ (1 + 4φχ)/(1 + 1.6φχ)."""
+    chi = (1.0 - phi / 2.0) / (1.0 - phi) ** 3
+    nu0 = n * T / (5.0 / (16.0 * d * d) * math.sqrt(m * T / math.pi))
+    return nu0 * chi * (1.0 + 4.0 * phi * chi) / (1.0 + 1.6 * phi * chi)
+
+
+@pytest.mark.parametrize("layers", [1.0, 60.0])
+def test_uniform_gas_relaxation_mode_is_grads(layers):
+    scene, op, y, T = nearly_uniform_column(layers, 16)
+    n = float(np.mean(y[op.n_slice]))
+    m, d = scene.mass, scene.grains.diameter
+    phi = math.pi * d ** 3 / 6.0 * n
+    expected = enskog_relaxation_rate(n, T, m, d, phi)
+    eigenvalues = np.linalg.eigvals(op.jacobian(0.0, y, central=True).toarray())
+    real = eigenvalues[np.abs(eigenvalues.imag) < 1e-6 * np.abs(eigenvalues.real)].real
+    closest = real[np.argmin(np.abs(real + expected))]
+    assert closest == pytest.approx(-expected, rel=1e-3)
+    if phi < 0.01:                   # the dilute limit: Grad's 13-moment rate p/η₀
+        grad = 16.0 / 5.0 * math.sqrt(math.pi) * n * d * d * math.sqrt(T / m)
+        assert closest == pytest.approx(-grad, rel=6 * phi)
+
+
+def continuous_modes(k, n, T, m, d, phi):
+    """Eigenvalues λ of the uniform elastic two-temperature gas (g = 0) for δ ∝ e^{ikz}, from the continuous
+    equations of docs/physics.md §4.13 written out for (δn, δu, δT, δT_z)."""
+    chi = float(cl.chi(phi, 0.49, 0.64))
+    p_star = 1.0 + 4.0 * phi * chi
+    eta0 = 5.0 / (16.0 * d * d) * math.sqrt(m * T / math.pi)
+    eta_k = eta0 * (1.0 + 1.6 * phi * chi) / chi
+    eta = eta0 * float(cl.eta_star(phi, 1.0, chi))
+    gamma_b = eta0 * float(cl.gamma_star(phi, 1.0, chi))
+    visc_c = 4.0 / 3.0 * (eta - eta_k) + gamma_b
+    kappa = 15.0 / (4.0 * m) * eta0 * float(cl.kappa_star(phi, 1.0, chi))
+    nu_r = n * T * p_star / eta_k
+    dchi = float(cl.dchi_dphi(phi, 0.49, 0.64))
+    dp_dn = T * (p_star + 4.0 * phi * (chi + phi * dchi))         # ∂(n T p*)/∂n at fixed T
+    p = n * T * p_star
+    # rows: ∂t of (δn, δu, δE, δE_z) with δE = (3/2)(T δn + n δT), δE_z = (1/2)(T δn + n δT_z)
+    # δΠ = dp_dn δn + (p/T) δT + n (δT_z − δT);  δq = −κ ik[(3/5) δT_z + (2/5) δT_xy], δT_xy = (3δT − δT_z)/2
+    ik = 1j * k
+    A = np.zeros((4, 4), dtype=complex)
+    A[0, 1] = -n * ik
+    A[1, 0] = -ik * dp_dn / (m * n)
+    A[1, 1] = -visc_c * k * k / (m * n)
+    A[1, 2] = -ik * (p / T - n) / (m * n)
+    A[1, 3] = -ik * n / (m * n)
+    E, E_z = 1.5 * n * T, 0.5 * n * T
+    # −ik δq = −κ k² [(3/5) δT_z + (1/5)(3 δT − δT_z)] = −κ k² [(3/5) δT + (2/5) δT_z]
+    dE = np.array([0.0, -(E + p) * ik, -kappa * k * k * 0.6, -kappa * k * k * 0.4], dtype=complex)
+    dEz = np.array([0.0, -(E_z + p) * ik, 0.0, -kappa * k * k * 0.6], dtype=complex)
+    relax = -nu_r * (np.array([0.5 * T, 0.0, 0.0, 0.5 * n]) - np.array([0.5 * T, 0.0, 0.5 * n, 0.0]))
+    dEz = dEz + relax
+    # convert the (δE, δE_z) rows to (δT, δT_z) rows: δT = (2δE/3 − T δn)/n, δT_z = (2δE_z − T δn)/n
+    A[2] = (2.0 / 3.0 * dE - T * A[0]) / n
+    A[3] = (2.0 * dEz - T * A[0]) / n
+    return np.linalg.eigvals(A)
+
+
+@pytest.mark.parametrize("layers", [1.0, 60.0])
+def test_uniform_gas_modes_follow_the_dispersion_relation(layers):
+    """The FV modes of the nearly uniform column on the lowest wavenumbers k = jπ/H (cos n, T, T_z; sin u,
+    the exact eigenfunctions between reflecting adiabatic walls) converge to the continuous relation."""
+    cells = 200
+    scene, op, y, T = nearly_uniform_column(layers, cells)
+    n = float(np.mean(y[op.n_slice]))
+    m, d = scene.mass, scene.grains.diameter
+    phi = math.pi * d ** 3 / 6.0 * n
+    eigenvalues = np.linalg.eigvals(op.jacobian(0.0, y, central=True).toarray())
+    H = scene.container.height
+    for j in (1, 2, 3):
+        for lam in continuous_modes(j * math.pi / H, n, T, m, d, phi):
+            nearest = eigenvalues[np.argmin(np.abs(eigenvalues - lam))]
+            assert abs(nearest - lam) < 2e-3 * abs(lam), (j, lam, nearest)

@@ -69,6 +69,11 @@ the plate law sees the vertical T_z at the plate and its flux q(0) goes into E_z
 Π_p = n T_z + n T (p* − 1), and the E equation is the one above with Π_p for p, σ_c for σ and this q
 (GD99's q when T_z = T); at the plate q_z(0) = q(0).
 
+Free-streaming bound (``model.heat_flux_limit``, docs/physics.md §4.14): each interior-face flux q_F of
+the above becomes q_F/(1 + |q_F|/q_fs), q_fs the energy flux of the half-Maxwellian at the face's n and
+temperatures (:func:`hydro.physics.anisotropy.free_streaming_flux_scalar`: n T_z √(T_z/2πm) for the
+z-energy, n T_xy √(T_z/2πm) for the xy-energy; their sum at T_z = T_xy = T for the one-temperature q).
+
 Usage
 -----
 >>> op = FVOperator(Scene.default(), ContinuumModel(), Grid.stretched(0.15, 400, 20))
@@ -113,7 +118,7 @@ from lfo.core.errors import SceneError
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
     P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
-    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, N_PAR = range(32)
+    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, P_FLUX_LIMIT, N_PAR = range(33)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
 lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
@@ -122,7 +127,8 @@ lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_F
 P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact density); P_VISC_SCALE,
 P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ); P_TWO_T: 1 for
 ``two_temperature`` (the field E_z); P_RELAX_SCALE: multiplies the anisotropy's relaxation rate ν_R (1 for
-the model; the two-temperature steady solver's continuation starts it large)."""
+the model; the two-temperature steady solver's continuation starts it large); P_FLUX_LIMIT: 1 for
+``heat_flux_limit`` (the free-streaming bound of the heat flux)."""
 BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
 """Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
 BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
@@ -230,11 +236,20 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             dn = y[k] - y[k - 1]
             q_z = an.Z_ENERGY_FLUX_SHARE * (-(kf * dT_z + muf * dn) / h[k - 1] + extra_heat[k - 1])
             q_xy = (1.0 - an.Z_ENERGY_FLUX_SHARE) * (-(kf * dT_xy + muf * dn) / h[k - 1] + extra_heat[k - 1])
+            if par[P_FLUX_LIMIT] != 0.0:
+                T_zf = wk * diag[D_TZ, k - 1] + (1.0 - wk) * diag[D_TZ, k]
+                T_xyf = 1.5 * diag[D_T_F, k] - 0.5 * T_zf
+                q_z = an.limited_flux_scalar(q_z, an.free_streaming_flux_scalar(nf, T_zf, T_zf, m))
+                q_xy = an.limited_flux_scalar(q_xy, an.free_streaming_flux_scalar(nf, T_xyf, T_zf, m))
             diag[D_QZ, k] = q_z
             diag[D_Q, k] = q_z + q_xy
         else:
-            diag[D_Q, k] = (-(kf * (diag[D_T, k] - diag[D_T, k - 1]) + muf * (y[k] - y[k - 1])) / h[k - 1]
-                            + extra_heat[k - 1])
+            q = (-(kf * (diag[D_T, k] - diag[D_T, k - 1]) + muf * (y[k] - y[k - 1])) / h[k - 1]
+                 + extra_heat[k - 1])
+            if par[P_FLUX_LIMIT] != 0.0:
+                T_f = diag[D_T_F, k]
+                q = an.limited_flux_scalar(q, 2.0 * an.free_streaming_flux_scalar(nf, T_f, T_f, m))
+            diag[D_Q, k] = q
     for k in (0, N):
         j = 0 if k == 0 else N - 1
         diag[D_N_F, k] = y[j]
@@ -449,6 +464,7 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_PLATE_CONTACT] = model.plate_contact_factor
     par[P_TWO_T] = 1.0 if model.two_temperature else 0.0
     par[P_RELAX_SCALE] = 1.0
+    par[P_FLUX_LIMIT] = 1.0 if model.heat_flux_limit else 0.0
     return par
 
 
@@ -557,7 +573,8 @@ class FVOperator:
         loss_per_collision ε, loss_per_wall_impact ε_w (units of T), tc_inelastic_share f,
         momentum_flux Π = p + m n u u_c − σ (Pa; Π_0 is the plate's force per area on the column);
         face q (N+1, with the wall flux at face 0), u_faces (N+1) and the f(t, y) as ``rhs``; T_z, p_xx and
-        anisotropy_exchange ν_R (E_z − E/3) (W/m³) of the two-temperature gas (T, p and 0 without it)."""
+        anisotropy_exchange ν_R (E_z − E/3) (W/m³) of the two-temperature gas (T, p and 0 without it), and its
+        E_z flux q_z at the faces (N+1; two temperatures only)."""
         out = np.empty(self.n_state)
         diag = np.zeros((N_DIAG, self.n_cells + 1))
         evaluate(t, y, *self.kernel_args, self._zero_stress, self._zero_heat, out, diag)
@@ -568,6 +585,7 @@ class FVOperator:
                  "T_z": D_TZ, "p_xx": D_PXX, "anisotropy_exchange": D_RELAX}
         result = {name: diag[row, :N].copy() for name, row in names.items()}
         result["q"] = diag[D_Q].copy()
+        result["q_z"] = diag[D_QZ].copy()
         result["u_faces"] = diag[D_U].copy()
         result["momentum_flux"] = diag[D_PI, :N].copy()
         result["rhs"] = out

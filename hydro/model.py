@@ -77,6 +77,12 @@ two_temperature : bool (default False)
     spheres), 3/5 of the heat flux carries z-energy (Grad's closure), the plate law meets T_z, the side
     walls T_xy. No constant is added. Off until validated against the particles
     (docs/continuum_vs_particles.md).
+heat_flux_limit : bool (default False)
+    Bound every interior heat flux by the free-streaming flux of the gas at the face (docs/physics.md §4.14,
+    :mod:`hydro.physics.anisotropy`): q = q_F/(1 + |q_F|/q_fs), q_F the Fourier (GD99, or with two
+    temperatures Grad-split) flux, q_fs the energy flux that a half-Maxwellian carries one way — the most
+    the gas can carry when the mean free path is long against the gradient (a Knudsen layer). Fourier
+    wherever |q_F| ≪ q_fs; no constant.
 viscosity_scale, conduction_scale : float (default 1.0)
     Multiply the closures' 4η/3 + γ_b and the heat-flux coefficients κ, μ. For sensitivity
     studies only (``studies/gas_damping_sensitivity.py``: which transport damps the LFO); every
@@ -138,6 +144,7 @@ class ContinuumModel:
     friction_speed: float = 1e-3
     friction_form: str = "regularised"
     two_temperature: bool = False
+    heat_flux_limit: bool = False
     viscosity_scale: float = 1.0
     conduction_scale: float = 1.0
     bottom: str = "flux"

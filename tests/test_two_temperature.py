@@ -11,6 +11,7 @@
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -149,3 +150,38 @@ def test_uniform_gas_modes_follow_the_dispersion_relation(layers):
         for lam in continuous_modes(j * math.pi / H, n, T, m, d, phi):
             nearest = eigenvalues[np.argmin(np.abs(eigenvalues - lam))]
             assert abs(nearest - lam) < 2e-3 * abs(lam), (j, lam, nearest)
+
+
+@pytest.mark.parametrize("two_temperature", [False, True])
+def test_heat_flux_is_bounded_by_the_free_streaming_flux(two_temperature):
+    """With ``heat_flux_limit`` every interior flux is q_F/(1 + |q_F|/q_fs), q_fs the energy flux of the grains
+    moving up in a half-Maxwellian at the face (n T_z √(T_z/2πm) + n T_xy √(T_z/2πm)), q_F the flux without it."""
+    scene = Scene.default().with_values({"container.height": 0.02})
+    grid = Grid.stretched(0.02, 40, 3.0)
+    base = ContinuumModel(restitution=0.9, wall_restitution=0.9, bottom="adiabatic", two_temperature=two_temperature)
+    free, bounded = FVOperator(scene, base, grid), FVOperator(scene, replace(base, heat_flux_limit=True), grid)
+    z = grid.centres
+    n = 1e8 * np.exp(-z / 2e-3)                                 # a dilute gas with a steep temperature
+    T = 1e-6 * (1.0 + 50.0 * np.exp(-z / 1e-3))
+    T_z = T * (1.0 + 0.5 * np.exp(-z / 1e-3)) if two_temperature else None
+    y = free.state(n, T, T_z=T_z)
+    q_F = free.diagnostics(0.0, y)
+    q = bounded.diagnostics(0.0, y)
+    w = grid.weights
+    m = scene.mass
+    n_f = w * n[:-1] + (1 - w) * n[1:]
+    T_f = w * T[:-1] + (1 - w) * T[1:]
+    Tz_f = T_f if T_z is None else w * T_z[:-1] + (1 - w) * T_z[1:]
+    Txy_f = 1.5 * T_f - 0.5 * Tz_f
+    speed = np.sqrt(Tz_f / (2 * math.pi * m))
+    if two_temperature:
+        qz_F = q_F["q_z"][1:-1]
+        qxy_F = q_F["q"][1:-1] - qz_F
+        expected = (qz_F / (1 + np.abs(qz_F) / (n_f * Tz_f * speed))
+                    + qxy_F / (1 + np.abs(qxy_F) / (n_f * Txy_f * speed)))
+    else:
+        qF = q_F["q"][1:-1]
+        expected = qF / (1 + np.abs(qF) / (2 * n_f * T_f * speed))
+    np.testing.assert_allclose(q["q"][1:-1], expected, rtol=1e-12)
+    assert np.max(np.abs(q_F["q"][1:-1]) / (2 * n_f * T_f * speed)) > 1.0     # the bound is reached somewhere
+    assert np.all(np.abs(q["q"][1:-1]) <= np.abs(q_F["q"][1:-1]))

@@ -37,9 +37,18 @@ depends on T_z alone — so
 GD99's κ and μ, and GD99's q = −κ ∂_z T − μ ∂_z n whenever T_z = T. (Driving q_z by ∂_z T instead lets
 conduction drain E_z below zero where the dilute gas is anisotropic and collisions are rare.) At the
 plate the whole energy flux q(0) goes into E_z: a plate impact changes c_z only.
+
+The free-streaming bound (docs/physics.md §4.14). A gas whose mean free path is long against the
+gradient (the Knudsen layer at the plate, the near vacuum of a gap) cannot carry more energy than its
+grains moving one way do: for a Maxwellian of density n and temperatures T_z, T_xy, the grains with
+c_z > 0 carry the z-energy flux n ⟨(1/2) m c_z³⟩_{c_z>0} = n T_z √(T_z/(2π m)) and the xy-energy flux
+n T_xy √(T_z/(2π m)). A Fourier flux q_F is bounded by it harmonically, q = q_F/(1 + |q_F|/q_fs), the
+standard flux limiter of rarefied-gas and plasma transport (Fourier when |q_F| ≪ q_fs, q_fs at most).
 """
 
 from __future__ import annotations
+
+import math
 
 from numba import njit
 
@@ -76,3 +85,16 @@ def relaxation_rate_scalar(n, T, m, d, phi, e, chi_):
     """ν_R (s⁻¹): the rate at which collisions relax E_z − E/3 (besides the cooling's share)."""
     return n * T / cl.eta0_scalar(T, m, d) * relaxation_rate_star_scalar(phi, e, chi_)
 
+
+
+@njit(cache=True, error_model="numpy")
+def free_streaming_flux_scalar(n, T_carried, T_z, m):
+    """n T_carried √(T_z/(2π m)) (W/m²): the flux of the energy (1/2) m c_i² (i of temperature T_carried) that the
+    grains with c_z > 0 of a Maxwellian carry (T_carried = T_z: the z-energy; T_xy: the xy-energy)."""
+    return n * T_carried * math.sqrt(T_z / (2.0 * math.pi * m))
+
+
+@njit(cache=True, error_model="numpy")
+def limited_flux_scalar(q, q_free):
+    """q/(1 + |q|/q_free): the flux q bounded by the free-streaming flux q_free > 0 (W/m²)."""
+    return q / (1.0 + abs(q) / q_free)

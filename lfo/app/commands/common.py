@@ -68,6 +68,9 @@ def add_model_arguments(parser) -> None:
     group.add_argument("--restitution", type=float, default=None, metavar="E",
                        help="research: constant restitution E for grains and walls (implies --closures constant, "
                             "no contact friction or TC)")
+    group.add_argument("--heat-flux-limit", action="store_true",
+                       help="research: bound the heat flux by the free-streaming flux of the gas (docs/physics.md "
+                            "section 4.14; hydro.model.ContinuumModel.heat_flux_limit)")
     group.add_argument("--bottom", default=None,
                        help="research, fixed plate: plate condition flux, kinetic (default), thermal, inelastic, adiabatic")
 
@@ -126,9 +129,11 @@ def scene_with_model_arguments(scene, args, calibration_run: str | None = None):
             raise UserError(f"--bottom {args.bottom} is not allowed with the moving plate (its plate is the "
                             "inelastic wall of the plate frame); add --plate fixed")
         research.update(bottom=args.bottom)
+    if getattr(args, "heat_flux_limit", False):
+        research.update(heat_flux_limit=True)
     if research:
         if scene.continuum.wall_friction == "measured":
-            raise UserError("--restitution/--bottom are not allowed with --wall-friction measured")
+            raise UserError("--restitution/--bottom/--heat-flux-limit are not allowed with --wall-friction measured")
         model = dataclasses.replace(ContinuumModel.from_scene(scene), **research)
     if args.cells is not None and args.cells < 20:
         raise UserError(f"--cells {args.cells} is too few; allowed: at least 20")

@@ -185,3 +185,31 @@ def test_heat_flux_is_bounded_by_the_free_streaming_flux(two_temperature):
     np.testing.assert_allclose(q["q"][1:-1], expected, rtol=1e-12)
     assert np.max(np.abs(q_F["q"][1:-1]) / (2 * n_f * T_f * speed)) > 1.0     # the bound is reached somewhere
     assert np.all(np.abs(q["q"][1:-1]) <= np.abs(q_F["q"][1:-1]))
+
+
+def test_steady_state_budgets_close_plate_feeds_T_z():
+    """The two-temperature steady state of a vibrated column (main-job closures, plate at rest): the plate's
+    flux enters E_z and collisions pass it on, so per column area q(0) = ∫ [ν_R (E_z − E/3) + (T_z/3T) D] dz
+    and ∫ ν_R (E_z − E/3) dz = ∫ [(2 T_xy/3T) D + Q_side] dz (D the pair dissipation); T_z > T_xy at the plate,
+    less so in the plug (the particles' measured T_z/T_xy(z) is in docs/continuum_vs_particles.md)."""
+    from hydro.steady import steady
+
+    scene = Scene.default().with_values({"grains.layers": 6.0})
+    model = replace(ContinuumModel.main_job(), two_temperature=True)
+    st = steady(scene, model, cells=300)
+    op = st.operator
+    d = op.diagnostics(0.0, st.state)
+    T_z = d["T_z"]
+    T_xy = 0.5 * (3.0 * d["T"] - T_z)
+    relax = op.grid.integrate(d["anisotropy_exchange"])
+    z_loss = op.grid.integrate(d["dissipation"] * T_z / (3.0 * d["T"]))
+    xy_loss = op.grid.integrate(d["dissipation"] * 2.0 * T_xy / (3.0 * d["T"]) + d["side_loss"])
+    q0 = d["q"][0]
+    assert q0 > 0.0
+    # to the steady solver's tolerance, except the near-vacuum cells that take T_z = T instead of their
+    # E_z balance (hydro.steady_two_temperature), which carry < 1e-4 of the budget
+    assert relax + z_loss == pytest.approx(q0, rel=1e-3)
+    assert relax == pytest.approx(xy_loss, rel=1e-3)
+    assert T_z[0] / T_xy[0] > 1.2
+    dense = int(np.argmax(st.n))
+    assert T_z[dense] / T_xy[dense] - 1.0 < 0.5 * (T_z[0] / T_xy[0] - 1.0)    # collisions isotropise the plug

@@ -128,7 +128,8 @@ P_PLATE_CONTACT: ``plate_contact_factor`` (multiplies the plate's contact densit
 P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b and κ, μ); P_TWO_T: 1 for
 ``two_temperature`` (the field E_z); P_RELAX_SCALE: multiplies the anisotropy's relaxation rate ν_R (1 for
 the model; the two-temperature steady solver's continuation starts it large); P_FLUX_LIMIT: 1 for
-``heat_flux_limit`` (the free-streaming bound of the heat flux)."""
+``heat_flux_limit`` (the free-streaming bound of the heat flux; q_fs is divided by it, so values in (0, 1)
+weaken the bound: the two-temperature steady solver's continuation), 0 without."""
 BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
 """Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
 BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
@@ -239,8 +240,9 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             if par[P_FLUX_LIMIT] != 0.0:
                 T_zf = wk * diag[D_TZ, k - 1] + (1.0 - wk) * diag[D_TZ, k]
                 T_xyf = 1.5 * diag[D_T_F, k] - 0.5 * T_zf
-                q_z = an.limited_flux_scalar(q_z, an.free_streaming_flux_scalar(nf, T_zf, T_zf, m))
-                q_xy = an.limited_flux_scalar(q_xy, an.free_streaming_flux_scalar(nf, T_xyf, T_zf, m))
+                q_z = an.limited_flux_scalar(q_z, an.free_streaming_flux_scalar(nf, T_zf, T_zf, m) / par[P_FLUX_LIMIT])
+                q_xy = an.limited_flux_scalar(q_xy,
+                                              an.free_streaming_flux_scalar(nf, T_xyf, T_zf, m) / par[P_FLUX_LIMIT])
             diag[D_QZ, k] = q_z
             diag[D_Q, k] = q_z + q_xy
         else:
@@ -248,7 +250,7 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
                  + extra_heat[k - 1])
             if par[P_FLUX_LIMIT] != 0.0:
                 T_f = diag[D_T_F, k]
-                q = an.limited_flux_scalar(q, 2.0 * an.free_streaming_flux_scalar(nf, T_f, T_f, m))
+                q = an.limited_flux_scalar(q, 2.0 * an.free_streaming_flux_scalar(nf, T_f, T_f, m) / par[P_FLUX_LIMIT])
             diag[D_Q, k] = q
     for k in (0, N):
         j = 0 if k == 0 else N - 1

@@ -13,7 +13,9 @@ relax the anisotropy so fast that the gas is isotropic, the start) down to 1 in 
 Jacobian from the operator's coloured differences (:meth:`hydro.fv_operator.FVOperator.jacobian`)
 and a sparse LU. The rows are weighted as in :class:`hydro.steady.SteadyResidual` (momentum rows
 relative to m g n, both energy rows relative to the local energy throughput), the E_z rows like the
-E rows of their cell. A SolverError says at which s Newton failed.
+E rows of their cell. With ``heat_flux_limit`` the start is the one-temperature state without the bound,
+whose strength is first raised from ``START_LIMIT`` to 1 (q_fs divided by it) at the isotropic s. A
+SolverError says at which point Newton failed.
 
 The near vacuum. Over the plug the density falls by tens of decades; there both ν_R E_z and the
 divergence of the heat flux (a difference of nearly equal conductive fluxes, at round-off) vanish
@@ -31,7 +33,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from hydro.fv_operator import P_RELAX_SCALE, FVOperator
+from hydro.fv_operator import P_FLUX_LIMIT, P_RELAX_SCALE, FVOperator
 from hydro.numerics.newton import NewtonFailure
 from hydro.numerics.newton import newton as damped_newton
 from hydro.steady import (CONDUCTION_ROUND_OFF, EASY_NEWTON, ENERGY_WEIGHT_FLOOR, MAX_LOG_STEP, MAX_NEWTON, STALL_TOLERANCE,
@@ -45,6 +47,8 @@ RELAX_STEP = 0.25
 the square root of its factor, down to MAX_RELAX_FACTOR, and an easy one (at most EASY_NEWTON iterations)
 squares it for the next."""
 MAX_RELAX_FACTOR = 0.99
+START_LIMIT = 1e-3
+"""With ``heat_flux_limit``: the bound's strength (q_fs divided by it) at the start of its continuation."""
 VACUUM_CUTOFF = 1e-4
 """Cells with n below this fraction of the maximum density take T_z = T (module docstring)."""
 
@@ -124,33 +128,48 @@ class TwoTemperatureResidual:
 
 def steady_two_temperature(scene, model, cells: int, grid=None):
     """The steady state of the two-temperature ``model`` (a :class:`hydro.steady.SteadyState`; module docstring)."""
-    isotropic = steady(scene, dataclasses.replace(model, two_temperature=False), cells=cells, grid=grid)
+    isotropic = steady(scene, dataclasses.replace(model, two_temperature=False, heat_flux_limit=False),
+                       cells=cells, grid=grid)
     op = FVOperator(scene, model, isotropic.operator.grid)
-    N = op.n_cells
     x = np.concatenate([density_unknown(isotropic.n, op), np.log(isotropic.T), np.log(isotropic.T)])
     res = TwoTemperatureResidual(op, isotropic.n < VACUUM_CUTOFF * isotropic.n.max())
-    s, factor, iterations, steps = START_RELAX_SCALE, RELAX_STEP, 0, 0
+    op.params[P_RELAX_SCALE] = START_RELAX_SCALE
+    iterations, steps = 0, 0
+    if model.heat_flux_limit:       # the bound's strength from START_LIMIT to 1, in the isotropic limit
+        x, it, st, norm = _continue(op, res, x, P_FLUX_LIMIT, START_LIMIT, 1.0 / RELAX_STEP, "the heat-flux bound")
+        iterations, steps = iterations + it, steps + st
+    x, it, st, norm = _continue(op, res, x, P_RELAX_SCALE, START_RELAX_SCALE, RELAX_STEP, "the relaxation rate nu_R")
+    info = {"newton_iterations": iterations + it, "continuation_steps": steps + st, "residual": norm,
+            "isotropic_start_newton_iterations": isotropic.diagnostics.get("newton_iterations", 0),
+            "vacuum_cells_isotropic": int(res.vacuum.sum())}
+    return _build(op, x, info)
+
+
+def _continue(op, res, x, index: int, start: float, largest_factor: float, name: str):
+    """Newton along op.params[index] from ``start`` to 1 in geometric steps (factor at most ``largest_factor``
+    per step, its square root after a failure, its square after an easy step): (x, iterations, steps, norm)."""
+    s, factor, iterations, steps = start, largest_factor, 0, 0
     trial = s
+
+    def towards_one(value):
+        return min(1.0, value) if largest_factor > 1.0 else max(1.0, value)
+
     while True:
-        op.params[P_RELAX_SCALE] = trial
+        op.params[index] = trial
         try:
             x_new, it, norm = damped_newton(res, x, TOLERANCE, MAX_NEWTON, STALL_TOLERANCE, MAX_LOG_STEP)
         except NewtonFailure as fail:
             factor = factor ** 0.5                         # a shorter step in ln s from the last point
-            if factor > MAX_RELAX_FACTOR:
-                raise SolverError(f"no two-temperature steady state: Newton failed at {trial:.4g} x the "
-                                  f"relaxation rate nu_R ({fail}); more cells may help") from None
-            trial = max(1.0, s * factor)
+            if abs(np.log(factor)) < abs(np.log(MAX_RELAX_FACTOR)):
+                raise SolverError(f"no two-temperature steady state: Newton failed at {trial:.4g} x {name} "
+                                  f"({fail}); more cells may help") from None
+            trial = towards_one(s * factor)
             continue
         x, s = x_new, trial
         iterations += it
         steps += 1
         if s == 1.0:
-            break
+            return x, iterations, steps, norm
         if it <= EASY_NEWTON:
-            factor = max(RELAX_STEP, factor ** 2)
-        trial = max(1.0, s * factor)
-    info = {"newton_iterations": iterations, "continuation_steps": steps, "residual": norm,
-            "isotropic_start_newton_iterations": isotropic.diagnostics.get("newton_iterations", 0),
-            "vacuum_cells_isotropic": int(res.vacuum.sum())}
-    return _build(op, x, info)
+            factor = factor ** 2 if abs(np.log(factor ** 2)) <= abs(np.log(largest_factor)) else largest_factor
+        trial = towards_one(s * factor)

@@ -81,7 +81,7 @@ def comparison_rows(run_path: str):
         if gas == GASES[1]:
             st = res.continuum_state
             T_z = st.operator.vertical_temperature(st.state)
-            ratios.append(f"| | two-temperature steady state | "
+            ratios.append("| | two-temperature steady state | "
                           + " | ".join(f"{r:.2f}" for r in ratio_at(st.z, T_z, 0.5 * (3.0 * st.T - T_z))) + " |")
         print(rows[-1], flush=True)
     return rows, ratios

@@ -213,3 +213,14 @@ def test_steady_state_budgets_close_plate_feeds_T_z():
     assert T_z[0] / T_xy[0] > 1.2
     dense = int(np.argmax(st.n))
     assert T_z[dense] / T_xy[dense] - 1.0 < 0.5 * (T_z[0] / T_xy[0] - 1.0)    # collisions isotropise the plug
+
+
+def test_scene_table_selects_the_gas():
+    from lfo.core.errors import SceneError
+
+    scene = Scene.default().with_values({"continuum.gas": "two-temperature"})
+    model = ContinuumModel.from_scene(scene)
+    assert model.two_temperature and model.plate_motion
+    assert not ContinuumModel.from_scene(Scene.default()).two_temperature
+    with pytest.raises(SceneError, match="gas"):
+        Scene.default().with_values({"continuum.gas": "three-temperature"})

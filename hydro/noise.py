@@ -286,7 +286,8 @@ class LandauLifshitzNoise:
         stress, heat, plate_heat = self.fluxes(y, dt, self.rng.standard_normal(self.n_sources))
         op = self.operator
         out = dt * (op.rhs(t, y, extra_stress=stress, extra_heat_flux=heat) - op.rhs(t, y))
-        out[op.energy_slice.start] += dt * plate_heat / op.grid.widths[0]
+        for row in plate_energy_rows(op):
+            out[row] += dt * plate_heat / op.grid.widths[0]
         return out
 
     def forcing_matrix(self, y: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -305,8 +306,11 @@ class LandauLifshitzNoise:
         base = op.rhs(t, y)
         B = np.zeros((op.n_state, self.n_sources))
         mom, en = N - 1, 2 * N - 1          # state index of face k's momentum: mom + k; of cell i's energy: en + i
-        stress_rows = [[r for r in (mom + i, mom + i + 1) if N <= r < en] + [en + i] for i in range(N)]
-        heat_rows = [[en + k, en + k + 1] for k in range(N - 1)]
+        zn = 3 * N - 1                      # of cell i's z-energy (two temperatures): zn + i
+        two_t = op.z_energy_slice is not None
+        stress_rows = [[r for r in (mom + i, mom + i + 1) if N <= r < en] + [en + i] + ([zn + i] if two_t else [])
+                       for i in range(N)]
+        heat_rows = [[en + k, en + k + 1] + ([zn + k, zn + k + 1] if two_t else []) for k in range(N - 1)]
         for std, rows, offset, hook in ((s_std, stress_rows, 0, "extra_stress"),
                                         (q_std, heat_rows, N, "extra_heat_flux")):
             for colour in range(3):
@@ -320,6 +324,15 @@ class LandauLifshitzNoise:
             impulse = op.rhs(t, y, extra_stress=self.plate_stress) - base
             for j in range(2):
                 column = L[0, j] * impulse
-                column[en] += L[1, j] / op.grid.widths[0]
+                for row in plate_energy_rows(op):
+                    column[row] += L[1, j] / op.grid.widths[0]
                 B[:, 2 * N - 1 + j] = column
         return B
+
+
+def plate_energy_rows(op) -> tuple[int, ...]:
+    """State rows that the plate's energy noise enters: E of cell 0, and E_z of cell 0 for the two-temperature
+    gas (a plate impact changes c_z only, as the mean plate flux does)."""
+    if getattr(op, "z_energy_slice", None) is None:
+        return (op.energy_slice.start,)
+    return (op.energy_slice.start, op.z_energy_slice.start)

@@ -290,24 +290,26 @@ def test_plate_collision_moments_against_quadrature(V):
         assert means[0] == pytest.approx(0.5 * (1 + e_w) * n_w * T_w, rel=1e-12)
 
 
-def kinetic_column(cells=24):
+def kinetic_column(cells=24, two_temperature=False):
     """A driven column (kinetic plate, effective inelasticity) with a non-trivial state: the
-    isothermal profile with a velocity field, so that the viscous work of the noise is non-zero."""
+    isothermal profile with a velocity field, so that the viscous work of the noise is non-zero
+    (with ``two_temperature`` also T_z ≠ T)."""
     scene = Scene.default()
-    model = ContinuumModel(inelasticity="effective", bottom="kinetic")
+    model = ContinuumModel(inelasticity="effective", bottom="kinetic", two_temperature=two_temperature)
     op = FVOperator(scene, model, Grid.stretched(scene.container.height, cells, 5.0))
     T0 = 60 * scene.mass * scene.driving.gravity * scene.grains.diameter
     y = isothermal_column(op, T0)
     n, _, T = op.fields(y)
     z = op.grid.faces[1:-1]
-    y = op.state(n, T * (1 + 0.2 * np.cos(op.grid.centres / 0.01)), 0.05 * np.sin(z / 0.004))
+    T = T * (1 + 0.2 * np.cos(op.grid.centres / 0.01))
+    y = op.state(n, T, 0.05 * np.sin(z / 0.004), T_z=1.3 * T if two_temperature else None)
     return op, y
 
 
-@pytest.mark.parametrize("plate_noise", ["auto", "stress"])
-def test_increment_is_the_forcing_matrix_applied_to_the_same_normals(plate_noise):
+@pytest.mark.parametrize("plate_noise, two_temperature", [("auto", False), ("stress", False), ("auto", True)])
+def test_increment_is_the_forcing_matrix_applied_to_the_same_normals(plate_noise, two_temperature):
     """ΔN of the time domain = √Δt B ξ with B the matrix behind the predicted Q (one noise model)."""
-    op, y = kinetic_column()
+    op, y = kinetic_column(two_temperature=two_temperature)
     dt = 1e-3
     noise = LandauLifshitzNoise(op, np.random.default_rng(5), min_grains=1.0, plate_noise=plate_noise)
     increment = noise.increment(0.3, y, dt)

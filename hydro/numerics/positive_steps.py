@@ -151,6 +151,8 @@ class PositiveSteps:
         stress, heat, plate_heat = self.noise.fluxes(y, h, xi)
         drive = h * self.op.rhs(t + 0.5 * h, y, extra_stress=stress, extra_heat_flux=heat)
         drive[self.op.energy_slice.start] += h * plate_heat / self.op.grid.widths[0]
+        if getattr(self.op, "z_energy_slice", None) is not None:     # a plate impact changes c_z only
+            drive[self.op.z_energy_slice.start] += h * plate_heat / self.op.grid.widths[0]
         return drive
 
 

@@ -224,3 +224,28 @@ def test_scene_table_selects_the_gas():
     assert not ContinuumModel.from_scene(Scene.default()).two_temperature
     with pytest.raises(SceneError, match="gas"):
         Scene.default().with_values({"continuum.gas": "three-temperature"})
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the fixed plate's two-temperature gas is 2-4x less anisotropic than the "
+                                       "particles' in the first millimetre (docs/continuum_vs_particles.md)")
+def test_anisotropy_next_to_the_plate_matches_the_particles(tmp_path):
+    """T_z/T_xy at 1 and 2 mm above the plate: the particles of the default scene (12 s, snapshots at 100 Hz after
+    the 5 s transient) against the two-temperature steady state of the full closures on the plug grid,
+    within 30 %. Strict xfail: the miss is documented, and the test says so when it is gone."""
+    from hydro.grid import plug_grid
+    from hydro.steady import steady
+    from particles.profiles import run_profiles
+    from particles.simulate import simulate
+
+    scene = Scene.default()
+    path = simulate(scene, out=tmp_path / "run.h5", duration=12.0, snapshots_every=5, progress=False)
+    pr = run_profiles(path)
+    model = replace(ContinuumModel.full(), two_temperature=True)
+    st = steady(scene, model, grid=plug_grid(scene, 3000))
+    T_z = st.operator.vertical_temperature(st.state)
+    for height in (1e-3, 2e-3):
+        particles = float(np.interp(height, pr.z, pr.temperature_z / pr.temperature_xy))
+        continuum = float(np.interp(height, st.z, T_z / (0.5 * (3.0 * st.T - T_z))))
+        assert particles > 1.5                                   # the particles' layer is anisotropic
+        assert continuum == pytest.approx(particles, rel=0.3)

@@ -118,7 +118,7 @@ from lfo.core.errors import SceneError
 P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_BOTTOM, \
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
     P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
-    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, P_FLUX_LIMIT, N_PAR = range(33)
+    P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, P_FLUX_LIMIT, P_KINETIC_VISC, N_PAR = range(34)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
 lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
@@ -129,7 +129,8 @@ P_COND_SCALE: ``viscosity_scale``, ``conduction_scale`` (multiply 4η/3 + γ_b a
 ``two_temperature`` (the field E_z); P_RELAX_SCALE: multiplies the anisotropy's relaxation rate ν_R (1 for
 the model; the two-temperature steady solver's continuation starts it large); P_FLUX_LIMIT: 1 for
 ``heat_flux_limit`` (the free-streaming bound of the heat flux; q_fs is divided by it, so values in (0, 1)
-weaken the bound: the two-temperature steady solver's continuation), 0 without."""
+weaken the bound: the two-temperature steady solver's continuation), 0 without; P_KINETIC_VISC:
+``kinetic_viscosity_blend`` (share of (4/3) η_k added to the two-temperature gas's stress)."""
 BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
 """Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
 BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
@@ -194,7 +195,9 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             diag[D_TZ, i] = T_z
             diag[D_P, i] = p + n * (T_z - T)
             diag[D_PXX, i] = p + n * (0.5 * (3.0 * T - T_z) - T)
-            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * an.collisional_viscosity_star_scalar(phi, e, c)
+            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (an.collisional_viscosity_star_scalar(phi, e, c)
+                                                          + par[P_KINETIC_VISC] * 4.0 / 3.0
+                                                          * an.kinetic_viscosity_star_scalar(phi, e, c))
             diag[D_RELAX, i] = (par[P_RELAX_SCALE] * an.relaxation_rate_scalar(n, T, m, d, phi, e, c)
                                 * (y[i_z + i] - y[i_en + i] / 3.0))
         else:
@@ -467,6 +470,7 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_TWO_T] = 1.0 if model.two_temperature else 0.0
     par[P_RELAX_SCALE] = 1.0
     par[P_FLUX_LIMIT] = 1.0 if model.heat_flux_limit else 0.0
+    par[P_KINETIC_VISC] = model.kinetic_viscosity_blend
     return par
 
 

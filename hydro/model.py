@@ -83,6 +83,11 @@ heat_flux_limit : bool (default False)
     temperatures Grad-split) flux, q_fs the energy flux that a half-Maxwellian carries one way — the most
     the gas can carry when the mean free path is long against the gradient (a Knudsen layer). Fourier
     wherever |q_F| ≪ q_fs; no constant.
+kinetic_viscosity_blend : float (default 0.0)
+    Sensitivity only, with ``two_temperature``: adds this share of GD99's Navier–Stokes kinetic viscosity
+    (4/3) η_k to the collisional stress, on top of the anisotropy that already is the kinetic stress (1
+    counts it twice). ``studies/two_temperature_gas.py`` lowers it to 0 from the one-temperature moving
+    plate's state; every route uses 0.
 viscosity_scale, conduction_scale : float (default 1.0)
     Multiply the closures' 4η/3 + γ_b and the heat-flux coefficients κ, μ. For sensitivity
     studies only (``studies/gas_damping_sensitivity.py``: which transport damps the LFO); every
@@ -145,6 +150,7 @@ class ContinuumModel:
     friction_form: str = "regularised"
     two_temperature: bool = False
     heat_flux_limit: bool = False
+    kinetic_viscosity_blend: float = 0.0
     viscosity_scale: float = 1.0
     conduction_scale: float = 1.0
     bottom: str = "flux"
@@ -180,6 +186,9 @@ class ContinuumModel:
             raise SceneError(f"model.friction_speed = {self.friction_speed!r} m/s is not allowed; use > 0")
         if not self.plate_contact_factor > 0.0:
             raise SceneError(f"model.plate_contact_factor = {self.plate_contact_factor!r} is not allowed; use > 0")
+        if not 0.0 <= self.kinetic_viscosity_blend <= 1.0:
+            raise SceneError(f"model.kinetic_viscosity_blend = {self.kinetic_viscosity_blend!r} is not allowed; "
+                             "use 0 <= blend <= 1")
         for name in ("viscosity_scale", "conduction_scale"):
             if not getattr(self, name) > 0.0:
                 raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed; use > 0")

@@ -7,7 +7,9 @@ full closures on the plug grid, μ_w calibrated on the run's γ_walls for each g
 two-temperature gas: z_CM, f_LFO, τ, the gas spring k_plate/M, the plate's energy flux and the plate-and-gas
 damping term 2/τ − γ_walls; then the particles' measured T_z/T_xy(z) beside the two-temperature steady state's.
 With ``--moving-plate`` it also iterates the two-temperature moving plate (full closures, μ_w = ``--mu-w``)
-from the one-temperature periodic state of the first run's scene and records how far it gets.
+from the one-temperature periodic state of the first run's scene and records how far it gets, and then takes
+the Navier–Stokes kinetic viscosity away gradually (``ContinuumModel.kinetic_viscosity_blend`` from 1 to 0):
+the periodic state, Floquet LFO and band forces at each share reached.
 
 No constant of the new model is calibrated. Writes studies/results/two_temperature_gas.md.
 """
@@ -113,10 +115,69 @@ def moving_plate_attempt(run_path: str, mu_w: float) -> list[str]:
     return out
 
 
+BLENDS = (0.5, 0.25, 0.1, 0.0)
+"""Shares of the Navier-Stokes kinetic viscosity kept on top of the anisotropy, lowered in this order."""
+BLEND_RAMP_PERIODS = 10
+"""Periods over which the share is lowered linearly from one value to the next (a start-up homotopy)."""
+
+
+def kinetic_viscosity_blend(run_path: str, mu_w: float) -> list[str]:
+    """The two-temperature moving plate as the NS kinetic viscosity it no longer needs is taken away: from the
+    one-temperature periodic state, ``kinetic_viscosity_blend`` lowered through BLENDS (each reached over
+    BLEND_RAMP_PERIODS periods), the periodic state, Floquet LFO and band forces at each, or the failure."""
+    from hydro.fv_operator import P_KINETIC_VISC
+    from hydro.model import ContinuumModel
+    from hydro.plate_frame import PeriodMap, periodic_state, plate_frame_operator, transfer_state
+    from linear_stability.floquet import floquet_modes
+    from linear_stability.mode_forces import floquet_response
+
+    scene = run_scene(run_path)
+    base = dataclasses.replace(ContinuumModel.full(), wall_friction=mu_w, friction_form="kinetic")
+
+    def lfo_row(label, period_map, state, began):
+        fm = floquet_modes(period_map, state.state)
+        forces = floquet_response(period_map, state.state, fm.lfo)
+        lfo = fm.lfo
+        return (f"| {label} | {1e3 * state.z_cm_mean:.2f} | {lfo.frequency:.3f} | {lfo.decay_time:.4f} | "
+                f"{forces.plate[0]:.0f} | {forces.plate[1] + forces.lid[1]:+.1f} | {forces.walls[1]:.1f} | "
+                f"{state.periods}{'' if state.converged else ' (not conv.)'} | {time.perf_counter() - began:.0f} |")
+
+    out = ["| gas | z_CM (mm) | f_LFO ring-down Ω/2π (Hz) | τ (s) | k_plate/M (1/s²) | γ_plate + γ_lid (1/s) | "
+           "γ_walls (1/s) | periods | wall s |", "|---|---|---|---|---|---|---|---|---|"]
+    began = time.perf_counter()
+    op1 = plate_frame_operator(scene, base, 100, 0.04, 3.0)
+    map1 = PeriodMap(op1, 64)
+    one = periodic_state(map1, progress=False)
+    out.append(lfo_row("one temperature", map1, one, began))
+    print(out[-1], flush=True)
+    op2 = plate_frame_operator(scene, dataclasses.replace(base, two_temperature=True, kinetic_viscosity_blend=1.0),
+                               100, 0.04, 3.0)
+    period_map = PeriodMap(op2, 64)
+    y, blend = transfer_state(one.state, op1, op2), 1.0
+    for target in BLENDS:
+        began = time.perf_counter()
+        try:
+            for k in range(BLEND_RAMP_PERIODS):
+                op2.params[P_KINETIC_VISC] = blend + (target - blend) * (k + 1) / BLEND_RAMP_PERIODS
+                y = period_map(y)
+            blend = target
+            state = periodic_state(period_map, y0=y, ramp_periods=0, progress=False)
+            y = state.state
+            out.append(lfo_row(f"two temperatures + {target:g} × NS kinetic viscosity", period_map, state, began))
+        except SolverError as exc:
+            out.append(f"| two temperatures + {target:g} × NS kinetic viscosity | **fails** "
+                       f"(share {op2.params[P_KINETIC_VISC]:.3g}): {exc} | | | | | | | |")
+            print(out[-1], flush=True)
+            break
+        print(out[-1], flush=True)
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", nargs="+", required=True, help="particle run files (with snapshots), one per F")
     parser.add_argument("--moving-plate", action="store_true", help="also try the two-temperature moving plate")
+    parser.add_argument("--only-moving-plate", action="store_true", help="skip the fixed plate's comparisons")
     parser.add_argument("--mu-w", type=float, default=0.0487, help="moving plate: kinetic-form μ_w, held fixed")
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "two_temperature_gas.md"))
     args = parser.parse_args(argv)
@@ -126,14 +187,16 @@ def main(argv=None) -> int:
              "plate + gas 2/τ − γ_walls (1/s) | wall s |", "|---|---|---|---|---|---|---|---|---|"]
     ratios = ["\n## T_z/T_xy above the plate (particles: the plate's mean frame, time average; continuum: steady state)\n",
               "| scene | | " + " | ".join(f"{h:g} mm" for h in HEIGHTS_MM) + " |", "|---|---|" + "---|" * len(HEIGHTS_MM)]
-    for run_path in args.runs:
+    for run_path in ([] if args.only_moving_plate else args.runs):
         rows, rat = comparison_rows(run_path)
         table += rows
         ratios += rat
-    lines = [f"Runs: {', '.join(args.runs)}.\n"] + table + ratios
+    lines = [f"Runs: {', '.join(args.runs)}.\n"] + ([] if args.only_moving_plate else table + ratios)
     if args.moving_plate:
         lines += [f"\n## Moving plate ({args.runs[0]}'s scene; full closures, μ_w = {args.mu_w:g}; 100 cells, 40 mm, "
                   "θ = 1, 64 steps per period)\n"] + moving_plate_attempt(args.runs[0], args.mu_w)
+        lines += ["\n### Taking the Navier-Stokes kinetic viscosity away (``kinetic_viscosity_blend``)\n"]
+        lines += kinetic_viscosity_blend(args.runs[0], args.mu_w)
     provenance.write_markdown(args.out, "The two-temperature gas against the particles", "\n".join(lines), record)
     print(f"wrote {args.out}")
     return 0

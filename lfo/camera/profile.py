@@ -30,14 +30,22 @@ mean row, frames used, rms residual) and the time-averaged profile ``profile_z``
 Its scene is the experiment's (or the default) with run.sample_rate = fps,
 run.duration = frames / fps, run.transient = 0 and driving.frequency = f0.
 
-Memory stays bounded: the frames are read in chunks; the per-frame row counts wait in a
-temporary file until the plate fit is known.
+Two passes, memory bounded. (1) The frames are read in chunks; each chunk's per-row counts
+and plate edges are computed at once (one compiled loop over the chunk) and stored in the
+run file's ``.part`` as snapshots ``grain_pixels`` and ``plate_edge_row`` (frame rows), BLOCK
+frames at a time, each block followed by a checkpoint (frames read, the threshold, the frame
+size). (2) Once every frame is read, the plate is fitted to the stored edges and z_CM is
+computed from the stored counts, block by block. Ctrl-C or a full disk leaves the ``.part``
+with every finished block; :func:`resume` (``lfo camera --resume cam.h5``) checks that the
+input is unchanged (size and modification time), reads on from the first frame after the last
+checkpoint, and gives the run file of an uninterrupted read. Any other error (bad input, a
+frame without contrast, ...) removes the ``.part``.
 """
 
 from __future__ import annotations
 
+import json
 import math
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,7 +59,8 @@ from lfo.core.errors import UserError
 PLATE_MARGIN_PX = 1.0
 FIT_OUTLIER_SIGMAS = 4.0
 LFO_MAX_FRACTION_OF_F0 = 0.9   # as lfo.analysis.pipeline: an LFO is below 0.9 f0, its period above 1 / (0.9 f0)
-BLOCK = 4096                   # frames per block written to the run file
+BLOCK = 2048                   # frames per stored block: at most this many are read again after an interruption
+OPTIONS_ATTR = "camera_options"  # provenance attribute: the input and options, JSON (what resume reads)
 
 
 @dataclass
@@ -131,10 +140,12 @@ class CameraResult:
     density: np.ndarray = field(repr=False)      # time-averaged profile
     stills: np.ndarray = field(repr=False)       # frames of one drive period (ROI), for Fig. 3a
     stills_t: np.ndarray = field(repr=False)
+    frames_read: int = 0           # frames read in this call (fewer than ``frames`` when resumed)
 
     @property
     def fps(self) -> float:
-        return self.frames / self.seconds
+        """Frames read and profiled per second of wall clock, in this call."""
+        return self.frames_read / self.seconds
 
 
 @nb.njit(cache=True)
@@ -221,24 +232,44 @@ def fit_plate(t: np.ndarray, edges: np.ndarray, f0: float, m_per_px: float) -> P
     return PlateFit(float(coef[0]), float(coef[1]), float(coef[2]), omega, m_per_px, int(keep.sum()), rms)
 
 
-def z_cm_of(counts: np.ndarray, first_row: int, plate_rows: np.ndarray, mean_row: float, m_per_px: float):
-    """z_CM (m) of each frame's profile above its plate (module docstring, step 3), and the grain pixels summed."""
-    rows = first_row + np.arange(counts.shape[1])
-    n_above = np.clip(np.floor(plate_rows - PLATE_MARGIN_PX).astype(int) - first_row, 0, counts.shape[1])
-    c = counts.astype(np.float64)
-    m0 = np.concatenate([np.zeros((len(c), 1)), np.cumsum(c, axis=1)], axis=1)
-    m1 = np.concatenate([np.zeros((len(c), 1)), np.cumsum(c * (mean_row - rows - 0.5), axis=1)], axis=1)
-    idx = np.arange(len(c))
-    mass = m0[idx, n_above]
+@nb.njit(cache=True)
+def _moments(counts, n_above, offset, mass, moment, dens_sum, dens_n):
+    """Over the rows r < n_above[k] of each frame k: mass[k] = Σ counts[k, r], moment[k] = Σ counts[k, r]
+    (offset − r); dens_sum[r] += counts[k, r] and dens_n[r] += 1 (the time-averaged profile)."""
+    k_n = counts.shape[0]
+    for k in range(k_n):
+        m0 = 0.0
+        m1 = 0.0
+        for r in range(n_above[k]):
+            c = counts[k, r]
+            m0 += c
+            m1 += c * (offset - r)
+            dens_sum[r] += c
+            dens_n[r] += 1
+        mass[k] = m0
+        moment[k] = m1
+
+
+def z_cm_of(counts: np.ndarray, first_row: int, plate_rows: np.ndarray, mean_row: float, m_per_px: float,
+            dens_sum: np.ndarray, dens_n: np.ndarray):
+    """z_CM (m) of each frame's profile above its plate (module docstring, step 3) and the grain pixels
+    summed there; the rows above the plate are added to the profile sums ``dens_sum``, ``dens_n``."""
+    n_above = np.clip(np.floor(plate_rows - PLATE_MARGIN_PX).astype(np.int64) - first_row, 0, counts.shape[1])
+    mass, moment = np.empty(len(counts)), np.empty(len(counts))
+    _moments(counts, n_above, mean_row - first_row - 0.5, mass, moment, dens_sum, dens_n)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return m1[idx, n_above] / mass * m_per_px, mass, n_above
+        return moment / mass * m_per_px, mass
 
 
 def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = None,
             threshold: str | float = "auto", invert: bool = False, plate: str | int = "auto",
             f0: float | None = None, scene=None, overwrite: bool = False, progress: bool = True,
             chunk: int | None = None) -> CameraResult:
-    """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring."""
+    """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring.
+
+    Ctrl-C (or a full disk) leaves ``out``.part with every finished block of BLOCK frames;
+    :func:`resume` continues it. Any other error removes it."""
+    from lfo.core.runfile import RunFileWriter
     from lfo.core.scene import Scene
 
     if fps is None:
@@ -253,62 +284,154 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
     f0 = scene.driving.frequency if f0 is None else f0
     if not (f0 > 0 and 2 * f0 < fps):
         raise UserError(f"--f0 {f0!r} Hz; allowed: 0 < f0 < fps / 2 = {fps / 2:g} Hz (the drive must be resolved)")
-    m_per_px = mm_per_px * 1e-3
+    _parse_threshold(threshold)
+    _parse_plate(plate)
     frames = open_frames(source, chunk or DEFAULT_CHUNK)
     target = Path(out)
     _check_target(target, overwrite)
-    started = time.perf_counter()
-    with tempfile.TemporaryFile(dir=target.parent) as store:
-        return _measure(frames, store, target, started, source, fps, m_per_px, roi, threshold, invert, plate, f0,
-                        scene, progress)
+    options = {"source": str(Path(source).resolve()), "input": _identity(Path(source)), "fps": float(fps),
+               "mm_per_px": float(mm_per_px), "roi": roi, "threshold": str(threshold), "invert": bool(invert),
+               "plate": str(plate), "f0": float(f0), "chunk": frames.chunk}
+    run_scene = scene.with_values({"run.sample_rate": float(fps), "run.transient": 0.0,
+                                   "driving.frequency": float(f0)})
+    writer = RunFileWriter.create(target, run_scene, route="camera", fs=fps, overwrite=True,
+                                  attrs={"source": str(source), "threshold_mode": str(threshold), "invert": invert,
+                                         "plate_mode": str(plate), OPTIONS_ATTR: json.dumps(options)})
+    return _guarded(writer, options, run_scene, progress)
 
 
-def _measure(frames, store, target, started, source, fps, m_per_px, roi, threshold, invert, plate, f0, scene,
-             progress) -> CameraResult:
-    """Both passes of :func:`measure`; ``store`` holds the row counts between them."""
+def resume(out, progress: bool = True) -> CameraResult:
+    """Continue the interrupted read whose run file is ``out`` (``out``.part): the same input and
+    options, from the first frame after its last finished block; the result is the uninterrupted one."""
+    from lfo.core.errors import RunFileError
+    from lfo.core.runfile import RunFileWriter
+    from lfo.core.scene import Scene
+
+    writer = RunFileWriter.resume(out)
+    try:
+        text = writer.provenance.get(OPTIONS_ATTR)
+        if text is None:
+            raise RunFileError(f"{str(writer.path)!r} is not a camera read; resume it with the command that "
+                               "wrote it")
+        options = json.loads(text)
+        source = Path(options["source"])
+        if not source.exists() or _identity(source) != options["input"]:
+            raise RunFileError(f"the input {str(source)!r} of {str(writer.path)!r} is missing or has changed "
+                               "since the read began; start it again with --force")
+        scene = Scene.from_toml_text(writer.scene_text)
+    except BaseException:
+        writer.close()
+        raise
+    return _guarded(writer, options, scene, progress)
+
+
+def _guarded(writer, options, scene, progress) -> CameraResult:
+    """:func:`_read` with the cleanup of the module docstring: an interruption (or a full disk: a
+    RunFileError) keeps the .part with its finished blocks, any other error removes it."""
+    from lfo.core.errors import RunFileError
+
+    try:
+        return _read(writer, options, scene, progress)
+    except (KeyboardInterrupt, RunFileError):
+        writer.close()
+        raise
+    except BaseException:
+        writer.close()
+        writer.path.unlink(missing_ok=True)
+        raise
+
+
+def _read(writer, options, scene, progress) -> CameraResult:
+    """Both passes: the frames to per-row counts and plate edges, stored in blocks with a checkpoint
+    after each; then the plate fit and z_CM from the stored counts, the stats, and the finished file."""
     from lfo.core.progress import progress_bar
 
-    edges, total = [], 0
-    box = level = None
+    started = time.perf_counter()
+    source, fps, f0, m_per_px = options["source"], options["fps"], options["f0"], options["mm_per_px"] * 1e-3
+    state = writer.checkpoint[1]
+    done = int(state.get("frames_read", 0))
+    level = state.get("threshold")
+    shape = (int(state["frame_rows"]), int(state["frame_cols"])) if "frame_rows" in state else None
     stills, stills_t = [], []
-    with progress_bar(unit="frame", disable=not progress, desc="reading") as bar:
-        for block in frames:
-            if box is None:
-                box = Roi.parse(roi, frames.shape)
-                level = _threshold(threshold, block[:, box.z0:box.z1, box.x0:box.x1])
-            view = block[:, box.z0:box.z1, box.x0:box.x1]
-            counts = np.empty(view.shape[:2], dtype=np.uint16)
-            lo = np.empty(len(view), dtype=view.dtype)
-            hi = np.empty(len(view), dtype=view.dtype)
-            _row_counts(view, _integer_level(level, invert, view.dtype), invert, counts, lo, hi)
-            _check_contrast(lo, hi, total, source, view.dtype)
-            e = np.empty(len(view))
-            _plate_edges(counts, box.width, e)
-            edges.append(e + box.z0)
-            store.write(counts.tobytes())
-            _keep_stills(stills, stills_t, view, total, fps, f0)
-            total += len(view)
-            bar.update(len(view))
-    if total == 0:
-        raise CameraInputError(f"{str(source)!r} holds no frames")
-    if total / fps < 1.0 / (LFO_MAX_FRACTION_OF_F0 * f0):
-        raise UserError(f"{str(source)!r} holds {total} frames = {total / fps:.4g} s at {fps:g} fps, less than "
-                        f"one period of any LFO (f_LFO < 0.9 f0 = {LFO_MAX_FRACTION_OF_F0 * f0:.4g} Hz: "
-                        f"> {1 / (LFO_MAX_FRACTION_OF_F0 * f0):.4g} s); record longer")
+    first = done
+    if not state.get("reading_done", 0):
+        frames = open_frames(source, options["chunk"], start=done)
+        counts, edges, pending = [], [], 0
+        with progress_bar(total=frames.frames_hint(), initial=done, unit="frame", disable=not progress,
+                          desc="reading") as bar:
+            for block in frames:
+                shape = frames.shape
+                box = Roi.parse(options["roi"], shape)
+                view = block[:, box.z0:box.z1, box.x0:box.x1]
+                if level is None:
+                    level = _threshold(options["threshold"], view)
+                    state = {"frames_read": 0, "threshold": level, "frame_rows": shape[0], "frame_cols": shape[1]}
+                    writer.append_block({}, checkpoint={}, checkpoint_attrs=state)
+                c, e = _profile_chunk(view, box, level, options["invert"], done + pending, source)
+                _keep_stills(stills, stills_t, view, done + pending, fps, f0)
+                counts.append(c)
+                edges.append(e)
+                pending += len(c)
+                if pending >= BLOCK:
+                    done, pending = _store(writer, counts, edges, done, fps, state), 0
+                bar.update(len(view))
+            done = _store(writer, counts, edges, done, fps, state)
+        if done == 0:
+            raise CameraInputError(f"{str(source)!r} holds no frames")
+        if done / fps < 1.0 / (LFO_MAX_FRACTION_OF_F0 * f0):
+            raise UserError(f"{str(source)!r} holds {done} frames = {done / fps:.4g} s at {fps:g} fps, less than "
+                            f"one period of any LFO (f_LFO < 0.9 f0 = {LFO_MAX_FRACTION_OF_F0 * f0:.4g} Hz: "
+                            f"> {1 / (LFO_MAX_FRACTION_OF_F0 * f0):.4g} s); record longer")
+        writer.append_block({}, checkpoint={}, checkpoint_attrs={**state, "frames_read": done, "reading_done": 1})
+    box = Roi.parse(options["roi"], shape)
+    if first:       # the frames of the first drive period (Fig. 3a) were read before the interruption
+        period = int(math.ceil(fps / f0)) + 1
+        view = next(iter(open_frames(source, period)))[:, box.z0:box.z1, box.x0:box.x1]
+        _keep_stills(stills, stills_t, view, 0, fps, f0)
+    total = writer.n_snapshots
     t = np.arange(total) / fps
-    edges = np.concatenate(edges)
-    fit = _plate_fit(plate, t, edges, f0, m_per_px, frames.shape)
-    store.flush()
-    counts_all = np.memmap(store, dtype=np.uint16, mode="r", shape=(total, box.z1 - box.z0))
-    run_scene = scene.with_values({"run.sample_rate": float(fps), "run.duration": total / fps,
-                                   "run.transient": 0.0, "driving.frequency": float(f0)})
-    z, density = _write_run(target, run_scene, counts_all, t, edges, fit, box, level, m_per_px, fps,
-                            dict(source=str(source), threshold_mode=str(threshold), invert=invert,
-                                 plate_mode=str(plate)))
-    seconds = time.perf_counter() - started
-    del counts_all
-    return CameraResult(target, total, seconds, level, fit, box, z, density,
-                        np.stack(stills) if stills else np.empty((0, 0, 0)), np.array(stills_t))
+    edges = writer.snapshot("plate_edge_row")
+    fit = _plate_fit(options["plate"], t, edges, f0, m_per_px, shape)
+    z, density = _write_series(writer, t, edges, fit, box, level, m_per_px, fps)
+    writer.set_scene(scene.with_values({"run.duration": total / fps}))
+    target = writer.finish()
+    return CameraResult(target, total, time.perf_counter() - started, level, fit, box, z, density,
+                        np.stack(stills) if stills else np.empty((0, 0, 0)), np.array(stills_t),
+                        frames_read=total - first)
+
+
+def _profile_chunk(view, box: Roi, level, invert, first: int, source):
+    """Per-row grain pixel counts (k, rows) and the plate edge (k,) in frame rows of a chunk of ROI views."""
+    counts = np.empty(view.shape[:2], dtype=np.uint16)
+    lo = np.empty(len(view), dtype=view.dtype)
+    hi = np.empty(len(view), dtype=view.dtype)
+    _row_counts(view, _integer_level(level, invert, view.dtype), invert, counts, lo, hi)
+    _check_contrast(lo, hi, first, source, view.dtype)
+    edges = np.empty(len(view))
+    _plate_edges(counts, box.width, edges)
+    return counts, edges + box.z0
+
+
+def _store(writer, counts: list, edges: list, done: int, fps: float, state: dict) -> int:
+    """Append the pending chunks as one block of snapshots, then a checkpoint after them; empties the lists."""
+    if not counts:
+        return done
+    c, e = np.concatenate(counts), np.concatenate(edges)
+    writer.append_snapshots(np.arange(done, done + len(c)) / fps, {"grain_pixels": c, "plate_edge_row": e},
+                            rows_per_chunk=BLOCK)
+    done += len(c)
+    state["frames_read"] = done
+    writer.append_block({}, checkpoint={}, checkpoint_attrs=state)
+    counts.clear()
+    edges.clear()
+    return done
+
+
+def _identity(path: Path) -> list:
+    """What tells a changed input on resume: a file's size and modification time; for a folder,
+    its number of entries and its modification time (which adding or removing a frame changes)."""
+    info = path.stat()
+    return [len(list(path.iterdir())) if path.is_dir() else info.st_size, info.st_mtime_ns]
 
 
 def _check_target(target: Path, overwrite: bool) -> None:
@@ -323,16 +446,23 @@ def _check_target(target: Path, overwrite: bool) -> None:
                 raise RunFileError(f"{str(existing)!r} already exists; pass --force to replace it")
 
 
-def _threshold(threshold, sample: np.ndarray) -> float:
+def _parse_threshold(threshold) -> float | None:
+    """None for "auto", else the grey level (UserError for anything else)."""
     if threshold == "auto":
+        return None
+    try:
+        return float(threshold)
+    except (TypeError, ValueError):
+        raise UserError(f"--threshold {threshold!r}; allowed: auto or a grey level") from None
+
+
+def _threshold(threshold, sample: np.ndarray) -> float:
+    value = _parse_threshold(threshold)
+    if value is None:
         lo, hi = int(sample.min()), int(sample.max())
         if lo == hi:
             return float(lo)      # uniform frames: _check_contrast names them
         return otsu_threshold(sample[:: max(1, len(sample) // 16)])
-    try:
-        value = float(threshold)
-    except (TypeError, ValueError):
-        raise UserError(f"--threshold {threshold!r}; allowed: auto or a grey level") from None
     top = np.iinfo(sample.dtype).max
     if not 0 <= value < top:
         raise UserError(f"--threshold {value:g}; allowed: auto or a grey level in [0, {top}) for "
@@ -365,52 +495,46 @@ def _keep_stills(stills, stills_t, view, first, fps, f0, count: int = 6) -> None
         stills_t.append(k / fps)
 
 
-def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
+def _parse_plate(plate) -> int | None:
+    """None for "auto", else the plate's row (UserError for anything else)."""
     if plate == "auto":
-        return fit_plate(t, edges, f0, m_per_px)
+        return None
     try:
-        row = int(plate)
+        return int(plate)
     except (TypeError, ValueError):
         raise UserError(f"--plate {plate!r}; allowed: auto or the frame row of the plate's top surface") from None
+
+
+def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
+    row = _parse_plate(plate)
+    if row is None:
+        return fit_plate(t, edges, f0, m_per_px)
     if not 0 < row <= shape[0]:
         raise UserError(f"--plate {row}; allowed: a row 1..{shape[0]} of the {shape[0]}-row frame")
     return PlateFit(float(row), 0.0, 0.0, 2 * math.pi * f0, m_per_px, 0, 0.0, fitted=False)
 
 
-def _write_run(target, scene, counts, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, attrs):
-    from lfo.core.runfile import RunFileWriter, part_path
-
-    writer = RunFileWriter.create(target, scene, route="camera", fs=fps, overwrite=True, attrs=attrs)
-    try:
-        rows = counts.shape[1]
-        dens_sum, dens_n = np.zeros(rows), np.zeros(rows)
-        for start in range(0, len(t), BLOCK):
-            stop = min(start + BLOCK, len(t))
-            block = np.asarray(counts[start:stop])
-            plate_rows = fit.rows(t[start:stop])
-            z, mass, n_above = z_cm_of(block, box.z0, plate_rows, fit.mean_row, m_per_px)
-            bad = np.flatnonzero(mass == 0)
-            if bad.size:
-                raise UserError(f"frame {start + int(bad[0])} has no grain pixel above the plate in the ROI; "
-                                "check --roi, --threshold, --invert and --plate")
-            above = np.arange(rows)[None, :] < n_above[:, None]
-            dens_sum += np.where(above, block, 0).sum(axis=0)
-            dens_n += above.sum(axis=0)
-            writer.append_snapshots(t[start:stop], {"grain_pixels": block})
-            writer.append_block({"z_cm": z, "plate_z": fit.height(t[start:stop]),
-                                 "plate_z_detected": (fit.mean_row - edges[start:stop]) * m_per_px,
-                                 "grain_pixels_total": mass})
-        z_rows = (fit.mean_row - box.z0 - np.arange(rows) - 0.5) * m_per_px
-        with np.errstate(invalid="ignore", divide="ignore"):
-            density = dens_sum / dens_n / box.width
-        writer.set_stats({"m_per_px": m_per_px, "fps": fps, "roi": np.array([box.x0, box.x1, box.z0, box.z1]),
-                          "roi_width_px": box.width, "threshold": level, "plate_fitted": int(fit.fitted),
-                          "plate_amplitude": fit.amplitude, "plate_phase": fit.phase,
-                          "plate_mean_row": fit.mean_row, "plate_fit_frames": fit.frames_used,
-                          "plate_fit_rms_px": fit.rms_px, "profile_z": z_rows, "profile_density": density})
-        writer.finish()
-    except BaseException:
-        writer.close()
-        part_path(target).unlink(missing_ok=True)
-        raise
+def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps):
+    """The time series in blocks of BLOCK frames from the stored counts, then the stats."""
+    rows = box.z1 - box.z0
+    dens_sum, dens_n = np.zeros(rows), np.zeros(rows)
+    for start in range(0, len(t), BLOCK):
+        stop = min(start + BLOCK, len(t))
+        block = writer.snapshot("grain_pixels", start, stop)
+        z, mass = z_cm_of(block, box.z0, fit.rows(t[start:stop]), fit.mean_row, m_per_px, dens_sum, dens_n)
+        bad = np.flatnonzero(mass == 0)
+        if bad.size:
+            raise UserError(f"frame {start + int(bad[0])} has no grain pixel above the plate in the ROI; "
+                            "check --roi, --threshold, --invert and --plate")
+        writer.append_block({"z_cm": z, "plate_z": fit.height(t[start:stop]),
+                             "plate_z_detected": (fit.mean_row - edges[start:stop]) * m_per_px,
+                             "grain_pixels_total": mass})
+    z_rows = (fit.mean_row - box.z0 - np.arange(rows) - 0.5) * m_per_px
+    with np.errstate(invalid="ignore", divide="ignore"):
+        density = dens_sum / dens_n / box.width
+    writer.set_stats({"m_per_px": m_per_px, "fps": fps, "roi": np.array([box.x0, box.x1, box.z0, box.z1]),
+                      "roi_width_px": box.width, "threshold": level, "plate_fitted": int(fit.fitted),
+                      "plate_amplitude": fit.amplitude, "plate_phase": fit.phase,
+                      "plate_mean_row": fit.mean_row, "plate_fit_frames": fit.frames_used,
+                      "plate_fit_rms_px": fit.rms_px, "profile_z": z_rows, "profile_density": density})
     return z_rows, density

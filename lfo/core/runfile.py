@@ -261,8 +261,10 @@ class RunFileWriter:
                 self._write_checkpoint(checkpoint, checkpoint_attrs or {})
             self._h5.flush()
 
-    def append_snapshots(self, t, fields: dict[str, Any]) -> None:
-        """Append snapshots: times ``t`` (s, shape (k,)) and fields of shape (k, ...)."""
+    def append_snapshots(self, t, fields: dict[str, Any], rows_per_chunk: int = 1) -> None:
+        """Append snapshots: times ``t`` (s, shape (k,)) and fields of shape (k, ...); a new dataset is
+        chunked by ``rows_per_chunk`` snapshots (a route appending many small snapshots per block
+        gives its block length: one block, one chunk)."""
         t = np.atleast_1d(np.asarray(t, dtype="f8"))
         snaps = self._h5["snapshots"]
         arrays = {name: _as_f8(name, values) for name, values in fields.items()}
@@ -271,8 +273,8 @@ class RunFileWriter:
                 raise ValueError(f"snapshot field {name!r} has {values.shape[0]} entries for {t.shape[0]} times")
         with self._writing(t.nbytes + sum(a.nbytes for a in arrays.values())):
             for name, values in arrays.items():
-                _append(snaps, name, values, rows_per_chunk=1)
-            _append(snaps, "t", t, rows_per_chunk=1)
+                _append(snaps, name, values, rows_per_chunk=rows_per_chunk)
+            _append(snaps, "t", t, rows_per_chunk=rows_per_chunk)
             self._h5.flush()
 
     def set_stats(self, stats: dict[str, Any]) -> None:
@@ -310,6 +312,20 @@ class RunFileWriter:
     def stats(self) -> dict[str, Any]:
         group = self._h5["stats"]
         return {name: _decoded(_verified(group[name], self.path)) for name in group}
+
+    def snapshot(self, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Snapshots start..stop-1 of field ``name`` written so far (a route that works on its own
+        stored snapshots, e.g. a second pass over them)."""
+        snaps = self._h5["snapshots"]
+        if name not in snaps:
+            raise RunFileError(f"{str(self.path)!r} has no snapshot field {name!r}")
+        return _verified(snaps[name], self.path, start, stop)
+
+    def set_scene(self, scene: Scene) -> None:
+        """Replace the stored scene (a route that knows e.g. its duration only at the end)."""
+        with self._writing(0):
+            self._h5.attrs["scene"] = scene.to_toml()
+            self._h5.flush()
 
     def clear_data(self) -> None:
         """Drop every sample, snapshot and checkpoint (a run that starts again from t = 0 in this file)."""

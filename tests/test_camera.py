@@ -110,6 +110,112 @@ def test_moving_plate_and_a_langevin_bar_give_the_analysis_of_the_exact_signal(t
     assert cli.main(["profile", str(tmp_path / "cam.h5")]) == 0
 
 
+# ---------------------------------------------------------------- interrupt and resume
+def _write_ffv1(path, frames, fps=250):
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.write_frames(str(path), frames.shape[:0:-1], pix_fmt_in="gray", pix_fmt_out="gray",
+                                      codec="ffv1", fps=fps, macro_block_size=1, ffmpeg_log_level="error")
+    gen.send(None)
+    for frame in frames:
+        gen.send(np.ascontiguousarray(frame))
+    gen.close()
+    return path
+
+
+def _run_file_contents(path):
+    """Every time series, snapshot field and stat of a run file, as arrays."""
+    import h5py
+
+    with h5py.File(path, "r") as h5:
+        return {f"{group}/{name}": np.asarray(h5[group][name][()])
+                for group in ("timeseries", "snapshots", "stats") for name in h5[group]}
+
+
+@pytest.mark.parametrize("kind", ["ffv1", "tiff", "png"])
+def test_an_interrupted_read_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch, capsys, kind):
+    """Ctrl-C after the fourth stored block (its snapshots written, its checkpoint not: the worst moment)
+    leaves the .part; lfo camera --resume continues from the last checkpoint and writes the same run file
+    as a read never interrupted, value for value. Video (frames skipped inside ffmpeg), TIFF and folder."""
+    from lfo.camera import profile
+    from lfo.core.runfile import RunFileWriter
+
+    rng = np.random.default_rng(3)
+    n, fs = 1000, 250.0
+    z_bar = 8 * MM + 0.8 * MM * np.sin(2 * math.pi * 7.0 * np.arange(n) / fs) + rng.normal(0, 0.1 * MM, n)
+    plate = 2 * MM * np.sin(2 * math.pi * 55.7 * np.arange(n) / fs)
+    frames = synthetic_frames(170 - z_bar / (0.1 * MM), 170 - plate / (0.1 * MM), rows=200, cols=16, bar_px=20.0)
+    if kind == "ffv1":
+        source = _write_ffv1(tmp_path / "acq.avi", frames)
+    elif kind == "tiff":
+        source = tmp_path / "acq.tif"
+        tifffile.imwrite(source, frames, compression="zlib")        # compressed: read page by page
+    else:
+        source = tmp_path / "pngs"
+        source.mkdir()
+        for k, frame in enumerate(frames):
+            iio.imwrite(source / f"f{k:04d}.png", frame)
+    monkeypatch.setattr(profile, "BLOCK", 96)
+    monkeypatch.setattr(profile, "DEFAULT_CHUNK", 32)
+    whole = measure(source, tmp_path / "whole.h5", fps=fs, mm_per_px=0.1, f0=55.7, progress=False)
+
+    original, calls = RunFileWriter.append_snapshots, {"n": 0}
+
+    def interrupted_after_fourth(self, *args, **kw):
+        original(self, *args, **kw)
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", interrupted_after_fourth)
+    cut = tmp_path / "cut.h5"
+    assert cli.main(["camera", str(source), "--fps", "250", "--mm-per-px", "0.1", "--f0", "55.7", "--out",
+                     str(cut), "--quiet"]) == 130
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", original)
+    assert part_path(cut).exists() and not cut.exists()
+    with RunFile(part_path(cut)) as rf:
+        assert not rf.complete and rf.snapshot_times.size == 4 * 96      # the fourth block is not checkpointed
+    capsys.readouterr()
+    assert cli.main(["camera", "--resume", str(cut), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert f"{n} frames" in out and f"read and profiled {n - 3 * 96} frames" in out    # from the checkpoint on
+    assert cut.exists() and not part_path(cut).exists()
+    a, b = _run_file_contents(tmp_path / "whole.h5"), _run_file_contents(cut)
+    assert a.keys() == b.keys() and len(a["timeseries/z_cm"]) == n
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert abs(whole.plate.amplitude - 2 * MM) <= 0.05 * 0.1 * MM
+
+
+def test_resume_refuses_a_changed_input_and_a_finished_read(tmp_path, capsys, monkeypatch):
+    from lfo.camera import profile
+    from lfo.core.runfile import RunFileWriter
+
+    source = _tiff(tmp_path / "acq.tif", _good_frames(300))
+    monkeypatch.setattr(profile, "BLOCK", 64)
+
+    def interrupt(self, *args, **kw):
+        raise KeyboardInterrupt
+
+    original = RunFileWriter.append_snapshots
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", interrupt)
+    capsys.readouterr()
+    assert cli.main(["camera", str(source), "--fps", "500", "--mm-per-px", "0.1", "--out",
+                     str(tmp_path / "cam.h5"), "--quiet"]) == 130
+    assert f"continue with: lfo camera --resume {tmp_path / 'cam.h5'}" in capsys.readouterr().err
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", original)
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--fps", "500"]) == 2
+    assert "give none of --fps" in capsys.readouterr().err
+    _tiff(source, _good_frames(301))
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--quiet"]) == 2
+    assert "has changed since the read began" in capsys.readouterr().err
+    assert cli.main(["camera", str(source), "--fps", "500", "--mm-per-px", "0.1", "--out",
+                     str(tmp_path / "cam.h5"), "--quiet", "--force"]) == 0
+    capsys.readouterr()
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--quiet"]) == 2
+    assert "already complete" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------- frames of a particle run
 def test_frames_are_the_engine_state_at_the_frame_times(tmp_path):
     """Every stored frame's mean height is the run's z_CM series at that sample (the engine's own sum)."""

@@ -1,14 +1,24 @@
 """Speed of the camera route: reading + profiling frames per second, and rendering frames per second.
 
-    OMP_NUM_THREADS=1 python benchmarks/bench_camera.py [--frames 2000] [--repeats 3]
+    OMP_NUM_THREADS=1 taskset -c 0 python benchmarks/bench_camera.py [--frames 2000] [--repeats 3]
 
 Reading + profiling: a 100 x 1500 px 8-bit greyscale acquisition (a 5 mm column at 20 px/mm,
-75 mm tall: 300 shaded grains over a plate at random heights per frame), written once as H.264
-(mp4), FFV1 and uncompressed (avi, what high-speed cameras export) and a multi-page TIFF, then
-``lfo.camera.profile.measure`` end to end (decode, threshold, row counts, plate edge, plate fit,
-z_CM, the run file written). ffmpeg decodes in its own process with one thread; the wall clock
-is reported, and the CPU seconds of this process and of ffmpeg. The target: >= 2000 frames/s
-(the paper's 2 min at 500 fps read in under 30 s).
+75 mm tall: 300 shaded grains over a plate driven at 55.7 Hz, each grain on its own smooth
+path, so that consecutive frames are alike as in a real recording), written once as H.264
+(mp4, yuv420p, crf 8), FFV1 (avi), MJPEG (avi, q 2), uncompressed (avi: what high-speed
+cameras export), a multi-page TIFF stack and a folder of PNGs. For each, the median of
+``--repeats`` runs of
+
+- decoding alone: ffmpeg (one thread) to raw grey frames into /dev/null for a video, the
+  frame reader (lfo.camera.read) alone for a TIFF or a folder;
+- ``lfo.camera.profile.measure`` end to end (decode, threshold, row counts, plate edge, plate
+  fit, z_CM, the run file written with its checkpoints).
+
+Reported: frames per CPU second (this process + ffmpeg's: the rate on one core, whatever else
+the machine runs) and frames per wall second (meaningful on an idle core: run it under
+``taskset -c 0``, which also puts ffmpeg on that core; the affinity is printed). The target:
+>= 2000 frames/s on one core (the paper's 2 min at 500 fps read in under 30 s). A format whose
+decoding alone is slower than that cannot meet it: the decoder bounds it, not the profiling.
 
 Rendering: ``lfo.camera.render.render_chunk`` of the default scene's camera (10 px/mm,
 54 x 1560 px) on N = 300 grains, clean and with every defect (blur, noise, lighting, jitter);
@@ -23,6 +33,7 @@ import argparse
 import os
 import platform
 import resource
+import subprocess
 import sys
 import tempfile
 import time
@@ -33,20 +44,58 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from lfo.camera.profile import measure  # noqa: E402
+from lfo.camera.read import open_frames  # noqa: E402
 from lfo.camera.render import Camera, render_chunk  # noqa: E402
 from lfo.core.scene import Scene  # noqa: E402
 
+FPS = 500.0
+#: (label, file name, ffmpeg encoder, output pixel format, encoder options)
+VIDEOS = (("H.264 mp4", "acq.mp4", "libx264", "yuv420p", ["-crf", "8", "-preset", "veryfast"]),
+          ("FFV1 avi", "acq_ffv1.avi", "ffv1", "gray", []),
+          ("MJPEG avi", "acq_mjpeg.avi", "mjpeg", "yuvj420p", ["-q:v", "2"]),
+          ("raw avi", "acq_raw.avi", "rawvideo", "gray", []))
+
 
 def acquisition_frames(n: int, rng) -> np.ndarray:
-    """n frames of 1500 x 100 px: 300 grains (d = 1 mm) in the lowest 40 mm, the plate moving at 55.7 Hz."""
+    """n frames of 1500 x 100 px: 300 grains (d = 1 mm) moving on smooth paths in the lowest 45 mm
+    (each coordinate a random mean plus two sinusoids of random frequency 2..40 Hz), the plate at 55.7 Hz."""
     camera = Camera(px_per_m=2e4, width=0.005, z_bottom=-0.006, z_top=0.069, margin_px=0)
     assert camera.shape == (1500, 100), camera.shape
+    t = np.arange(n)[:, None] / FPS
     pos = np.empty((n, 300, 3), dtype=np.float32)
-    pos[..., 0] = rng.uniform(5e-4, 4.5e-3, (n, 300))
-    pos[..., 1] = rng.uniform(5e-4, 4.5e-3, (n, 300))
-    pos[..., 2] = rng.uniform(0.01, 0.04, (n, 300))
-    plate = 4e-3 * np.sin(2 * np.pi * 55.7 * np.arange(n) / 500.0)
+    for axis, (lo, hi, swing) in enumerate(((1e-3, 4e-3, 0.5e-3), (1e-3, 4e-3, 0.5e-3), (0.012, 0.035, 4e-3))):
+        mean = rng.uniform(lo, hi, 300)
+        wave = sum(swing * np.sin(2 * np.pi * rng.uniform(2, 40, 300) * t + rng.uniform(0, 2 * np.pi, 300))
+                   for _ in range(2))
+        pos[..., axis] = mean + wave
+    plate = 4e-3 * np.sin(2 * np.pi * 55.7 * t[:, 0])
     return render_chunk(camera, pos, plate, 5e-4, np.arange(n))
+
+
+def write_inputs(frames: np.ndarray, folder: Path) -> dict:
+    import imageio.v3 as iio
+    import imageio_ffmpeg
+    import tifffile
+
+    inputs = {}
+    for label, name, codec, fmt, params in VIDEOS:
+        path = folder / name
+        gen = imageio_ffmpeg.write_frames(str(path), frames.shape[:0:-1], pix_fmt_in="gray", pix_fmt_out=fmt,
+                                          codec=codec, fps=FPS, macro_block_size=1, ffmpeg_log_level="error",
+                                          output_params=params)
+        gen.send(None)
+        for f in frames:
+            gen.send(np.ascontiguousarray(f))
+        gen.close()
+        inputs[label] = path
+    tifffile.imwrite(folder / "acq.tif", frames, bigtiff=True)
+    inputs["TIFF stack"] = folder / "acq.tif"
+    pngs = folder / "pngs"
+    pngs.mkdir()
+    for k, f in enumerate(frames):
+        iio.imwrite(pngs / f"frame_{k:06d}.png", f)
+    inputs["PNG folder"] = pngs
+    return inputs
 
 
 def cpu_children() -> float:
@@ -54,38 +103,43 @@ def cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def bench_reading(frames: np.ndarray, repeats: int, folder: Path) -> None:
-    import imageio_ffmpeg
-    import tifffile
+def timed(call, repeats: int) -> tuple[float, float]:
+    """Medians of (wall s, CPU s of this process and its children) over ``repeats`` calls."""
+    walls, cpus = [], []
+    for _ in range(repeats):
+        c0, k0, w0 = time.process_time(), cpu_children(), time.perf_counter()
+        call()
+        walls.append(time.perf_counter() - w0)
+        cpus.append(time.process_time() - c0 + cpu_children() - k0)
+    return float(np.median(walls)), float(np.median(cpus))
 
-    inputs = {}
-    for name, codec, fmt in (("H.264 mp4", "libx264", "yuv420p"), ("FFV1 avi", "ffv1", "gray"),
-                             ("raw avi", "rawvideo", "gray")):
-        path = folder / f"acq_{codec}.{'mp4' if codec == 'libx264' else 'avi'}"
-        gen = imageio_ffmpeg.write_frames(str(path), (100, 1500), pix_fmt_in="gray", pix_fmt_out=fmt, codec=codec,
-                                          fps=500, macro_block_size=1, ffmpeg_log_level="error",
-                                          output_params=["-crf", "8"] if codec == "libx264" else [])
-        gen.send(None)
-        for f in frames:
-            gen.send(np.ascontiguousarray(f))
-        gen.close()
-        inputs[name] = path
-    tifffile.imwrite(folder / "acq.tif", frames, bigtiff=True)
-    inputs["TIFF"] = folder / "acq.tif"
-    measure(inputs["TIFF"], folder / "warm.h5", fps=500, mm_per_px=0.05, overwrite=True, progress=False)  # compile
-    print(f"reading + profiling {len(frames)} frames of 100 x 1500 px (median of {repeats}):")
-    for name, path in inputs.items():
-        walls, cpus, kids = [], [], []
-        for _ in range(repeats):
-            c0, k0, w0 = time.process_time(), cpu_children(), time.perf_counter()
-            measure(path, folder / "cam.h5", fps=500, mm_per_px=0.05, overwrite=True, progress=False)
-            walls.append(time.perf_counter() - w0)
-            cpus.append(time.process_time() - c0)
-            kids.append(cpu_children() - k0)
-        wall, cpu, kid = (float(np.median(x)) for x in (walls, cpus, kids))
-        size = path.stat().st_size / 1e6
-        print(f"  {name:10s} {size:8.1f} MB  {len(frames) / wall:7.0f} frames/s wall  "
-              f"(CPU {cpu:.2f} s here + {kid:.2f} s ffmpeg; {len(frames) / (cpu + kid):7.0f} frames per CPU-s)")
+
+def decode_only(path: Path):
+    """Decoding alone: ffmpeg (one thread) to raw grey frames into /dev/null, or the frame reader."""
+    if path.is_dir() or path.suffix == ".tif":
+        return lambda: [chunk.max() for chunk in open_frames(path)]      # touches every pixel
+    import imageio_ffmpeg
+
+    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-loglevel", "error", "-threads", "1", "-i", str(path),
+           "-threads", "1", "-f", "rawvideo", "-pix_fmt", "gray", "-y", os.devnull]
+    return lambda: subprocess.run(cmd, check=True)
+
+
+def bench_reading(frames: np.ndarray, repeats: int, folder: Path) -> None:
+    inputs = write_inputs(frames, folder)
+    n = len(frames)
+    measure(inputs["TIFF stack"], folder / "warm.h5", fps=FPS, mm_per_px=0.05, overwrite=True, progress=False)
+    print(f"reading + profiling {n} frames of 100 x 1500 px (median of {repeats}; frames/s per CPU second "
+          "= on one core):")
+    print(f"  {'input':11s} {'MB':>7s}  {'decode alone':>12s}  {'read + profile':>14s}  {'wall':>7s}  "
+          f"{'decode share':>12s}  >= 2000/s")
+    for label, path in inputs.items():
+        _, decode_cpu = timed(decode_only(path), repeats)
+        wall, cpu = timed(lambda: measure(path, folder / "cam.h5", fps=FPS, mm_per_px=0.05, overwrite=True,
+                                          progress=False), repeats)
+        size = (sum(p.stat().st_size for p in path.iterdir()) if path.is_dir() else path.stat().st_size) / 1e6
+        print(f"  {label:11s} {size:7.1f}  {n / decode_cpu:10.0f}/s  {n / cpu:12.0f}/s  {n / wall:5.0f}/s  "
+              f"{min(decode_cpu / cpu, 1):11.0%}  {'yes' if n / cpu >= 2000 else 'no'}")
 
 
 def bench_rendering(repeats: int, n: int, rng) -> None:
@@ -115,7 +169,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     print(f"machine: {platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}; load average before {os.getloadavg()}")
+          f"python {platform.python_version()}; this process on cores {sorted(os.sched_getaffinity(0))}, "
+          f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS')}, ffmpeg -threads 1; "
+          f"load average before {os.getloadavg()}")
     rng = np.random.default_rng(1)
     with tempfile.TemporaryDirectory() as tmp:
         bench_reading(acquisition_frames(args.frames, rng), args.repeats, Path(tmp))

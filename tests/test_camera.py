@@ -110,6 +110,40 @@ def test_moving_plate_and_a_langevin_bar_give_the_analysis_of_the_exact_signal(t
     assert cli.main(["profile", str(tmp_path / "cam.h5")]) == 0
 
 
+def test_unstacking_undoes_grains_stacked_along_the_line_of_sight(tmp_path):
+    """A Boolean model of discs: a dense band (60 discs, moving) over a dilute gas (25 discs), centres at
+    random in x and along the line of sight, so that a pixel shows background with probability exp(-lambda).
+    The known centres give z_CM. The paper's horizontal average under-weights the band: z_CM off by > 5 px
+    towards the gas; the line-of-sight estimate (--unstack, with kappa = the pixel area of one lone disc over
+    pi R^2) brings it within 1 px."""
+    rng = np.random.default_rng(2)
+    rows, cols, radius, n, plate_row = 300, 60, 4.0, 300, 280
+    frames = np.full((n, rows, cols), BG, dtype=np.uint8)
+    frames[:, plate_row:] = PLATE
+    z_true = np.empty(n)
+    for k in range(n):
+        band = 120 + 8 * math.sin(2 * math.pi * k / 50)
+        zc = np.concatenate([rng.uniform(band - 20, band + 20, rng.poisson(60)), rng.uniform(170, 270, rng.poisson(25))])
+        xc = rng.uniform(-radius, cols + radius, zc.size)
+        for x, z in zip(xc, zc):
+            r0, c0 = int(z - radius), max(int(x - radius), 0)
+            yy, xx = np.mgrid[r0:int(z + radius) + 2, c0:max(min(int(x + radius) + 2, cols), c0)] + 0.5
+            frames[k, r0:r0 + yy.shape[0], c0:c0 + yy.shape[1]][(xx - x) ** 2 + (yy - z) ** 2 <= radius ** 2] = BAR
+        inside = np.abs(xc - cols / 2) <= cols / 2          # the grains of the imaged width
+        z_true[k] = np.mean(plate_row - zc[inside])
+    tifffile.imwrite(tmp_path / "discs.tif", frames)
+    yy, xx = np.mgrid[0:rows, 0:cols] + 0.5
+    kappa = np.count_nonzero((xx - 30.3) ** 2 + (yy - 50.6) ** 2 <= radius ** 2) / (math.pi * radius ** 2)
+    bias = {}
+    for unstack in (None, kappa):
+        measure(tmp_path / "discs.tif", tmp_path / f"{unstack}.h5", fps=500, mm_per_px=1.0, f0=55.7, plate=plate_row,
+                progress=False, unstack=unstack)
+        with RunFile(tmp_path / f"{unstack}.h5") as rf:
+            bias[unstack] = rf.timeseries("z_cm").mean() / MM - z_true.mean()     # px (1 mm per px)
+    assert bias[None] < -5.0
+    assert abs(bias[kappa]) < 1.0
+
+
 # ---------------------------------------------------------------- interrupt and resume
 def _write_ffv1(path, frames, fps=250):
     import imageio_ffmpeg

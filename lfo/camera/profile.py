@@ -12,13 +12,17 @@ For each frame, in the region of interest (ROI):
    at the known f0, e(t) = C + A sin(2π f0 t) + B cos(2π f0 t), dropping frames more than
    4 robust standard deviations (and 1 px) off the fit, where grains stacked on the plate
    hide its edge; a row number instead fixes e = ROW (a camera moving with the plate);
-3. z_CM = Σ z_r ρ_r / Σ ρ_r over the rows whose bottom edge lies at least PLATE_MARGIN_PX
+3. z_CM = Σ z_r w_r / Σ w_r over the rows whose bottom edge lies at least PLATE_MARGIN_PX
    above the fitted plate, with z_r = (C − r − 1/2) s the row centre's height above the
-   plate's mean position and s the scale (m/px).
+   plate's mean position and s the scale (m/px); w_r = ρ_r, the paper's method, or with
+   ``unstack`` = κ the line-of-sight estimate λ_r = −ln(1 − ρ_r/κ) (:func:`row_weights`).
 
 The image profile cannot tell one grain from grains stacked along the line of sight, so
-dense rows are under-weighted and z_CM comes out above the grains' own centre of mass; the
-frequencies are kept (paper Fig. 4).
+dense rows are under-weighted (the paper: z_CM over-predicted; where the dense part floats
+over a gas, as in the default scene, the under-weighted plug pulls the image z_CM towards
+the gas on both sides and the near-plate gas's response at f0 shows stronger); the
+frequencies are kept (paper Fig. 4). ``unstack`` undoes the stacking for grains placed at
+random along the line of sight.
 
 The result is a run file like any other route's (route "camera"): ``timeseries/`` z_cm and
 plate_z (the fitted plate, m) at fs = the camera's frame rate, ``plate_z_detected`` (the
@@ -233,38 +237,59 @@ def fit_plate(t: np.ndarray, edges: np.ndarray, f0: float, m_per_px: float) -> P
 
 
 @nb.njit(cache=True)
-def _moments(counts, n_above, offset, mass, moment, dens_sum, dens_n):
-    """Over the rows r < n_above[k] of each frame k: mass[k] = Σ counts[k, r], moment[k] = Σ counts[k, r]
-    (offset − r); dens_sum[r] += counts[k, r] and dens_n[r] += 1 (the time-averaged profile)."""
+def _moments(counts, n_above, offset, weight, mass, moment, dens_sum, dens_n):
+    """Over the rows r < n_above[k] of each frame k: mass[k] = Σ counts[k, r], moment[k] = Σ w_r (offset − r)
+    with w_r = weight[counts[k, r]]; dens_sum[r] += counts[k, r] and dens_n[r] += 1 (the time-averaged profile)."""
     k_n = counts.shape[0]
     for k in range(k_n):
         m0 = 0.0
+        w0 = 0.0
         m1 = 0.0
         for r in range(n_above[k]):
             c = counts[k, r]
+            w = weight[c]
             m0 += c
-            m1 += c * (offset - r)
+            w0 += w
+            m1 += w * (offset - r)
             dens_sum[r] += c
             dens_n[r] += 1
         mass[k] = m0
-        moment[k] = m1
+        moment[k] = m1 / w0 if w0 > 0 else np.nan
+
+
+def row_weights(width: int, unstack: float | None) -> np.ndarray:
+    """The weight of a row with c = 0..width grain pixels in z_CM (module docstring, step 3).
+
+    Without ``unstack``: c, the paper's horizontal average. With it, the line-of-sight correction
+    for grains stacked in depth: if grains lie at random along the line of sight (a Boolean model of
+    discs), a pixel of row r shows background with probability exp(−λ_r), λ_r the mean number of
+    grains its line of sight crosses, which is proportional to the grains' density at that height
+    (convolved with the symmetric chord of one grain, so the centre of mass is kept). With κ =
+    ``unstack`` the fraction of one lone grain's disc that reads as grain (shading leaves its dark
+    limb below the threshold), the covered fraction of the row is c / (κ W), and
+    λ_r = −ln(1 − min(c / (κ W), 1 − 1/(2W))) (a fully covered row counts as one uncovered half-pixel).
+    """
+    c = np.arange(width + 1, dtype=np.float64)
+    if unstack is None:
+        return c
+    return -np.log1p(-np.minimum(c / (unstack * width), 1.0 - 0.5 / width))
 
 
 def z_cm_of(counts: np.ndarray, first_row: int, plate_rows: np.ndarray, mean_row: float, m_per_px: float,
-            dens_sum: np.ndarray, dens_n: np.ndarray):
-    """z_CM (m) of each frame's profile above its plate (module docstring, step 3) and the grain pixels
-    summed there; the rows above the plate are added to the profile sums ``dens_sum``, ``dens_n``."""
+            dens_sum: np.ndarray, dens_n: np.ndarray, weight: np.ndarray):
+    """z_CM (m) of each frame's profile above its plate (module docstring, step 3), rows weighted by
+    ``weight`` (:func:`row_weights`), and the grain pixels summed there; the rows above the plate are
+    added to the profile sums ``dens_sum``, ``dens_n``."""
     n_above = np.clip(np.floor(plate_rows - PLATE_MARGIN_PX).astype(np.int64) - first_row, 0, counts.shape[1])
     mass, moment = np.empty(len(counts)), np.empty(len(counts))
-    _moments(counts, n_above, mean_row - first_row - 0.5, mass, moment, dens_sum, dens_n)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return moment / mass * m_per_px, mass
+    _moments(counts, n_above, mean_row - first_row - 0.5, weight, mass, moment, dens_sum, dens_n)
+    return moment * m_per_px, mass
 
 
 def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = None,
             threshold: str | float = "auto", invert: bool = False, plate: str | int = "auto",
             f0: float | None = None, scene=None, overwrite: bool = False, progress: bool = True,
-            chunk: int | None = None) -> CameraResult:
+            chunk: int | None = None, unstack: float | None = None) -> CameraResult:
     """Read ``source`` (a path) and write the camera run file ``out``; see the module docstring.
 
     Ctrl-C (or a full disk) leaves ``out``.part with every finished block of BLOCK frames;
@@ -286,12 +311,16 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
         raise UserError(f"--f0 {f0!r} Hz; allowed: 0 < f0 < fps / 2 = {fps / 2:g} Hz (the drive must be resolved)")
     _parse_threshold(threshold)
     _parse_plate(plate)
+    if unstack is not None and not (0 < unstack <= 1):
+        raise UserError(f"--unstack {unstack!r}; allowed: 0 < K <= 1, the fraction of a lone grain's disc "
+                        "that reads as grain")
     frames = open_frames(source, chunk or DEFAULT_CHUNK)
     target = Path(out)
     _check_target(target, overwrite)
     options = {"source": str(Path(source).resolve()), "input": _identity(Path(source)), "fps": float(fps),
                "mm_per_px": float(mm_per_px), "roi": roi, "threshold": str(threshold), "invert": bool(invert),
-               "plate": str(plate), "f0": float(f0), "chunk": frames.chunk}
+               "plate": str(plate), "f0": float(f0), "chunk": frames.chunk,
+               "unstack": None if unstack is None else float(unstack)}
     run_scene = scene.with_values({"run.sample_rate": float(fps), "run.transient": 0.0,
                                    "driving.frequency": float(f0)})
     writer = RunFileWriter.create(target, run_scene, route="camera", fs=fps, overwrite=True,
@@ -392,7 +421,7 @@ def _read(writer, options, scene, progress) -> CameraResult:
     t = np.arange(total) / fps
     edges = writer.snapshot("plate_edge_row")
     fit = _plate_fit(options["plate"], t, edges, f0, m_per_px, shape)
-    z, density = _write_series(writer, t, edges, fit, box, level, m_per_px, fps)
+    z, density = _write_series(writer, t, edges, fit, box, level, m_per_px, fps, options.get("unstack"))
     writer.set_scene(scene.with_values({"run.duration": total / fps}))
     target = writer.finish()
     return CameraResult(target, total, time.perf_counter() - started, level, fit, box, z, density,
@@ -514,14 +543,16 @@ def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
     return PlateFit(float(row), 0.0, 0.0, 2 * math.pi * f0, m_per_px, 0, 0.0, fitted=False)
 
 
-def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps):
+def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, unstack):
     """The time series in blocks of BLOCK frames from the stored counts, then the stats."""
     rows = box.z1 - box.z0
     dens_sum, dens_n = np.zeros(rows), np.zeros(rows)
+    weight = row_weights(box.width, unstack)
     for start in range(0, len(t), BLOCK):
         stop = min(start + BLOCK, len(t))
         block = writer.snapshot("grain_pixels", start, stop)
-        z, mass = z_cm_of(block, box.z0, fit.rows(t[start:stop]), fit.mean_row, m_per_px, dens_sum, dens_n)
+        z, mass = z_cm_of(block, box.z0, fit.rows(t[start:stop]), fit.mean_row, m_per_px, dens_sum, dens_n,
+                          weight)
         bad = np.flatnonzero(mass == 0)
         if bad.size:
             raise UserError(f"frame {start + int(bad[0])} has no grain pixel above the plate in the ROI; "
@@ -536,5 +567,6 @@ def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fp
                       "roi_width_px": box.width, "threshold": level, "plate_fitted": int(fit.fitted),
                       "plate_amplitude": fit.amplitude, "plate_phase": fit.phase,
                       "plate_mean_row": fit.mean_row, "plate_fit_frames": fit.frames_used,
-                      "plate_fit_rms_px": fit.rms_px, "profile_z": z_rows, "profile_density": density})
+                      "plate_fit_rms_px": fit.rms_px, "profile_z": z_rows, "profile_density": density,
+                      "unstack_fill": 0.0 if unstack is None else unstack})
     return z_rows, density

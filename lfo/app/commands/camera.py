@@ -32,6 +32,9 @@ def register(subparsers) -> None:
     parser.add_argument("--invert", action="store_true", help="grains are darker than the background")
     parser.add_argument("--plate", default="auto", metavar="auto|ROW",
                         help="find and fit the plate edge (default), or the frame row of its top surface")
+    parser.add_argument("--unstack", type=float, default=None, metavar="K",
+                        help="correct z_CM for grains stacked along the line of sight; K = the fraction of a "
+                             "lone grain's disc that reads as grain (lfo.camera.profile.row_weights)")
     parser.add_argument("--f0", type=float, default=None, metavar="HZ", help="drive frequency (default: the scene's)")
     parser.add_argument("--scene", default=None, metavar="SCENE",
                         help="the experiment's scene (TOML, or a run file whose scene it takes)")
@@ -62,7 +65,7 @@ def scene_from(path):
 
 
 #: Options that fix a read when it starts (``--resume`` takes them from the interrupted run file).
-FIXED_OPTIONS = ("input", "fps", "mm_per_px", "roi", "f0", "scene", "out")
+FIXED_OPTIONS = ("input", "fps", "mm_per_px", "roi", "f0", "scene", "out", "unstack")
 
 
 def run(args) -> int:
@@ -87,7 +90,8 @@ def run(args) -> int:
         else:
             result = measure(args.input, args.out, fps=args.fps, mm_per_px=args.mm_per_px, roi=args.roi,
                              threshold=args.threshold, invert=args.invert, plate=args.plate, f0=args.f0,
-                             scene=scene_from(args.scene), overwrite=args.force, progress=not args.quiet)
+                             scene=scene_from(args.scene), overwrite=args.force, progress=not args.quiet,
+                             unstack=args.unstack)
     except KeyboardInterrupt:
         print(f"interrupted; continue with: lfo camera --resume {args.resume or args.out}", file=sys.stderr)
         raise

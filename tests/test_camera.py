@@ -144,6 +144,22 @@ def test_unstacking_undoes_grains_stacked_along_the_line_of_sight(tmp_path):
     assert abs(bias[kappa]) < 1.0
 
 
+def test_grain_fill_is_the_projected_lit_cap_of_a_lambertian_sphere():
+    """kappa of rendered grains: pixels brighter than a level L are where ambient + (1 - ambient) n.l > L/255,
+    a spherical cap of half-angle alpha = arccos(c) about the light l, c = (L/255 - ambient)/(1 - ambient).
+    When the whole cap faces the camera (theta + alpha < 90 deg, theta the light's angle to the view), its
+    orthographic projection is an ellipse of area pi R^2 sin^2(alpha) cos(theta): kappa = sin^2(alpha) cos(theta)."""
+    from lfo.camera.render import AMBIENT, LIGHT, Camera, grain_fill
+
+    scene = Scene.default()
+    camera = Camera.for_scene(scene, 50.0, top=0.02)              # R = 25 px: the pixel grid barely matters
+    level = 200.0
+    alpha = math.acos((level / 255 - AMBIENT) / (1 - AMBIENT))
+    theta = math.acos(LIGHT[2])
+    assert theta + alpha < math.pi / 2
+    assert abs(grain_fill(camera, scene.radius, level) - math.sin(alpha) ** 2 * math.cos(theta)) < 0.01
+
+
 # ---------------------------------------------------------------- interrupt and resume
 def _write_ffv1(path, frames, fps=250):
     import imageio_ffmpeg
@@ -323,6 +339,14 @@ def test_round_trip_of_a_short_particle_run(tmp_path):
     assert np.corrcoef(z_img, z_grains)[0, 1] > 0.9
     assert abs(z_img.mean() - z_grains.mean()) < 2 * scene.grains.diameter
     assert (tmp_path / "fig3.png").stat().st_size > 0
+    # the paper-figure script draws the same Fig. 3 from the same run: its time-averaged profile is the reader's
+    from paper_figures import fig3_camera
+
+    fig3_camera.main(["--run", str(run), "--out-dir", str(tmp_path / "figures")])
+    profile = np.loadtxt(tmp_path / "figures" / "fig3_camera_profile.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(profile[:, 0], stats["profile_z"])
+    np.testing.assert_allclose(profile[:, 1], stats["profile_density"], equal_nan=True)
+    assert (tmp_path / "figures" / "fig3_camera.png").stat().st_size > 0
 
 
 # ---------------------------------------------------------------- bad input

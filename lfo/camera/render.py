@@ -140,6 +140,22 @@ def render_chunk(camera: Camera, positions: np.ndarray, plate_z: np.ndarray, rad
     return out
 
 
+def grain_fill(camera: Camera, radius: float, level: float, positions: int = 16) -> float:
+    """κ of ``lfo camera --unstack`` for frames of ``camera``: the fraction of a lone grain's disc,
+    π (R S)², whose pixels are brighter than ``level`` (the reader's threshold, 8-bit grey), in
+    clean frames, averaged over ``positions`` sub-pixel placements. Below 1 because the shading
+    leaves the grain's dark limb under the threshold."""
+    import dataclasses
+
+    clean = dataclasses.replace(camera, blur_px=0.0, noise=0.0, lighting=0.0, jitter=False)
+    rng = np.random.default_rng(0)
+    pos = np.zeros((positions, 1, 3), dtype=np.float32)
+    pos[:, 0, 0] = 0.5 * camera.width + rng.uniform(0, 1, positions) / camera.px_per_m
+    pos[:, 0, 2] = 0.5 * (camera.z_top + max(camera.z_bottom, 0.0)) + rng.uniform(0, 1, positions) / camera.px_per_m
+    frames = render_chunk(clean, pos, np.full(positions, camera.z_bottom - 1.0), radius, np.arange(positions))
+    return float(np.count_nonzero(frames > level) / (positions * math.pi * (radius * camera.px_per_m) ** 2))
+
+
 def _lighting(camera: Camera, rows: int, cols: int):
     if camera.lighting <= 0:
         return None

@@ -449,10 +449,19 @@ def test_round_trip_on_the_default_scene(tmp_path, default_scene_run, defects, t
     assert _lowpassed_correlation(grains.signals[0], image.signals[0], 500.0, r_grains.f_c_hz) > 0.9
 
 
-def _round_trip_signals(tmp_path, run):
+def _round_trip_signals(tmp_path, run, unstack: bool = False):
+    """z_CM(t) of the grains and of their images (H.264 at 10 px/mm); ``unstack``: read with --unstack,
+    kappa of the rendered grains at the reader's threshold."""
+    from lfo.camera.render import Camera, grain_fill
+
+    scene = Scene.default()
     render_run(run, tmp_path / "movie.mp4", {"px_per_mm": 10.0}, progress=False)
-    measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=Scene.default(),
-            progress=False)
+    result = measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
+                     progress=False)
+    if unstack:
+        kappa = grain_fill(Camera.for_scene(scene, 10.0), scene.radius, result.threshold)
+        measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
+                progress=False, overwrite=True, unstack=kappa)
     from lfo.analysis.signal_io import read_acquisitions
 
     return (read_acquisitions([p]).signals[0] for p in (run, tmp_path / "cam.h5"))
@@ -460,9 +469,9 @@ def _round_trip_signals(tmp_path, run):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="paper Fig. 4: the image profile over-predicts z_CM. Measured on the "
-                   "default scene (45 s, H.264 at 10 px/mm): the image's mean z_CM is 0.019 mm below the grains' "
-                   "(threshold 40..150 moves it by -0.11..+0.11 mm, about 0.1 d): no over-prediction in our "
-                   "5-grain-deep column")
+                   "default scene (45 s, H.264 at 10 px/mm): the image's mean z_CM is 0.47 mm below the grains' "
+                   "(+0.02 mm with --unstack): the dense cluster floats over a gas, and under-weighting it "
+                   "(stacked grains count once) pulls the image z_CM down; no over-prediction")
 def test_the_image_over_predicts_the_mean_z_cm(tmp_path, default_scene_run):
     grains, image = _round_trip_signals(tmp_path, default_scene_run)
     assert image.mean() > grains.mean() + 0.1 * Scene.default().grains.diameter
@@ -470,9 +479,16 @@ def test_the_image_over_predicts_the_mean_z_cm(tmp_path, default_scene_run):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured on the default scene (45 s, H.264 at 10 px/mm): the raw z_CM(t) "
-                   "of images and grains correlate at 0.74 (0.955 below f_c): the image under-weights the dense "
-                   "plug (stacked grains count once), so the gas's response at f0 is 3x stronger in it "
-                   "(74 % of the difference's power in 50-60 Hz)")
+                   "of images and grains correlate at 0.74 (0.95 below f_c): the paper's average under-weights "
+                   "the dense cluster (stacked grains count once), so the near-plate gas's response at f0 is 3x "
+                   "stronger in it; read with --unstack: 0.92 (test below)")
 def test_the_raw_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
     grains, image = _round_trip_signals(tmp_path, default_scene_run)
+    assert np.corrcoef(grains, image)[0, 1] > 0.9
+
+
+@pytest.mark.slow
+def test_the_unstacked_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
+    """With the line-of-sight correction (measured: 0.92), the raw z_CM(t) signals correlate above 0.9."""
+    grains, image = _round_trip_signals(tmp_path, default_scene_run, unstack=True)
     assert np.corrcoef(grains, image)[0, 1] > 0.9

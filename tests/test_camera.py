@@ -173,6 +173,14 @@ def _write_ffv1(path, frames, fps=250):
     return path
 
 
+def _bar_over_plate(n, fs):
+    """n frames (200 x 16 px at 0.1 mm/px) of a bar oscillating at 7 Hz with noise over a plate at 55.7 Hz."""
+    rng = np.random.default_rng(3)
+    z_bar = 8 * MM + 0.8 * MM * np.sin(2 * math.pi * 7.0 * np.arange(n) / fs) + rng.normal(0, 0.1 * MM, n)
+    plate = 2 * MM * np.sin(2 * math.pi * 55.7 * np.arange(n) / fs)
+    return synthetic_frames(170 - z_bar / (0.1 * MM), 170 - plate / (0.1 * MM), rows=200, cols=16, bar_px=20.0)
+
+
 def _run_file_contents(path):
     """Every time series, snapshot field and stat of a run file, as arrays."""
     import h5py
@@ -190,11 +198,8 @@ def test_an_interrupted_read_resumes_to_the_uninterrupted_result(tmp_path, monke
     from lfo.camera import profile
     from lfo.core.runfile import RunFileWriter
 
-    rng = np.random.default_rng(3)
     n, fs = 1000, 250.0
-    z_bar = 8 * MM + 0.8 * MM * np.sin(2 * math.pi * 7.0 * np.arange(n) / fs) + rng.normal(0, 0.1 * MM, n)
-    plate = 2 * MM * np.sin(2 * math.pi * 55.7 * np.arange(n) / fs)
-    frames = synthetic_frames(170 - z_bar / (0.1 * MM), 170 - plate / (0.1 * MM), rows=200, cols=16, bar_px=20.0)
+    frames = _bar_over_plate(n, fs)
     if kind == "ffv1":
         source = _write_ffv1(tmp_path / "acq.avi", frames)
     elif kind == "tiff":
@@ -235,6 +240,67 @@ def test_an_interrupted_read_resumes_to_the_uninterrupted_result(tmp_path, monke
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
     assert abs(whole.plate.amplitude - 2 * MM) <= 0.05 * 0.1 * MM
+
+
+CHILD = """
+import sys, time
+from lfo.app import cli
+from lfo.camera import profile
+from lfo.core.runfile import RunFileWriter
+profile.BLOCK = 96
+original = RunFileWriter.append_snapshots
+def slowed(self, *args, **kw):
+    original(self, *args, **kw)
+    print("stored", flush=True)
+    time.sleep(0.3)
+RunFileWriter.append_snapshots = slowed
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_on_lfo_camera_keeps_the_finished_blocks_and_stops_ffmpeg(tmp_path, monkeypatch):
+    """A real SIGINT to `lfo camera` on a video while it reads (blocks slowed to 0.3 s): exit 130 with the
+    resume hint, no ffmpeg left running, the .part with the stored blocks; --resume gives the run file of a
+    read never interrupted."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from lfo.camera import profile
+
+    source = _write_ffv1(tmp_path / "acq.avi", _bar_over_plate(1000, 250.0))
+    cut = tmp_path / "cut.h5"
+    argv = ["camera", str(source), "--fps", "250", "--mm-per-px", "0.1", "--f0", "55.7", "--out", str(cut), "--quiet"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    child = subprocess.Popen([sys.executable, "-c", CHILD, *argv], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert child.stdout.readline() == "stored\n" and child.stdout.readline() == "stored\n"
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=120)
+    assert child.returncode == 130, err
+    assert f"continue with: lfo camera --resume {cut}" in err
+    assert part_path(cut).exists() and not cut.exists()
+    left = [p for p in os.listdir("/proc") if p.isdigit() and str(source).encode() in _cmdline(p)]
+    assert not left, "ffmpeg still runs"
+    with RunFile(part_path(cut)) as rf:
+        assert 2 * 96 <= rf.snapshot_times.size < 1000
+    assert cli.main(["camera", "--resume", str(cut), "--quiet"]) == 0
+    monkeypatch.setattr(profile, "BLOCK", 96)
+    measure(source, tmp_path / "whole.h5", fps=250.0, mm_per_px=0.1, f0=55.7, progress=False)
+    a, b = _run_file_contents(tmp_path / "whole.h5"), _run_file_contents(cut)
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def _cmdline(pid: str) -> bytes:
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            return fh.read()
+    except OSError:
+        return b""
 
 
 def test_resume_refuses_a_changed_input_and_a_finished_read(tmp_path, capsys, monkeypatch):

@@ -25,6 +25,21 @@ Rendering: ``lfo.camera.render.render_chunk`` of the default scene's camera (10 
 frames per second of rendering alone (encoding excluded).
 
 Other processes on the machine share its cores: the load average is printed before and after.
+
+Measured (2026-12-19, the 2-core VM, `taskset -c 0`, load average 17 from other jobs, so only the
+per-CPU-second column means anything; frames per CPU second, decoding alone / read + profile):
+
+    H.264 mp4     540 /  449   no   decode-bound (libx264 High, yuv420p, one decoding thread)
+    FFV1 avi      687 /  614   no   decode-bound (range coder, one thread)
+    MJPEG avi    1756 / 1158   no   decode-bound (the decoder alone is below 2000/s)
+    raw avi      5095 / 3167   yes  (ffmpeg only copies; the pipe and the profile share the rest)
+    TIFF stack  85484 / 15678  yes  (memory-mapped: the profile is the cost)
+    PNG folder    493 /  496   no   decode-bound (zlib inflate in imageio/Pillow)
+
+The profile itself (threshold, row counts, plate edge, z_CM, run file with its checkpoints) costs
+0.1-0.3 CPU-s per 2000 frames (7000-15000 frames/s); a compressed video cannot reach 2000 frames/s
+on one core because its decoder alone cannot. The paper's 2 min at 500 fps (60000 frames) is read
+in ~19 s from an uncompressed AVI, ~4 s from a TIFF stack, ~130 s from H.264 (one core).
 """
 
 from __future__ import annotations

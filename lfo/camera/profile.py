@@ -48,6 +48,7 @@ frame without contrast, ...) removes the ``.part``.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
@@ -387,8 +388,8 @@ def _read(writer, options, scene, progress) -> CameraResult:
         frames = open_frames(source, options["chunk"], start=done)
         counts, edges, pending = [], [], 0
         with progress_bar(total=frames.frames_hint(), initial=done, unit="frame", disable=not progress,
-                          desc="reading") as bar:
-            for block in frames:
+                          desc="reading") as bar, contextlib.closing(iter(frames)) as chunks:   # ffmpeg ends with it
+            for block in chunks:
                 shape = frames.shape
                 box = Roi.parse(options["roi"], shape)
                 view = block[:, box.z0:box.z1, box.x0:box.x1]

@@ -110,6 +110,228 @@ def test_moving_plate_and_a_langevin_bar_give_the_analysis_of_the_exact_signal(t
     assert cli.main(["profile", str(tmp_path / "cam.h5")]) == 0
 
 
+def test_unstacking_undoes_grains_stacked_along_the_line_of_sight(tmp_path):
+    """A Boolean model of discs: a dense band (60 discs, moving) over a dilute gas (25 discs), centres at
+    random in x and along the line of sight, so that a pixel shows background with probability exp(-lambda).
+    The known centres give z_CM. The paper's horizontal average under-weights the band: z_CM off by > 5 px
+    towards the gas; the line-of-sight estimate (--unstack, with kappa = the pixel area of one lone disc over
+    pi R^2) brings it within 1 px."""
+    rng = np.random.default_rng(2)
+    rows, cols, radius, n, plate_row = 300, 60, 4.0, 300, 280
+    frames = np.full((n, rows, cols), BG, dtype=np.uint8)
+    frames[:, plate_row:] = PLATE
+    z_true = np.empty(n)
+    for k in range(n):
+        band = 120 + 8 * math.sin(2 * math.pi * k / 50)
+        zc = np.concatenate([rng.uniform(band - 20, band + 20, rng.poisson(60)), rng.uniform(170, 270, rng.poisson(25))])
+        xc = rng.uniform(-radius, cols + radius, zc.size)
+        for x, z in zip(xc, zc):
+            r0, c0 = int(z - radius), max(int(x - radius), 0)
+            yy, xx = np.mgrid[r0:int(z + radius) + 2, c0:max(min(int(x + radius) + 2, cols), c0)] + 0.5
+            frames[k, r0:r0 + yy.shape[0], c0:c0 + yy.shape[1]][(xx - x) ** 2 + (yy - z) ** 2 <= radius ** 2] = BAR
+        inside = np.abs(xc - cols / 2) <= cols / 2          # the grains of the imaged width
+        z_true[k] = np.mean(plate_row - zc[inside])
+    tifffile.imwrite(tmp_path / "discs.tif", frames)
+    yy, xx = np.mgrid[0:rows, 0:cols] + 0.5
+    kappa = np.count_nonzero((xx - 30.3) ** 2 + (yy - 50.6) ** 2 <= radius ** 2) / (math.pi * radius ** 2)
+    bias = {}
+    for unstack in (None, kappa):
+        measure(tmp_path / "discs.tif", tmp_path / f"{unstack}.h5", fps=500, mm_per_px=1.0, f0=55.7, plate=plate_row,
+                progress=False, unstack=unstack)
+        with RunFile(tmp_path / f"{unstack}.h5") as rf:
+            bias[unstack] = rf.timeseries("z_cm").mean() / MM - z_true.mean()     # px (1 mm per px)
+    assert bias[None] < -5.0
+    assert abs(bias[kappa]) < 1.0
+
+
+def test_grain_fill_is_the_projected_lit_cap_of_a_lambertian_sphere():
+    """kappa of rendered grains: pixels brighter than a level L are where ambient + (1 - ambient) n.l > L/255,
+    a spherical cap of half-angle alpha = arccos(c) about the light l, c = (L/255 - ambient)/(1 - ambient).
+    When the whole cap faces the camera (theta + alpha < 90 deg, theta the light's angle to the view), its
+    orthographic projection is an ellipse of area pi R^2 sin^2(alpha) cos(theta): kappa = sin^2(alpha) cos(theta)."""
+    from lfo.camera.render import AMBIENT, LIGHT, Camera, grain_fill
+
+    scene = Scene.default()
+    camera = Camera.for_scene(scene, 50.0, top=0.02)              # R = 25 px: the pixel grid barely matters
+    level = 200.0
+    alpha = math.acos((level / 255 - AMBIENT) / (1 - AMBIENT))
+    theta = math.acos(LIGHT[2])
+    assert theta + alpha < math.pi / 2
+    assert abs(grain_fill(camera, scene.radius, level) - math.sin(alpha) ** 2 * math.cos(theta)) < 0.01
+
+
+# ---------------------------------------------------------------- interrupt and resume
+def _write_ffv1(path, frames, fps=250):
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.write_frames(str(path), frames.shape[:0:-1], pix_fmt_in="gray", pix_fmt_out="gray",
+                                      codec="ffv1", fps=fps, macro_block_size=1, ffmpeg_log_level="error")
+    gen.send(None)
+    for frame in frames:
+        gen.send(np.ascontiguousarray(frame))
+    gen.close()
+    return path
+
+
+def _bar_over_plate(n, fs):
+    """n frames (200 x 16 px at 0.1 mm/px) of a bar oscillating at 7 Hz with noise over a plate at 55.7 Hz."""
+    rng = np.random.default_rng(3)
+    z_bar = 8 * MM + 0.8 * MM * np.sin(2 * math.pi * 7.0 * np.arange(n) / fs) + rng.normal(0, 0.1 * MM, n)
+    plate = 2 * MM * np.sin(2 * math.pi * 55.7 * np.arange(n) / fs)
+    return synthetic_frames(170 - z_bar / (0.1 * MM), 170 - plate / (0.1 * MM), rows=200, cols=16, bar_px=20.0)
+
+
+def _run_file_contents(path):
+    """Every time series, snapshot field and stat of a run file, as arrays."""
+    import h5py
+
+    with h5py.File(path, "r") as h5:
+        return {f"{group}/{name}": np.asarray(h5[group][name][()])
+                for group in ("timeseries", "snapshots", "stats") for name in h5[group]}
+
+
+@pytest.mark.parametrize("kind", ["ffv1", "tiff", "png"])
+def test_an_interrupted_read_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch, capsys, kind):
+    """Ctrl-C after the fourth stored block (its snapshots written, its checkpoint not: the worst moment)
+    leaves the .part; lfo camera --resume continues from the last checkpoint and writes the same run file
+    as a read never interrupted, value for value. Video (frames skipped inside ffmpeg), TIFF and folder."""
+    from lfo.camera import profile
+    from lfo.core.runfile import RunFileWriter
+
+    n, fs = 1000, 250.0
+    frames = _bar_over_plate(n, fs)
+    if kind == "ffv1":
+        source = _write_ffv1(tmp_path / "acq.avi", frames)
+    elif kind == "tiff":
+        source = tmp_path / "acq.tif"
+        tifffile.imwrite(source, frames, compression="zlib")        # compressed: read page by page
+    else:
+        source = tmp_path / "pngs"
+        source.mkdir()
+        for k, frame in enumerate(frames):
+            iio.imwrite(source / f"f{k:04d}.png", frame)
+    monkeypatch.setattr(profile, "BLOCK", 96)
+    monkeypatch.setattr(profile, "DEFAULT_CHUNK", 32)
+    whole = measure(source, tmp_path / "whole.h5", fps=fs, mm_per_px=0.1, f0=55.7, progress=False)
+
+    original, calls = RunFileWriter.append_snapshots, {"n": 0}
+
+    def interrupted_after_fourth(self, *args, **kw):
+        original(self, *args, **kw)
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", interrupted_after_fourth)
+    cut = tmp_path / "cut.h5"
+    assert cli.main(["camera", str(source), "--fps", "250", "--mm-per-px", "0.1", "--f0", "55.7", "--out",
+                     str(cut), "--quiet"]) == 130
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", original)
+    assert part_path(cut).exists() and not cut.exists()
+    with RunFile(part_path(cut)) as rf:
+        assert not rf.complete and rf.snapshot_times.size == 4 * 96      # the fourth block is not checkpointed
+    capsys.readouterr()
+    assert cli.main(["camera", "--resume", str(cut), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert f"{n} frames" in out and f"read and profiled {n - 3 * 96} frames" in out    # from the checkpoint on
+    assert cut.exists() and not part_path(cut).exists()
+    a, b = _run_file_contents(tmp_path / "whole.h5"), _run_file_contents(cut)
+    assert a.keys() == b.keys() and len(a["timeseries/z_cm"]) == n
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert abs(whole.plate.amplitude - 2 * MM) <= 0.05 * 0.1 * MM
+
+
+CHILD = """
+import sys, time
+from lfo.app import cli
+from lfo.camera import profile
+from lfo.core.runfile import RunFileWriter
+profile.BLOCK = 96
+original = RunFileWriter.append_snapshots
+def slowed(self, *args, **kw):
+    original(self, *args, **kw)
+    print("stored", flush=True)
+    time.sleep(0.3)
+RunFileWriter.append_snapshots = slowed
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_on_lfo_camera_keeps_the_finished_blocks_and_stops_ffmpeg(tmp_path, monkeypatch):
+    """A real SIGINT to `lfo camera` on a video while it reads (blocks slowed to 0.3 s): exit 130 with the
+    resume hint, no ffmpeg left running, the .part with the stored blocks; --resume gives the run file of a
+    read never interrupted."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from lfo.camera import profile
+
+    source = _write_ffv1(tmp_path / "acq.avi", _bar_over_plate(1000, 250.0))
+    cut = tmp_path / "cut.h5"
+    argv = ["camera", str(source), "--fps", "250", "--mm-per-px", "0.1", "--f0", "55.7", "--out", str(cut), "--quiet"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    child = subprocess.Popen([sys.executable, "-c", CHILD, *argv], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert child.stdout.readline() == "stored\n" and child.stdout.readline() == "stored\n"
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=120)
+    assert child.returncode == 130, err
+    assert f"continue with: lfo camera --resume {cut}" in err
+    assert part_path(cut).exists() and not cut.exists()
+    left = [p for p in os.listdir("/proc") if p.isdigit() and str(source).encode() in _cmdline(p)]
+    assert not left, "ffmpeg still runs"
+    with RunFile(part_path(cut)) as rf:
+        assert 2 * 96 <= rf.snapshot_times.size < 1000
+    assert cli.main(["camera", "--resume", str(cut), "--quiet"]) == 0
+    monkeypatch.setattr(profile, "BLOCK", 96)
+    measure(source, tmp_path / "whole.h5", fps=250.0, mm_per_px=0.1, f0=55.7, progress=False)
+    a, b = _run_file_contents(tmp_path / "whole.h5"), _run_file_contents(cut)
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def _cmdline(pid: str) -> bytes:
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            return fh.read()
+    except OSError:
+        return b""
+
+
+def test_resume_refuses_a_changed_input_and_a_finished_read(tmp_path, capsys, monkeypatch):
+    from lfo.camera import profile
+    from lfo.core.runfile import RunFileWriter
+
+    source = _tiff(tmp_path / "acq.tif", _good_frames(300))
+    monkeypatch.setattr(profile, "BLOCK", 64)
+
+    def interrupt(self, *args, **kw):
+        raise KeyboardInterrupt
+
+    original = RunFileWriter.append_snapshots
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", interrupt)
+    capsys.readouterr()
+    assert cli.main(["camera", str(source), "--fps", "500", "--mm-per-px", "0.1", "--out",
+                     str(tmp_path / "cam.h5"), "--quiet"]) == 130
+    assert f"continue with: lfo camera --resume {tmp_path / 'cam.h5'}" in capsys.readouterr().err
+    monkeypatch.setattr(RunFileWriter, "append_snapshots", original)
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--fps", "500"]) == 2
+    assert "give none of --fps" in capsys.readouterr().err
+    _tiff(source, _good_frames(301))
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--quiet"]) == 2
+    assert "has changed since the read began" in capsys.readouterr().err
+    assert cli.main(["camera", str(source), "--fps", "500", "--mm-per-px", "0.1", "--out",
+                     str(tmp_path / "cam.h5"), "--quiet", "--force"]) == 0
+    capsys.readouterr()
+    assert cli.main(["camera", "--resume", str(tmp_path / "cam.h5"), "--quiet"]) == 2
+    assert "already complete" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------- frames of a particle run
 def test_frames_are_the_engine_state_at_the_frame_times(tmp_path):
     """Every stored frame's mean height is the run's z_CM series at that sample (the engine's own sum)."""
@@ -183,6 +405,16 @@ def test_round_trip_of_a_short_particle_run(tmp_path):
     assert np.corrcoef(z_img, z_grains)[0, 1] > 0.9
     assert abs(z_img.mean() - z_grains.mean()) < 2 * scene.grains.diameter
     assert (tmp_path / "fig3.png").stat().st_size > 0
+    # the paper-figure script renders and reads the same run again (H.264 is not bitwise reproducible):
+    # its profile CSV is the time-averaged profile of the camera run file it read back
+    from paper_figures import fig3_camera
+
+    fig3_camera.main(["--run", str(run), "--out-dir", str(tmp_path / "figures")])
+    profile = np.loadtxt(tmp_path / "figures" / "fig3_camera_profile.csv", delimiter=",", skiprows=1)
+    with RunFile(tmp_path / "figures" / "run_camera.h5") as cam:
+        np.testing.assert_allclose(profile[:, 0], cam.stats["profile_z"])
+        np.testing.assert_allclose(profile[:, 1], cam.stats["profile_density"], equal_nan=True)
+    assert (tmp_path / "figures" / "fig3_camera.png").stat().st_size > 0
 
 
 # ---------------------------------------------------------------- bad input
@@ -285,10 +517,19 @@ def test_round_trip_on_the_default_scene(tmp_path, default_scene_run, defects, t
     assert _lowpassed_correlation(grains.signals[0], image.signals[0], 500.0, r_grains.f_c_hz) > 0.9
 
 
-def _round_trip_signals(tmp_path, run):
+def _round_trip_signals(tmp_path, run, unstack: bool = False):
+    """z_CM(t) of the grains and of their images (H.264 at 10 px/mm); ``unstack``: read with --unstack,
+    kappa of the rendered grains at the reader's threshold."""
+    from lfo.camera.render import Camera, grain_fill
+
+    scene = Scene.default()
     render_run(run, tmp_path / "movie.mp4", {"px_per_mm": 10.0}, progress=False)
-    measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=Scene.default(),
-            progress=False)
+    result = measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
+                     progress=False)
+    if unstack:
+        kappa = grain_fill(Camera.for_scene(scene, 10.0), scene.radius, result.threshold)
+        measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
+                progress=False, overwrite=True, unstack=kappa)
     from lfo.analysis.signal_io import read_acquisitions
 
     return (read_acquisitions([p]).signals[0] for p in (run, tmp_path / "cam.h5"))
@@ -296,9 +537,9 @@ def _round_trip_signals(tmp_path, run):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="paper Fig. 4: the image profile over-predicts z_CM. Measured on the "
-                   "default scene (45 s, H.264 at 10 px/mm): the image's mean z_CM is 0.019 mm below the grains' "
-                   "(threshold 40..150 moves it by -0.11..+0.11 mm, about 0.1 d): no over-prediction in our "
-                   "5-grain-deep column")
+                   "default scene (45 s, H.264 at 10 px/mm): the image's mean z_CM is 0.47 mm below the grains' "
+                   "(+0.02 mm with --unstack): the dense cluster floats over a gas, and under-weighting it "
+                   "(stacked grains count once) pulls the image z_CM down; no over-prediction")
 def test_the_image_over_predicts_the_mean_z_cm(tmp_path, default_scene_run):
     grains, image = _round_trip_signals(tmp_path, default_scene_run)
     assert image.mean() > grains.mean() + 0.1 * Scene.default().grains.diameter
@@ -306,9 +547,16 @@ def test_the_image_over_predicts_the_mean_z_cm(tmp_path, default_scene_run):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured on the default scene (45 s, H.264 at 10 px/mm): the raw z_CM(t) "
-                   "of images and grains correlate at 0.74 (0.955 below f_c): the image under-weights the dense "
-                   "plug (stacked grains count once), so the gas's response at f0 is 3x stronger in it "
-                   "(74 % of the difference's power in 50-60 Hz)")
+                   "of images and grains correlate at 0.74 (0.95 below f_c): the paper's average under-weights "
+                   "the dense cluster (stacked grains count once), so the near-plate gas's response at f0 is 3x "
+                   "stronger in it; read with --unstack: 0.92 (test below)")
 def test_the_raw_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
     grains, image = _round_trip_signals(tmp_path, default_scene_run)
+    assert np.corrcoef(grains, image)[0, 1] > 0.9
+
+
+@pytest.mark.slow
+def test_the_unstacked_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
+    """With the line-of-sight correction (measured: 0.92), the raw z_CM(t) signals correlate above 0.9."""
+    grains, image = _round_trip_signals(tmp_path, default_scene_run, unstack=True)
     assert np.corrcoef(grains, image)[0, 1] > 0.9

@@ -13,7 +13,9 @@ the run start, summed exactly over collisions (:data:`FLUX_SERIES`; J and N s):
 ``plate_impulse_z``, ``wall_impulse_z``, ``lid_impulse_z`` (vertical impulse on the grains).
 Energy balance: kinetic_energy + N m g z_cm changes by plate_energy_in minus the losses;
 momentum balance: momentum_z changes by the three impulses minus N m g t
-(:mod:`particles.fluxes`). Optional snapshots of positions and velocities every K samples,
+(:mod:`particles.fluxes`). With a drive schedule (``driving.schedule``, :mod:`lfo.core.drive_schedule`)
+the amplitude is switched at the plate's zero crossings (:mod:`particles.drive_schedule`), ``plate_z``
+uses the amplitude in force and the series ``plate_amplitude`` records it (m). Optional snapshots of positions and velocities every K samples,
 and optional camera frames (positions only, float32, at a rate that divides fs over a window
 of the run: :class:`lfo.core.frame_window.FrameWindow`), written with each block.
 
@@ -64,7 +66,9 @@ from lfo.core.runfile import RunFileWriter, final_path, part_path
 from lfo.core.runlog import RunLog
 from lfo.core.scene import Scene
 from particles import event_loop as el
+from lfo.core.drive_schedule import DriveSchedule
 from particles.contact_rules import Q_INERTIA
+from particles.drive_schedule import switch_amplitude, switch_local_time, system_at
 from particles.engine import STATE_ARRAYS, Engine
 from particles.initial_state import initial_state
 from particles.system import (F_A0, F_COLLAPSE_DT, F_OMEGA0, F_RADIUS, I_COLLAPSE_STREAK,
@@ -84,6 +88,8 @@ EVENTS_PER_CALL = 1_000_000
 #: scene bounds plate speeds and initial thermal speeds at 1e3 m/s), where the event times'
 #: round-off exceeds a grain diameter.
 SPEED_LIMIT = 1e6
+#: A run without a drive schedule.
+NO_SCHEDULE = DriveSchedule("none", 0.0, 0.0, (), 0.0)
 
 
 def state_digest(arrays: dict) -> str:
@@ -101,12 +107,14 @@ def state_digest(arrays: dict) -> str:
     return digest.hexdigest()
 
 
-def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict) -> dict:
-    """The run-file time series (SI) of samples taken at absolute times sample_t_abs (s)."""
+def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict, amplitude: bool = False) -> dict:
+    """The run-file time series (SI) of samples taken at absolute times sample_t_abs (s); with
+    ``amplitude`` also the plate amplitude a0 in force (m, ``plate_amplitude``)."""
     s = engine.system
     n = s.n
     radius = s.fp[F_RADIUS]
     inertia = Q_INERTIA * s.mass * radius**2
+    n_samples = samples["z_sum"].shape[0]
     out = {"z_cm": samples["z_sum"] / n,
            "plate_z": s.fp[F_A0] * np.sin(s.fp[F_OMEGA0] * (sample_t_abs - engine.periods * s.period)),
            "kinetic_energy": 0.5 * s.mass * samples["v2_sum"] + 0.5 * inertia * samples["w2_sum"],
@@ -115,6 +123,8 @@ def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict) -> di
         out[name] = samples["counts"][:, index].astype("f8")
     for name, index in FLUX_SERIES.items():
         out[name] = s.mass * samples["acc"][:, index]
+    if amplitude:
+        out["plate_amplitude"] = np.full(n_samples, s.fp[F_A0])
     return out
 
 
@@ -231,7 +241,7 @@ def _resumed(writer, duration):
                            "checksum (the run was killed while writing it); start the run anew")
     check_estimate(particle_estimate(scene, max(duration - int(attrs["next_sample"]) / fs, 1 / fs),
                                      snapshots_every, every), writer.path)
-    engine = Engine.from_state(system_from_scene(scene), {k: arrays[k] for k in STATE_ARRAYS},
+    engine = Engine.from_state(system_at(scene, int(attrs["next_sample"]) / fs), {k: arrays[k] for k in STATE_ARRAYS},
                                t=float(attrs["t"]), periods=int(attrs["periods"]))
     return (engine, fs, int(attrs["next_sample"]), every, snapshots_every, duration,
             float(attrs["cpu_seconds"]), scene)
@@ -263,6 +273,7 @@ def _check_state(engine, block, fs, first):
 
 def _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_every, duration,
          cpu_before, progress, window=None):
+    schedule = DriveSchedule.from_scene(scene)
     engine.run(-np.inf)    # processes nothing: compiles the event loop before the run's CPU clock starts
     cpu_start = time.process_time()
     events_start = engine.events
@@ -273,7 +284,7 @@ def _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_
         while next_sample < n_total:
             end = min(next_sample + every, n_total)
             status, block = _run_block(engine, writer, fs, next_sample, end, snapshots_every,
-                                       bar, cpu_start, events_start, window)
+                                       bar, cpu_start, events_start, window, schedule)
             _check_state(engine, block, fs, next_sample)
             if status == el.STATUS_COLLAPSE:
                 if block:
@@ -308,12 +319,13 @@ def _run(scene, engine, writer, log, fs, next_sample, n_total, every, snapshots_
 
 
 def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, events_start,
-               window=None):
+               window=None, schedule=NO_SCHEDULE):
     """Run samples first..end-1 and the events before end / fs: (status, block of series).
 
     The block is cut at snapshot and frame samples, where every event before that time has
     been processed, so the snapshot or frame is the exact state at that time. The block's
-    frames are written when it ends.
+    frames are written when it ends. The drive ``schedule``'s switches in the block are made
+    at their times (:mod:`particles.drive_schedule`).
     """
     period = engine.system.period
     cuts = {first, end}
@@ -333,23 +345,31 @@ def _run_block(engine, writer, fs, first, end, snapshots_every, bar, cpu_start, 
             frame_pos.append(pos)
         t_abs = np.arange(k, stop) / fs
         t_loc = t_abs - engine.periods * period
-        t_stop = stop / fs - engine.periods * period
         done = 0
-        while True:
-            t_before = engine.next_event_time
-            status, smp = engine.run(t_stop, t_loc[done:], max_events=EVENTS_PER_CALL)
-            if (status == el.STATUS_MAX_EVENTS and engine.next_event_time - t_before
-                    < engine.system.fp[F_COLLAPSE_DT] * EVENTS_PER_CALL):
-                status = _mark_stall(engine)
-            got = smp["z_sum"].shape[0]
-            if got:
-                pieces.append(_block_series(engine, t_abs[done:done + got], smp))
-            done += got
-            _progress(bar, engine, fs, k + done, cpu_start, events_start)
+        # the piece is cut at the drive schedule's switches (particles.drive_schedule)
+        for switch in schedule.switches_in(k / fs, stop / fs) + [None]:
+            if switch is None:
+                upto, t_stop = len(t_abs), stop / fs - engine.periods * period
+            else:
+                upto = int(np.searchsorted(t_abs, switch.time))
+                t_stop = switch_local_time(engine, switch)
+            while True:
+                t_before = engine.next_event_time
+                status, smp = engine.run(t_stop, t_loc[done:upto], max_events=EVENTS_PER_CALL)
+                if (status == el.STATUS_MAX_EVENTS and engine.next_event_time - t_before
+                        < engine.system.fp[F_COLLAPSE_DT] * EVENTS_PER_CALL):
+                    status = _mark_stall(engine)
+                got = smp["z_sum"].shape[0]
+                if got:
+                    pieces.append(_block_series(engine, t_abs[done:done + got], smp, schedule.active))
+                done += got
+                _progress(bar, engine, fs, k + done, cpu_start, events_start)
+                if status in (el.STATUS_COLLAPSE, el.STATUS_DONE):
+                    break
             if status == el.STATUS_COLLAPSE:
                 break
-            if status == el.STATUS_DONE:
-                break
+            if switch is not None and switch.a0_after != switch.a0_before:
+                switch_amplitude(engine, t_stop, switch.a0_after)
         if status == el.STATUS_COLLAPSE:
             break
     if frame_t:

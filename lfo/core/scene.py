@@ -150,7 +150,16 @@ DRIVING_SPECS = {
     "amplitude": FieldSpec(float, "m", low=0.0, high=1.0, doc="plate amplitude a0 (column)"),
     "frequency": FieldSpec(float, "Hz", low=0.0, high=1e5, doc="plate frequency f0 (column)"),
     "gravity": FieldSpec(float, "m/s^2", low=0.0, high=1e4, doc="g (periodic-box: 0)"),
+    "schedule": FieldSpec(str, choices=("none", "step", "off"),
+                          doc='a0(t): "none", "step" (a0 -> a0 (1 + step) and back) or "off" (plate stopped and back)'),
+    "schedule_step": FieldSpec(float, low=-0.5, high=1.0, doc='"step": relative change of a0 (0.1 = +10 %)'),
+    "schedule_hold": _positive("s", "time each level is held (whole drive periods)", 1e6),
+    "schedule_repeats": FieldSpec(int, low=1, high=10_000, doc="cycles of (switch, hold, switch back, hold)"),
+    "schedule_start": FieldSpec(float, "s", low=0.0, high=1e7,
+                                doc="first switch: the first upward zero crossing k / f0 at or after this"),
 }
+#: The schedule keys, written to a scene file only when a schedule is set (lfo.core.drive_schedule).
+SCHEDULE_KEYS = ("schedule", "schedule_step", "schedule_hold", "schedule_repeats", "schedule_start")
 CONTACT_SPECS = {
     "friction": FieldSpec(float, low=0.0, high=10.0, doc="Coulomb friction coefficient mu"),
     "tangential_restitution": FieldSpec(float, low=-1.0, high=1.0,
@@ -232,11 +241,17 @@ class Grains:
 
 @dataclass(frozen=True)
 class Driving:
-    """Sinusoidal plate z0(t) = amplitude sin(2 pi frequency t) under gravity."""
+    """Sinusoidal plate z0(t) = amplitude sin(2 pi frequency t) under gravity, optionally with the
+    amplitude switched at zero crossings by a schedule (:mod:`lfo.core.drive_schedule`)."""
 
     amplitude: float = 4e-3
     frequency: float = 55.7
     gravity: float = 9.81
+    schedule: str = "none"
+    schedule_step: float = 0.1
+    schedule_hold: float = 2.0
+    schedule_repeats: int = 4
+    schedule_start: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -660,9 +675,38 @@ def _check_consistency(scene: Scene) -> None:
         raise SceneError(f"run.initial_temperature = {r.initial_temperature!r} J gives grains of m = {scene.mass:.3g} kg "
                          f"a thermal speed sqrt(2 T/m) = {thermal:.4g} m/s; allowed: 0 <= speed <= {MAX_SPEED:g} m/s, "
                          f"i.e. T <= {0.5 * scene.mass * MAX_SPEED**2:.4g} J")
+    _check_schedule(scene)
     if r.transient >= r.duration:
         raise SceneError(f"run.transient = {r.transient!r} s is not shorter than run.duration = "
                          f"{r.duration!r} s; allowed: transient < duration")
+
+
+def _check_schedule(scene: Scene) -> None:
+    """A drive schedule fits the container, the bounds of the drive and its own time grid."""
+    dr = scene.driving
+    if dr.schedule == "none":
+        return
+    if scene.container.kind == "periodic-box":
+        if dr.schedule != "off" or dr.schedule_start != 0.0 or dr.schedule_repeats != 1:
+            raise SceneError(f"driving.schedule = {dr.schedule!r} (start {dr.schedule_start!r} s, "
+                             f"{dr.schedule_repeats} repeats) in a periodic box; allowed: \"off\" with "
+                             "schedule_start = 0 and schedule_repeats = 1 (free cooling from t = 0), or \"none\"")
+        return
+    if dr.schedule == "step":
+        if dr.schedule_step == 0.0:
+            raise SceneError("driving.schedule_step = 0.0 with schedule = \"step\"; allowed: -0.5 <= step <= 1, not 0")
+        top = dr.amplitude * (1.0 + max(dr.schedule_step, 0.0))
+        speed = top * 2.0 * math.pi * dr.frequency
+        if speed > MAX_SPEED:
+            raise SceneError(f"driving.schedule_step = {dr.schedule_step!r}: the stepped plate's peak speed "
+                             f"{speed:.4g} m/s; allowed: <= {MAX_SPEED:g} m/s")
+        bed = _amount_in_layers(scene.grains, scene.area, scene.container.height) * scene.grains.diameter
+        if scene.container.lid and bed >= scene.container.height - top:
+            raise SceneError(f"driving.schedule_step = {dr.schedule_step!r}: the stepped amplitude {top * 1e3:.4g} mm "
+                             "leaves no room under the lid; allowed: layers * diameter + amplitude (1 + step) < height")
+    if dr.schedule_hold * dr.frequency < 1.0 - 1e-9:
+        raise SceneError(f"driving.schedule_hold = {dr.schedule_hold!r} s is shorter than one drive period "
+                         f"1/f0 = {1.0 / dr.frequency:.4g} s; allowed: >= {1.0 / dr.frequency:.4g} s")
 
 
 def _drop_none(tree):
@@ -725,7 +769,10 @@ def _scene_to_toml(scene: Scene, continuum: bool = True) -> str:
            "# contacts.wall keys fall back to contacts.particle.", ""]
     out += _section_lines("container", raw["container"], CONTAINER_SPECS) + [""]
     out += _section_lines("grains", raw["grains"], GRAINS_SPECS) + [""]
-    out += _section_lines("driving", raw["driving"], DRIVING_SPECS) + [""]
+    driving = raw["driving"]
+    if scene.driving.schedule == "none":
+        driving = {k: v for k, v in driving.items() if k not in SCHEDULE_KEYS}
+    out += _section_lines("driving", driving, DRIVING_SPECS) + [""]
     out += _contact_lines("contacts.particle", scene.contacts.particle) + [""]
     out += ["# particle-wall and particle-plate contacts"]
     out += _contact_lines("contacts.wall", scene.contacts.wall) + [""]

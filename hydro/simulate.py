@@ -45,6 +45,12 @@ the absolute time, so a resumed run ramps alike); ``plate_z`` and z_CM,lab then 
 amplitude. Started from the fixed-wall steady state at full stroke, the default scene throws its
 gas against the top wall in the first strokes and loses positivity there (hydro.plate_frame).
 
+Drive schedule (``driving.schedule``, :mod:`lfo.core.drive_schedule`): the plate's stroke follows a0(t)
+(:class:`hydro.drive_schedule.ScheduledPlate`, on top of the ramp); both integrators stop at every switch,
+give the plate-frame gas the velocity jump of the plate there and restart. Such a run also writes
+``timeseries/plate_amplitude`` (m) and ``timeseries/kinetic_energy`` (J, in the lab frame,
+:func:`hydro.drive_schedule.lab_kinetic_energy`).
+
 Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
 ``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
 ``stats/`` holds the integrator's cost: nfev/njev/nlu (solve_ivp) or steps, rejected steps,
@@ -77,7 +83,7 @@ from hydro.dynamics_initial import initial_state
 from hydro.fv_operator import FVOperator
 from hydro.model import ContinuumModel
 from hydro.noise import LandauLifshitzNoise
-from hydro.plate_frame import PlateRamp
+from hydro.drive_schedule import ScheduledPlate, lab_kinetic_energy
 from hydro.run_column import DEFAULT_CELLS, GRID_STRETCH, continuum_scene, run_grid
 from hydro.numerics.positive_steps import DEFAULT_MAX_HALVINGS, DEFAULT_VACUUM_GRAINS, PositiveSteps
 from lfo.core.errors import RunFileError, SceneError, SolverError
@@ -298,8 +304,14 @@ class _Run:
     def _write(self, k, times, states, y_end):
         op = self.op
         z_frame = np.array([op.z_cm(s) for s in states])
-        plate = self.a0 * np.array([self.ramp.factor(t) for t in times]) * np.sin(self.omega * times)
+        factor = np.array([self.ramp.factor(t) for t in times])
+        plate = self.a0 * factor * np.sin(self.omega * times)
         z_lab = z_frame + plate if self.plate_in_frame else z_frame
+        block = {"z_cm": z_lab, "plate_z": plate, "z_cm_plate_frame": z_frame}
+        if self.ramp.schedule.active:
+            v_plate = self.a0 * factor * self.omega * np.cos(self.omega * times) * self.plate_in_frame
+            block.update(plate_amplitude=self.a0 * factor,
+                         kinetic_energy=np.array([lab_kinetic_energy(op, s, v) for s, v in zip(states, v_plate)]))
         snap = np.flatnonzero(k % self.snapshot_every == 0)
         if snap.size:
             fields = [op.fields(states[j]) for j in snap]
@@ -307,8 +319,7 @@ class _Run:
                                                        "u": np.array([f[1] for f in fields]),
                                                        "T": np.array([f[2] for f in fields])})
         drift = op.mass(y_end) / op.mass_per_area - 1.0
-        self.writer.append_block({"z_cm": z_lab, "plate_z": plate, "z_cm_plate_frame": z_frame},
-                                 checkpoint={"y": y_end, "scale": self.integrator.scale},
+        self.writer.append_block(block, checkpoint={"y": y_end, "scale": self.integrator.scale},
                                  checkpoint_attrs={"t": float(times[-1]), "duration": self.duration,
                                                    "rng_state": self.integrator.rng_state(),
                                                    "mass_drift": drift,
@@ -365,6 +376,26 @@ class _SolveIvp:
         return f
 
     def run(self, t0: float, y0: np.ndarray, times: np.ndarray):
+        """The states at ``times`` (s) from y0 at t0, integrated piecewise between the drive's switches
+        (a state at a switch's time is the one after its kick)."""
+        states, y = [], y0
+        for switch in self.ramp.switches_in(t0, float(times[-1])) + [None]:
+            t_end = float(times[-1]) if switch is None else switch.time
+            inside = times[(times > t0) & (times <= t_end)]
+            if t_end > t0:
+                at_end = inside.size > 0 and inside[-1] == t_end
+                part = self._solve(t0, y, inside if at_end else np.append(inside, t_end))
+                y = part[-1].copy()
+                states.append(part[:inside.size])
+            if switch is not None:
+                y, t0 = self.ramp.kick(y, switch), switch.time
+                if states and states[-1].shape[0] and inside.size and inside[-1] == t0:
+                    states[-1][-1] = y
+        states = np.concatenate(states)
+        return states, y.copy()
+
+    def _solve(self, t0: float, y0: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """The states at ``times`` (s, the last the end) of one solve_ivp call from (t0, y0)."""
         self.first_invalid = None
         try:
             sol = solve_ivp(self._rhs, (t0, float(times[-1])), y0, method=self.settings.method,
@@ -384,7 +415,7 @@ class _SolveIvp:
             problem = self.check.problem(state)
             if problem:
                 raise SolverError(f"the continuum lost positivity at t = {t:.6g} s: {problem}")
-        return states, states[-1].copy()
+        return states
 
     def rng_state(self) -> str:
         return "{}"
@@ -422,9 +453,15 @@ class _FixedStep:
         for j in range(times.size):
             for s in range(self.substeps):
                 t = (k0 + j + s / self.substeps) / fs
+                t_next = (k0 + j + (s + 1) / self.substeps) / fs
                 _check_deadline(self.deadline, t)
-                self.ramp.apply(t)
-                y = self.steps.advance(t, y, self.h)
+                for switch in self.ramp.switches_in(t, t_next):     # a drive switch inside the step: split it
+                    self.ramp.apply(t)
+                    y = self.steps.advance(t, y, switch.time - t)
+                    y, t = self.ramp.kick(y, switch), switch.time
+                if t_next > t:
+                    self.ramp.apply(t)
+                    y = self.steps.advance(t, y, t_next - t)
             states[j] = y
         return states, y.copy()
 
@@ -437,9 +474,10 @@ class _FixedStep:
                 "vacuum_repairs": self.steps.repairs, "vacuum_repaired_grains": self.steps.repaired_grains}
 
 
-def _ramp(op, settings: Settings) -> PlateRamp:
-    """The start-up ramp of the plate's acceleration (none without plate motion or with ramp_periods = 0)."""
-    return PlateRamp(op, settings.ramp_periods if op.model.plate_motion and op.scene.driving.frequency > 0 else 0.0)
+def _ramp(op, settings: Settings) -> ScheduledPlate:
+    """The plate's stroke over time: the start-up ramp of its acceleration (none without plate motion or with
+    ramp_periods = 0) times the scene's drive schedule (hydro.drive_schedule)."""
+    return ScheduledPlate(op, settings.ramp_periods if op.model.plate_motion and op.scene.driving.frequency > 0 else 0.0)
 
 
 def _check_deadline(deadline, t):

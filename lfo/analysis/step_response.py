@@ -1,0 +1,267 @@
+"""Responses to the drive schedule's switches, averaged over switches and seeds, and their relaxation times.
+
+A run with a drive schedule (:mod:`lfo.core.drive_schedule`) holds one response window per
+switch: from the switch at t_s to the next one. For a quantity y(t) (kinetic energy, J; z_CM, m)
+each window is cut into bins of width ``bin_width`` (s; default one drive period 1/f0, so that
+the forced oscillation at f0 averages out and every bin starts at the same drive phase — the
+switches are at upward zero crossings t = k/f0) and the bin means y_w(t_j) form the window's
+response at t_j = t_s + (j + 1/2) bin_width. Windows of one protocol (step up, step down, drive
+off) from all switches and all runs (seeds) are averaged: :class:`Response` holds the mean and
+its standard error over windows.
+
+Fits (:func:`fit_response`), by least squares on the mean response:
+
+- ``"exp"``: y = c + a exp(−t/τ) (one relaxation time with a fitted offset c);
+- ``"exp2"``: y = c + a₁ exp(−t/τ₁) + a₂ exp(−t/τ₂), τ₁ < τ₂;
+- ``"haff"``: y = E₀ / (1 + t/t₀)² — Haff's law for the free cooling of a homogeneous gas
+  (Haff, J. Fluid Mech. 134, 401 (1983); docs/physics.md §3.6), fitted to ln y.
+
+The fit may stop early (``t_max``, or ``floor``: at the first bin where y has fallen below
+``floor`` times its first value, i.e. before a cooling column comes to rest — the TC model and the
+collapse detection of the engine guard what happens after).
+
+Errors: the windows are independent realisations (different switches, different seeds), while
+bins within a window are correlated (the LFO and the slow fluctuations of the column last
+several bins), so a per-bin weighted fit would understate the error. With n ≥ 3 windows the
+parameters' standard errors are the jackknife over windows (leave one window out, refit:
+se² = (n − 1)/n Σ (θ_i − θ̄)²) and their intervals use Student's t with n − 1 degrees of
+freedom; with fewer windows they come from the fit's covariance with the residual scatter
+(marked ``"covariance"``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, stats
+
+from lfo.core.errors import AnalysisError
+
+MODELS = ("exp", "exp2", "haff")
+#: Bins needed per fitted parameter.
+BINS_PER_PARAMETER = 2
+
+
+@dataclass
+class Response:
+    """A quantity's response to one protocol: bin times since the switch (s), mean and standard error
+    over ``windows`` windows (the quantity's unit), and the windows themselves (windows, bins)."""
+
+    protocol: str
+    quantity: str
+    t: np.ndarray
+    mean: np.ndarray
+    err: np.ndarray
+    samples: np.ndarray
+
+    @property
+    def windows(self) -> int:
+        return int(self.samples.shape[0])
+
+    def to_dict(self) -> dict:
+        return {"protocol": self.protocol, "quantity": self.quantity, "windows": self.windows,
+                "t_s": self.t.tolist(), "mean": self.mean.tolist(), "err": self.err.tolist()}
+
+
+@dataclass
+class Fit:
+    """A fitted response: parameters and standard errors by name (SI), the fitted range, the method."""
+
+    model: str
+    params: dict[str, float]
+    errors: dict[str, float]
+    dof: int
+    t_fit: np.ndarray
+    curve: np.ndarray
+    error_method: str
+    notes: list[str] = field(default_factory=list)
+
+    def interval(self, name: str, confidence: float = 0.95) -> tuple[float, float]:
+        """Two-sided interval of a parameter (Student's t with ``dof`` degrees of freedom)."""
+        q = stats.t.ppf(0.5 + confidence / 2.0, self.dof) if self.dof > 0 else math.inf
+        return self.params[name] - q * self.errors[name], self.params[name] + q * self.errors[name]
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "params": self.params, "errors": self.errors, "dof": self.dof,
+                "error_method": self.error_method, "t_fit_s": [float(self.t_fit[0]), float(self.t_fit[-1])],
+                "notes": self.notes}
+
+
+def windows(t: np.ndarray, y: np.ndarray, starts, length: float, bin_width: float) -> np.ndarray:
+    """Bin means of y over [s + j w, s + (j + 1) w), j = 0 … floor(length/w) − 1, for each start s (s).
+
+    ``t`` (s) are the sample times of ``y``; a start whose window runs past the samples is left out.
+    Returns (windows, bins).
+    """
+    n_bins = int(math.floor(length / bin_width + 1e-9))
+    if n_bins < 1:
+        raise AnalysisError(f"response window of {length:g} s is shorter than one bin of {bin_width:g} s")
+    out = []
+    for s in starts:
+        edges = s + bin_width * np.arange(n_bins + 1)
+        if edges[-1] > t[-1] + 0.5 * (t[1] - t[0]):
+            continue
+        index = np.searchsorted(t, edges)
+        sums = np.add.reduceat(y, index[:-1]) if index[-1] <= len(y) else None
+        counts = np.diff(index)
+        if sums is None or np.any(counts == 0):
+            raise AnalysisError(f"bins of {bin_width:g} s hold no sample at the run's sample rate; use wider bins")
+        out.append(sums / counts)
+    return np.array(out).reshape(len(out), n_bins)
+
+
+def average(protocol: str, quantity: str, blocks, bin_width: float) -> Response:
+    """The Response of stacked window arrays ``blocks`` (each (windows, bins); cut to the shortest)."""
+    blocks = [b for b in blocks if b.size]
+    if not blocks:
+        raise AnalysisError(f"no complete {protocol} window of {quantity} in the runs (run longer, or hold shorter)")
+    bins = min(b.shape[1] for b in blocks)
+    samples = np.concatenate([b[:, :bins] for b in blocks])
+    n = samples.shape[0]
+    err = samples.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full(bins, np.nan)
+    t = (np.arange(bins) + 0.5) * bin_width
+    return Response(protocol, quantity, t, samples.mean(axis=0), err, samples)
+
+
+# ------------------------------------------------------------------ models
+def _exp(t, c, a, tau):
+    return c + a * np.exp(-t / tau)
+
+
+def _exp2(t, c, a1, tau1, a2, tau2):
+    return c + a1 * np.exp(-t / tau1) + a2 * np.exp(-t / tau2)
+
+
+def _log_haff(t, log_e0, t0):
+    return log_e0 - 2.0 * np.log1p(t / t0)
+
+
+NAMES = {"exp": ("c", "a", "tau"), "exp2": ("c", "a1", "tau1", "a2", "tau2"), "haff": ("E0", "t0")}
+
+
+def _guess_exp(t, y):
+    c = float(np.mean(y[-max(1, len(y) // 5):]))
+    a = float(y[0] - c)
+    if a == 0.0:
+        return c, 1e-30, float(t[-1])
+    below = np.flatnonzero(np.abs(y - c) < abs(a) / math.e)
+    tau = float(t[below[0]]) if below.size and t[below[0]] > 0 else float(t[-1] / 3)
+    return c, a, max(tau, 0.5 * float(t[0]) or 1e-9)
+
+
+def _fit_once(model: str, t: np.ndarray, y: np.ndarray, start=None):
+    """(parameters, covariance) of one least-squares fit; RuntimeError when it does not converge."""
+    if model == "exp":
+        p0 = start if start is not None else _guess_exp(t, y)
+        return optimize.curve_fit(_exp, t, y, p0=p0, maxfev=20000)
+    if model == "exp2":
+        if start is None:
+            c, a, tau = _guess_exp(t, y)
+            start = (c, 0.5 * a, 0.3 * tau, 0.5 * a, 3.0 * tau)
+        return optimize.curve_fit(_exp2, t, y, p0=start, maxfev=40000)
+    if np.any(y <= 0):
+        raise AnalysisError("the Haff fit needs a positive response (an energy)")
+    log_y = np.log(y)
+    if start is None:
+        half = np.flatnonzero(log_y < log_y[0] - 2.0 * math.log(2.0))     # E at a quarter: t = t0
+        start = (float(log_y[0]), float(t[half[0]]) if half.size else float(t[-1]))
+    else:
+        start = (math.log(start[0]), start[1])
+    p, cov = optimize.curve_fit(_log_haff, t, log_y, p0=start, maxfev=20000)
+    jac = np.diag([math.exp(p[0]), 1.0])
+    return np.array([math.exp(p[0]), p[1]]), jac @ cov @ jac
+
+
+def _ordered(model, p, cov):
+    """exp2: the faster term first."""
+    if model == "exp2" and p[2] > p[4]:
+        order = [0, 3, 4, 1, 2]
+        return p[order], cov[np.ix_(order, order)]
+    return p, cov
+
+
+def fit_range(response: Response, t_max: float | None = None, floor: float | None = None) -> np.ndarray:
+    """Indices of the bins fitted: t <= t_max, and before the mean first falls below floor × its first bin."""
+    keep = np.ones(response.t.size, bool) if t_max is None else response.t <= t_max
+    if floor is not None:
+        low = np.flatnonzero(response.mean < floor * response.mean[0])
+        if low.size:
+            keep[low[0]:] = False
+    return np.flatnonzero(keep)
+
+
+def fit_response(response: Response, model: str = "exp", t_max: float | None = None,
+                 floor: float | None = None) -> Fit:
+    """Fit ``model`` (MODELS) to the mean response over the fit range (module docstring), with errors."""
+    if model not in MODELS:
+        raise AnalysisError(f"fit model {model!r} is not known; allowed: {', '.join(MODELS)}")
+    names = NAMES[model]
+    index = fit_range(response, t_max, floor)
+    if index.size < BINS_PER_PARAMETER * len(names):
+        raise AnalysisError(f"{response.quantity} {response.protocol}: {index.size} bins in the fit range; "
+                            f"the {model} fit needs >= {BINS_PER_PARAMETER * len(names)} (a longer hold or shorter bins)")
+    t = response.t[index]
+    try:
+        p, cov = _ordered(model, *_fit_once(model, t, response.mean[index]))
+    except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
+        raise AnalysisError(f"{response.quantity} {response.protocol}: the {model} fit did not converge ({exc})") from None
+    n = response.windows
+    notes = []
+    if n >= 3:
+        reps = []
+        for i in range(n):
+            rest = np.delete(response.samples[:, index], i, axis=0).mean(axis=0)
+            try:
+                reps.append(_ordered(model, *_fit_once(model, t, rest, start=p))[0])
+            except (RuntimeError, ValueError):
+                notes.append(f"jackknife replicate {i} did not converge")
+        reps = np.array(reps)
+        m = len(reps)
+        se = np.sqrt((m - 1) / m * ((reps - reps.mean(axis=0)) ** 2).sum(axis=0)) if m >= 3 else np.full(len(p), np.nan)
+        method, dof = "jackknife", m - 1
+    else:
+        se = np.sqrt(np.diag(cov))
+        method, dof = "covariance", index.size - len(p)
+    curve = {"exp": _exp, "exp2": _exp2}.get(model)
+    fitted = curve(t, *p) if curve else p[0] / (1.0 + t / p[1]) ** 2
+    return Fit(model, dict(zip(names, map(float, p))), dict(zip(names, map(float, se))), int(dof), t, fitted,
+               method, notes)
+
+
+def run_responses(paths, quantities=("kinetic_energy", "z_cm"), bin_width: float | None = None) -> dict:
+    """{(protocol, quantity): Response} of the run files ``paths`` (runs of one scene and schedule, e.g.
+    several seeds). ``bin_width`` (s): default one drive period (a column) or one sample (a box)."""
+    from lfo.core.drive_schedule import DriveSchedule
+    from lfo.core.runfile import RunFile
+
+    blocks: dict = {}
+    reference = None
+    width = bin_width
+    for path in paths:
+        with RunFile(path) as rf:
+            scene, fs = rf.scene, rf.fs
+            series = {q: rf.timeseries(q) for q in quantities}
+        schedule = DriveSchedule.from_scene(scene)
+        if not schedule.active:
+            raise AnalysisError(f"{path}: its scene has no drive schedule (driving.schedule = \"none\"); "
+                                "allowed: runs of a scene with driving.schedule = \"step\" or \"off\"")
+        key = (schedule.switches, fs)
+        if reference is not None and key != reference:
+            raise AnalysisError(f"{path}: its drive schedule or sample rate differs from the first run's; "
+                                "allowed: runs of one scene (seeds may differ)")
+        reference = key
+        if width is None:
+            width = 1.0 / scene.driving.frequency if scene.is_column else 1.0 / fs
+        n = len(next(iter(series.values())))
+        t = np.arange(n) / fs
+        by_protocol: dict = {}
+        for switch, length in schedule.responses(n / fs):
+            by_protocol.setdefault(switch.protocol, []).append((switch.time, length))
+        for protocol, items in by_protocol.items():
+            length = min(length for _, length in items)
+            starts = [s for s, _ in items]
+            for q, y in series.items():
+                blocks.setdefault((protocol, q), []).append(windows(t, y, starts, length, width))
+    return {key: average(key[0], key[1], b, width) for key, b in blocks.items()}

@@ -16,7 +16,7 @@ Fits (:func:`fit_response`), by least squares on the mean response:
 - ``"haff"``: y = E₀ / (1 + t/t₀)² — Haff's law for the free cooling of a homogeneous gas
   (Haff, J. Fluid Mech. 134, 401 (1983); docs/physics.md §3.6), fitted to ln y.
 
-The fit may stop early (``t_max``, or ``floor``: at the first bin where y has fallen below
+The fit may stop early (``t_max``, or ``floor``: at the first bin where y − min y has fallen below
 ``floor`` times its first value, i.e. before a cooling column comes to rest — the TC model and the
 collapse detection of the engine guard what happens after).
 
@@ -89,26 +89,24 @@ class Fit:
                 "notes": self.notes}
 
 
-def windows(t: np.ndarray, y: np.ndarray, starts, length: float, bin_width: float) -> np.ndarray:
+def windows(y: np.ndarray, fs: float, starts, length: float, bin_width: float) -> np.ndarray:
     """Bin means of y over [s + j w, s + (j + 1) w), j = 0 … floor(length/w) − 1, for each start s (s).
 
-    ``t`` (s) are the sample times of ``y``; a start whose window runs past the samples is left out.
-    Returns (windows, bins).
+    ``y`` is sampled at ``fs`` (Hz) from t = 0 (sample k at k / fs; a sample within 1e-6 of an interval
+    of an edge counts as at it); a start whose window runs past the samples is left out. Returns (windows, bins).
     """
     n_bins = int(math.floor(length / bin_width + 1e-9))
     if n_bins < 1:
         raise AnalysisError(f"response window of {length:g} s is shorter than one bin of {bin_width:g} s")
     out = []
     for s in starts:
-        edges = s + bin_width * np.arange(n_bins + 1)
-        if edges[-1] > t[-1] + 0.5 * (t[1] - t[0]):
+        index = np.ceil((s + bin_width * np.arange(n_bins + 1)) * fs - 1e-6).astype(np.int64)
+        if index[-1] > len(y):
             continue
-        index = np.searchsorted(t, edges)
-        sums = np.add.reduceat(y, index[:-1]) if index[-1] <= len(y) else None
         counts = np.diff(index)
-        if sums is None or np.any(counts == 0):
+        if np.any(counts == 0):
             raise AnalysisError(f"bins of {bin_width:g} s hold no sample at the run's sample rate; use wider bins")
-        out.append(sums / counts)
+        out.append(np.add.reduceat(y[:index[-1]], index[:-1]) / counts)
     return np.array(out).reshape(len(out), n_bins)
 
 
@@ -154,12 +152,17 @@ def _guess_exp(t, y):
 def _fit_once(model: str, t: np.ndarray, y: np.ndarray, start=None):
     """(parameters, covariance) of one least-squares fit; RuntimeError when it does not converge."""
     if model == "exp":
-        p0 = start if start is not None else _guess_exp(t, y)
-        return optimize.curve_fit(_exp, t, y, p0=p0, maxfev=20000)
+        lo, hi = tau_bounds(t)
+        p0 = np.array(start if start is not None else _guess_exp(t, y), dtype=float)
+        p0[2] = min(max(p0[2], 1.01 * lo), 0.99 * hi)
+        return optimize.curve_fit(_exp, t, y, p0=p0, bounds=([-np.inf, -np.inf, lo], [np.inf, np.inf, hi]),
+                                  max_nfev=20000)
     if model == "exp2":
-        if start is None:
-            c, a, tau = _guess_exp(t, y)
-            start = (c, 0.5 * a, 0.3 * tau, 0.5 * a, 3.0 * tau)
+        if start is None:        # the slow term from the later bins, the fast one from what it leaves early on
+            late = slice(len(t) // 4, None)
+            c, a2, tau2 = optimize.curve_fit(_exp, t[late], y[late], p0=_guess_exp(t[late], y[late]), maxfev=20000)[0]
+            _, a1, tau1 = _guess_exp(t, y - _exp(t, c, a2, tau2) + c)
+            start = (c, a1, min(tau1, 0.5 * tau2), a2, tau2)
         return optimize.curve_fit(_exp2, t, y, p0=start, maxfev=40000)
     if np.any(y <= 0):
         raise AnalysisError("the Haff fit needs a positive response (an energy)")
@@ -174,6 +177,12 @@ def _fit_once(model: str, t: np.ndarray, y: np.ndarray, start=None):
     return np.array([math.exp(p[0]), p[1]]), jac @ cov @ jac
 
 
+def tau_bounds(t: np.ndarray) -> tuple[float, float]:
+    """The relaxation times a fit can resolve on bins at times t (s): from a tenth of the first bin's time
+    to ten times the fitted span; a fit that ends at either bound has not resolved its time."""
+    return 0.1 * float(t[0]) if t[0] > 0 else 1e-12, 10.0 * float(t[-1] - t[0] + t[0])
+
+
 def _ordered(model, p, cov):
     """exp2: the faster term first."""
     if model == "exp2" and p[2] > p[4]:
@@ -183,10 +192,12 @@ def _ordered(model, p, cov):
 
 
 def fit_range(response: Response, t_max: float | None = None, floor: float | None = None) -> np.ndarray:
-    """Indices of the bins fitted: t <= t_max, and before the mean first falls below floor × its first bin."""
+    """Indices of the bins fitted: t <= t_max, and before the mean's excess over its minimum first falls below
+    floor × that of its first bin."""
     keep = np.ones(response.t.size, bool) if t_max is None else response.t <= t_max
     if floor is not None:
-        low = np.flatnonzero(response.mean < floor * response.mean[0])
+        y = response.mean
+        low = np.flatnonzero(y - y.min() < floor * (y[0] - y.min()))
         if low.size:
             keep[low[0]:] = False
     return np.flatnonzero(keep)
@@ -207,6 +218,11 @@ def fit_response(response: Response, model: str = "exp", t_max: float | None = N
         p, cov = _ordered(model, *_fit_once(model, t, response.mean[index]))
     except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
         raise AnalysisError(f"{response.quantity} {response.protocol}: the {model} fit did not converge ({exc})") from None
+    if model == "exp":
+        lo, hi = tau_bounds(t)
+        if not lo * 1.001 < p[2] < hi * 0.999:
+            raise AnalysisError(f"{response.quantity} {response.protocol}: the fitted time {p[2]:.3g} s is at the "
+                                f"bound of what the bins resolve ({lo:.3g} to {hi:.3g} s): no relaxation seen")
     n = response.windows
     notes = []
     if n >= 3:
@@ -230,9 +246,12 @@ def fit_response(response: Response, model: str = "exp", t_max: float | None = N
                method, notes)
 
 
-def run_responses(paths, quantities=("kinetic_energy", "z_cm"), bin_width: float | None = None) -> dict:
+def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energy"),
+                  bin_width: float | None = None) -> dict:
     """{(protocol, quantity): Response} of the run files ``paths`` (runs of one scene and schedule, e.g.
-    several seeds). ``bin_width`` (s): default one drive period (a column) or one sample (a box)."""
+    several seeds). Quantities: run-file series, or ``"mechanical_energy"`` = kinetic energy + N m g z_CM (J;
+    with the drive off it only decreases: the losses). ``bin_width`` (s): default one drive period (a
+    column) or one sample (a box)."""
     from lfo.core.drive_schedule import DriveSchedule
     from lfo.core.runfile import RunFile
 
@@ -242,7 +261,10 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm"), bin_width: float
     for path in paths:
         with RunFile(path) as rf:
             scene, fs = rf.scene, rf.fs
-            series = {q: rf.timeseries(q) for q in quantities}
+            series = {q: rf.timeseries(q) for q in quantities if q != "mechanical_energy"}
+            if "mechanical_energy" in quantities:
+                weight = scene.n_particles * scene.mass * scene.driving.gravity
+                series["mechanical_energy"] = rf.timeseries("kinetic_energy") + weight * rf.timeseries("z_cm")
         schedule = DriveSchedule.from_scene(scene)
         if not schedule.active:
             raise AnalysisError(f"{path}: its scene has no drive schedule (driving.schedule = \"none\"); "
@@ -255,13 +277,12 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm"), bin_width: float
         if width is None:
             width = 1.0 / scene.driving.frequency if scene.is_column else 1.0 / fs
         n = len(next(iter(series.values())))
-        t = np.arange(n) / fs
         by_protocol: dict = {}
-        for switch, length in schedule.responses(n / fs):
+        for switch, length in schedule.responses(n / fs, clip=True):
             by_protocol.setdefault(switch.protocol, []).append((switch.time, length))
         for protocol, items in by_protocol.items():
             length = min(length for _, length in items)
             starts = [s for s, _ in items]
             for q, y in series.items():
-                blocks.setdefault((protocol, q), []).append(windows(t, y, starts, length, width))
+                blocks.setdefault((protocol, q), []).append(windows(y, fs, starts, length, width))
     return {key: average(key[0], key[1], b, width) for key, b in blocks.items()}

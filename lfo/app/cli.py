@@ -24,7 +24,7 @@ from lfo import __version__
 from lfo.core.errors import UserError
 
 #: The sub-command modules, in the order ``lfo --help`` lists them.
-COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "export", "sweep",
+COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro", "eigen", "timescales", "export", "sweep",
             "figures", "render", "camera")
 
 

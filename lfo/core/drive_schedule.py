@@ -112,14 +112,16 @@ class DriveSchedule:
         """The switches with t_start <= time < t_end (s)."""
         return [s for s in self.switches if t_start <= s.time < t_end]
 
-    def responses(self, duration: float) -> list[tuple[Switch, float]]:
-        """(switch, length in s) of every response window that ends within ``duration`` s: from a
-        switch to the next one (or to the hold for the last)."""
+    def responses(self, duration: float, clip: bool = False) -> list[tuple[Switch, float]]:
+        """(switch, length in s) of every response window within ``duration`` s: from a switch to the next
+        one (or to the end of the hold for the last); ``clip``: a window that runs past ``duration`` is cut
+        there instead of left out (a run that ended early)."""
         out = []
         for i, s in enumerate(self.switches):
             end = self.switches[i + 1].time if i + 1 < len(self.switches) else s.time + self.hold
-            end = min(end, duration) if math.isinf(end) else end
-            if end <= duration and end > s.time:
+            if math.isinf(end) or (clip and end > duration):
+                end = min(end, duration)
+            if s.time < end <= duration:
                 out.append((s, end - s.time))
         return out
 

@@ -1,0 +1,118 @@
+"""``lfo timescales``: τ_osc, τ_heat, τ_diss from drive steps and drive stops, in every route.
+
+    lfo timescales [SCENE] [--routes particles,continuum,modes] [--json] [--plot OUT.png]
+                   [--duration S] [--hold S] [--repeats N] [--step X] [--start S] [--seeds N] [--workdir DIR]
+
+Runs the protocol of :mod:`lfo.app.timescales` — a0 stepped by ±``--step`` at zero crossings of the
+plate, and the plate stopped — in each route asked for, fits the averaged responses and prints a
+table of the three times with their standard errors, the paper's scalings beside them. ``--duration``
+sets how long each run lasts (as many cycles of 2 × hold as fit after the start), instead of
+``--repeats``. ``--json`` prints the same as JSON with the fits; ``--plot`` draws the step and cooling
+responses of each route, normalised by their fits, with the fits over them. The particle runs show a
+progress bar; run files are kept in ``--workdir`` (default ``out/``) and reused or resumed.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lfo.app.commands.common import add_scene_argument, load_scene, print_json
+from lfo.core.errors import UserError
+
+LABELS = {"tau_osc": ("tau_osc", "a0 f0/g"), "tau_heat": ("tau_heat", "F a0 f0/g"),
+          "tau_diss": ("tau_diss", "a0 f0/(g eps F)")}
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "timescales", help="tau_osc, tau_heat, tau_diss from drive steps and drive stops (particles, continuum, modes)",
+        description="Step the plate amplitude by +-step at zero crossings and stop the plate; fit the averaged "
+                    "responses of kinetic energy and z_CM in each route; print the three time scales beside the "
+                    "paper's scalings.")
+    add_scene_argument(parser)
+    parser.add_argument("--routes", default="particles,continuum,modes", metavar="LIST",
+                        help="comma-separated subset of particles,continuum,modes (default: all)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--plot", metavar="OUT.png", help="plot the responses with their fits")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="length of each run in s (sets the number of cycles; default: --repeats)")
+    parser.add_argument("--hold", type=float, default=1.0, metavar="S", help="time each level is held (default 1 s)")
+    parser.add_argument("--repeats", type=int, default=4, metavar="N", help="cycles per run (default 4)")
+    parser.add_argument("--step", type=float, default=0.1, metavar="X", help="relative amplitude step (default 0.1)")
+    parser.add_argument("--start", type=float, default=None, metavar="S",
+                        help="first switch in s (default: the scene's run.transient)")
+    parser.add_argument("--seeds", type=int, default=1, metavar="N", help="particle runs per protocol (default 1)")
+    parser.add_argument("--workdir", default="out", metavar="DIR", help="folder of the run files (default out/)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    parser.set_defaults(func=_run)
+    return parser
+
+
+def _protocol(args, scene):
+    from lfo.app.timescales import Protocol
+
+    if args.seeds < 1:
+        raise UserError(f"--seeds {args.seeds} is not allowed; allowed: an integer >= 1")
+    if args.repeats < 1:
+        raise UserError(f"--repeats {args.repeats} is not allowed; allowed: an integer >= 1")
+    if args.duration is not None:
+        start = scene.run.transient if args.start is None else args.start
+        return Protocol.for_duration(args.duration, start, args.hold, step=args.step, seeds=args.seeds)
+    return Protocol(step=args.step, hold=args.hold, repeats=args.repeats, start=args.start, seeds=args.seeds)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from lfo.app.timescales import timescales
+
+    scene = load_scene(args.scene, args.set)
+    routes = [r.strip() for r in args.routes.split(",") if r.strip()]
+    protocol = _protocol(args, scene)
+    protocol.scene(scene, "step")          # validates step, hold and start on this scene before anything runs
+    times = None
+    if args.plot and "modes" in routes:
+        import numpy as np
+
+        times = (np.arange(int(protocol.hold * scene.driving.frequency)) + 0.5) / scene.driving.frequency
+    result = timescales(scene, routes, protocol, Path(args.workdir), progress=not args.quiet, response_times=times)
+    if args.plot:
+        from lfo.app.timescales_plot import plot_responses
+
+        plot_responses(result, args.plot)
+    if args.json:
+        print_json(to_json(result, protocol))
+    else:
+        _print_table(result)
+        if args.plot:
+            print(f"wrote {args.plot}")
+    return 0
+
+
+def to_json(result: dict, protocol) -> dict:
+    import dataclasses
+
+    return {"protocol": dataclasses.asdict(protocol), "paper_s": result["paper"],
+            "routes": {name: r.to_dict() for name, r in result.items() if name != "paper"}}
+
+
+def _print_table(result: dict) -> None:
+    routes = [name for name in result if name != "paper"]
+    paper = result["paper"]
+    header = f"{'scale':<10}" + "".join(f"{name:>22}" for name in routes) + f"{'paper scaling':>28}"
+    print(header)
+    for scale, (label, formula) in LABELS.items():
+        cells = []
+        for name in routes:
+            value, err = result[name].times.get(scale), result[name].errors.get(scale)
+            if value is None:
+                cells.append(f"{'-':>22}")
+            elif err is None:
+                cells.append(f"{value * 1e3:>19.4g} ms")
+            else:
+                cells.append(f"{value * 1e3:>11.4g} ± {err * 1e3:<6.2g}ms")
+        print(f"{label:<10}" + "".join(cells) + f"{paper[scale] * 1e3:>11.4g} ms ({formula})")
+    print(f"(eps = 1 - e^2 = {paper['epsilon']:.4g}; errors: one standard error, jackknife over the windows "
+          "where there are >= 3)")
+    for name in routes:
+        for note in result[name].notes:
+            print(f"{name}: {note}")

@@ -1,0 +1,249 @@
+"""The three time scales τ_osc, τ_heat, τ_diss measured by one protocol in every route.
+
+Protocol (:mod:`lfo.core.drive_schedule`): the scene is run twice per seed, once with
+``driving.schedule = "step"`` (a0 stepped by ``step`` up and back down at upward zero crossings,
+each level held ``hold`` s, ``repeats`` cycles) and once with ``"off"`` (the plate stopped at its
+mean position for ``hold`` s, then driven again). The responses are averaged over switches and
+seeds and fitted (:mod:`lfo.analysis.step_response`):
+
+- τ_heat: the relaxation time of the kinetic energy after a step (``"exp"`` fit; step up and step
+  down fitted separately and combined with inverse-variance weights) — the time the column's
+  energy takes to reach its new level;
+- τ_osc: the relaxation time of z_CM after a step (``"exp"``) — the mechanical response of the bed;
+- τ_diss: the early decay of the mechanical energy, kinetic + N m g z_CM, after the drive stops (``"exp"``
+  with offset, fitted until its excess over the rest state has fallen to :data:`COOLING_FLOOR` of its first
+  bin, before the bed comes to rest). Not the kinetic energy alone: grains in flight when the plate stops
+  gain kinetic energy as they fall; without a drive the mechanical energy only decreases, by the losses.
+
+Routes: ``particles`` (the event-driven engine, one run per seed and protocol), ``continuum`` (the
+time-dependent continuum of the scene's [continuum] table, with the settings of ``lfo hydro run``;
+deterministic, one run per protocol; a drive-off run that loses positivity as the gas freezes is
+analysed up to its last checkpoint) and ``modes`` (the linear modes: ``linear_stability.mode_timescales``
+and ``linear_stability.mode_response``, imported when the route is asked for). Beside them the paper's
+scalings τ_osc = a0 f0/g, τ_heat = F a0 f0/g, τ_diss = a0 f0/(g ε F), ε = 1 − e² with e the continuum
+model's grain restitution (:mod:`linear_stability.timescales`).
+
+Run files are kept in a work folder (default ``out/``) under names made from the protocol scene,
+so a second call reuses finished runs and resumes interrupted ones (:func:`lfo.app.routes.cached_run`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lfo.analysis.step_response import fit_response, run_responses
+from lfo.core.errors import AnalysisError, SceneError, SolverError
+from lfo.core.scene import Scene
+
+ROUTES = ("particles", "continuum", "modes")
+SCALES = ("tau_osc", "tau_heat", "tau_diss")
+#: The drive-off fit stops where the energy's excess over its minimum has fallen to this fraction of the first bin's.
+COOLING_FLOOR = 0.05
+#: Checkpoints of the protocol's continuum runs (s): a drive-off run that fails keeps its samples up to the last.
+CONTINUUM_CHECKPOINT = 0.05
+#: What each scale is measured from: (protocols, quantity).
+MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy"),
+                 "tau_osc": (("step_up", "step_down"), "z_cm"),
+                 "tau_diss": (("drive_off",), "mechanical_energy")}
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """The protocol's settings: relative step, hold per level (s), cycles, first switch (s), seeds."""
+
+    step: float = 0.1
+    hold: float = 1.0
+    repeats: int = 4
+    start: float | None = None      # None: the scene's run.transient
+    seeds: int = 1
+
+    def scene(self, scene: Scene, kind: str, seed_offset: int = 0) -> Scene:
+        """``scene`` with the ``kind`` ("step" or "off") schedule, run until its last hold ends, its transient
+        up to the first switch, seed + offset."""
+        start = scene.run.transient if self.start is None else self.start
+        values = {"driving.schedule": kind, "driving.schedule_step": self.step, "driving.schedule_hold": self.hold,
+                  "driving.schedule_repeats": self.repeats, "driving.schedule_start": start,
+                  "run.seed": scene.run.seed + seed_offset, "run.transient": start,
+                  "run.duration": max(scene.run.duration, start + 1.0)}
+        out = scene.with_values(values)
+        from lfo.core.drive_schedule import DriveSchedule
+
+        end = DriveSchedule.from_scene(out).end_time()
+        return out.with_values({"run.duration": end + 1.0 / out.run.sample_rate})
+
+    @classmethod
+    def for_duration(cls, duration: float, start: float, hold: float, **kw) -> Protocol:
+        """The protocol whose runs last about ``duration`` s: as many (switch, hold, switch back, hold) cycles as fit."""
+        repeats = int(math.floor((duration - start) / (2.0 * hold) + 1e-9))
+        if repeats < 1:
+            raise SceneError(f"--duration {duration!r} s holds no cycle of 2 x hold = {2 * hold:g} s after the start "
+                             f"at {start:g} s; allowed: >= {start + 2 * hold:g} s")
+        return cls(hold=hold, repeats=repeats, start=start, **kw)
+
+
+@dataclass
+class RouteTimes:
+    """One route's three times (s) with standard errors (None: not measured), fits and responses."""
+
+    name: str
+    times: dict[str, float | None] = field(default_factory=dict)
+    errors: dict[str, float | None] = field(default_factory=dict)
+    responses: dict = field(default_factory=dict)      # (protocol, quantity) -> Response
+    fits: dict = field(default_factory=dict)           # (protocol, quantity) -> Fit
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"times_s": self.times, "errors_s": self.errors, "notes": self.notes,
+                "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
+                "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()}}
+
+
+def paper_scalings(scene: Scene) -> dict[str, float]:
+    """The paper's τ_osc, τ_heat, τ_diss (s) and the ε = 1 − e² they use (the continuum model's e)."""
+    from hydro.model import ContinuumModel
+
+    e = ContinuumModel.from_scene(scene).grain_restitution(scene) if scene.continuum.wall_friction != "measured" \
+        else ContinuumModel().grain_restitution(scene)
+    eps = 1.0 - e * e
+    return {"tau_osc": scene.tau_osc, "tau_heat": scene.tau_heat,
+            "tau_diss": scene.tau_d / eps if eps > 0 else math.inf, "epsilon": eps}
+
+
+def measure(responses: dict, name: str) -> RouteTimes:
+    """The three times of a route from its responses {(protocol, quantity): Response}."""
+    out = RouteTimes(name, responses=responses)
+    for scale, (protocols, quantity) in MEASURED_FROM.items():
+        values = []
+        for protocol in protocols:
+            response = responses.get((protocol, quantity))
+            if response is None:
+                continue
+            floor = COOLING_FLOOR if protocol == "drive_off" else None
+            try:
+                fit = fit_response(response, "exp", floor=floor)
+            except AnalysisError as exc:
+                out.notes.append(f"{scale} from {quantity} {protocol}: {exc}")
+                continue
+            out.fits[(protocol, quantity)] = fit
+            values.append((fit.params["tau"], fit.errors["tau"]))
+        out.times[scale], out.errors[scale] = _combine(values)
+    return out
+
+
+def _combine(values) -> tuple[float | None, float | None]:
+    """Inverse-variance mean of (value, error) pairs (the plain mean where an error is missing)."""
+    if not values:
+        return None, None
+    if len(values) == 1:
+        return values[0]
+    errors = np.array([e for _, e in values])
+    x = np.array([v for v, _ in values])
+    if not np.all(np.isfinite(errors) & (errors > 0)):
+        return float(x.mean()), None
+    w = 1.0 / errors**2
+    return float((w * x).sum() / w.sum()), float(1.0 / math.sqrt(w.sum()))
+
+
+# ------------------------------------------------------------------ routes
+def particle_times(scene: Scene, protocol: Protocol, workdir: Path, progress: bool = True) -> RouteTimes:
+    """The particle route: one run per seed and protocol ("step", "off"), the responses pooled over seeds."""
+    from lfo.app.routes import cached_run, run_file_name
+    from lfo.core.output_files import ensure_folder
+    from particles.simulate import simulate
+
+    ensure_folder(workdir)
+    responses, notes = {}, []
+    for kind in ("step", "off"):
+        paths = []
+        for k in range(protocol.seeds):
+            run_scene = protocol.scene(scene, kind, k)
+            path = workdir / run_file_name(run_scene, f"timescales-{kind}", run_scene.run.duration)
+            done = cached_run(path, make=lambda: simulate(run_scene, out=path, progress=progress),
+                              resume=lambda: simulate(resume=path, progress=progress))
+            notes.append(f"{done} {path}")
+            paths.append(path)
+        responses.update(run_responses(paths))
+    out = measure(responses, "particles")
+    out.notes = notes + out.notes
+    return out
+
+
+def continuum_times(scene: Scene, protocol: Protocol, workdir: Path, progress: bool = True) -> RouteTimes:
+    """The continuum route: the time-dependent continuum of the scene's table, one run per protocol."""
+    import hashlib
+
+    from hydro.simulate import simulate
+    from lfo.app.commands.hydro_run import run_settings
+    from lfo.app.routes import cached_run, run_file_name
+    from lfo.core.output_files import ensure_folder
+    from lfo.core.runfile import part_path
+
+    ensure_folder(workdir)
+    responses, notes = {}, []
+    for kind in ("step", "off"):
+        run_scene = protocol.scene(scene, kind)
+        settings, model = run_settings(run_scene, None, {})
+        settings.pop("transient", None)
+        route = "timescales-hydro-" + kind + "-" + hashlib.sha256(
+            repr((sorted(settings.items()), model, run_scene.continuum)).encode()).hexdigest()[:6]
+        path = workdir / run_file_name(run_scene, route, run_scene.run.duration)
+        try:
+            done = cached_run(path, make=lambda: simulate(run_scene, path, model=model, progress=progress,
+                                                          checkpoint_interval=CONTINUUM_CHECKPOINT, **settings),
+                              resume=lambda: simulate(None, path, resume=True, progress=progress))
+            notes.append(f"{done} {path}")
+        except SolverError as exc:
+            if not part_path(path).exists():
+                raise
+            notes.append(f"{kind}: the run stopped ({str(exc)[:120]}...); its samples up to the last checkpoint "
+                         f"are used ({part_path(path)})")
+            path = part_path(path)
+        try:
+            responses.update(run_responses([path]))
+        except AnalysisError as exc:
+            notes.append(f"{kind}: {exc}")
+    out = measure(responses, "continuum")
+    out.notes = notes + out.notes
+    return out
+
+
+def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) -> RouteTimes:
+    """The modes route: the named linear modes' times, and their predicted responses at times t (s)."""
+    from linear_stability.mode_timescales import mode_timescales
+
+    times = mode_timescales(scene)
+    out = RouteTimes("modes")
+    for scale in SCALES:
+        value = times.get(f"{scale}_s")
+        out.times[scale] = None if value is None else float(value)
+        out.errors[scale] = None
+    if t is not None:
+        from linear_stability.mode_response import predicted_response
+
+        for kind in ("step_up", "step_down", "drive_off"):
+            out.responses[kind] = {"t": t, **predicted_response(scene, kind, t, step=protocol.step)}
+    return out
+
+
+def timescales(scene: Scene, routes=ROUTES, protocol: Protocol = Protocol(), workdir: Path = Path("out"),
+               progress: bool = True, response_times: np.ndarray | None = None) -> dict:
+    """{"paper": scalings, route: RouteTimes} for the routes asked for (module docstring)."""
+    if not scene.is_column:
+        raise SceneError("lfo timescales needs a column (container.kind = \"column\"); a periodic box has no drive "
+                         "to step (its free cooling is the Haff check of lfo.analysis.step_response)")
+    unknown = [r for r in routes if r not in ROUTES]
+    if unknown:
+        raise SceneError(f"--routes {','.join(unknown)} is not allowed; allowed: a comma-separated subset of "
+                         f"{','.join(ROUTES)}")
+    out: dict = {"paper": paper_scalings(scene)}
+    if "particles" in routes:
+        out["particles"] = particle_times(scene, protocol, workdir, progress)
+    if "continuum" in routes:
+        out["continuum"] = continuum_times(scene, protocol, workdir, progress)
+    if "modes" in routes:
+        out["modes"] = mode_times(scene, protocol, response_times)
+    return out

@@ -1,0 +1,66 @@
+"""The figure of ``lfo timescales --plot``: each route's responses, normalised by their fits, with the fits.
+
+A measured response y(t) fitted by c + a exp(−t/τ) is drawn as (y − c)/a with its standard error
+band, the fit as exp(−t/τ) over the fitted range: every route and protocol then starts at 1 and
+relaxes to 0, and the time scales are compared at a glance. A predicted response of the modes (no fit)
+is normalised by its first and last values. Panels: kinetic energy after a step (τ_heat), z_CM after a
+step (τ_osc), kinetic energy after the drive stops (τ_diss, logarithmic).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfo.analysis.plotting import pyplot, save_figure
+
+PANELS = ((("step_up", "step_down"), "kinetic_energy", "kinetic energy after a step (tau_heat)", False),
+          (("step_up", "step_down"), "z_cm", "z_CM after a step (tau_osc)", False),
+          (("drive_off",), "mechanical_energy", "kinetic + potential energy after the drive stops (tau_diss)", True))
+COLOURS = {"particles": "C0", "continuum": "C1", "modes": "C2"}
+
+
+def plot_responses(result: dict, path) -> None:
+    """Write the figure of a :func:`lfo.app.timescales.timescales` result to ``path``."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    for ax, (protocols, quantity, title, log) in zip(axes, PANELS):
+        for name, route in result.items():
+            if name == "paper":
+                continue
+            colour = COLOURS.get(name, "k")
+            for protocol, style in zip(protocols, ("-", "--")):
+                if name == "modes":
+                    _predicted(ax, route.responses.get(protocol), quantity, colour, style, f"{name} {protocol}")
+                    continue
+                response, fit = route.responses.get((protocol, quantity)), route.fits.get((protocol, quantity))
+                if response is None or fit is None:
+                    continue
+                c, a, tau = fit.params["c"], fit.params["a"], fit.params["tau"]
+                y, err = (response.mean - c) / a, np.abs(response.err / a)
+                ax.fill_between(response.t, y - err, y + err, color=colour, alpha=0.2, lw=0)
+                ax.plot(response.t, y, style, color=colour, lw=0.8,
+                        label=f"{name} {protocol} ({response.windows} windows)")
+                ax.plot(fit.t_fit, np.exp(-fit.t_fit / tau), ":", color="k", lw=1.2)
+                ax.annotate(f"{1e3 * tau:.3g} ms", (tau, np.exp(-1.0)), color=colour, fontsize=8)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("time since the switch (s)")
+        ax.set_ylabel("normalised response")
+        if log:
+            ax.set_yscale("log")
+            ax.set_ylim(1e-2, 2.0)
+        ax.legend(fontsize=7)
+    fig.suptitle("drive steps and drive stops: responses normalised by their fits c + a exp(-t/tau) (dotted)",
+                 fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _predicted(ax, response, quantity, colour, style, label) -> None:
+    """A mode prediction {quantity: array, "t": times} normalised by its first and last values."""
+    if not response or quantity not in response:
+        return
+    y = np.asarray(response[quantity], dtype=float)
+    t = np.asarray(response.get("t", np.arange(y.size)), dtype=float)
+    span = y[0] - y[-1]
+    if span != 0.0:
+        ax.plot(t, (y - y[-1]) / span, style, color=colour, lw=1.2, label=label + " (modes)")

@@ -132,3 +132,37 @@ def test_resume_is_bitwise_with_a_switch_on_a_checkpoint(tmp_path, monkeypatch):
         assert len(rf.timeseries("z_cm")) == 150          # up to the checkpoint at 0.3 s, a switch time
     assert_bitwise_equal(full, contents(simulate(resume=tmp_path / "cut.h5", progress=False)))
     assert math.isclose(full[1]["plate_amplitude"][150], 0.004)   # stepped down at 0.3 s
+
+
+def test_continuum_kick_keeps_the_lab_velocity_of_the_gas():
+    """At a switch the plate's velocity jumps by Δv = (a_after − a_before) ω0; the gas's lab velocity u + v_plate
+    must not: the plate-frame momentum of every interior face drops by m n_face Δv, and the lab kinetic energy
+    changes only through the two wall faces (u = 0 there), far less than without the kick."""
+    from hydro.drive_schedule import ScheduledPlate, lab_kinetic_energy
+    from hydro.fv_operator import FVOperator
+    from hydro.grid import Grid
+    from hydro.model import ContinuumModel
+    from hydro.plate_frame import plate_frame_model
+
+    scene = Scene.default().with_values({**STEP, "container.height": 0.04})
+    op = FVOperator(scene, plate_frame_model(ContinuumModel()), Grid.stretched(0.04, 60, 3.0))
+    z = op.grid.centres
+    n = 3e8 * np.exp(-z / 0.005) + 1e4
+    rng = np.random.default_rng(1)
+    y = op.state(n, np.full(z.size, 1e-8), 0.3 * rng.standard_normal(z.size - 1))
+    plate = ScheduledPlate(op, 0.0)
+    switch = plate.schedule.switches[0]
+    v_before = switch.a0_before * scene.omega0
+    v_after = switch.a0_after * scene.omega0
+    kicked = plate.kick(y, switch)
+    m = scene.mass
+    faces = op.grid.to_faces(n)
+    np.testing.assert_allclose(kicked[op.momentum_slice] / (m * faces) + v_after,
+                               y[op.momentum_slice] / (m * faces) + v_before, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(kicked[op.energy_slice], y[op.energy_slice])
+    np.testing.assert_array_equal(kicked[op.n_slice], y[op.n_slice])
+    before = lab_kinetic_energy(op, y, v_before)
+    change = abs(lab_kinetic_energy(op, kicked, v_after) - before)
+    unkicked = abs(lab_kinetic_energy(op, y, v_after) - before)
+    assert change < 0.05 * unkicked
+    assert plate.factor(switch.time) == pytest.approx(1.1) and plate.factor(switch.time - 1e-9) == 1.0

@@ -48,7 +48,8 @@ def plot_responses(result: dict, path) -> None:
         if log:
             ax.set_yscale("log")
             ax.set_ylim(1e-2, 2.0)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     fig.suptitle("drive steps and drive stops: responses normalised by their fits c + a exp(-t/tau) (dotted)",
                  fontsize=10)
     fig.tight_layout()

@@ -68,3 +68,23 @@ def lab_kinetic_energy(op, y: np.ndarray, v_plate: float) -> float:
     u_lab2 = (u + v_plate) ** 2
     density = y[op.energy_slice] + 0.25 * m * n * (u_lab2[:-1] + u_lab2[1:])
     return float(op.scene.area * op.grid.integrate(density))
+
+
+def temperature_snapshots(path, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(snapshot times in s, T of shape (snapshots, heights) in J) of a continuum run file, at the lab-frame
+    heights z (m above the plate's mean position): the plate-frame cells shifted by the plate's position at
+    each snapshot (``timeseries/plate_z``; 0 for a fixed plate), NaN outside the column."""
+    from lfo.analysis.step_response import first_sample_time
+    from lfo.core.runfile import RunFile
+
+    with RunFile(path) as rf:
+        t = rf.snapshot_times
+        T = rf.snapshot("T")
+        cells = np.asarray(rf.stats["z_cells"], dtype=float)
+        plate = rf.timeseries("plate_z") if "plate_z" in rf.timeseries_names else np.zeros(0)
+        index = np.rint((t - first_sample_time(rf.route, rf.fs)) * rf.fs).astype(np.int64)
+        moving = ("z_cm_plate_frame" in rf.timeseries_names       # the plate frame: z_CM,lab differs from it
+                  and not np.array_equal(rf.timeseries("z_cm"), rf.timeseries("z_cm_plate_frame")))
+    shift = plate[np.clip(index, 0, max(plate.size - 1, 0))] if moving else np.zeros(t.size)
+    values = np.array([np.interp(z, cells + s, row, left=np.nan, right=np.nan) for s, row in zip(shift, T)])
+    return t, values.reshape(t.size, z.size)

@@ -32,6 +32,7 @@ freedom; with fewer windows they come from the fit's covariance with the residua
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,18 +90,19 @@ class Fit:
                 "notes": self.notes}
 
 
-def windows(y: np.ndarray, fs: float, starts, length: float, bin_width: float) -> np.ndarray:
+def windows(y: np.ndarray, fs: float, starts, length: float, bin_width: float, first: float = 0.0) -> np.ndarray:
     """Bin means of y over [s + j w, s + (j + 1) w), j = 0 … floor(length/w) − 1, for each start s (s).
 
-    ``y`` is sampled at ``fs`` (Hz) from t = 0 (sample k at k / fs; a sample within 1e-6 of an interval
-    of an edge counts as at it); a start whose window runs past the samples is left out. Returns (windows, bins).
+    ``y`` is sampled at ``fs`` (Hz) from t = ``first`` (sample k at first + k / fs; a sample within 1e-6 of an
+    interval of an edge counts as at it); a start whose window runs past the samples is left out. Returns
+    (windows, bins).
     """
     n_bins = int(math.floor(length / bin_width + 1e-9))
     if n_bins < 1:
         raise AnalysisError(f"response window of {length:g} s is shorter than one bin of {bin_width:g} s")
     out = []
     for s in starts:
-        index = np.ceil((s + bin_width * np.arange(n_bins + 1)) * fs - 1e-6).astype(np.int64)
+        index = np.ceil((s - first + bin_width * np.arange(n_bins + 1)) * fs - 1e-6).astype(np.int64)
         if index[-1] > len(y):
             continue
         counts = np.diff(index)
@@ -246,6 +248,12 @@ def fit_response(response: Response, model: str = "exp", t_max: float | None = N
                method, notes)
 
 
+def first_sample_time(route: str, fs: float) -> float:
+    """Time (s) of a run file's first sample: 0 for the particles, 1/fs for the continuum (hydro.simulate
+    writes the states after each sample interval, not the initial one)."""
+    return 1.0 / fs if route.startswith("hydro") else 0.0
+
+
 def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energy"),
                   bin_width: float | None = None) -> dict:
     """{(protocol, quantity): Response} of the run files ``paths`` (runs of one scene and schedule, e.g.
@@ -260,7 +268,7 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
     width = bin_width
     for path in paths:
         with RunFile(path) as rf:
-            scene, fs = rf.scene, rf.fs
+            scene, fs, route = rf.scene, rf.fs, rf.route
             series = {q: rf.timeseries(q) for q in quantities if q != "mechanical_energy"}
             if "mechanical_energy" in quantities:
                 weight = scene.n_particles * scene.mass * scene.driving.gravity
@@ -277,12 +285,67 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
         if width is None:
             width = 1.0 / scene.driving.frequency if scene.is_column else 1.0 / fs
         n = len(next(iter(series.values())))
+        first = first_sample_time(route, fs)
         by_protocol: dict = {}
-        for switch, length in schedule.responses(n / fs, clip=True):
+        for switch, length in schedule.responses(first + n / fs, clip=True):
             by_protocol.setdefault(switch.protocol, []).append((switch.time, length))
         for protocol, items in by_protocol.items():
             length = min(length for _, length in items)
             starts = [s for s, _ in items]
             for q, y in series.items():
-                blocks.setdefault((protocol, q), []).append(windows(y, fs, starts, length, width))
+                blocks.setdefault((protocol, q), []).append(windows(y, fs, starts, length, width, first))
     return {key: average(key[0], key[1], b, width) for key, b in blocks.items()}
+
+
+@dataclass
+class ProfileResponse:
+    """A height profile's response to one protocol (e.g. the temperature T(z), J): time-bin centres since the
+    switch t (s), heights z (m, above the plate's mean position), mean and standard error over the windows
+    (bins, heights; NaN where no window has a value) and the number of windows with a value."""
+
+    protocol: str
+    quantity: str
+    t: np.ndarray
+    z: np.ndarray
+    mean: np.ndarray
+    err: np.ndarray
+    count: np.ndarray
+
+    def to_dict(self) -> dict:
+        def clean(a):
+            return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
+
+        return {"protocol": self.protocol, "quantity": self.quantity, "t_s": self.t.tolist(), "z_m": self.z.tolist(),
+                "mean": clean(self.mean), "err": clean(self.err), "windows": self.count.max(initial=0).item()}
+
+
+def profile_windows(times: np.ndarray, values: np.ndarray, starts, length: float, bin_width: float) -> np.ndarray:
+    """Means of the profiles ``values`` (snapshots, heights) taken at ``times`` (s) over the time bins
+    [s + j w, s + (j + 1) w) of each start s: (windows, bins, heights); NaN where a bin holds no snapshot."""
+    n_bins = int(math.floor(length / bin_width + 1e-9))
+    out = np.full((len(starts), n_bins, values.shape[1]), np.nan)
+    for w, s in enumerate(starts):
+        j = np.floor((times - s) / bin_width + 1e-9).astype(np.int64)
+        for b in range(n_bins):
+            inside = values[j == b]
+            if inside.shape[0]:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)      # heights without a value: NaN
+                    out[w, b] = np.nanmean(inside, axis=0)
+    return out
+
+
+def average_profiles(protocol: str, quantity: str, blocks, z: np.ndarray, bin_width: float) -> ProfileResponse:
+    """The ProfileResponse of stacked (windows, bins, heights) arrays (cut to the fewest bins)."""
+    blocks = [b for b in blocks if b.size]
+    if not blocks:
+        raise AnalysisError(f"no {protocol} window with {quantity} profiles (the runs hold no snapshots in them)")
+    bins = min(b.shape[1] for b in blocks)
+    samples = np.concatenate([b[:, :bins] for b in blocks])
+    count = np.isfinite(samples).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)       # empty cells: NaN
+        mean = np.nanmean(samples, axis=0)
+        err = np.nanstd(samples, axis=0, ddof=1) / np.sqrt(count)
+    err[count < 2] = np.nan
+    return ProfileResponse(protocol, quantity, (np.arange(bins) + 0.5) * bin_width, z, mean, err, count)

@@ -45,6 +45,9 @@ SCALES = ("tau_osc", "tau_heat", "tau_diss")
 COOLING_FLOOR = 0.05
 #: Checkpoints of the protocol's continuum runs (s): a drive-off run that fails keeps its samples up to the last.
 CONTINUUM_CHECKPOINT = 0.05
+#: Time bins (s) of the temperature-profile responses, and the particle runs' snapshots per second.
+PROFILE_BIN = 0.1
+SNAPSHOT_RATE = 20.0
 #: What each scale is measured from: (protocols, quantity).
 MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy"),
                  "tau_osc": (("step_up", "step_down"), "z_cm"),
@@ -93,24 +96,28 @@ class RouteTimes:
     times: dict[str, float | None] = field(default_factory=dict)
     errors: dict[str, float | None] = field(default_factory=dict)
     responses: dict = field(default_factory=dict)      # (protocol, quantity) -> Response
+    profiles: dict = field(default_factory=dict)       # protocol -> ProfileResponse of T(z)
     fits: dict = field(default_factory=dict)           # (protocol, quantity) -> Fit
     notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"times_s": self.times, "errors_s": self.errors, "notes": self.notes,
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
-                "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()}}
+                "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
+                "temperature_profiles": {p: r.to_dict() for p, r in self.profiles.items()}}
 
 
 def paper_scalings(scene: Scene) -> dict[str, float]:
-    """The paper's τ_osc, τ_heat, τ_diss (s) and the ε = 1 − e² they use (the continuum model's e)."""
+    """The paper's τ_osc, τ_heat, τ_diss (s), the ε = 1 − e² they use (the continuum model's e), and m g d (J),
+    the unit of the temperature profiles."""
     from hydro.model import ContinuumModel
 
     e = ContinuumModel.from_scene(scene).grain_restitution(scene) if scene.continuum.wall_friction != "measured" \
         else ContinuumModel().grain_restitution(scene)
     eps = 1.0 - e * e
     return {"tau_osc": scene.tau_osc, "tau_heat": scene.tau_heat,
-            "tau_diss": scene.tau_d / eps if eps > 0 else math.inf, "epsilon": eps}
+            "tau_diss": scene.tau_d / eps if eps > 0 else math.inf, "epsilon": eps,
+            "mgd_J": scene.mass * scene.driving.gravity * scene.grains.diameter}
 
 
 def measure(responses: dict, name: str) -> RouteTimes:
@@ -156,18 +163,21 @@ def particle_times(scene: Scene, protocol: Protocol, workdir: Path, progress: bo
     from particles.simulate import simulate
 
     ensure_folder(workdir)
-    responses, notes = {}, []
+    responses, notes, profiles = {}, [], {}
     for kind in ("step", "off"):
         paths = []
         for k in range(protocol.seeds):
             run_scene = protocol.scene(scene, kind, k)
             path = workdir / run_file_name(run_scene, f"timescales-{kind}", run_scene.run.duration)
-            done = cached_run(path, make=lambda: simulate(run_scene, out=path, progress=progress),
+            every = max(1, round(run_scene.run.sample_rate / SNAPSHOT_RATE))
+            done = cached_run(path, make=lambda: simulate(run_scene, out=path, progress=progress, snapshots_every=every),
                               resume=lambda: simulate(resume=path, progress=progress))
             notes.append(f"{done} {path}")
             paths.append(path)
         responses.update(run_responses(paths))
+        profiles.update(_profile_responses(paths, "particles", scene, notes))
     out = measure(responses, "particles")
+    out.profiles = profiles
     out.notes = notes + out.notes
     return out
 
@@ -183,7 +193,7 @@ def continuum_times(scene: Scene, protocol: Protocol, workdir: Path, progress: b
     from lfo.core.runfile import part_path
 
     ensure_folder(workdir)
-    responses, notes = {}, []
+    responses, notes, profiles = {}, [], {}
     for kind in ("step", "off"):
         run_scene = protocol.scene(scene, kind)
         settings, model = run_settings(run_scene, None, {})
@@ -206,9 +216,57 @@ def continuum_times(scene: Scene, protocol: Protocol, workdir: Path, progress: b
             responses.update(run_responses([path]))
         except AnalysisError as exc:
             notes.append(f"{kind}: {exc}")
+        profiles.update(_profile_responses([path], "continuum", scene, notes))
     out = measure(responses, "continuum")
+    out.profiles = profiles
     out.notes = notes + out.notes
     return out
+
+
+def profile_grid(scene: Scene) -> np.ndarray:
+    """Heights (m) of the temperature profiles: bins of particles.profiles' height from the plate's lowest
+    position up to the continuum's column."""
+    from particles.profiles import DEFAULT_BIN_DIAMETERS
+
+    dz = DEFAULT_BIN_DIAMETERS * scene.grains.diameter
+    top = min(scene.container.height, scene.continuum.column_height)
+    return -scene.driving.amplitude + (np.arange(int(math.ceil((top + scene.driving.amplitude) / dz))) + 0.5) * dz
+
+
+def _profile_responses(paths, route: str, scene: Scene, notes: list) -> dict:
+    """{protocol: ProfileResponse of T(z)} of a route's run files, averaged over switches and runs."""
+    from lfo.analysis.step_response import average_profiles, profile_windows
+    from lfo.core.drive_schedule import DriveSchedule
+    from lfo.core.runfile import RunFile
+
+    z = profile_grid(scene)
+    blocks: dict = {}
+    for path in paths:
+        with RunFile(path) as rf:
+            if rf.snapshot_times.size == 0:
+                notes.append(f"no temperature profiles: {path} holds no snapshots")
+                return {}
+            run_scene, duration = rf.scene, rf.snapshot_times[-1]
+        if route == "particles":
+            from particles.profile_series import temperature_snapshots
+
+            t, _, values = temperature_snapshots(path)
+            padded = np.full((t.size, z.size), np.nan)
+            padded[:, :min(z.size, values.shape[1])] = values[:, :z.size]
+            values = padded
+        else:
+            from hydro.drive_schedule import temperature_snapshots
+
+            t, values = temperature_snapshots(path, z)
+        by_protocol: dict = {}
+        for switch, length in DriveSchedule.from_scene(run_scene).responses(duration, clip=True):
+            by_protocol.setdefault(switch.protocol, []).append((switch.time, length))
+        for protocol, items in by_protocol.items():
+            length = min(length for _, length in items)
+            if length >= PROFILE_BIN:
+                blocks.setdefault(protocol, []).append(profile_windows(t, values, [s for s, _ in items], length,
+                                                                       PROFILE_BIN))
+    return {p: average_profiles(p, "temperature", b, z, PROFILE_BIN) for p, b in blocks.items()}
 
 
 def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) -> RouteTimes:

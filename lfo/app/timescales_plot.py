@@ -4,7 +4,8 @@ A measured response y(t) fitted by c + a exp(−t/τ) is drawn as (y − c)/a wi
 band, the fit as exp(−t/τ) over the fitted range: every route and protocol then starts at 1 and
 relaxes to 0, and the time scales are compared at a glance. A predicted response of the modes (no fit)
 is normalised by its first and last values. Panels: kinetic energy after a step (τ_heat), z_CM after a
-step (τ_osc), kinetic energy after the drive stops (τ_diss, logarithmic).
+step (τ_osc), mechanical energy after the drive stops (τ_diss, logarithmic), and the temperature profile
+T(z)/(m g d) in the first and the last time bin after a step up.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ COLOURS = {"particles": "C0", "continuum": "C1", "modes": "C2"}
 def plot_responses(result: dict, path) -> None:
     """Write the figure of a :func:`lfo.app.timescales.timescales` result to ``path``."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.2))
+    _profiles(axes[3], result)
     for ax, (protocols, quantity, title, log) in zip(axes, PANELS):
         for name, route in result.items():
             if name == "paper":
@@ -65,3 +67,22 @@ def _predicted(ax, response, quantity, colour, style, label) -> None:
     span = y[0] - y[-1]
     if span != 0.0:
         ax.plot(t, (y - y[-1]) / span, style, color=colour, lw=1.2, label=label + " (modes)")
+
+
+def _profiles(ax, result: dict) -> None:
+    """T(z)/(m g d) in the first (solid) and last (dashed) time bin after a step up, for each measured route."""
+    for name, route in result.items():
+        profile = getattr(route, "profiles", {}).get("step_up") if name != "paper" else None
+        if profile is None:
+            continue
+        scale = 1.0 / result["paper"]["mgd_J"]
+        colour = COLOURS.get(name, "k")
+        for row, style, when in ((0, "-", "first"), (-1, "--", "last")):
+            ax.plot(profile.mean[row] * scale, 1e3 * profile.z, style, color=colour, lw=1,
+                    label=f"{name}, {when} {profile.t[1] - profile.t[0]:.2g} s bin")
+    ax.set_xscale("log")
+    ax.set_xlabel("T / (m g d)")
+    ax.set_ylabel("z (mm)")
+    ax.set_title("temperature profile after a step up", fontsize=10)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)

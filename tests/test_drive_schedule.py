@@ -166,3 +166,17 @@ def test_continuum_kick_keeps_the_lab_velocity_of_the_gas():
     unkicked = abs(lab_kinetic_energy(op, y, v_after) - before)
     assert change < 0.05 * unkicked
     assert plate.factor(switch.time) == pytest.approx(1.1) and plate.factor(switch.time - 1e-9) == 1.0
+
+
+def test_off_schedule_holds_the_stop_and_the_recovery_separately():
+    scene = Scene.default().with_values({"driving.schedule": "off", "driving.schedule_hold": 0.15,
+                                         "driving.schedule_recover": 1.0, "driving.schedule_start": 5.0,
+                                         "driving.schedule_repeats": 2})
+    f0 = scene.driving.frequency
+    sched = DriveSchedule.from_scene(scene)
+    k = [s.period_index for s in sched.switches]
+    assert [s.protocol for s in sched.switches] == ["drive_off", "drive_on"] * 2
+    assert np.diff(k).tolist() == [round(0.15 * f0), round(1.0 * f0), round(0.15 * f0)]
+    assert sched.end_time() == pytest.approx((k[-1] + round(f0)) / f0, rel=1e-15)
+    assert [length for _, length in sched.responses(sched.end_time())] == pytest.approx(
+        [round(0.15 * f0) / f0, round(f0) / f0] * 2, rel=1e-12)

@@ -3,7 +3,9 @@
 Protocol (:mod:`lfo.core.drive_schedule`): the scene is run twice per seed, once with
 ``driving.schedule = "step"`` (a0 stepped by ``step`` up and back down at upward zero crossings,
 each level held ``hold`` s, ``repeats`` cycles) and once with ``"off"`` (the plate stopped at its
-mean position for ``hold`` s, then driven again). The responses are averaged over switches and
+mean position for ``off_hold`` s, then driven again for ``hold`` s: the energy has fallen by far more
+than the fit needs within 0.15 s on the default scene, and a bed left to come to rest on the stopped
+plate costs the event engine collisions without end). The responses are averaged over switches and
 seeds and fitted (:mod:`lfo.analysis.step_response`):
 
 - τ_heat: the relaxation time of the kinetic energy after a step (``"exp"`` fit; step up and step
@@ -56,19 +58,23 @@ MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy"),
 
 @dataclass(frozen=True)
 class Protocol:
-    """The protocol's settings: relative step, hold per level (s), cycles, first switch (s), seeds."""
+    """The protocol's settings: relative step, hold per level (s), how long the plate stays stopped (s), cycles,
+    first switch (s), seeds."""
 
     step: float = 0.1
     hold: float = 1.0
     repeats: int = 4
     start: float | None = None      # None: the scene's run.transient
     seeds: int = 1
+    off_hold: float = 0.15
 
     def scene(self, scene: Scene, kind: str, seed_offset: int = 0) -> Scene:
         """``scene`` with the ``kind`` ("step" or "off") schedule, run until its last hold ends, its transient
         up to the first switch, seed + offset."""
         start = scene.run.transient if self.start is None else self.start
-        values = {"driving.schedule": kind, "driving.schedule_step": self.step, "driving.schedule_hold": self.hold,
+        values = {"driving.schedule": kind, "driving.schedule_step": self.step,
+                  "driving.schedule_hold": self.off_hold if kind == "off" else self.hold,
+                  "driving.schedule_recover": self.hold,
                   "driving.schedule_repeats": self.repeats, "driving.schedule_start": start,
                   "run.seed": scene.run.seed + seed_offset, "run.transient": start,
                   "run.duration": max(scene.run.duration, start + 1.0)}
@@ -81,7 +87,7 @@ class Protocol:
     @classmethod
     def for_duration(cls, duration: float, start: float, hold: float, **kw) -> Protocol:
         """The protocol whose runs last about ``duration`` s: as many (switch, hold, switch back, hold) cycles as fit."""
-        repeats = int(math.floor((duration - start) / (2.0 * hold) + 1e-9))
+        repeats = int(math.floor((duration - start) / (2.0 * hold) + 1e-9))     # the step run's cycles
         if repeats < 1:
             raise SceneError(f"--duration {duration!r} s holds no cycle of 2 x hold = {2 * hold:g} s after the start "
                              f"at {start:g} s; allowed: >= {start + 2 * hold:g} s")

@@ -153,13 +153,15 @@ DRIVING_SPECS = {
     "schedule": FieldSpec(str, choices=("none", "step", "off"),
                           doc='a0(t): "none", "step" (a0 -> a0 (1 + step) and back) or "off" (plate stopped and back)'),
     "schedule_step": FieldSpec(float, low=-0.5, high=1.0, doc='"step": relative change of a0 (0.1 = +10 %)'),
-    "schedule_hold": _positive("s", "time each level is held (whole drive periods)", 1e6),
+    "schedule_hold": _positive("s", "time the switched level (stepped, or off) is held (whole drive periods)", 1e6),
+    "schedule_recover": FieldSpec(float, "s", low=0.0, high=1e6,
+                                  doc="time back at the base level before the next cycle; 0: schedule_hold"),
     "schedule_repeats": FieldSpec(int, low=1, high=10_000, doc="cycles of (switch, hold, switch back, hold)"),
     "schedule_start": FieldSpec(float, "s", low=0.0, high=1e7,
                                 doc="first switch: the first upward zero crossing k / f0 at or after this"),
 }
 #: The schedule keys, written to a scene file only when a schedule is set (lfo.core.drive_schedule).
-SCHEDULE_KEYS = ("schedule", "schedule_step", "schedule_hold", "schedule_repeats", "schedule_start")
+SCHEDULE_KEYS = ("schedule", "schedule_step", "schedule_hold", "schedule_recover", "schedule_repeats", "schedule_start")
 CONTACT_SPECS = {
     "friction": FieldSpec(float, low=0.0, high=10.0, doc="Coulomb friction coefficient mu"),
     "tangential_restitution": FieldSpec(float, low=-1.0, high=1.0,
@@ -250,6 +252,7 @@ class Driving:
     schedule: str = "none"
     schedule_step: float = 0.1
     schedule_hold: float = 2.0
+    schedule_recover: float = 0.0
     schedule_repeats: int = 4
     schedule_start: float = 5.0
 
@@ -704,9 +707,12 @@ def _check_schedule(scene: Scene) -> None:
         if scene.container.lid and bed >= scene.container.height - top:
             raise SceneError(f"driving.schedule_step = {dr.schedule_step!r}: the stepped amplitude {top * 1e3:.4g} mm "
                              "leaves no room under the lid; allowed: layers * diameter + amplitude (1 + step) < height")
-    if dr.schedule_hold * dr.frequency < 1.0 - 1e-9:
-        raise SceneError(f"driving.schedule_hold = {dr.schedule_hold!r} s is shorter than one drive period "
-                         f"1/f0 = {1.0 / dr.frequency:.4g} s; allowed: >= {1.0 / dr.frequency:.4g} s")
+    for key in ("schedule_hold", "schedule_recover"):
+        value = getattr(dr, key)
+        if (value > 0.0 or key == "schedule_hold") and value * dr.frequency < 1.0 - 1e-9:
+            raise SceneError(f"driving.{key} = {value!r} s is shorter than one drive period "
+                             f"1/f0 = {1.0 / dr.frequency:.4g} s; allowed: >= {1.0 / dr.frequency:.4g} s"
+                             + (" or 0 (= schedule_hold)" if key == "schedule_recover" else ""))
 
 
 def _drop_none(tree):

@@ -1,7 +1,8 @@
 """``lfo timescales``: τ_osc, τ_heat, τ_diss from drive steps and drive stops, in every route.
 
     lfo timescales [SCENE] [--routes particles,continuum,modes] [--json] [--plot OUT.png]
-                   [--duration S] [--hold S] [--repeats N] [--step X] [--start S] [--seeds N] [--workdir DIR]
+                   [--duration S] [--hold S] [--off-hold S] [--repeats N] [--step X] [--start S] [--seeds N]
+                   [--workdir DIR]
 
 Runs the protocol of :mod:`lfo.app.timescales` — a0 stepped by ±``--step`` at zero crossings of the
 plate, and the plate stopped — in each route asked for, fits the averaged responses and prints a
@@ -38,6 +39,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--duration", type=float, default=None, metavar="S",
                         help="length of each run in s (sets the number of cycles; default: --repeats)")
     parser.add_argument("--hold", type=float, default=1.0, metavar="S", help="time each level is held (default 1 s)")
+    parser.add_argument("--off-hold", type=float, default=0.15, metavar="S",
+                        help="time the plate stays stopped before the drive comes back for --hold (default 0.15 s)")
     parser.add_argument("--repeats", type=int, default=4, metavar="N", help="cycles per run (default 4)")
     parser.add_argument("--step", type=float, default=0.1, metavar="X", help="relative amplitude step (default 0.1)")
     parser.add_argument("--start", type=float, default=None, metavar="S",
@@ -58,8 +61,10 @@ def _protocol(args, scene):
         raise UserError(f"--repeats {args.repeats} is not allowed; allowed: an integer >= 1")
     if args.duration is not None:
         start = scene.run.transient if args.start is None else args.start
-        return Protocol.for_duration(args.duration, start, args.hold, step=args.step, seeds=args.seeds)
-    return Protocol(step=args.step, hold=args.hold, repeats=args.repeats, start=args.start, seeds=args.seeds)
+        return Protocol.for_duration(args.duration, start, args.hold, step=args.step, seeds=args.seeds,
+                                     off_hold=args.off_hold)
+    return Protocol(step=args.step, hold=args.hold, repeats=args.repeats, start=args.start, seeds=args.seeds,
+                    off_hold=args.off_hold)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -68,7 +73,8 @@ def _run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene, args.set)
     routes = [r.strip() for r in args.routes.split(",") if r.strip()]
     protocol = _protocol(args, scene)
-    protocol.scene(scene, "step")          # validates step, hold and start on this scene before anything runs
+    for kind in ("step", "off"):           # validates step, holds and start on this scene before anything runs
+        protocol.scene(scene, kind)
     times = None
     if args.plot and "modes" in routes:
         import numpy as np

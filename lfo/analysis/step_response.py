@@ -180,9 +180,10 @@ def _fit_once(model: str, t: np.ndarray, y: np.ndarray, start=None):
 
 
 def tau_bounds(t: np.ndarray) -> tuple[float, float]:
-    """The relaxation times a fit can resolve on bins at times t (s): from a tenth of the first bin's time
-    to ten times the fitted span; a fit that ends at either bound has not resolved its time."""
-    return 0.1 * float(t[0]) if t[0] > 0 else 1e-12, 10.0 * float(t[-1] - t[0] + t[0])
+    """The relaxation times a fit can resolve on bins at times t (s): from a third of the first bin's time (a
+    faster relaxation is > 95 % done within the first bin) to ten times the last; a fit that ends at either
+    bound has not resolved its time."""
+    return float(t[0]) / 3.0 if t[0] > 0 else 1e-12, 10.0 * float(t[-1])
 
 
 def _ordered(model, p, cov):
@@ -259,7 +260,7 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
     """{(protocol, quantity): Response} of the run files ``paths`` (runs of one scene and schedule, e.g.
     several seeds). Quantities: run-file series, or ``"mechanical_energy"`` = kinetic energy + N m g z_CM (J;
     with the drive off it only decreases: the losses). ``bin_width`` (s): default one drive period (a
-    column) or one sample (a box)."""
+    column) or one sample (a box, and after the drive stops: the plate at rest forces no oscillation)."""
     from lfo.core.drive_schedule import DriveSchedule
     from lfo.core.runfile import RunFile
 
@@ -284,6 +285,7 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
         reference = key
         if width is None:
             width = 1.0 / scene.driving.frequency if scene.is_column else 1.0 / fs
+        fine = 1.0 / fs if bin_width is None else bin_width
         n = len(next(iter(series.values())))
         first = first_sample_time(route, fs)
         by_protocol: dict = {}
@@ -292,9 +294,10 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
         for protocol, items in by_protocol.items():
             length = min(length for _, length in items)
             starts = [s for s, _ in items]
+            w = fine if protocol == "drive_off" else width
             for q, y in series.items():
-                blocks.setdefault((protocol, q), []).append(windows(y, fs, starts, length, width, first))
-    return {key: average(key[0], key[1], b, width) for key, b in blocks.items()}
+                blocks.setdefault((protocol, q), []).append((windows(y, fs, starts, length, w, first), w))
+    return {key: average(key[0], key[1], [b for b, _ in items], items[0][1]) for key, items in blocks.items()}
 
 
 @dataclass

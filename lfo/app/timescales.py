@@ -3,9 +3,10 @@
 Protocol (:mod:`lfo.core.drive_schedule`): the scene is run twice per seed, once with
 ``driving.schedule = "step"`` (a0 stepped by ``step`` up and back down at upward zero crossings,
 each level held ``hold`` s, ``repeats`` cycles) and once with ``"off"`` (the plate stopped at its
-mean position for ``off_hold`` s, then driven again for ``hold`` s: the energy has fallen by far more
-than the fit needs within 0.15 s on the default scene, and a bed left to come to rest on the stopped
-plate costs the event engine collisions without end). The responses are averaged over switches and
+mean position for ``off_hold`` s, then driven again for ``off_recover`` s: the energy has fallen by far
+more than the fit needs within 0.15 s on the default scene, a bed left to come to rest on the stopped
+plate costs the event engine collisions without end, and the bed thrown up when the drive restarts
+takes seconds to settle back to its driven state — 1 s is not enough on the default scene). The responses are averaged over switches and
 seeds and fitted (:mod:`lfo.analysis.step_response`):
 
 - τ_heat: the relaxation time of the kinetic energy after a step (``"exp"`` fit; step up and step
@@ -67,6 +68,7 @@ class Protocol:
     start: float | None = None      # None: the scene's run.transient
     seeds: int = 1
     off_hold: float = 0.15
+    off_recover: float = 3.0
 
     def scene(self, scene: Scene, kind: str, seed_offset: int = 0) -> Scene:
         """``scene`` with the ``kind`` ("step" or "off") schedule, run until its last hold ends, its transient
@@ -74,7 +76,7 @@ class Protocol:
         start = scene.run.transient if self.start is None else self.start
         values = {"driving.schedule": kind, "driving.schedule_step": self.step,
                   "driving.schedule_hold": self.off_hold if kind == "off" else self.hold,
-                  "driving.schedule_recover": self.hold,
+                  "driving.schedule_recover": self.off_recover if kind == "off" else self.hold,
                   "driving.schedule_repeats": self.repeats, "driving.schedule_start": start,
                   "run.seed": scene.run.seed + seed_offset, "run.transient": start,
                   "run.duration": max(scene.run.duration, start + 1.0)}

@@ -1,7 +1,7 @@
 """``lfo timescales``: τ_osc, τ_heat, τ_diss from drive steps and drive stops, in every route.
 
     lfo timescales [SCENE] [--routes particles,continuum,modes] [--json] [--plot OUT.png]
-                   [--duration S] [--hold S] [--off-hold S] [--repeats N] [--step X] [--start S] [--seeds N]
+                   [--duration S] [--hold S] [--off-hold S] [--off-recover S] [--repeats N] [--step X] [--start S] [--seeds N]
                    [--workdir DIR]
 
 Runs the protocol of :mod:`lfo.app.timescales` — a0 stepped by ±``--step`` at zero crossings of the
@@ -40,7 +40,9 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help="length of each run in s (sets the number of cycles; default: --repeats)")
     parser.add_argument("--hold", type=float, default=1.0, metavar="S", help="time each level is held (default 1 s)")
     parser.add_argument("--off-hold", type=float, default=0.15, metavar="S",
-                        help="time the plate stays stopped before the drive comes back for --hold (default 0.15 s)")
+                        help="time the plate stays stopped (default 0.15 s)")
+    parser.add_argument("--off-recover", type=float, default=3.0, metavar="S",
+                        help="time driven again before the next stop (default 3 s)")
     parser.add_argument("--repeats", type=int, default=4, metavar="N", help="cycles per run (default 4)")
     parser.add_argument("--step", type=float, default=0.1, metavar="X", help="relative amplitude step (default 0.1)")
     parser.add_argument("--start", type=float, default=None, metavar="S",
@@ -62,9 +64,9 @@ def _protocol(args, scene):
     if args.duration is not None:
         start = scene.run.transient if args.start is None else args.start
         return Protocol.for_duration(args.duration, start, args.hold, step=args.step, seeds=args.seeds,
-                                     off_hold=args.off_hold)
+                                     off_hold=args.off_hold, off_recover=args.off_recover)
     return Protocol(step=args.step, hold=args.hold, repeats=args.repeats, start=args.start, seeds=args.seeds,
-                    off_hold=args.off_hold)
+                    off_hold=args.off_hold, off_recover=args.off_recover)
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -42,3 +42,33 @@ def test_particle_route_table_json_and_plot(capsys, tmp_path):
     assert main(argv) == 0                                  # the runs are reused
     table = capsys.readouterr().out
     assert "tau_heat" in table and "paper scaling" in table and "reused" in table
+
+
+def test_modes_route_takes_the_linear_modes_modules(capsys, tmp_path, monkeypatch):
+    """The modes route imports linear_stability.mode_timescales and .mode_response only when asked for, and
+    puts their times in the table and their responses in the figure (here stand-ins with known values)."""
+    import sys
+    import types
+
+    import numpy as np
+
+    calls = []
+    timescales_module = types.ModuleType("linear_stability.mode_timescales")
+    timescales_module.mode_timescales = lambda scene, model=None, floquet=None: {
+        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033}
+    response_module = types.ModuleType("linear_stability.mode_response")
+
+    def predicted_response(scene, protocol, t, step=0.1, model=None):
+        calls.append((protocol, step, len(t)))
+        return {"kinetic_energy": 1e-5 * np.exp(-t / 0.22), "z_cm": 1e-3 * np.exp(-t / 0.011)}
+
+    response_module.predicted_response = predicted_response
+    monkeypatch.setitem(sys.modules, "linear_stability.mode_timescales", timescales_module)
+    monkeypatch.setitem(sys.modules, "linear_stability.mode_response", response_module)
+    assert main(["timescales", "--routes", "modes", "--json", "--plot", str(tmp_path / "m.png"), "--hold", "0.5",
+                 "--workdir", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["routes"]["modes"]["times_s"] == {"tau_osc": 0.011, "tau_heat": 0.22, "tau_diss": 0.033}
+    f0 = Scene.default().driving.frequency
+    assert sorted(calls) == [(p, 0.1, int(0.5 * f0)) for p in ("drive_off", "step_down", "step_up")]
+    assert (tmp_path / "m.png").stat().st_size > 10_000

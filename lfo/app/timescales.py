@@ -105,6 +105,7 @@ class RouteTimes:
     errors: dict[str, float | None] = field(default_factory=dict)
     responses: dict = field(default_factory=dict)      # (protocol, quantity) -> Response
     profiles: dict = field(default_factory=dict)       # protocol -> ProfileResponse of T(z)
+    predicted: dict = field(default_factory=dict)      # protocol -> {"t": s, quantity: values} (modes)
     fits: dict = field(default_factory=dict)           # (protocol, quantity) -> Fit
     notes: list[str] = field(default_factory=list)
 
@@ -112,7 +113,8 @@ class RouteTimes:
         return {"times_s": self.times, "errors_s": self.errors, "notes": self.notes,
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
                 "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
-                "temperature_profiles": {p: r.to_dict() for p, r in self.profiles.items()}}
+                "temperature_profiles": {p: r.to_dict() for p, r in self.profiles.items()},
+                "predicted": {p: {k: np.asarray(v).tolist() for k, v in r.items()} for p, r in self.predicted.items()}}
 
 
 def paper_scalings(scene: Scene) -> dict[str, float]:
@@ -291,7 +293,10 @@ def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) ->
         from linear_stability.mode_response import predicted_response
 
         for kind in ("step_up", "step_down", "drive_off"):
-            out.responses[kind] = {"t": t, **predicted_response(scene, kind, t, step=protocol.step)}
+            predicted = predicted_response(scene, kind, t, step=protocol.step)
+            weight = scene.n_particles * scene.mass * scene.driving.gravity
+            out.predicted[kind] = {"t": t, **predicted, "mechanical_energy": np.asarray(predicted["kinetic_energy"])
+                                   + weight * np.asarray(predicted["z_cm"])}
     return out
 
 

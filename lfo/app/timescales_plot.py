@@ -32,7 +32,7 @@ def plot_responses(result: dict, path) -> None:
             colour = COLOURS.get(name, "k")
             for protocol, style in zip(protocols, ("-", "--")):
                 if name == "modes":
-                    _predicted(ax, route.responses.get(protocol), quantity, colour, style, f"{name} {protocol}")
+                    _predicted(ax, route.predicted.get(protocol), quantity, colour, style, f"{name} {protocol}")
                     continue
                 response, fit = route.responses.get((protocol, quantity)), route.fits.get((protocol, quantity))
                 if response is None or fit is None:

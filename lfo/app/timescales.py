@@ -113,6 +113,7 @@ class RouteTimes:
         return {"times_s": self.times, "errors_s": self.errors, "notes": self.notes,
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
                 "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
+                "responses": {f"{p}/{q}": r.to_dict() for (p, q), r in self.responses.items()},
                 "temperature_profiles": {p: r.to_dict() for p, r in self.profiles.items()},
                 "predicted": {p: {k: np.asarray(v).tolist() for k, v in r.items()} for p, r in self.predicted.items()}}
 

@@ -30,9 +30,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PROTOCOLS = ("step_up", "step_down", "drive_off", "drive_on")
-
-
 @dataclass(frozen=True)
 class Switch:
     """One change of the amplitude: at t = period_index / f0 (s) from a0_before to a0_after (m)."""

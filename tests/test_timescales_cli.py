@@ -37,7 +37,7 @@ def test_particle_route_table_json_and_plot(capsys, tmp_path):
     assert paper["tau_heat"] == pytest.approx(4 * a0f0_g, rel=1e-12)
     assert paper["tau_diss"] == pytest.approx(a0f0_g / (4 * paper["epsilon"]), rel=1e-12)
     windows = out["routes"]["particles"]["windows"]
-    assert windows["step_up/kinetic_energy"] == windows["step_down/z_cm"] == windows["drive_off/mechanical_energy"] == 3
+    assert windows["step_up/kinetic_energy"] == windows["step_down/z_cm"] == windows["drive_off/fluctuation_energy"] == 3
     assert (tmp_path / "t.png").stat().st_size > 10_000
     assert main(argv) == 0                                  # the runs are reused
     table = capsys.readouterr().out

@@ -41,6 +41,8 @@ from scipy import optimize, stats
 from lfo.core.errors import AnalysisError
 
 MODELS = ("exp", "exp2", "haff")
+#: Quantities computed from the run-file series (run_responses).
+DERIVED = ("mechanical_energy", "fluctuation_energy")
 #: Bins needed per fitted parameter.
 BINS_PER_PARAMETER = 2
 
@@ -194,10 +196,16 @@ def _ordered(model, p, cov):
     return p, cov
 
 
-def fit_range(response: Response, t_max: float | None = None, floor: float | None = None) -> np.ndarray:
-    """Indices of the bins fitted: t <= t_max, and before the mean's excess over its minimum first falls below
-    floor × that of its first bin."""
+def fit_range(response: Response, t_max: float | None = None, floor: float | None = None,
+              to_minimum: bool = False) -> np.ndarray:
+    """Indices of the bins fitted: t <= t_max, before the mean's excess over its minimum first falls below
+    floor × that of its first bin, and (``to_minimum``) up to the first bin after which the mean rises again
+    (a decay interrupted, e.g. by the bed landing on the stopped plate)."""
     keep = np.ones(response.t.size, bool) if t_max is None else response.t <= t_max
+    if to_minimum:
+        rise = np.flatnonzero(np.diff(response.mean) > 0)
+        if rise.size:
+            keep[rise[0] + 1:] = False
     if floor is not None:
         y = response.mean
         low = np.flatnonzero(y - y.min() < floor * (y[0] - y.min()))
@@ -207,12 +215,12 @@ def fit_range(response: Response, t_max: float | None = None, floor: float | Non
 
 
 def fit_response(response: Response, model: str = "exp", t_max: float | None = None,
-                 floor: float | None = None) -> Fit:
+                 floor: float | None = None, to_minimum: bool = False) -> Fit:
     """Fit ``model`` (MODELS) to the mean response over the fit range (module docstring), with errors."""
     if model not in MODELS:
         raise AnalysisError(f"fit model {model!r} is not known; allowed: {', '.join(MODELS)}")
     names = NAMES[model]
-    index = fit_range(response, t_max, floor)
+    index = fit_range(response, t_max, floor, to_minimum)
     if index.size < BINS_PER_PARAMETER * len(names):
         raise AnalysisError(f"{response.quantity} {response.protocol}: {index.size} bins in the fit range; "
                             f"the {model} fit needs >= {BINS_PER_PARAMETER * len(names)} (a longer hold or shorter bins)")
@@ -255,11 +263,13 @@ def first_sample_time(route: str, fs: float) -> float:
     return 1.0 / fs if route.startswith("hydro") else 0.0
 
 
-def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energy"),
+def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energy", "fluctuation_energy"),
                   bin_width: float | None = None) -> dict:
     """{(protocol, quantity): Response} of the run files ``paths`` (runs of one scene and schedule, e.g.
-    several seeds). Quantities: run-file series, or ``"mechanical_energy"`` = kinetic energy + N m g z_CM (J;
-    with the drive off it only decreases: the losses). ``bin_width`` (s): default one drive period (a
+    several seeds). Quantities: run-file series, or :data:`DERIVED` ones: ``"mechanical_energy"`` = kinetic
+    energy + N m g z_CM (J; with the drive off it only decreases: the losses), ``"fluctuation_energy"`` =
+    kinetic energy − ½ N m V_CM² (J), V_CM = dz_CM/dt by central differences (exact on the free-flight
+    parabolas of a column without drive): the granular temperature's energy, without the bed's flight. ``bin_width`` (s): default one drive period (a
     column) or one sample (a box, and after the drive stops: the plate at rest forces no oscillation)."""
     from lfo.core.drive_schedule import DriveSchedule
     from lfo.core.runfile import RunFile
@@ -270,10 +280,13 @@ def run_responses(paths, quantities=("kinetic_energy", "z_cm", "mechanical_energ
     for path in paths:
         with RunFile(path) as rf:
             scene, fs, route = rf.scene, rf.fs, rf.route
-            series = {q: rf.timeseries(q) for q in quantities if q != "mechanical_energy"}
-            if "mechanical_energy" in quantities:
-                weight = scene.n_particles * scene.mass * scene.driving.gravity
-                series["mechanical_energy"] = rf.timeseries("kinetic_energy") + weight * rf.timeseries("z_cm")
+            series = {q: rf.timeseries(q) for q in quantities if q not in DERIVED}
+            if set(quantities) & set(DERIVED):
+                mass = scene.n_particles * scene.mass
+                ke, z = rf.timeseries("kinetic_energy"), rf.timeseries("z_cm")
+                derived = {"mechanical_energy": ke + mass * scene.driving.gravity * z,
+                           "fluctuation_energy": ke - 0.5 * mass * np.gradient(z, 1.0 / rf.fs) ** 2}
+                series.update({q: derived[q] for q in quantities if q in DERIVED})
         schedule = DriveSchedule.from_scene(scene)
         if not schedule.active:
             raise AnalysisError(f"{path}: its scene has no drive schedule (driving.schedule = \"none\"); "

@@ -13,10 +13,11 @@ seeds and fitted (:mod:`lfo.analysis.step_response`):
   down fitted separately and combined with inverse-variance weights) — the time the column's
   energy takes to reach its new level;
 - τ_osc: the relaxation time of z_CM after a step (``"exp"``) — the mechanical response of the bed;
-- τ_diss: the early decay of the mechanical energy, kinetic + N m g z_CM, after the drive stops (``"exp"``
-  with offset, fitted until its excess over the rest state has fallen to :data:`COOLING_FLOOR` of its first
-  bin, before the bed comes to rest). Not the kinetic energy alone: grains in flight when the plate stops
-  gain kinetic energy as they fall; without a drive the mechanical energy only decreases, by the losses.
+- τ_diss: the early decay of the fluctuation energy, the kinetic energy less the bed's ½ M V_CM², after the
+  drive stops (``"exp"`` with offset, at the sample resolution, fitted until it first rises again — the
+  plug landing on the stopped plate turns its fall into fluctuations — or has fallen to
+  :data:`COOLING_FLOOR` of its first bin, before the bed comes to rest). Not the kinetic energy alone: the
+  bed in flight when the plate stops gains kinetic energy as it falls.
 
 Routes: ``particles`` (the event-driven engine, one run per seed and protocol), ``continuum`` (the
 time-dependent continuum of the scene's [continuum] table, with the settings of ``lfo hydro run``;
@@ -54,7 +55,7 @@ SNAPSHOT_RATE = 20.0
 #: What each scale is measured from: (protocols, quantity).
 MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy"),
                  "tau_osc": (("step_up", "step_down"), "z_cm"),
-                 "tau_diss": (("drive_off",), "mechanical_energy")}
+                 "tau_diss": (("drive_off",), "fluctuation_energy")}
 
 
 @dataclass(frozen=True)
@@ -140,9 +141,9 @@ def measure(responses: dict, name: str) -> RouteTimes:
             response = responses.get((protocol, quantity))
             if response is None:
                 continue
-            floor = COOLING_FLOOR if protocol == "drive_off" else None
+            off = protocol == "drive_off"
             try:
-                fit = fit_response(response, "exp", floor=floor)
+                fit = fit_response(response, "exp", floor=COOLING_FLOOR if off else None, to_minimum=off)
             except AnalysisError as exc:
                 out.notes.append(f"{scale} from {quantity} {protocol}: {exc}")
                 continue
@@ -295,9 +296,10 @@ def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) ->
 
         for kind in ("step_up", "step_down", "drive_off"):
             predicted = predicted_response(scene, kind, t, step=protocol.step)
-            weight = scene.n_particles * scene.mass * scene.driving.gravity
-            out.predicted[kind] = {"t": t, **predicted, "mechanical_energy": np.asarray(predicted["kinetic_energy"])
-                                   + weight * np.asarray(predicted["z_cm"])}
+            ke, z = np.asarray(predicted["kinetic_energy"]), np.asarray(predicted["z_cm"])
+            mass = scene.n_particles * scene.mass      # the measured routes' fluctuation energy (step_response)
+            out.predicted[kind] = {"t": t, **predicted,
+                                   "fluctuation_energy": ke - 0.5 * mass * np.gradient(z, t) ** 2}
     return out
 
 

@@ -4,7 +4,7 @@ A measured response y(t) fitted by c + a exp(−t/τ) is drawn as (y − c)/a wi
 band, the fit as exp(−t/τ) over the fitted range: every route and protocol then starts at 1 and
 relaxes to 0, and the time scales are compared at a glance. A predicted response of the modes (no fit)
 is normalised by its first and last values. Panels: kinetic energy after a step (τ_heat), z_CM after a
-step (τ_osc), mechanical energy after the drive stops (τ_diss, logarithmic), and the temperature profile
+step (τ_osc), fluctuation energy (kinetic less the bed's ½ M V_CM²) after the drive stops (τ_diss, logarithmic), and the temperature profile
 T(z)/(m g d) in the first and the last time bin after a step up.
 """
 
@@ -16,7 +16,7 @@ from lfo.analysis.plotting import pyplot, save_figure
 
 PANELS = ((("step_up", "step_down"), "kinetic_energy", "kinetic energy after a step (tau_heat)", False),
           (("step_up", "step_down"), "z_cm", "z_CM after a step (tau_osc)", False),
-          (("drive_off",), "mechanical_energy", "kinetic + potential energy after the drive stops (tau_diss)", True))
+          (("drive_off",), "fluctuation_energy", "fluctuation energy after the drive stops (tau_diss)", True))
 COLOURS = {"particles": "C0", "continuum": "C1", "modes": "C2"}
 
 

@@ -79,7 +79,7 @@ def _profiles(ax, result: dict) -> None:
         colour = COLOURS.get(name, "k")
         for row, style, when in ((0, "-", "first"), (-1, "--", "last")):
             ax.plot(profile.mean[row] * scale, 1e3 * profile.z, style, color=colour, lw=1,
-                    label=f"{name}, {when} {profile.t[1] - profile.t[0]:.2g} s bin")
+                    label=f"{name}, {when} {2 * profile.t[0]:.2g} s bin")
     ax.set_xscale("log")
     ax.set_xlabel("T / (m g d)")
     ax.set_ylabel("z (mm)")

@@ -180,3 +180,36 @@ def test_off_schedule_holds_the_stop_and_the_recovery_separately():
     assert sched.end_time() == pytest.approx((k[-1] + round(f0)) / f0, rel=1e-15)
     assert [length for _, length in sched.responses(sched.end_time())] == pytest.approx(
         [round(0.15 * f0) / f0, round(f0) / f0] * 2, rel=1e-12)
+
+
+def test_continuum_run_follows_the_schedule_and_kicks_at_the_switch(tmp_path, monkeypatch):
+    """The moving-plate continuum (lfo hydro run's settings) stepped at the first crossing after 0.3 s:
+    plate_amplitude is the ramp times the schedule, z0 stays continuous, and the fixed-step integrator stops
+    exactly at the switch to give the gas its kick (checked above) once."""
+    from hydro.drive_schedule import ScheduledPlate
+    from hydro.simulate import simulate
+    from lfo.app.commands.hydro_run import run_settings
+
+    scene = Scene.default().with_values({**STEP, "driving.schedule_start": 0.3, "driving.schedule_hold": 0.1,
+                                         "driving.schedule_repeats": 1, "run.transient": 0.0})
+    settings, model = run_settings(scene, None, {})
+    settings.pop("transient")
+    kicks = []
+    original = ScheduledPlate.kick
+
+    def recording_kick(self, y, switch):
+        kicks.append(switch.time)
+        return original(self, y, switch)
+
+    monkeypatch.setattr(ScheduledPlate, "kick", recording_kick)
+    path = simulate(scene, tmp_path / "h.h5", duration=0.4, model=model, progress=False, **settings)
+    with RunFile(path) as rf:
+        s = {n: rf.timeseries(n) for n in rf.timeseries_names}
+    fs, f0, w = scene.run.sample_rate, scene.driving.frequency, scene.omega0
+    t = (np.arange(s["z_cm"].size) + 1) / fs
+    ramp = np.minimum(1.0, t * f0 / settings["ramp_periods"])
+    sched = DriveSchedule.from_scene(scene)
+    assert kicks == [sched.switches[0].time]
+    np.testing.assert_allclose(s["plate_amplitude"], ramp * sched.amplitudes(t), rtol=1e-12)
+    assert np.abs(np.diff(s["plate_z"])).max() <= 1.1 * scene.driving.amplitude * w / fs * (1 + 1e-9)
+    assert np.all(np.isfinite(s["kinetic_energy"])) and s["kinetic_energy"].min() > 0

@@ -1,16 +1,20 @@
 """Speed of the event-driven engine: events per CPU-second, medians of repeats.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_particles.py [--repeats 5] [--events 2000000]
+        [--sizes 4000,32000,256000] [--only box|column]
 
 Cases:
-- periodic elastic box, N = 4000, phi = 0.30 and 0.50 (constant r = 1, no friction);
+- periodic elastic box, N = 4000 (or each of ``--sizes``), phi = 0.30 and 0.50 (constant
+  r = 1, no friction), started from a jittered lattice and warmed up by 50 events per grain
+  (at least 1e6);
 - the default column (paper Fig. 8 scene: power-law restitution, mu = 0.08, TC 1e-5 s),
   after a 2 s transient; also simulated seconds per CPU-second;
 - the default column without friction (mu = 0: no rotation work) and with a constant
   restitution (no power law), to show what a scene saves by computing only what it needs.
 
 For the boxes also the CPU time of one event prediction (``Engine.predict_all`` over the
-state synchronised at the end of the run, which is what a checkpoint rebuild does).
+state synchronised at the end of the run, which is what a checkpoint rebuild does). For every
+case the engine's memory: all its arrays divided by N (``Engine.bytes_per_particle``).
 
 Events are collisions, neighbour-list updates, plate re-checks and stale pair events
 popped; how many list updates a collision costs depends on the engine's skin, and a stale
@@ -101,11 +105,14 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--events", type=int, default=2_000_000, help="events per repeat")
+    parser.add_argument("--sizes", default="4000", help="comma-separated particle numbers of the boxes")
+    parser.add_argument("--only", choices=("box", "column"), help="run only the boxes or only the columns")
     parser.add_argument("--restitution", metavar="NAME",
                         help="a named restitution law (lfo.core.contact_law.NAMED_RESTITUTION) on the column's "
                              "contacts, to compare with a commit whose default law was that one")
     args = parser.parse_args(argv)
     print(provenance.markdown_stamp(), end="")
+    print(f"load average before: {provenance.load_text()}")
     default = Scene.default()
     if args.restitution:
         default = default.with_values({"contacts.particle.restitution": args.restitution,
@@ -114,13 +121,15 @@ def main(argv=None) -> int:
     constant = no_friction.with_values({
         "contacts.particle.restitution": {"law": "constant", "r0": 0.93},
         "contacts.wall.restitution": {"law": "constant", "r0": 0.93}})
-    cases = [
-        ("box N=4000 phi=0.30 elastic", box_scene(4000, 0.30), dict(warm_events=1_000_000)),
-        ("box N=4000 phi=0.50 elastic", box_scene(4000, 0.50), dict(warm_events=1_000_000)),
+    boxes = [(f"box N={n} phi={phi:.2f} elastic", box_scene(n, phi),
+              dict(warm_events=max(1_000_000, 50 * n)))
+             for n in (int(v) for v in args.sizes.split(",")) for phi in (0.30, 0.50)]
+    columns = [
         ("column default (power, mu=0.08, TC)", default, dict(warm_time=2.0)),
         ("column mu=0 (no rotation)", no_friction, dict(warm_time=2.0)),
         ("column mu=0, constant r=0.93", constant, dict(warm_time=2.0)),
     ]
+    cases = (boxes if args.only != "column" else []) + (columns if args.only != "box" else [])
     print(f"{'case':40s} {'Mevents/CPU-s':>14s} {'Mcollisions/CPU-s':>18s} {'sim-s/CPU-s':>12s}"
           "  event mix")
     for name, scene, warm in cases:
@@ -129,6 +138,7 @@ def main(argv=None) -> int:
         ev, coll, sim, mix = measure(engine, args.events, args.repeats)
         shares = " ".join(f"{k} {v:.2f}" for k, v in mix.items())
         print(f"{name:40s} {ev / 1e6:14.3f} {coll / 1e6:18.3f} {sim:12.4f}  {shares}", flush=True)
+        print(f"{'':40s} {engine.bytes_per_particle():.0f} B per particle", flush=True)
         if scene.container.kind == "periodic-box":
             print(f"{'':40s} {prediction_cost(engine, args.repeats) * 1e6:.3f} µs CPU per "
                   "prediction (predict_all)", flush=True)

@@ -9,8 +9,21 @@ plate phase omega0 t stays exact) and the neighbour lists (every list centred at
 resumed run rebuilds them from the saved state in the same way, so resumed and
 uninterrupted runs are bitwise identical.
 
+Storage order: from :data:`REORDER_MIN_N` grains on, every rebuild also sorts the particle
+storage by the Morton code of the grains' cells (:mod:`particles.ordering`), so that a grain's
+neighbours lie near it in memory. ``number[k]`` is the original number of the grain stored in
+row k; :meth:`state`, :meth:`positions_at` and :meth:`original` give the original order. The
+sort depends on the positions and the original numbers only, so a resumed run sorts as the
+uninterrupted one did.
+
 Checkpoint state (:meth:`state`): positions, velocities, angular velocities, last collision
 times (TC model), collapse streaks, counters and accumulators, at the common time ``t``.
+
+Memory: the neighbour lists and the kept pair candidates have as many slots per grain as the
+longest list (the most candidates) found at the last rebuild, plus a margin; when the loop
+needs more it stops before the step (:data:`particles.event_loop.STATUS_GROW`), the arrays
+grow, and the step is redone, so the slots change no result. Indices are 32-bit where they
+cannot overflow. :meth:`bytes_per_particle` reports the footprint.
 """
 
 from __future__ import annotations
@@ -20,9 +33,21 @@ import numpy as np
 from particles import event_loop as el
 from particles.neighbours import build_lists, image_table
 from particles.scheduler import build, new_queue
-from particles.system import F_G, I_FRICTION, System
+from particles.ordering import spatial_order
+from particles.system import F_CSX, F_CSY, F_CSZ, F_G, F_Z0, I_FRICTION, System
 
 STATE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")
+#: spare slots above the longest list and the most candidates found at a rebuild (a list
+#: grows by a few entries over a run: 18 -> 20 in the box at phi = 0.5)
+LIST_SPARE = 4
+CAND_SPARE = 4
+#: list slots of a new engine before its first build (the box at phi = 0.5 needs about 20)
+FIRST_LIST_SLOTS = 24
+#: the storage is sorted in space from this many grains on (below, the whole state fits into
+#: a core's L2 cache and the order does not matter: benchmarks/particles_engine_log.md)
+REORDER_MIN_N = 16_000
+#: the per-grain arrays that the storage order permutes (with ``number``)
+PARTICLE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak")
 
 
 class Engine:
@@ -45,30 +70,35 @@ class Engine:
         #: set by the caller when simulated time stopped advancing (see particles.simulate)
         self.stalled = False
         self.tloc = np.full(n, self.t)
+        self.number = np.arange(n, dtype=np.int32)      # original number of each row
         # event stamps and kept candidates of the lazy invalidation (particles.event_loop)
         self.stamp = np.zeros(n, np.int64)
         self.pstamp = np.zeros(n, np.int64)
         self.serial = np.zeros(1, np.int64)
+        self.pend = np.zeros(el.N_PEND, np.int64)
         self.cen = np.zeros((n, 3))
         self.image = image_table(system.lengths)
-        self.cell = np.zeros(n, np.int64)
-        self.cxyz = np.zeros((n, 3), np.int64)
+        self.cell = np.zeros(n, np.int32)
+        self.cxyz = np.zeros((n, 3), np.int32)
         ncx, ncy, ncz = system.n_cells
-        self.head = np.full(ncx * ncy * ncz, -1, np.int64)
-        self.nxt = np.full(n, -1, np.int64)
-        self.prv = np.full(n, -1, np.int64)
-        # int32 entries (j << 5 | code, N < 2**26): half the memory of int64, the same speed
-        self.nbr = np.zeros((n, system.list_capacity), np.int32)
-        self.back = np.zeros((n, system.list_capacity), np.int32)
-        self.nnbr = np.zeros(n, np.int64)
-        self.cand_s = np.zeros((n, system.list_capacity))
-        self.cand_j = np.zeros((n, system.list_capacity), np.int32)
-        self.ncand = np.zeros(n, np.int64)
+        self.head = np.full(ncx * ncy * ncz, -1, np.int32)
+        self.nxt = np.full(n, -1, np.int32)
+        self.prv = np.full(n, -1, np.int32)
+        # list entries j << 5 | code in int32 (N < 2**26); back slots < 256 (the list capacity
+        # is at most 27 (1 + skin/d)^3 <= 215)
+        self.nbr = np.zeros((n, 0), np.int32)
+        self.back = np.zeros((n, 0), np.uint8)
+        self._resize_lists(FIRST_LIST_SLOTS)
+        self.nnbr = np.zeros(n, np.int32)
+        # kept candidates: the last column is scratch (event_loop._pair_candidates)
+        self.cand_s = np.zeros((n, 1))
+        self.cand_j = np.zeros((n, 1), np.int32)
+        self.ncand = np.zeros(n, np.int32)
         self.own_s = np.zeros(n)
-        self.own_ev = np.zeros((n, el.N_OWN), np.int64)
+        self.own_ev = np.zeros((n, el.N_OWN), np.int32)
         self.times, self.tree = new_queue(n)
-        self.ev_type = np.full(n, el.EV_NONE, np.int64)
-        self.ev_partner = np.zeros(n, np.int64)
+        self.ev_type = np.full(n, el.EV_NONE, np.int8)
+        self.ev_partner = np.zeros(n, np.int32)
         self.rebuild()
 
     # ------------------------------------------------------------------ state
@@ -83,18 +113,82 @@ class Engine:
         for axis, periodic in enumerate(self.system.periodic):
             if periodic:
                 self.pos[:, axis] = np.mod(self.pos[:, axis], lengths[axis])
+        if self.system.n >= REORDER_MIN_N:
+            self._sort_in_space()
         self.tloc[:] = self.t
         self.stamp[:] = 0
         self.serial[0] = 0
-        build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image, self.cell,
-                    self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr)
+        self.pend[:] = el.PEND_NONE
+        pos = self.pos.copy()
+        while not build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image,
+                              self.cell, self.cxyz, self.head, self.nxt, self.prv, self.nbr,
+                              self.back, self.nnbr):
+            self.pos[:] = pos
+            self._grow_lists()
+        self._resize_lists(int(self.nnbr.max(initial=0)) + LIST_SPARE)
         self.times[:] = np.inf
         build(self.times, self.tree)
         self.predict_all()
+        self._resize_candidates(int(self.ncand.max(initial=0)) + CAND_SPARE)
 
     def predict_all(self) -> None:
         """Predict every particle's next event from the common time self.t (after rebuild)."""
-        el.predict_all(self.t, *self._groups())
+        while True:
+            most = el.predict_all(self.t, *self._groups())
+            if most < self.cand_s.shape[1]:
+                return
+            self._resize_candidates(int(most) + CAND_SPARE)
+
+    def _sort_in_space(self) -> None:
+        """Sort the storage by Morton code on the cell grid (module docstring)."""
+        fp = self.system.fp
+        perm = spatial_order(self.pos, self.number, (0.0, 0.0, fp[F_Z0]),
+                             (fp[F_CSX], fp[F_CSY], fp[F_CSZ]))
+        for name in PARTICLE_ARRAYS + ("number",):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[perm]))
+
+    def original(self, k):
+        """The original number(s) of the grain(s) stored in row(s) k."""
+        return self.number[k]
+
+    def _in_original_order(self, a: np.ndarray) -> np.ndarray:
+        out = np.empty_like(a)
+        out[self.number] = a
+        return out
+
+    # ------------------------------------------------------------------ slots
+    def _resize_lists(self, slots: int) -> None:
+        """Neighbour lists with ``slots`` entries per grain (at most the geometric bound
+        System.list_capacity), the entries in use kept."""
+        slots = min(slots, self.system.list_capacity)
+        keep = min(slots, self.nbr.shape[1])
+        nbr = np.zeros((self.system.n, slots), np.int32)
+        back = np.zeros((self.system.n, slots), np.uint8)
+        nbr[:, :keep] = self.nbr[:, :keep]
+        back[:, :keep] = self.back[:, :keep]
+        self.nbr, self.back = nbr, back
+
+    def _grow_lists(self) -> None:
+        slots = self.nbr.shape[1]
+        if slots >= self.system.list_capacity:
+            raise RuntimeError(f"a neighbour list needs more than {slots} slots, the most "
+                               "that non-overlapping grains allow: the grains overlap")
+        self._resize_lists(slots + max(4, slots // 4))
+
+    def _resize_candidates(self, slots: int) -> None:
+        """Room for ``slots`` kept candidates per grain (one more column: scratch)."""
+        keep = min(slots, self.cand_s.shape[1] - 1)
+        cand_s = np.zeros((self.system.n, slots + 1))
+        cand_j = np.zeros((self.system.n, slots + 1), np.int32)
+        cand_s[:, :keep] = self.cand_s[:, :keep]
+        cand_j[:, :keep] = self.cand_j[:, :keep]
+        self.cand_s, self.cand_j = cand_s, cand_j
+
+    def bytes_per_particle(self) -> float:
+        """Memory of every array the engine owns (state, lists, cells, queue, kept
+        candidates; B), divided by the number of particles."""
+        total = sum(a.nbytes for a in vars(self).values() if isinstance(a, np.ndarray))
+        return total / self.system.n
 
     def _groups(self):
         """The state arrays grouped as the jitted loop takes them (particles.event_loop)."""
@@ -118,7 +212,8 @@ class Engine:
 
     def state(self) -> dict[str, np.ndarray]:
         """The arrays a resumed engine needs (valid right after checkpoint_boundary)."""
-        return {name: getattr(self, name).copy() for name in STATE_ARRAYS}
+        return {name: (self._in_original_order(getattr(self, name)) if name in PARTICLE_ARRAYS
+                       else getattr(self, name).copy()) for name in STATE_ARRAYS}
 
     @classmethod
     def from_state(cls, system: System, state: dict, t: float, periods: int) -> Engine:
@@ -138,23 +233,35 @@ class Engine:
         z, vz, v2, w2 = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
         cnt = np.empty((k, el.N_COUNTS), np.int64)
         acc = np.empty((k, el.N_ACC))
-        samples = el.Samples(sample_t, z, vz, v2, w2, cnt, acc)
-        tally = el.Tally(self.counts, self.acc, self.serial)
-        status, done, events = el.run_chunk(*self._groups(), tally, samples, float(t_stop),
-                                            int(max_events), self.friction)
+        tally = el.Tally(self.counts, self.acc, self.serial, self.pend)
+        done = events = 0
+        while True:
+            samples = el.Samples(sample_t[done:], z[done:], vz[done:], v2[done:], w2[done:],
+                                 cnt[done:], acc[done:])
+            status, ks, n_events = el.run_chunk(*self._groups(), tally, samples, float(t_stop),
+                                                int(max_events) - events, self.friction)
+            done += ks
+            events += n_events
+            if status != el.STATUS_GROW:
+                break
+            if self.pend[0] == el.PEND_RELIST:
+                self._grow_lists()
+            else:
+                self._resize_candidates(int(self.ncand[self.pend[1]]) + CAND_SPARE)
         self.last_events = int(events)
         return int(status), {"z_sum": z[:done], "vz_sum": vz[:done], "v2_sum": v2[:done],
                              "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}
 
     def positions_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and velocities of all particles at local time t (state unchanged)."""
+        """Positions and velocities of all particles at local time t (state unchanged), in
+        their original order."""
         dt = (t - self.tloc)[:, None]
         g = self.system.fp[F_G]
         pos = self.pos + self.vel * dt
         vel = self.vel.copy()
         pos[:, 2] -= 0.5 * g * dt[:, 0] ** 2
         vel[:, 2] -= g * dt[:, 0]
-        return pos, vel
+        return self._in_original_order(pos), self._in_original_order(vel)
 
     @property
     def events(self) -> int:

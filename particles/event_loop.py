@@ -12,7 +12,8 @@ Lazy invalidation with event stamps: events are numbered as they are processed (
 ``pstamp[i]`` the number of the event after which i was last predicted. A pair candidate
 (i, j) of that prediction is valid while stamp[j] <= pstamp[i]. A queued pair event whose
 partner has collided since is stale. A prediction keeps all its candidates: the time of
-each pair (``cand_s[i, :ncand[i]]``, partners ``cand_j``, s after ``tloc[i]``) and the
+each pair that has one (``cand_s[i, :ncand[i]]``, partners ``cand_j``, s after ``tloc[i]``,
+in list order; pairs that never meet are not kept) and the
 earliest of i's own events (list, walls, lid, plate: time ``own_s[i]``, kind and partner ``own_ev[i]``). When a stale
 event pops, i's next event is the earliest candidate that is still valid (re-selection,
 :func:`reselect`), without a new prediction: i has not changed since, so neither have its
@@ -23,6 +24,14 @@ update). The plate root finder stops at the earliest event (``best``), so the pl
 known to be clear until the grain can first come down to its highest position
 (:func:`particles.predict.plate_clear_time`, from the same position and velocity as the prediction,
 which a stale pop leaves unchanged); a re-selection at or after that predicts again.
+
+Fixed capacities, safe overflow: the neighbour lists and the kept candidates have a fixed
+number of slots per grain (``Engine`` sizes them from the longest it has seen). When a list
+rebuild or a prediction needs more, :func:`run_chunk` returns :data:`STATUS_GROW` with the
+unfinished step in ``tally.pend`` (:data:`PEND_RELIST`: rebuild ``pend[1]``'s list, then
+predict it and ``pend[2]``; :data:`PEND_PREDICT`: predict ``pend[1]``, then ``pend[2]``;
+``pend[3]``: the event made a grain collapse); the caller grows the arrays and calls again,
+and the step is redone from the same state. So the run is bitwise that of unlimited slots.
 
 :func:`run_chunk` processes events until the next one lies at or after ``t_stop`` or
 ``max_events`` have been processed, recording the samples that fall before each event on
@@ -108,6 +117,12 @@ FASTMATH = {"contract"}
 STATUS_DONE = 0      # the next event is at or after t_stop
 STATUS_MAX_EVENTS = 1
 STATUS_COLLAPSE = 2
+STATUS_GROW = 3      # a list or the kept candidates need more slots (module docstring)
+# ---- ``tally.pend``: the step an event left unfinished at STATUS_GROW
+PEND_NONE = 0
+PEND_RELIST = 1      # rebuild the list of pend[1], then predict it (list slots)
+PEND_PREDICT = 2     # predict pend[1] (candidate slots), then pend[2] if it is not -1
+N_PEND = 4
 
 PARTNER_WALL, PARTNER_PLATE, PARTNER_LID = -1, -2, -3
 
@@ -124,8 +139,9 @@ Lists = namedtuple("Lists", "cen image cell cxyz head nxt prv nbr back nnbr")
 #: the event queue, the event stamps and each prediction's kept candidates (module docstring)
 Events = namedtuple("Events", "times tree ev_type ev_partner stamp pstamp cand_s cand_j ncand "
                               "own_s own_ev")
-#: the counters and accumulators (N_COUNTS, N_ACC) and the number of the last event processed
-Tally = namedtuple("Tally", "counts acc serial")
+#: the counters and accumulators (N_COUNTS, N_ACC), the number of the last event processed
+#: and the step left unfinished at STATUS_GROW (N_PEND, module docstring)
+Tally = namedtuple("Tally", "counts acc serial pend")
 #: the sample times (local s) and what is recorded at each (run_chunk)
 Samples = namedtuple("Samples", "t z vz v2 w2 counts acc")
 
@@ -153,12 +169,16 @@ def _side_wall_time(c, nc, x, v, length, radius):
 @njit(cache=True, inline="always", error_model="numpy")
 def _pair_candidates(i, t, best, btype, bpart, g, diam2, pos, vel, tloc, image, nbr, nnbr,
                      cand_s, cand_j, ncand):
-    """Store the time (s after t) of i's pair event with each grain of its neighbour list,
-    at its periodic image, in cand_s[i], the grain in cand_j[i] (i must be at t); return
-    the earliest of them and (best, btype, bpart) (the first one on a tie)."""
+    """Store the time (s after t) of each pair event of i with a grain of its neighbour list,
+    at its periodic image, in cand_s[i] and that grain in cand_j[i], in list order, pairs that
+    do not meet left out (i must be at t); return the earliest of them and (best, btype,
+    bpart) (the first one on a tie). ``ncand[i]`` = the number of pairs that meet; only
+    those up to the last column but one are kept (the last column is scratch)."""
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
     n = nnbr[i]
+    last = cand_s.shape[1] - 1
+    m = 0
     for k in range(n):
         # unsigned: the indices below then need no wraparound for negative values
         entry = np.uint32(nbr[i, k])
@@ -172,11 +192,14 @@ def _pair_candidates(i, t, best, btype, bpart, g, diam2, pos, vel, tloc, image, 
                       yi - (pos[j, 1] + vel[j, 1] * dt + image[code, 1]),
                       zi - (pos[j, 2] + (vel[j, 2] - 0.5 * g * dt) * dt + image[code, 2]),
                       vxi - vel[j, 0], vyi - vel[j, 1], vzi - vzj, diam2, INF)
-        cand_s[i, k] = s
-        cand_j[i, k] = j
+        # no branch: written at slot m, kept (m moves on) only if the pair meets
+        q = min(m, last)
+        cand_s[i, q] = s
+        cand_j[i, q] = j
+        m += s < INF
         if s < best:
             best, btype, bpart = s, EV_PAIR, np.int64(j)
-    ncand[i] = n
+    ncand[i] = m
     return best, btype, bpart
 
 
@@ -207,7 +230,9 @@ def _queue(i, t, best, btype, bpart, events):
 @njit(cache=True, inline="always", error_model="numpy")
 def predict(i, t, serial, params, grains, lists, events):
     """Find particle i's next event from time t (i must be at t), after event number
-    ``serial``; keep its candidates (module docstring) and queue the earliest."""
+    ``serial``; keep its candidates (module docstring) and queue the earliest. False when
+    they did not fit into ``cand_s`` (``ncand[i]`` says how many there are): predict i again
+    after growing it."""
     fp, ip = params.fp, params.ip
     pos, vel, tloc = grains.pos, grains.vel, grains.tloc
     cen, image, cxyz, nbr, nnbr = lists.cen, lists.image, lists.cxyz, lists.nbr, lists.nnbr
@@ -257,6 +282,7 @@ def predict(i, t, serial, params, grains, lists, events):
     own_ev[i, OWN_TYPE] = otype
     own_ev[i, OWN_PARTNER] = opart
     _queue(i, t, best, btype, bpart, events)
+    return ncand[i] < cand_s.shape[1]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -284,9 +310,13 @@ def reselect(i, params, grains, events):
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, **NO_NRT)
 def predict_all(t, params, grains, lists, events):
     """Predict every particle's next event from the common time t (a fresh queue, event
-    number 0, every stamp 0)."""
+    number 0, every stamp 0). Returns the most candidates a grain has: if that is not below
+    ``cand_s.shape[1]``, grow it and predict all again."""
+    most = 0
     for i in range(grains.pos.shape[0]):
         predict(i, t, 0, params, grains, lists, events)
+        most = max(most, events.ncand[i])
+    return most
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -472,10 +502,14 @@ def wall_collision(i, etype, t, number, nx, ny, nz, wz, partner, params, grains,
 @njit(cache=True, inline="always", error_model="numpy")
 def list_rebuild(i, params, grains, lists, tally):
     """Event source "list rebuild": i (at t) has left the skin around its list centre; its
-    neighbour list is rebuilt around it (particles.neighbours)."""
-    relist(i, params.fp, params.ip, grains.pos, grains.vel, lists.cen, lists.image, lists.cell,
-           lists.cxyz, lists.head, lists.nxt, lists.prv, lists.nbr, lists.back, lists.nnbr)
+    neighbour list is rebuilt around it (particles.neighbours). False when the lists need
+    more slots (particles.neighbours.relist: grow them and call again)."""
+    if not relist(i, params.fp, params.ip, grains.pos, grains.vel, lists.cen, lists.image,
+                  lists.cell, lists.cxyz, lists.head, lists.nxt, lists.prv, lists.nbr,
+                  lists.back, lists.nnbr):
+        return False
     tally.counts[EV_LIST] += 1
+    return True
 
 
 # NO_NRT: no reference counting of the arrays (particles.jit)
@@ -488,59 +522,76 @@ def run_chunk(params, grains, lists, events, tally, samples, t_stop, max_events,
     |v|^2 (m^2/s^2), ``.w2[k]`` = sum |omega|^2 (only with friction), ``.counts[k]`` and
     ``.acc[k]`` = ``tally.counts`` and ``tally.acc`` at that time.
     ``tally.serial[0]``: the number of the last event processed (module docstring).
+    ``tally.pend``: a step left unfinished at STATUS_GROW, done first (module docstring).
     Returns (status, samples recorded, events processed).
     """
     g = params.fp[F_G]
     times, tree, ev_type, ev_partner = events.times, events.tree, events.ev_type, events.ev_partner
+    pend = tally.pend
     ks = 0
     n_events = 0
     number = tally.serial[0]           # of the last event processed
     while True:
-        i = tree[1]
-        t = times[i]
-        ks = _record_samples(ks, t, samples, grains, tally, g, friction)
-        if t >= t_stop:
-            tally.serial[0] = number
-            return STATUS_DONE, ks, n_events
-        if n_events >= max_events:
-            tally.serial[0] = number
-            return STATUS_MAX_EVENTS, ks, n_events
-        n_events += 1
-        number += 1
-        etype = ev_type[i]
-        if etype == EV_PAIR and events.stamp[ev_partner[i]] > events.pstamp[i]:
-            # stale: the partner has collided since i's prediction
-            tally.counts[C_INVALID] += 1
-            if reselect(i, params, grains, events):
-                continue
-            etype = EV_NONE          # nothing to apply: predict i again
-        second = -1          # the partner of a pair collision, predicted after i
-        collapsed = False
-        advance(i, t, g, grains.pos, grains.vel, grains.tloc)
+        if pend[0] == PEND_NONE:
+            i = tree[1]
+            t = times[i]
+            ks = _record_samples(ks, t, samples, grains, tally, g, friction)
+            if t >= t_stop:
+                tally.serial[0] = number
+                return STATUS_DONE, ks, n_events
+            if n_events >= max_events:
+                tally.serial[0] = number
+                return STATUS_MAX_EVENTS, ks, n_events
+            n_events += 1
+            number += 1
+            etype = ev_type[i]
+            if etype == EV_PAIR and events.stamp[ev_partner[i]] > events.pstamp[i]:
+                # stale: the partner has collided since i's prediction
+                tally.counts[C_INVALID] += 1
+                if reselect(i, params, grains, events):
+                    continue
+                etype = EV_NONE          # nothing to apply: predict i again
+            second = -1          # the partner of a pair collision, predicted after i
+            collapsed = False
+            advance(i, t, g, grains.pos, grains.vel, grains.tloc)
 
-        if etype == EV_PAIR:
-            second = ev_partner[i]
-            collapsed = pair_collision(i, second, t, number, params, grains, events, tally,
-                                       friction)
-        elif etype == EV_LIST:
-            list_rebuild(i, params, grains, lists, tally)
-        elif etype == EV_RECHECK:
-            tally.counts[EV_RECHECK] += 1
-        elif etype != EV_NONE:
-            if etype == EV_WALL:
-                nx, ny, nz, wz, partner = side_wall_contact(ev_partner[i])
-            elif etype == EV_PLATE:
-                nx, ny, nz, wz, partner = plate_contact(t, params.fp)
-            else:
-                nx, ny, nz, wz, partner = lid_contact()
-            collapsed = wall_collision(i, etype, t, number, nx, ny, nz, wz, partner, params,
-                                       grains, events, tally, friction)
+            if etype == EV_PAIR:
+                second = ev_partner[i]
+                collapsed = pair_collision(i, second, t, number, params, grains, events, tally,
+                                           friction)
+            elif etype == EV_LIST:
+                if not list_rebuild(i, params, grains, lists, tally):
+                    pend[0], pend[1], pend[2], pend[3] = PEND_RELIST, i, -1, 0
+                    tally.serial[0] = number
+                    return STATUS_GROW, ks, n_events
+            elif etype == EV_RECHECK:
+                tally.counts[EV_RECHECK] += 1
+            elif etype != EV_NONE:
+                if etype == EV_WALL:
+                    nx, ny, nz, wz, partner = side_wall_contact(ev_partner[i])
+                elif etype == EV_PLATE:
+                    nx, ny, nz, wz, partner = plate_contact(t, params.fp)
+                else:
+                    nx, ny, nz, wz, partner = lid_contact()
+                collapsed = wall_collision(i, etype, t, number, nx, ny, nz, wz, partner, params,
+                                           grains, events, tally, friction)
+        else:
+            # the step an earlier call left unfinished (STATUS_GROW), from the same state
+            i, second, collapsed = pend[1], pend[2], pend[3] != 0
+            t = grains.tloc[i]
+            if pend[0] == PEND_RELIST:
+                if not list_rebuild(i, params, grains, lists, tally):
+                    return STATUS_GROW, ks, n_events
+            pend[0] = PEND_NONE
 
         # one (inlined) prediction site: i, then the partner of a pair collision
         k = i
         while k >= 0:
-            predict(k, t, number, params, grains, lists, events)
-            k = second if k == i else -1
+            if not predict(k, t, number, params, grains, lists, events):
+                pend[0], pend[1], pend[2], pend[3] = PEND_PREDICT, k, (second if k != second else -1), collapsed
+                tally.serial[0] = number
+                return STATUS_GROW, ks, n_events
+            k = second if k != second else -1
         if collapsed:
             tally.acc[A_COLLAPSE_T] = t
             tally.serial[0] = number

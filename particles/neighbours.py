@@ -20,6 +20,11 @@ range, ``image[code]`` (m) = (ox Lx, oy Ly, oz Lz) to add to j's position, code 
 the opposite image, code 26 - code. ``back[i, k]`` is the slot of the opposite entry in the
 neighbour's list, so an entry is removed in O(1). Positions along a periodic direction are
 wrapped into [0, L) only when a list is built, so the images stay valid between rebuilds.
+
+The list arrays ``nbr`` and ``back`` have a fixed number of slots per grain (their capacity,
+set by the engine from the longest list it has seen). A build or rebuild that would need
+more slots than that changes nothing and returns False (the engine then grows the arrays and
+repeats it): no neighbour is ever dropped, and the lists are those of unlimited capacity.
 """
 
 import numpy as np
@@ -112,8 +117,20 @@ def _centre(i, fp, ip, pos, vel, cen, cxyz):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _unjoin(i, nnbr, nbr):
+    """Undo a :func:`_join` of i into an empty list that stopped part way: i's entry is the
+    last one of each of its partners' lists."""
+    for k in range(nnbr[i]):
+        nnbr[nbr[i, k] >> CODE_BITS] -= 1
+    nnbr[i] = 0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr):
-    """Add i to the lists of the grains in range of its centre and them to its list."""
+    """Add i (with an empty list) to the lists of the grains in range of its centre and them
+    to its list; False, with every list as before, when a list would need more slots than
+    ``nbr`` has."""
+    cap = nbr.shape[1]
     reach = fp[F_DIAM] + fp[F_SKIN]
     reach2 = reach * reach * (1.0 + 1e-9)     # round-off: a few too many, never one too few
     ncx, ncy, ncz = ip[I_NCX], ip[I_NCY], ip[I_NCZ]
@@ -139,30 +156,43 @@ def _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr):
                     dy = yi - cen[j, 1] - image[code, 1]
                     dz = zi - cen[j, 2] - image[code, 2]
                     if dx * dx + dy * dy + dz * dz < reach2 and j != i:
+                        if nnbr[i] >= cap or nnbr[j] >= cap:
+                            _unjoin(i, nnbr, nbr)
+                            return False
                         _link(nbr, back, nnbr, i, j, code)
                     j = nxt[j]
+    return True
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def relist(i, fp, ip, pos, vel, cen, image, cell, cxyz, head, nxt, prv, nbr, back, nnbr):
     """Rebuild i's list around its present position and velocity (i must be at the current
-    time)."""
+    time). False when a list would need more slots than ``nbr`` has: i has then left its old
+    neighbours' lists and its old cell and its list is empty, its position is unchanged, and
+    a repeated call (with more slots) gives the lists, cells and centre of one call."""
     for k in range(nnbr[i]):
         _drop(nbr, back, nnbr, nbr[i, k] >> CODE_BITS, back[i, k])
     nnbr[i] = 0
+    x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
     c = _centre(i, fp, ip, pos, vel, cen, cxyz)
     remove(head, nxt, prv, cell, i)
     insert(head, nxt, prv, cell, i, c)
-    _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr)
+    if _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr):
+        return True
+    pos[i, 0], pos[i, 1], pos[i, 2] = x, y, z      # _centre's periodic shift undone
+    return False
 
 
 @njit(cache=True, error_model="numpy")
 def build_lists(fp, ip, pos, vel, cen, image, cell, cxyz, head, nxt, prv, nbr, back, nnbr):
     """All lists from scratch, every centre placed as in :func:`relist` (all grains at one
-    time)."""
+    time). False when a list would need more slots than ``nbr`` has (the positions may then
+    have been shifted by periods: build again from the positions before the call)."""
     head[:] = -1
     nnbr[:] = 0
     for i in range(pos.shape[0]):
         c = _centre(i, fp, ip, pos, vel, cen, cxyz)
-        _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr)   # meets those already in
+        if not _join(i, fp, ip, cen, image, cxyz, head, nxt, nbr, back, nnbr):  # meets those already in
+            return False
         insert(head, nxt, prv, cell, i, c)
+    return True

@@ -33,7 +33,7 @@ def new_queue(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Empty queue for n particles: (times, tree), all times +inf."""
     n_leaves = leaves_for(n)
     times = np.full(2 * n_leaves, np.inf)
-    tree = np.zeros(2 * n_leaves, dtype=np.int64)
+    tree = np.zeros(2 * n_leaves, dtype=np.int32)     # particle numbers < 2**31
     build(times, tree)
     return times, tree
 

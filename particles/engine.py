@@ -9,13 +9,6 @@ plate phase omega0 t stays exact) and the neighbour lists (every list centred at
 resumed run rebuilds them from the saved state in the same way, so resumed and
 uninterrupted runs are bitwise identical.
 
-Storage order: from :data:`REORDER_MIN_N` grains on, every rebuild also sorts the particle
-storage by the Morton code of the grains' cells (:mod:`particles.ordering`), so that a grain's
-neighbours lie near it in memory. ``number[k]`` is the original number of the grain stored in
-row k; :meth:`state`, :meth:`positions_at` and :meth:`original` give the original order. The
-sort depends on the positions and the original numbers only, so a resumed run sorts as the
-uninterrupted one did.
-
 Checkpoint state (:meth:`state`): positions, velocities, angular velocities, last collision
 times (TC model), collapse streaks, counters and accumulators, at the common time ``t``.
 
@@ -33,8 +26,7 @@ import numpy as np
 from particles import event_loop as el
 from particles.neighbours import build_lists, image_table
 from particles.scheduler import build, new_queue
-from particles.ordering import spatial_order
-from particles.system import F_CSX, F_CSY, F_CSZ, F_G, F_Z0, I_FRICTION, System
+from particles.system import F_G, I_FRICTION, System
 
 STATE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")
 #: spare slots above the longest list and the most candidates found at a rebuild (a list
@@ -43,11 +35,6 @@ LIST_SPARE = 4
 CAND_SPARE = 4
 #: list slots of a new engine before its first build (the box at phi = 0.5 needs about 20)
 FIRST_LIST_SLOTS = 24
-#: the storage is sorted in space from this many grains on (below, the whole state fits into
-#: a core's L2 cache and the order does not matter: benchmarks/particles_engine_log.md)
-REORDER_MIN_N = 16_000
-#: the per-grain arrays that the storage order permutes (with ``number``)
-PARTICLE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak")
 
 
 class Engine:
@@ -70,7 +57,6 @@ class Engine:
         #: set by the caller when simulated time stopped advancing (see particles.simulate)
         self.stalled = False
         self.tloc = np.full(n, self.t)
-        self.number = np.arange(n, dtype=np.int32)      # original number of each row
         # event stamps and kept candidates of the lazy invalidation (particles.event_loop)
         self.stamp = np.zeros(n, np.int64)
         self.pstamp = np.zeros(n, np.int64)
@@ -113,8 +99,6 @@ class Engine:
         for axis, periodic in enumerate(self.system.periodic):
             if periodic:
                 self.pos[:, axis] = np.mod(self.pos[:, axis], lengths[axis])
-        if self.system.n >= REORDER_MIN_N:
-            self._sort_in_space()
         self.tloc[:] = self.t
         self.stamp[:] = 0
         self.serial[0] = 0
@@ -138,23 +122,6 @@ class Engine:
             if most < self.cand_s.shape[1]:
                 return
             self._resize_candidates(int(most) + CAND_SPARE)
-
-    def _sort_in_space(self) -> None:
-        """Sort the storage by Morton code on the cell grid (module docstring)."""
-        fp = self.system.fp
-        perm = spatial_order(self.pos, self.number, (0.0, 0.0, fp[F_Z0]),
-                             (fp[F_CSX], fp[F_CSY], fp[F_CSZ]))
-        for name in PARTICLE_ARRAYS + ("number",):
-            setattr(self, name, np.ascontiguousarray(getattr(self, name)[perm]))
-
-    def original(self, k):
-        """The original number(s) of the grain(s) stored in row(s) k."""
-        return self.number[k]
-
-    def _in_original_order(self, a: np.ndarray) -> np.ndarray:
-        out = np.empty_like(a)
-        out[self.number] = a
-        return out
 
     # ------------------------------------------------------------------ slots
     def _resize_lists(self, slots: int) -> None:
@@ -212,8 +179,7 @@ class Engine:
 
     def state(self) -> dict[str, np.ndarray]:
         """The arrays a resumed engine needs (valid right after checkpoint_boundary)."""
-        return {name: (self._in_original_order(getattr(self, name)) if name in PARTICLE_ARRAYS
-                       else getattr(self, name).copy()) for name in STATE_ARRAYS}
+        return {name: getattr(self, name).copy() for name in STATE_ARRAYS}
 
     @classmethod
     def from_state(cls, system: System, state: dict, t: float, periods: int) -> Engine:
@@ -253,15 +219,14 @@ class Engine:
                              "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}
 
     def positions_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and velocities of all particles at local time t (state unchanged), in
-        their original order."""
+        """Positions and velocities of all particles at local time t (state unchanged)."""
         dt = (t - self.tloc)[:, None]
         g = self.system.fp[F_G]
         pos = self.pos + self.vel * dt
         vel = self.vel.copy()
         pos[:, 2] -= 0.5 * g * dt[:, 0] ** 2
         vel[:, 2] -= g * dt[:, 0]
-        return self._in_original_order(pos), self._in_original_order(vel)
+        return pos, vel
 
     @property
     def events(self) -> int:

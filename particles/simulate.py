@@ -121,7 +121,6 @@ def _block_series(engine: Engine, sample_t_abs: np.ndarray, samples: dict) -> di
 def _collapse_message(engine: Engine, scene) -> str:
     """One line: the pair, the time, what was seen and the remedy."""
     i, j = int(engine.counts[el.C_COLLAPSE_I]), int(engine.counts[el.C_COLLAPSE_J])
-    i, j = int(engine.original(i)), (int(engine.original(j)) if j >= 0 else j)   # storage rows -> numbers
     partner = {el.PARTNER_WALL: "a side wall", el.PARTNER_PLATE: "the plate",
                el.PARTNER_LID: "the lid"}.get(j, f"particle {j}")
     t = engine.periods * engine.system.period + engine.acc[el.A_COLLAPSE_T]
@@ -244,7 +243,7 @@ def _state_problem(engine, block) -> str | None:
         values = getattr(engine, name)
         if not np.all(np.isfinite(values)):
             i = int(np.argmax(~np.all(np.isfinite(values.reshape(len(values), -1)), axis=1)))
-            return f"particle {int(engine.original(i))} has a non-finite {'position' if name == 'pos' else name} ({values[i].tolist()})"
+            return f"particle {i} has a non-finite {'position' if name == 'pos' else name} ({values[i].tolist()})"
     speed = float(np.max(np.abs(engine.vel), initial=0.0))
     if speed > SPEED_LIMIT:
         return f"speeds overflow: a particle moves at {speed:.3g} m/s (allowed: <= {SPEED_LIMIT:g} m/s)"

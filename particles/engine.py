@@ -11,6 +11,12 @@ uninterrupted runs are bitwise identical.
 
 Checkpoint state (:meth:`state`): positions, velocities, angular velocities, last collision
 times (TC model), collapse streaks, counters and accumulators, at the common time ``t``.
+
+Memory: the neighbour lists and the kept pair candidates have as many slots per grain as the
+longest list (the most candidates) found at the last rebuild, plus a margin; when the loop
+needs more it stops before the step (:data:`particles.event_loop.STATUS_GROW`), the arrays
+grow, and the step is redone, so the slots change no result. Indices are 32-bit where they
+cannot overflow. :meth:`bytes_per_particle` reports the footprint.
 """
 
 from __future__ import annotations
@@ -23,6 +29,12 @@ from particles.scheduler import build, new_queue
 from particles.system import F_G, I_FRICTION, System
 
 STATE_ARRAYS = ("pos", "vel", "omega", "tlast", "streak", "counts", "acc")
+#: spare slots above the longest list and the most candidates found at a rebuild (a list
+#: grows by a few entries over a run: 18 -> 20 in the box at phi = 0.5)
+LIST_SPARE = 4
+CAND_SPARE = 4
+#: list slots of a new engine before its first build (the box at phi = 0.5 needs about 20)
+FIRST_LIST_SLOTS = 24
 
 
 class Engine:
@@ -49,26 +61,30 @@ class Engine:
         self.stamp = np.zeros(n, np.int64)
         self.pstamp = np.zeros(n, np.int64)
         self.serial = np.zeros(1, np.int64)
+        self.pend = np.zeros(el.N_PEND, np.int64)
         self.cen = np.zeros((n, 3))
         self.image = image_table(system.lengths)
-        self.cell = np.zeros(n, np.int64)
-        self.cxyz = np.zeros((n, 3), np.int64)
+        self.cell = np.zeros(n, np.int32)
+        self.cxyz = np.zeros((n, 3), np.int32)
         ncx, ncy, ncz = system.n_cells
-        self.head = np.full(ncx * ncy * ncz, -1, np.int64)
-        self.nxt = np.full(n, -1, np.int64)
-        self.prv = np.full(n, -1, np.int64)
-        # int32 entries (j << 5 | code, N < 2**26): half the memory of int64, the same speed
-        self.nbr = np.zeros((n, system.list_capacity), np.int32)
-        self.back = np.zeros((n, system.list_capacity), np.int32)
-        self.nnbr = np.zeros(n, np.int64)
-        self.cand_s = np.zeros((n, system.list_capacity))
-        self.cand_j = np.zeros((n, system.list_capacity), np.int32)
-        self.ncand = np.zeros(n, np.int64)
+        self.head = np.full(ncx * ncy * ncz, -1, np.int32)
+        self.nxt = np.full(n, -1, np.int32)
+        self.prv = np.full(n, -1, np.int32)
+        # list entries j << 5 | code in int32 (N < 2**26); back slots < 256 (the list capacity
+        # is at most 27 (1 + skin/d)^3 <= 215)
+        self.nbr = np.zeros((n, 0), np.int32)
+        self.back = np.zeros((n, 0), np.uint8)
+        self._resize_lists(FIRST_LIST_SLOTS)
+        self.nnbr = np.zeros(n, np.int32)
+        # kept candidates: the last column is scratch (event_loop._pair_candidates)
+        self.cand_s = np.zeros((n, 1))
+        self.cand_j = np.zeros((n, 1), np.int32)
+        self.ncand = np.zeros(n, np.int32)
         self.own_s = np.zeros(n)
-        self.own_ev = np.zeros((n, el.N_OWN), np.int64)
+        self.own_ev = np.zeros((n, el.N_OWN), np.int32)
         self.times, self.tree = new_queue(n)
-        self.ev_type = np.full(n, el.EV_NONE, np.int64)
-        self.ev_partner = np.zeros(n, np.int64)
+        self.ev_type = np.full(n, el.EV_NONE, np.int8)
+        self.ev_partner = np.zeros(n, np.int32)
         self.rebuild()
 
     # ------------------------------------------------------------------ state
@@ -86,15 +102,60 @@ class Engine:
         self.tloc[:] = self.t
         self.stamp[:] = 0
         self.serial[0] = 0
-        build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image, self.cell,
-                    self.cxyz, self.head, self.nxt, self.prv, self.nbr, self.back, self.nnbr)
+        self.pend[:] = el.PEND_NONE
+        pos = self.pos.copy()
+        while not build_lists(self.system.fp, self.system.ip, self.pos, self.vel, self.cen, self.image,
+                              self.cell, self.cxyz, self.head, self.nxt, self.prv, self.nbr,
+                              self.back, self.nnbr):
+            self.pos[:] = pos
+            self._grow_lists()
+        self._resize_lists(int(self.nnbr.max(initial=0)) + LIST_SPARE)
         self.times[:] = np.inf
         build(self.times, self.tree)
         self.predict_all()
+        self._resize_candidates(int(self.ncand.max(initial=0)) + CAND_SPARE)
 
     def predict_all(self) -> None:
         """Predict every particle's next event from the common time self.t (after rebuild)."""
-        el.predict_all(self.t, *self._groups())
+        while True:
+            most = el.predict_all(self.t, *self._groups())
+            if most < self.cand_s.shape[1]:
+                return
+            self._resize_candidates(int(most) + CAND_SPARE)
+
+    # ------------------------------------------------------------------ slots
+    def _resize_lists(self, slots: int) -> None:
+        """Neighbour lists with ``slots`` entries per grain (at most the geometric bound
+        System.list_capacity), the entries in use kept."""
+        slots = min(slots, self.system.list_capacity)
+        keep = min(slots, self.nbr.shape[1])
+        nbr = np.zeros((self.system.n, slots), np.int32)
+        back = np.zeros((self.system.n, slots), np.uint8)
+        nbr[:, :keep] = self.nbr[:, :keep]
+        back[:, :keep] = self.back[:, :keep]
+        self.nbr, self.back = nbr, back
+
+    def _grow_lists(self) -> None:
+        slots = self.nbr.shape[1]
+        if slots >= self.system.list_capacity:
+            raise RuntimeError(f"a neighbour list needs more than {slots} slots, the most "
+                               "that non-overlapping grains allow: the grains overlap")
+        self._resize_lists(slots + max(4, slots // 4))
+
+    def _resize_candidates(self, slots: int) -> None:
+        """Room for ``slots`` kept candidates per grain (one more column: scratch)."""
+        keep = min(slots, self.cand_s.shape[1] - 1)
+        cand_s = np.zeros((self.system.n, slots + 1))
+        cand_j = np.zeros((self.system.n, slots + 1), np.int32)
+        cand_s[:, :keep] = self.cand_s[:, :keep]
+        cand_j[:, :keep] = self.cand_j[:, :keep]
+        self.cand_s, self.cand_j = cand_s, cand_j
+
+    def bytes_per_particle(self) -> float:
+        """Memory of every array the engine owns (state, lists, cells, queue, kept
+        candidates; B), divided by the number of particles."""
+        total = sum(a.nbytes for a in vars(self).values() if isinstance(a, np.ndarray))
+        return total / self.system.n
 
     def _groups(self):
         """The state arrays grouped as the jitted loop takes them (particles.event_loop)."""
@@ -138,10 +199,21 @@ class Engine:
         z, vz, v2, w2 = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
         cnt = np.empty((k, el.N_COUNTS), np.int64)
         acc = np.empty((k, el.N_ACC))
-        samples = el.Samples(sample_t, z, vz, v2, w2, cnt, acc)
-        tally = el.Tally(self.counts, self.acc, self.serial)
-        status, done, events = el.run_chunk(*self._groups(), tally, samples, float(t_stop),
-                                            int(max_events), self.friction)
+        tally = el.Tally(self.counts, self.acc, self.serial, self.pend)
+        done = events = 0
+        while True:
+            samples = el.Samples(sample_t[done:], z[done:], vz[done:], v2[done:], w2[done:],
+                                 cnt[done:], acc[done:])
+            status, ks, n_events = el.run_chunk(*self._groups(), tally, samples, float(t_stop),
+                                                int(max_events) - events, self.friction)
+            done += ks
+            events += n_events
+            if status != el.STATUS_GROW:
+                break
+            if self.pend[0] == el.PEND_RELIST:
+                self._grow_lists()
+            else:
+                self._resize_candidates(int(self.ncand[self.pend[1]]) + CAND_SPARE)
         self.last_events = int(events)
         return int(status), {"z_sum": z[:done], "vz_sum": vz[:done], "v2_sum": v2[:done],
                              "w2_sum": w2[:done], "counts": cnt[:done], "acc": acc[:done]}

@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from lfo.core.errors import SceneError
+from particles.min_distance import min_pair_distance
 
 #: Smallest allowed gap between grains and to the walls, as a fraction of d.
 GAP_REL = 1e-9
@@ -61,9 +61,7 @@ def _jitter(rng, sites, d, periodic_box=None):
     """Displace sites randomly by less than half the smallest gap (no overlap can appear)."""
     if len(sites) < 2:
         return sites.copy()
-    tree = cKDTree(sites, boxsize=periodic_box)
-    dist, _ = tree.query(sites, k=2)
-    gap = dist[:, 1].min() - d
+    gap = min_pair_distance(sites, periodic_box) - d
     if gap <= 2 * GAP_REL * d:
         raise SceneError(f"grains: cannot place {len(sites)} grains of diameter {d!r} m without "
                          "overlap in this container; allowed: fewer grains or a larger container")

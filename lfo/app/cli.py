@@ -28,13 +28,16 @@ COMMANDS = ("run", "compare", "scene", "analyze", "particles", "profile", "hydro
             "figures", "render", "camera")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser of ``lfo``; given the command line ``argv``, with only the sub-command it
+    names when it names one (importing a command's module imports what the command runs:
+    a run of ``lfo particles`` does not pay for the continuum's and the camera's imports)."""
     parser = argparse.ArgumentParser(
         prog="lfo",
         description="The low-frequency oscillation (LFO) of a vibrated granular column.")
     parser.add_argument("--version", action="version", version=f"granular-lfo {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
+    for name in _commands_to_register(argv):
         try:
             module = importlib.import_module(f"lfo.app.commands.{name}")
         except ModuleNotFoundError as exc:
@@ -43,6 +46,14 @@ def build_parser() -> argparse.ArgumentParser:
             continue
         module.register(subparsers)
     return parser
+
+
+def _commands_to_register(argv: list[str] | None) -> tuple[str, ...]:
+    """The command named by the first word of ``argv`` that is not an option (``lfo`` has no
+    option that takes a value), or all of :data:`COMMANDS` (for ``lfo --help``, a bad name,
+    or no ``argv``)."""
+    first = next((word for word in argv or () if not word.startswith("-")), None)
+    return (first,) if first in COMMANDS else COMMANDS
 
 
 class Terminated(KeyboardInterrupt):
@@ -54,7 +65,8 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

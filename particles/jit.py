@@ -13,6 +13,10 @@ from __future__ import annotations
 
 from numba import njit
 
+from lfo.core.numba_startup import load_numba_numpy_support
+
+load_numba_numpy_support()
+
 
 def _probe():
     return 0

@@ -200,21 +200,26 @@ def z_virial(engine, virial: float, t_window: float) -> float:
     return 1.0 + abs(float(virial)) / (3.0 * n * kT_over_m * t_window)
 
 
-def remove_overlaps(pos: np.ndarray, side: float, target: float, max_sweeps: int = 20000) -> np.ndarray:
+def remove_overlaps(pos: np.ndarray, side: float, target: float, margin: float = 0.01,
+                    max_sweeps: int = 5000) -> np.ndarray:
     """Positions (sigma) with no two centres closer than ``target`` in the periodic box:
-    gradient descent on the harmonic overlap energy (each overlapping pair pushed apart by
-    half its overlap), which has zero-energy states far below jamming (phi ~ 0.64)."""
+    gradient descent on the harmonic overlap energy of spheres ``1 + margin`` times larger
+    (each pair closer than that pushed apart to it), which has zero-energy states far below
+    jamming (phi ~ 0.64); the margin makes the real overlaps vanish in finitely many sweeps."""
     from scipy.spatial import cKDTree
+    reach = target * (1.0 + margin)
     pos = np.mod(pos, side)
     for _ in range(max_sweeps):
-        pairs = cKDTree(pos, boxsize=side).query_pairs(target, output_type="ndarray")
+        pairs = cKDTree(pos, boxsize=side).query_pairs(reach, output_type="ndarray")
         if len(pairs) == 0:
             return pos
         i, j = pairs[:, 0], pairs[:, 1]
         r = pos[i] - pos[j]
         r -= side * np.round(r / side)
         dist = np.linalg.norm(r, axis=1)
-        push = (0.5 * (target - dist) / np.maximum(dist, 1e-12) * 1.05)[:, None] * r
+        if dist.min() >= target:
+            return pos
+        push = (0.5 * (reach - dist) / dist)[:, None] * r
         step = np.zeros_like(pos)
         np.add.at(step, i, push)
         np.add.at(step, j, -push)

@@ -3,7 +3,8 @@
     python benchmarks/bench_startup.py [--repeats 7] [--cold-repeats 3]
 
 Each run is a fresh process of this interpreter doing what the ``lfo`` console script does
-(``lfo.app.cli.main``) with this tree first on PYTHONPATH, writing a run file into a temporary
+(``lfo.app.cli.main``) with this tree (or ``--tree PATH``, e.g. an exported older commit, for an
+A/B comparison) first on PYTHONPATH, writing a run file into a temporary
 folder; its CPU is user + sys from wait4 (its own and that of the children it waited for, the
 git lookup of the run file's provenance among them). Warm: numba's cache filled by a first run
 (not counted); cold: an empty NUMBA_CACHE_DIR for every run, so every kernel compiles. Python's
@@ -36,12 +37,13 @@ IMPORTS = "import lfo.app.cli, lfo.app.commands.particles, particles.simulate"
 
 def cpu_of(cmd: list[str], env: dict, cwd: str) -> float:
     """User + sys CPU seconds of one child process (and the children it waited for)."""
-    with open(os.devnull, "w") as devnull:
-        proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=devnull, stderr=subprocess.PIPE)
+    with open(os.devnull, "w") as devnull, tempfile.TemporaryFile("w+") as stderr:
+        proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=devnull, stderr=stderr)
         _, status, usage = os.wait4(proc.pid, 0)
-        err = proc.stderr.read().decode(errors="replace")
-        proc.stderr.close()
-    if os.waitstatus_to_exitcode(status) != 0:
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        stderr.seek(0)
+        err = stderr.read()
+    if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{err[-2000:]}")
     return usage.ru_utime + usage.ru_stime
 
@@ -58,18 +60,22 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=0.1, help="simulated seconds of each run")
     parser.add_argument("--no-bytecode", action="store_true",
                         help="keep PYTHONDONTWRITEBYTECODE (every module compiled from source each run)")
+    parser.add_argument("--tree", type=Path, default=ROOT,
+                        help="source tree to run (default: this one), e.g. `git archive COMMIT` unpacked")
     args = parser.parse_args(argv)
+    tree = args.tree.resolve()
     print(provenance.markdown_stamp(), end="")
     with tempfile.TemporaryDirectory(prefix="bench_startup_") as tmp:
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
+        env = dict(os.environ, PYTHONPATH=str(tree),
                    OMP_NUM_THREADS="1", PYTHONPYCACHEPREFIX=os.path.join(tmp, "pycache"),
                    NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
         if not args.no_bytecode:
             env.pop("PYTHONDONTWRITEBYTECODE", None)
         run = [sys.executable, "-c", LFO, "particles", "--duration", repr(args.duration),
-               "--out", os.path.join(tmp, "run.h5"), "--force", "--quiet"]
-        print(f"command: lfo particles --duration {args.duration!r} --out RUN.h5 --force --quiet "
-              f"(default scene), {'no bytecode cache' if args.no_bytecode else 'bytecode cached'}")
+               "--out", os.path.join(tmp, "run.h5"), "--force"]
+        print(f"tree: {tree}")
+        print(f"command: lfo particles --duration {args.duration!r} --out RUN.h5 --force "
+              f"(default scene; its progress lines to a file), {'no bytecode cache' if args.no_bytecode else 'bytecode cached'}")
         load0 = provenance.load_text()
         first = cpu_of(run, env, tmp)               # fills numba's cache and the bytecode cache
         bare = [cpu_of([sys.executable, "-c", "pass"], env, tmp) for _ in range(args.repeats)]

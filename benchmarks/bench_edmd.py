@@ -177,7 +177,7 @@ def ours_engine(pos_sigma: np.ndarray, side: float, seed: int):
     n = len(pos_sigma)
     scene = box_scene(n, n * math.pi / 6.0 / side**3)
     vel = maxwellian(np.random.default_rng(seed), n, scene.mass, scene.mass, zero_momentum=True)
-    return Engine(system_from_scene(scene), np.mod(pos_sigma, side) * D, vel)
+    return Engine(system_from_scene(scene), wrap(pos_sigma, side) * D, vel)
 
 
 def fluid_figures(engine, t0: float, t_window: float) -> dict:
@@ -200,6 +200,13 @@ def z_virial(engine, virial: float, t_window: float) -> float:
     return 1.0 + abs(float(virial)) / (3.0 * n * kT_over_m * t_window)
 
 
+def wrap(pos: np.ndarray, side: float) -> np.ndarray:
+    """Positions into [0, side) (np.mod gives side itself for tiny negative values)."""
+    pos = np.mod(pos, side)
+    pos[pos >= side] = 0.0
+    return pos
+
+
 def remove_overlaps(pos: np.ndarray, side: float, target: float, margin: float = 0.01,
                     max_sweeps: int = 5000) -> np.ndarray:
     """Positions (sigma) with no two centres closer than ``target`` in the periodic box:
@@ -208,7 +215,7 @@ def remove_overlaps(pos: np.ndarray, side: float, target: float, margin: float =
     jamming (phi ~ 0.64); the margin makes the real overlaps vanish in finitely many sweeps."""
     from scipy.spatial import cKDTree
     reach = target * (1.0 + margin)
-    pos = np.mod(pos, side)
+    pos = wrap(pos, side)
     for _ in range(max_sweeps):
         pairs = cKDTree(pos, boxsize=side).query_pairs(reach, output_type="ndarray")
         if len(pairs) == 0:
@@ -223,7 +230,7 @@ def remove_overlaps(pos: np.ndarray, side: float, target: float, margin: float =
         step = np.zeros_like(pos)
         np.add.at(step, i, push)
         np.add.at(step, j, -push)
-        pos = np.mod(pos + step, side)
+        pos = wrap(pos + step, side)
     raise RuntimeError(f"overlaps left after {max_sweeps} sweeps")
 
 

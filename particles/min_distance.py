@@ -9,8 +9,9 @@ CPU-second, as much as the rest of a short ``lfo particles`` run.
 
 Method: a grid of cubic cells whose side ``h`` is the distance from the first point to its
 nearest other point (an upper bound of the smallest distance), the points sorted by cell, and
-for each of the 27 neighbouring cell offsets all pairs of a point and the points of that cell:
-the closest pair is at most ``h`` apart, so it lies in neighbouring cells.
+for each of the 14 neighbouring cell offsets not below (0, 0, 0) (the other 13 give the same pairs
+reversed) all pairs of a point and the points of that cell: the closest pair is at most ``h``
+apart, so it lies in neighbouring cells.
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def min_pair_distance(points, box=None) -> float:
     order = np.argsort(key(cxyz), kind="stable")
     sorted_keys = key(cxyz)[order]
     best = h
-    for offset in itertools.product((-1, 0, 1), repeat=3):
+    for offset in (o for o in itertools.product((-1, 0, 1), repeat=3) if o >= (0, 0, 0)):
         nb = cxyz + np.array(offset)
         if box is not None:
             nb %= ncell

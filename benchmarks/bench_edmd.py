@@ -36,9 +36,11 @@ for each case: the median over the repeats of the ratio within a pair (ours and 
 the same repeat), leaving out a pair whose 1-minute load average changed by more than 0.5 across
 its two runs (before and after each side); it refuses a ratio, saying why, when no pair is left.
 
-Memory: ours' bytes per particle are the nbytes of the engine's arrays over N (and the peak RSS
-growth against an N = 500 run at the same φ); EDMD's are its allocations over N (and its peak RSS
-growth likewise).
+Memory: ours' bytes per particle are the engine's own account when it has one
+(``Engine.bytes_per_particle``), else the nbytes of all its arrays over N, with the largest arrays
+named; EDMD's are its allocations over N (struct sizes times counts: particles, event pool, event
+lists, cell list). For both also the peak RSS (VmHWM, read by the process itself) and its growth
+per particle against an N = 500 run at the same φ.
 """
 
 from __future__ import annotations

@@ -460,10 +460,10 @@ def print_case(name: str, runs: dict[str, list[Run]], start_meta: dict) -> None:
 
 
 def print_memory(name: str, runs: dict[str, list[Run]], baseline: dict[str, Run] | None) -> None:
-    n = runs["ours"][0].figures["n"]
+    n = runs["ours"][-1].figures["n"]
     print(f"memory, {name}:")
     for side, rs in runs.items():
-        r = rs[0]
+        r = rs[-1]          # the first run of ours may have compiled the kernels (LLVM memory)
         growth = ""
         if baseline and side in baseline:
             b = baseline[side]

@@ -2,8 +2,9 @@
 
 (b) τ against S_d for every series (the paper's panel (a) is the experiment's, which we do not
 have); (c) τ/τ_d, τ_d = a0 f0 / (g F), against B with the weighted mean of the particle points
-(:func:`lfo.app.sweep.report.tau_statistics`; solid line, its standard error shaded) and the spread of
-the points (dotted, ± one standard deviation); the paper's simulations give ≈ 50 (grey dashed).
+(:func:`lfo.app.sweep.report.tau_statistics`; solid line, its standard error shaded) and the range of
+the points (dotted, their minimum and maximum: τ/τ_d > 0 and its spread is skewed, so mean ± std
+would reach below 0); the paper's simulations give ≈ 50 (grey dashed).
 The continuum's Floquet τ = 1/σ as lines in both panels.
 """
 
@@ -43,9 +44,9 @@ def draw(data: FigureInput) -> list:
                    label=f"particles: weighted mean {stats['mean']:.1f} ± {stats['mean_err']:.1f}")
         ax.axhspan(stats["mean"] - stats["mean_err"], stats["mean"] + stats["mean_err"], color="k", alpha=0.12)
         if stats["points"] > 1:
-            for sign in (-1, 1):
-                ax.axhline(stats["mean"] + sign * stats["std"], color="k", ls=":", lw=0.8,
-                           label=f"spread of the points: ± {stats['std']:.1f}" if sign > 0 else None)
+            for bound in ("min", "max"):
+                ax.axhline(stats[bound], color="k", ls=":", lw=0.8,
+                           label=f"range of the points: {stats['min']:.1f}–{stats['max']:.1f}" if bound == "max" else None)
         records.append({"record": "particles_mean", **stats})
     ax.axhline(PAPER_TAU_OVER_TAU_D, color="0.5", ls="--", lw=1.0, label="paper's simulations: ≈ 50")
     ax.set_xlabel("B = a0 f0 F / √(g L)")

@@ -12,6 +12,16 @@ Defaults (:data:`DEFAULTS`): 100 cells stretched 3× towards the plate on a colu
 the L-stable θ = 1 map at 64 steps per period — the configuration of
 ``studies/results/plate_frame_lfo_full.md``; how far the LFO moves at twice the steps, and why the
 finer map is not the default, is in docs/measurements.md §3.4.
+
+Start-up. From the fixed-wall state with the plate ramped up, a light column (F = 8 at Γ ≤ 50 on the
+paper grid) can lose positivity in the first strokes: the gas thrown up forms a front in the 40 mm
+column whose cells hold 0.01–0.1 grains (mean free path ≫ Δz), next to near-vacuum cells whose
+conduction rates reach 1e9–1e12 1/s, and no sub-step (down to 2e-8 s) keeps their energy positive. The
+periodic state itself exists: reached along another path it is found with no bisection and no repair.
+So when the ramped start fails, :func:`plate_frame_lfo` reaches the periodic state of the same model
+with the gas's conduction × :data:`START_CONDUCTION` first (a start-up homotopy: its faster conduction
+spreads the front's energy) and iterates the model's own map from there; the state and the LFO are
+those of the model's map (its own convergence test), only the first guess differs.
 """
 
 from __future__ import annotations
@@ -23,10 +33,12 @@ from hydro.plate_frame import (DEFAULT_RAMP_PERIODS, DEFAULT_STEPS_PER_PERIOD, P
                                plate_frame_operator)
 from hydro.run_column import DEFAULT_CELLS
 from hydro.wall_friction import calibrated_wall_friction
-from lfo.core.errors import SceneError
+from lfo.core.errors import SceneError, SolverError
 from linear_stability.floquet import floquet_modes
 from linear_stability.mode_forces import floquet_response
 
+START_CONDUCTION = 3.0
+"""Conduction scale of the fallback start-up (module docstring)."""
 DEFAULTS = {"cells": DEFAULT_CELLS, "steps": DEFAULT_STEPS_PER_PERIOD, "theta": 1.0, "column_height": 0.04,
             "stretch": 3.0}
 
@@ -57,8 +69,9 @@ def plate_frame_lfo(scene, model, gamma_walls: float | None = None, start=None, 
     ``gamma_walls`` (1/s): calibrate the kinetic-form side-wall friction on it; otherwise ``model``'s own
     wall friction. ``start``: a state at drive phase 0 on the same grid to iterate from (e.g. another
     model's periodic state), instead of the fixed-wall steady state with the plate ramped up.
-    ``config``: any of :data:`DEFAULTS`. Raises SceneError for a bad configuration and SolverError when
-    the periodic state loses positivity.
+    ``config``: any of :data:`DEFAULTS`. When the ramped fixed-wall start loses positivity the fallback
+    start-up of the module docstring is taken. Raises SceneError for a bad configuration and SolverError when
+    the periodic state still loses positivity.
     """
     unknown = set(config) - set(DEFAULTS)
     if unknown:
@@ -72,8 +85,17 @@ def plate_frame_lfo(scene, model, gamma_walls: float | None = None, start=None, 
         op = plate_frame_operator(scene, frictional, c["cells"], c["column_height"], c["stretch"])
         period_map = PeriodMap(op, c["steps"], theta=c["theta"])
         y0 = last.state if last is not None else start
-        last = periodic_state(period_map, y0=y0, ramp_periods=0 if y0 is not None else DEFAULT_RAMP_PERIODS,
-                              progress=progress)
+        try:
+            last = periodic_state(period_map, y0=y0, ramp_periods=0 if y0 is not None else DEFAULT_RAMP_PERIODS,
+                                  progress=progress)
+        except SolverError:
+            if y0 is not None:
+                raise
+            faster = dataclasses.replace(frictional, conduction_scale=START_CONDUCTION * frictional.conduction_scale)
+            fast_op = plate_frame_operator(scene, faster, c["cells"], c["column_height"], c["stretch"])
+            y0 = periodic_state(PeriodMap(fast_op, c["steps"], theta=c["theta"]), progress=progress).state
+            period_map = PeriodMap(op, c["steps"], theta=c["theta"])
+            last = periodic_state(period_map, y0=y0, ramp_periods=0, progress=progress)
         return period_map, last.state
 
     if gamma_walls is None:

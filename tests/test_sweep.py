@@ -96,6 +96,7 @@ def test_the_papers_grid_is_expressible():
     ({"routes": {"particle": {}}}, "unknown route 'particle'"),
     ({"routes": {"particles": {"seeds": [1, 1]}}}, "seeds"),
     ({"routes": {"eigen": {"model": "full"}}}, "routes.eigen.model"),
+    ({"routes": {"eigen": {"model": "scene"}}}, "routes.eigen.model"),
     ({"routes": {"eigen": {"duration": 3}}}, "routes.eigen.duration"),
     ({"grid": {"grains.layers": [4]}, "point": [{"grains.layers": 8}], "routes": {"eigen": {}}}, "both give"),
     ({}, "no [routes.NAME]"),
@@ -105,6 +106,18 @@ def test_bad_sweep_file_is_one_line(raw, words):
     with pytest.raises(UserError) as caught:
         sweep_from_dict(raw)
     assert words in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_floquet_route_takes_the_scenes_model():
+    from hydro.model import ContinuumModel
+    from lfo.app.sweep.tasks import _model
+
+    sweep = sweep_from_dict({"routes": {"floquet": {"model": "scene"}}})
+    task = sweep.tasks()[0]
+    scene = task.scene()
+    assert task.options["model"] == "scene"
+    assert _model("scene", scene) == ContinuumModel.from_scene(scene)
+    assert _model("scene", scene).contact_friction and _model("scene", scene).wall_friction > 0.0
 
 
 def test_bad_sweep_file_exits_2(tmp_path, capsys):

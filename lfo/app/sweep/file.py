@@ -32,7 +32,8 @@ Format (every key optional except at least one route)::
     model = "main"                       # "main" (ContinuumModel.main_job) or "constant" (ContinuumModel())
     spectrum = true                      # also I_LFO and V_T^2 from the fluctuating-hydrodynamics noise
     [routes.floquet]                     # the moving-plate Floquet LFO (linear_stability.plate_frame_lfo)
-    model = "main"
+    model = "main"                       # also "scene": the point's [continuum] model (contact friction, TC,
+                                         # side-wall friction as the scene says; hydro.model.ContinuumModel.from_scene)
 
 Keys may be written quoted (``"grains.layers" = [...]``) or as TOML dotted keys
 (``grains.layers = [...]``); both mean the same. The points are every ``[[point]]`` (one empty
@@ -263,8 +264,9 @@ def _check_route_options(name: str, opts: dict, source: str) -> None:
                                   and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
                                   and len(set(seeds)) == len(seeds)):
         raise SweepFileError(f"{where}.seeds = {seeds!r}; allowed: a non-empty list of distinct integers >= 0")
-    if "model" in opts and opts["model"] not in MODELS:
-        raise SweepFileError(f"{where}.model = {opts['model']!r}; allowed: one of {', '.join(MODELS)}")
+    allowed = MODELS + (("scene",) if name == "floquet" else ())
+    if "model" in opts and opts["model"] not in allowed:
+        raise SweepFileError(f"{where}.model = {opts['model']!r}; allowed: one of {', '.join(allowed)}")
     cells = opts.get("cells")
     if cells is not None and not (isinstance(cells, int) and not isinstance(cells, bool) and cells >= 20):
         raise SweepFileError(f"{where}.cells = {cells!r}; allowed: an integer >= 20")

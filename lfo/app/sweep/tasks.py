@@ -152,9 +152,12 @@ def _continuum_noise(task, scene, out: Path) -> dict:
     return fields
 
 
-def _model(name: str):
+def _model(name: str, scene=None):
+    """The route's continuum model: "main", "constant" or (floquet) "scene", the scene's [continuum] model."""
     from hydro.model import ContinuumModel
 
+    if name == "scene":
+        return ContinuumModel.from_scene(scene)
     return ContinuumModel.main_job() if name == "main" else ContinuumModel()
 
 
@@ -181,7 +184,7 @@ def _floquet(task, scene, out: Path) -> dict:
     from linear_stability.plate_frame_lfo import plate_frame_lfo
 
     start = time.process_time()
-    pf = plate_frame_lfo(scene, _model(task.options["model"]))
+    pf = plate_frame_lfo(scene, _model(task.options["model"], scene))
     fields = lfo_fields(mode_result(pf.lfo, scene))
     fields.update(z_cm_mean_m=pf.state.z_cm_mean, cpu_seconds=time.process_time() - start,
                   message=f"periodic after {pf.state.periods} periods" + ("" if pf.state.converged else

@@ -152,6 +152,18 @@ def measured(period_map, got, path: Path) -> dict:
     return r
 
 
+def finer_at_coarse(coarse_map, y, path: Path) -> str:
+    """The cells of the twice-finer map's row at the coarse map's periodic state y (cached as text in ``path``)."""
+    if path.exists():
+        return path.read_text()
+    fl = floquet_modes(PeriodMap(coarse_map.op, 2 * coarse_map.steps_per_period), y, krylov=KRYLOV)
+    mu, f, z, res, _ = leading(fl, coarse_map.op)
+    text = (f"{abs(mu):.4f} at {f:.2f} Hz (res. {res:.0e}) | {1e3 * z:.1f} | "
+            f"{fl.lfo.frequency:.3f} / {fl.lfo.decay_time:.4f}")
+    path.write_text(text)
+    return text
+
+
 def row(law, layers, r) -> str:
     if not r["converged"]:
         return (f"| {law} | {layers} | {r['cells']} | {r['steps']} | none in {r['periods']} periods (change "
@@ -183,6 +195,8 @@ def main(argv=None) -> int:
     parser.add_argument("--cache", default=str(CACHE))
     parser.add_argument("--out", default=str(RESULTS / "plate_frame_convergence.md"))
     parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--cached-only", action="store_true",
+                        help="write the page from the cached states only (a map not yet reached: 'not run')")
     args = parser.parse_args(argv)
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
@@ -193,16 +207,16 @@ def main(argv=None) -> int:
         name = lambda c, s: cache / f"{law}_F{layers}_mu{mu_w}_cells{c}_steps{s}.npz"  # noqa: E731
         base_map = map_for(layers, law, 100, 64)
         base = reach(base_map, None, None, name(100, 64), args.tolerance, args.max_periods, not args.quiet)
-        finer = PeriodMap(base_map.op, 128)
-        fl = floquet_modes(finer, base[0], krylov=KRYLOV)
-        mu, f, z, res, _ = leading(fl, base_map.op)
-        refine.append(f"| {law} | {layers} | {abs(mu):.4f} at {f:.2f} Hz (res. {res:.0e}) | {1e3 * z:.1f} | "
-                      f"{fl.lfo.frequency:.3f} / {fl.lfo.decay_time:.4f} |")
+        refine.append(f"| {law} | {layers} | " + finer_at_coarse(base_map, base[0], name(100, 128).with_suffix(".refine"))
+                      + " |")
         print(refine[-1], flush=True)
         for cells in args.cells:
             prev, prev_op = base[0], base_map.op
             for steps in sorted(args.steps):
                 pm = map_for(layers, law, cells, steps)
+                if args.cached_only and not name(cells, steps).exists():
+                    lines.append(f"| {law} | {layers} | {cells} | {steps} | not run |" + " |" * 7)
+                    continue
                 try:
                     got = reach(pm, prev, prev_op, name(cells, steps), args.tolerance, args.max_periods,
                                 not args.quiet)

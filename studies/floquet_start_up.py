@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=str(RESULTS / "floquet_start_up.md"))
     args = parser.parse_args(argv)
     record = provenance.stamp()
-    lines = ["| d (mm) | S_d | f0 (Hz) | ramped start | periods (fallback + own map) | f_LFO (Hz) particles / continuum | "
+    lines = ["| d (mm) | S_d | f0 (Hz) | ramped start | periods of the model's own map (after the fallback start-up) | f_LFO (Hz) particles / continuum | "
              "τ (s) particles / continuum | z_CM (mm) | bisections / repairs of the model's map |",
              "|" + " --- |" * 9]
     for d, S_d in ROWS:

@@ -206,6 +206,8 @@ def main(argv=None) -> int:
         mu_w = WALL_FRICTION[law][layers]
         name = lambda c, s: cache / f"{law}_F{layers}_mu{mu_w}_cells{c}_steps{s}.npz"  # noqa: E731
         base_map = map_for(layers, law, 100, 64)
+        if args.cached_only and not name(100, 64).exists():
+            continue
         base = reach(base_map, None, None, name(100, 64), args.tolerance, args.max_periods, not args.quiet)
         refine.append(f"| {law} | {layers} | " + finer_at_coarse(base_map, base[0], name(100, 128).with_suffix(".refine"))
                       + " |")

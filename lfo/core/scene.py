@@ -160,7 +160,7 @@ DRIVING_SPECS = {
     "schedule_start": FieldSpec(float, "s", low=0.0, high=1e7,
                                 doc="first switch: the first upward zero crossing k / f0 at or after this"),
 }
-#: The schedule keys, written to a scene file only when a schedule is set (lfo.core.drive_schedule).
+#: The schedule keys, written to a scene file only where they differ from the default (lfo.core.drive_schedule).
 SCHEDULE_KEYS = ("schedule", "schedule_step", "schedule_hold", "schedule_recover", "schedule_repeats", "schedule_start")
 CONTACT_SPECS = {
     "friction": FieldSpec(float, low=0.0, high=10.0, doc="Coulomb friction coefficient mu"),
@@ -778,9 +778,8 @@ def _scene_to_toml(scene: Scene, continuum: bool = True) -> str:
            "# contacts.wall keys fall back to contacts.particle.", ""]
     out += _section_lines("container", raw["container"], CONTAINER_SPECS) + [""]
     out += _section_lines("grains", raw["grains"], GRAINS_SPECS) + [""]
-    driving = raw["driving"]
-    if scene.driving.schedule == "none":
-        driving = {k: v for k, v in driving.items() if k not in SCHEDULE_KEYS}
+    unscheduled = dataclasses.asdict(Driving())
+    driving = {k: v for k, v in raw["driving"].items() if k not in SCHEDULE_KEYS or v != unscheduled[k]}
     out += _section_lines("driving", driving, DRIVING_SPECS) + [""]
     out += _contact_lines("contacts.particle", scene.contacts.particle) + [""]
     out += ["# particle-wall and particle-plate contacts"]

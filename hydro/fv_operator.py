@@ -542,6 +542,10 @@ class FVOperator:
                                                 self.scene.mass * nf * np.sqrt(Tf / self.scene.mass))
         return scale
 
-    def jacobian(self, t: float, y: np.ndarray, central: bool = False) -> sp.csc_matrix:
-        """∂f/∂y at (t, y), CSC, by coloured differences (15 evaluations; ``central``: 30, ≈1e-10 rel.)."""
-        return self._fd.jacobian(lambda x: self.rhs(t, x), y, self.state_scale(y), central=central)
+    def jacobian(self, t: float, y: np.ndarray, central: bool = False, terms=None) -> sp.csc_matrix:
+        """∂f/∂y at (t, y), CSC, by coloured differences (15 evaluations; ``central``: 30, ≈1e-10 rel.).
+
+        ``terms``: a function (t, y) -> array of the state's size that is a part of f on the same stencil
+        (a group of its terms, :mod:`linear_stability.mode_character`), differentiated instead of f."""
+        func = self.rhs if terms is None else terms
+        return self._fd.jacobian(lambda x: func(t, x), y, self.state_scale(y), central=central)

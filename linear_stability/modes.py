@@ -82,12 +82,15 @@ class ContinuumModes:
 
 def continuum_modes(scene, model: ContinuumModel | None = None, cells: int = DEFAULT_CELLS,
                     guesses=GUESS_FREQUENCIES, vacuum_cutoff: float = DEFAULT_VACUUM_CUTOFF,
-                    steady=None) -> ContinuumModes:
-    """Steady state (or the given ``steady``), its linear modes and the LFO mode."""
+                    steady=None, extra_shifts=()) -> ContinuumModes:
+    """Steady state (or the given ``steady``), its linear modes and the LFO mode.
+
+    ``extra_shifts``: more shifts (1/s) for the search, e.g. real ones for the slow relaxation modes
+    (:mod:`linear_stability.mode_timescales`)."""
     model = model if model is not None else ContinuumModel()
     steady = steady if steady is not None else steady_state(scene, model, cells=cells)
     lin = fv_linear_system(steady.operator, steady.state, vacuum_cutoff)
-    shifts = [2 * np.pi * f * (1j - 0.3) for f in guesses] + [-1.0 / scene.tau_heat]
+    shifts = [2 * np.pi * f * (1j - 0.3) for f in guesses] + [-1.0 / scene.tau_heat] + list(extra_shifts)
     modes = modes_near(lin.system, shifts, k=MODES_PER_SHIFT)
     return ContinuumModes(scene=scene, model=model, steady=steady, linearisation=lin, modes=modes,
                           lfo=lfo_mode(modes), timescales=continuum_timescales(steady, model, scene))

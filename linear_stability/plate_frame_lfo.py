@@ -31,6 +31,13 @@ DEFAULTS = {"cells": DEFAULT_CELLS, "steps": DEFAULT_STEPS_PER_PERIOD, "theta": 
             "stretch": 3.0}
 
 
+def scene_config(scene) -> dict:
+    """The moving plate's discretisation from ``scene.continuum`` (:data:`DEFAULTS` keys)."""
+    c = scene.continuum
+    return {**DEFAULTS, "cells": c.cells, "steps": c.steps_per_period,
+            "column_height": min(c.column_height, scene.container.height)}
+
+
 @dataclass(frozen=True)
 class PlateFrameLFO:
     """The plate-frame continuum's periodic state and its LFO (SI)."""

@@ -84,11 +84,9 @@ class ContinuumSolution:
 
 def plate_frame_config(scene) -> dict:
     """The moving plate's discretisation from ``scene.continuum`` (linear_stability.plate_frame_lfo.DEFAULTS keys)."""
-    from linear_stability.plate_frame_lfo import DEFAULTS
+    from linear_stability.plate_frame_lfo import scene_config
 
-    c = scene.continuum
-    return {**DEFAULTS, "cells": c.cells, "steps": c.steps_per_period,
-            "column_height": min(c.column_height, scene.container.height)}
+    return scene_config(scene)
 
 
 def steady_grid(scene):

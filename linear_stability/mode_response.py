@@ -1,0 +1,154 @@
+"""The continuum's responses to a drive step and to the drive switched off, as sums of its linear modes.
+
+The fixed-wall steady state y0 of the scene (:func:`lfo.app.continuum.scene_continuum` with the plate at rest)
+and its linear modes A v_k = λ_k v_k (:mod:`linear_stability.modes`, with the slow real modes as well,
+:data:`RESPONSE_SHIFTS`). No time stepping:
+
+- ``step_up`` / ``step_down``: a0 → a0 (1 ± step). The new steady state y1 is solved on the same grid
+  (Newton from y0) and the change Δ = y1 − y0 (scaled, kept part) is written on the modes with the left
+  eigenvectors w_k, c_k = w_kᴴ Δ / w_kᴴ v_k. After the step
+
+      δy(t) = Σ_k c_k (1 − e^{λ_k t}) v_k + ρ,        ρ = Δ − Σ_k c_k v_k,
+
+  ρ the part of the change that the computed modes do not carry: modes faster than any computed one, taken
+  as relaxed at once (its share is returned as ``unresolved_share``). δy → Δ as t → ∞.
+- ``drive_off``: the plate stops (an inelastic wall at rest, e_w its restitution). There is no steady state
+  to relax to (the column collapses); what the linear modes give is the early-time response to the
+  sudden change of the right-hand side, ΔF = f_off(y0) (f(y0) = 0),
+
+      δy(t) = Σ_k c_k (e^{λ_k t} − 1)/λ_k v_k,        c_k = w_kᴴ ΔF / w_kᴴ v_k,
+
+  valid while δy is small (t ≪ the cooling time). Its slope at t = 0 is exact, dK/dt = ∫ ΔF_E dz: the
+  loss at the plate now at rest plus the cooling −∫ ((3/2) n ζ T + Q_side) dz (the dissipative part).
+
+Observables (per the particles' definitions, SI): the total kinetic energy of the grains
+K = A ∫ (½ m n u² + (3/2) n T) dz (J; A the cross-section; its perturbation about u = 0 is A ∫ δE dz, the
+½ m n u² term being of second order), z_CM (m) and the temperature profile δT(z) (J, cell centres). All are
+deviations from the initial steady state.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from lfo.core.errors import SceneError
+from linear_stability.eigen import _left_vector
+
+PROTOCOLS = ("step_up", "step_down", "drive_off")
+RESPONSE_SHIFTS = (-1.0, -10.0, -100.0, -1000.0)
+"""1/s; real shifts added to the LFO search so that the slow relaxation modes are in the sum."""
+
+
+def fixed_plate_scene(scene):
+    """The scene with ``continuum.plate = "fixed"`` (the steady state the modes are taken about)."""
+    return dataclasses.replace(scene, continuum=dataclasses.replace(scene.continuum, plate="fixed"))
+
+
+def drive_scene(scene, factor: float):
+    """The scene with the plate amplitude a0 multiplied by ``factor``."""
+    return dataclasses.replace(scene, driving=dataclasses.replace(scene.driving, amplitude=scene.driving.amplitude * factor))
+
+
+def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(c_k, ρ): x = Σ_k c_k v_k (+ complex conjugates of the oscillatory modes) + ρ, c_k = w_kᴴ M x / w_kᴴ M v_k."""
+    M = system.mass()
+    c = np.empty(len(modes), dtype=complex)
+    carried = np.zeros(x.size)
+    for k, mode in enumerate(modes):
+        w = _left_vector(system, mode.eigenvalue)
+        c[k] = (np.conj(w) @ (M @ x)) / (np.conj(w) @ (M @ mode.vector))
+        part = c[k] * mode.vector
+        carried += 2.0 * part.real if mode.is_oscillatory else part.real
+    return c, x - carried
+
+
+def observables(lin, op):
+    """Linear functionals of a kept-part vector: K (J), z_CM (m), and the map to δT(z) (J), for ``lin``."""
+    area = op.scene.area
+    N = op.n_cells
+    kinetic = np.zeros(op.n_state)
+    kinetic[op.energy_slice] = area * op.grid.widths
+    from linear_stability.fv_linearised import zcm_functional
+
+    zcm = zcm_functional(op)
+
+    def evaluate(x):
+        dy = lin.state_perturbation(x)
+        n0 = lin.y0[op.n_slice]
+        T0 = lin.y0[op.energy_slice] / (1.5 * n0)
+        dn = dy[op.n_slice]
+        dT = (dy[op.energy_slice] - 1.5 * T0 * dn) / (1.5 * n0)
+        return kinetic @ dy, zcm @ dy, dT[:N]
+    return evaluate
+
+
+def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, model=None) -> dict[str, np.ndarray]:
+    """The linear modes' prediction of the response to ``protocol`` at times ``t`` (s; module docstring).
+
+    Returns "kinetic_energy" (J), "z_cm" (m), "temperature_profile" (J, shape (len(t), cells)) as deviations
+    from the initial steady state, "z" (m, the cells), and "eigenvalues" (1/s), "amplitudes_kinetic_energy" (J,
+    each mode's share of K's change, complex), "unresolved_share" (|ρ| / |Δ| in K) and "linear_early_time"
+    (True for drive_off: only its early times are predicted).
+    """
+    from hydro.fv_operator import FVOperator
+    from hydro.steady import steady
+    from lfo.app.continuum import scene_continuum
+    from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
+
+    if protocol not in PROTOCOLS:
+        raise SceneError(f"protocol = {protocol!r} is not allowed; use one of {', '.join(PROTOCOLS)}")
+    if not 0.0 < step < 1.0:
+        raise SceneError(f"step = {step!r} is not allowed; use 0 < step < 1 (a relative change of a0)")
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or np.any(t < 0):
+        raise SceneError("t must be a 1-D array of times >= 0 s")
+    fixed = fixed_plate_scene(scene)
+    sol = scene_continuum(fixed, model, lfo=False)
+    cm = continuum_modes(fixed, sol.model, steady=sol.steady, guesses=GUESS_FREQUENCIES, extra_shifts=RESPONSE_SHIFTS)
+    lin, op = cm.linearisation, sol.steady.operator
+    modes = cm.modes
+    lam = np.array([m.eigenvalue for m in modes])
+    if protocol == "drive_off":
+        off = FVOperator(fixed, dataclasses.replace(sol.model, bottom="inelastic"), op.grid)
+        forcing = lin.reduce_forcing((off.rhs(0.0, lin.y0) - op.rhs(0.0, lin.y0)) / lin.scale)
+        c, rho = modal_amplitudes(lin.system, modes, forcing)
+        growth = np.where(np.abs(lam[None, :] * t[:, None]) > 1e-12,
+                          np.expm1(np.outer(t, lam)) / np.where(lam == 0, 1, lam)[None, :], t[:, None])
+        remainder = -_solve(lin, rho)          # the unresolved part, quasi-static
+        weights = growth
+    else:
+        factor = 1.0 + step if protocol == "step_up" else 1.0 - step
+        moved = steady(drive_scene(fixed, factor), sol.model, grid=op.grid, initial=sol.steady)
+        change = ((moved.state - lin.y0) / lin.scale)[lin.keep]
+        c, rho = modal_amplitudes(lin.system, modes, change)
+        weights = -np.expm1(np.outer(t, lam))
+        remainder = rho
+    measure = observables(lin, op)
+    per_mode = [measure(m.vector) for m in modes]
+    K_modes = np.array([k for k, _, _ in per_mode])
+    Z_modes = np.array([z for _, z, _ in per_mode])
+    T_modes = np.array([T for _, _, T in per_mode])
+    twice = np.array([2.0 if m.is_oscillatory else 1.0 for m in modes])
+    K_rem, Z_rem, T_rem = measure(remainder)
+    coef = weights * c[None, :]
+    out = {
+        "t": t,
+        "kinetic_energy": (twice * coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0),
+        "z_cm": (twice * coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem * (t > 0),
+        "temperature_profile": (twice[None, :] * coef) @ T_modes,
+        "z": op.grid.centres.copy(),
+        "eigenvalues": lam,
+        "amplitudes_kinetic_energy": twice * c * K_modes,
+        "linear_early_time": protocol == "drive_off",
+    }
+    out["temperature_profile"] = out["temperature_profile"].real + np.outer(t > 0, T_rem.real)
+    total = abs(K_rem) + np.sum(np.abs(out["amplitudes_kinetic_energy"]))
+    out["unresolved_share"] = float(abs(K_rem) / total) if total > 0 else 0.0
+    return out
+
+
+def _solve(lin, x: np.ndarray) -> np.ndarray:
+    """A⁻¹ x on the kept part (banded LU at shift 0)."""
+    return lin.system.shifted_lu(0.0).solve(x)

@@ -227,7 +227,7 @@ def p2_characters(p2, modes) -> list[ModeCharacter]:
         v = mode.vector
         Ev = p2.energy_matrix @ v
         size = complex(np.conj(v) @ Ev)
-        split = {g: complex(np.conj(Ev) @ lu.solve(np.asarray(A @ v, dtype=complex))) / size for g, A in p2.parts.items()}
+        split = {g: complex(np.conj(Ev) @ _solve(lu, A @ v)) / size for g, A in p2.parts.items()}
         parts = {k: float(np.real(np.conj(v) @ (E @ v))) for k, E in p2.energy_parts.items()}
         out.append(character_of(mode.eigenvalue, parts, split, mode.zcm_weight))
     return out
@@ -255,13 +255,13 @@ def floquet_characters(period_map, y_star: np.ndarray, modes, epsilon: float = 1
     def trajectory(part):
         size = np.linalg.norm(part / scale)
         if size == 0.0:
-            return np.zeros((steps, part.size))
+            return np.zeros((steps + 1, part.size))
         step = epsilon / size
         up, down = y_star + step * part, y_star - step * part
-        rows = []
+        rows = [part]
         for j in range(steps):
-            rows.append((up - down) / (2.0 * step))
             up, down = period_map.step(up, j), period_map.step(down, j)
+            rows.append((up - down) / (2.0 * step))
         return np.array(rows)
 
     out = []
@@ -269,12 +269,17 @@ def floquet_characters(period_map, y_star: np.ndarray, modes, epsilon: float = 1
         X = trajectory(mode.vector.real) + 1j * trajectory(mode.vector.imag)
         rates = {g: 0.0 for g in GROUPS}
         shares = {"kinetic": 0.0, "compression": 0.0, "thermal": 0.0}
-        for j in range(steps):
-            size = norm.inner(X[j], X[j]).real
+        for j in range(steps):       # the θ = 1 step: X_{j+1} − X_j = h J(t_j, y_j) X_{j+1}
+            size = norm.inner(X[j + 1], X[j + 1]).real
             for g in GROUPS:
-                rates[g] += norm.inner(X[j], jacobians[j][g] @ X[j]).real / size / steps
-            for k, v in norm.parts(X[j]).items():
+                rates[g] += norm.inner(X[j + 1], jacobians[j][g] @ X[j + 1]).real / size / steps
+            for k, v in norm.parts(X[j + 1]).items():
                 shares[k] += v / size / steps
         out.append(character_of(mode.eigenvalue, shares, {g: complex(r) for g, r in rates.items()}, mode.zcm_weight,
                                 real_split=True))
     return out
+
+
+def _solve(lu, b: np.ndarray) -> np.ndarray:
+    """lu⁻¹ b for a real factorisation and a complex b."""
+    return lu.solve(np.ascontiguousarray(b.real)) + 1j * lu.solve(np.ascontiguousarray(b.imag))

@@ -13,13 +13,11 @@ and its linear modes A v_k = λ_k v_k (:mod:`linear_stability.modes`, with the s
   ρ the part of the change that the computed modes do not carry: modes faster than any computed one, taken
   as relaxed at once (its share is returned as ``unresolved_share``). δy → Δ as t → ∞.
 - ``drive_off``: the plate stops (an inelastic wall at rest, e_w its restitution). There is no steady state
-  to relax to (the column collapses); what the linear modes give is the early-time response to the
-  sudden change of the right-hand side, ΔF = f_off(y0) (f(y0) = 0),
-
-      δy(t) = Σ_k c_k (e^{λ_k t} − 1)/λ_k v_k,        c_k = w_kᴴ ΔF / w_kᴴ v_k,
-
-  valid while δy is small (t ≪ the cooling time). Its slope at t = 0 is exact, dK/dt = ∫ ΔF_E dz: the
-  loss at the plate now at rest plus the cooling −∫ ((3/2) n ζ T + Q_side) dz (the dissipative part).
+  to relax to (the column collapses), and the linear modes give only the early-time response, to first
+  order in t: δy(t) = t ΔF with ΔF = f_off(y0) the sudden change of the right-hand side (f(y0) = 0). Its
+  energy part is exact at t → 0: dK/dt = A ∫ ΔF_E dz, the loss at the plate now at rest plus the cooling
+  −A ∫ ((3/2) n ζ T + Q_side) dz (the dissipative part); z_CM does not move at first order (ΔF has no
+  density part). Valid for t ≪ the cooling time K/|dK/dt| (returned as "cooling_time_s").
 
 Observables (per the particles' definitions, SI): the total kinetic energy of the grains
 K = A ∫ (½ m n u² + (3/2) n T) dz (J; A the cross-section; its perturbation about u = 0 is A ∫ δE dz, the
@@ -66,13 +64,10 @@ def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def observables(lin, op):
     """Linear functionals of a kept-part vector: K (J), z_CM (m), and the map to δT(z) (J), for ``lin``."""
-    area = op.scene.area
-    N = op.n_cells
-    kinetic = np.zeros(op.n_state)
-    kinetic[op.energy_slice] = area * op.grid.widths
     from linear_stability.fv_linearised import zcm_functional
 
-    zcm = zcm_functional(op)
+    N = op.n_cells
+    kinetic, zcm = kinetic_functional(op), zcm_functional(op)
 
     def evaluate(x):
         dy = lin.state_perturbation(x)
@@ -94,7 +89,6 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     """
     from hydro.fv_operator import FVOperator
     from hydro.steady import steady
-    from lfo.app.continuum import scene_continuum
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
 
     if protocol not in PROTOCOLS:
@@ -104,51 +98,60 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or np.any(t < 0):
         raise SceneError("t must be a 1-D array of times >= 0 s")
+    from hydro.model import ContinuumModel
+    from linear_stability.mode_timescales import fixed_plate_steady
+
     fixed = fixed_plate_scene(scene)
-    sol = scene_continuum(fixed, model, lfo=False)
-    cm = continuum_modes(fixed, sol.model, steady=sol.steady, guesses=GUESS_FREQUENCIES, extra_shifts=RESPONSE_SHIFTS)
-    lin, op = cm.linearisation, sol.steady.operator
+    model = ContinuumModel.from_scene(fixed) if model is None else model
+    state = fixed_plate_steady(fixed, model)
+    op = state.operator
+    measure_full = kinetic_functional(op)
+    if protocol == "drive_off":
+        off = FVOperator(fixed, dataclasses.replace(model, bottom="inelastic"), op.grid)
+        rate = off.rhs(0.0, state.state) - op.rhs(0.0, state.state)
+        K0 = float(measure_full @ state.state)
+        dK = float(measure_full @ rate)
+        n0 = state.state[op.n_slice]
+        dT = rate[op.energy_slice] / (1.5 * n0)
+        return {"t": t, "kinetic_energy": dK * t, "z_cm": np.zeros_like(t), "temperature_profile": np.outer(t, dT),
+                "z": op.grid.centres.copy(), "kinetic_energy_rate_w": dK, "kinetic_energy_steady_j": K0,
+                "cooling_time_s": K0 / abs(dK) if dK != 0 else np.inf, "linear_early_time": True}
+    cm = continuum_modes(fixed, model, steady=state, guesses=GUESS_FREQUENCIES, extra_shifts=RESPONSE_SHIFTS)
+    lin = cm.linearisation
     modes = cm.modes
     lam = np.array([m.eigenvalue for m in modes])
-    if protocol == "drive_off":
-        off = FVOperator(fixed, dataclasses.replace(sol.model, bottom="inelastic"), op.grid)
-        forcing = lin.reduce_forcing((off.rhs(0.0, lin.y0) - op.rhs(0.0, lin.y0)) / lin.scale)
-        c, rho = modal_amplitudes(lin.system, modes, forcing)
-        growth = np.where(np.abs(lam[None, :] * t[:, None]) > 1e-12,
-                          np.expm1(np.outer(t, lam)) / np.where(lam == 0, 1, lam)[None, :], t[:, None])
-        remainder = -_solve(lin, rho)          # the unresolved part, quasi-static
-        weights = growth
-    else:
-        factor = 1.0 + step if protocol == "step_up" else 1.0 - step
-        moved = steady(drive_scene(fixed, factor), sol.model, grid=op.grid, initial=sol.steady)
-        change = ((moved.state - lin.y0) / lin.scale)[lin.keep]
-        c, rho = modal_amplitudes(lin.system, modes, change)
-        weights = -np.expm1(np.outer(t, lam))
-        remainder = rho
+    factor = 1.0 + step if protocol == "step_up" else 1.0 - step
+    moved = steady(drive_scene(fixed, factor), model, grid=op.grid, initial=state)
+    change = ((moved.state - lin.y0) / lin.scale)[lin.keep]
+    c, rho = modal_amplitudes(lin.system, modes, change)
+    weights = -np.expm1(np.outer(t, lam))
     measure = observables(lin, op)
     per_mode = [measure(m.vector) for m in modes]
     K_modes = np.array([k for k, _, _ in per_mode])
     Z_modes = np.array([z for _, z, _ in per_mode])
     T_modes = np.array([T for _, _, T in per_mode])
     twice = np.array([2.0 if m.is_oscillatory else 1.0 for m in modes])
-    K_rem, Z_rem, T_rem = measure(remainder)
-    coef = weights * c[None, :]
-    out = {
+    K_rem, Z_rem, T_rem = measure(rho)
+    coef = weights * (twice * c)[None, :]
+    amplitudes = twice * c * K_modes
+    total = abs(K_rem) + np.sum(np.abs(amplitudes))
+    return {
         "t": t,
-        "kinetic_energy": (twice * coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0),
-        "z_cm": (twice * coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem * (t > 0),
-        "temperature_profile": (twice[None, :] * coef) @ T_modes,
+        "kinetic_energy": (coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0),
+        "z_cm": (coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem * (t > 0),
+        "temperature_profile": (coef @ T_modes).real + np.outer(t > 0, T_rem.real),
         "z": op.grid.centres.copy(),
         "eigenvalues": lam,
-        "amplitudes_kinetic_energy": twice * c * K_modes,
-        "linear_early_time": protocol == "drive_off",
+        "amplitudes_kinetic_energy": amplitudes,
+        "unresolved_share": float(abs(K_rem) / total) if total > 0 else 0.0,
+        "kinetic_energy_steady_change_j": float(measure_full @ (moved.state - state.state)),
+        "linear_early_time": False,
     }
-    out["temperature_profile"] = out["temperature_profile"].real + np.outer(t > 0, T_rem.real)
-    total = abs(K_rem) + np.sum(np.abs(out["amplitudes_kinetic_energy"]))
-    out["unresolved_share"] = float(abs(K_rem) / total) if total > 0 else 0.0
-    return out
 
 
-def _solve(lin, x: np.ndarray) -> np.ndarray:
-    """A⁻¹ x on the kept part (banded LU at shift 0)."""
-    return lin.system.shifted_lu(0.0).solve(x)
+def kinetic_functional(op) -> np.ndarray:
+    """k with K = k · y at u = 0: A ∫ E dz (J), the grains' kinetic energy about a state at rest."""
+    k = np.zeros(op.n_state)
+    k[op.energy_slice] = op.scene.area * op.grid.widths
+    return k
+

@@ -120,13 +120,17 @@ def mode_timescales(scene, model=None, floquet: bool | None = None) -> dict:
 
         model = model if model.plate_motion else plate_frame_model(model)
         return periodic_timescales(scene, plate_frame_lfo(scene, model, **scene_config(scene)))
+    return steady_timescales(scene, model, fixed_plate_steady(scene, model))
+
+
+def fixed_plate_steady(scene, model):
+    """The fixed plate's steady state of ``scene`` under ``model`` on the scene's plug grid (as the commands)."""
     from hydro.grid import plug_grid
     from hydro.steady import steady
 
     if model.plate_motion:
-        raise SceneError("floquet = False needs a fixed-plate model (model.plate_motion = False); "
+        raise SceneError("the fixed plate's modes need a fixed-plate model (model.plate_motion = False); "
                          "use floquet = True for the plate-frame model")
     cells = scene.continuum.plug_grid
-    state = steady(scene, model, grid=plug_grid(scene, cells) if cells > 0 else None)
-    return steady_timescales(scene, model, state)
+    return steady(scene, model, grid=plug_grid(scene, cells) if cells > 0 else None)
 

@@ -92,6 +92,9 @@ class P2Linearisation:
     basis: Basis
     free_u: np.ndarray   # P2 node indices carrying δu
     free_T: np.ndarray   # P2 node indices carrying δT
+    parts: dict = None           # A split by term group (transport, conduction, plate, dissipation): A = Σ parts
+    energy_parts: dict = None    # kinetic, compression, thermal matrices of the energy norm (linear_stability.mode_character)
+    energy_matrix: object = None  # their sum
 
     def fields(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """Split a state vector into nodal δn, δu, δT on all P2 nodes (sorted by z) and z."""
@@ -141,49 +144,77 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
             return expr(u, u.grad[0], v, v.grad[0], coef)
         return asm(f, basis)
 
-    # each block: (trial value, trial gradient, test value, test gradient, coefficients)
-    blocks = {
+    # each block: (trial value, trial gradient, test value, test gradient, coefficients), by the term
+    # groups of linear_stability.mode_character (transport, conduction, plate, dissipation)
+    masses = {
         "Mnn": lambda a, da, b, db, c: a * b,
         "Muu": lambda a, da, b, db, c: m * c["n"] * a * b,
         "MTT": lambda a, da, b, db, c: 1.5 * c["n"] * a * b,
-        "Anu": lambda a, da, b, db, c: db * c["n"] * a,
-        "Aun": lambda a, da, b, db, c: db * c["pn"] * a - m * g * b * a,
-        "Auu": lambda a, da, b, db, c: -db * c["mv"] * da - c["beta"] * b * a,
-        "AuT": lambda a, da, b, db, c: db * c["pT"] * a,
-        "ATn": lambda a, da, b, db, c: db * (-c["kn"] * c["dT"] * a - c["mun"] * c["dn"] * a - c["mu"] * da)
-                                       - c["Ln"] * b * a,
-        "ATu": lambda a, da, b, db, c: -1.5 * c["n"] * c["dT"] * b * a - c["p"] * b * da,
-        "ATT": lambda a, da, b, db, c: db * (-c["kT"] * c["dT"] * a - c["k"] * da - c["muT"] * c["dn"] * a)
-                                       - c["LT"] * b * a,
     }
-    K = {name: form(expr).tolil() for name, expr in blocks.items()}
+    blocks = {
+        ("Anu", "transport"): lambda a, da, b, db, c: db * c["n"] * a,
+        ("Aun", "transport"): lambda a, da, b, db, c: db * c["pn"] * a - m * g * b * a,
+        ("Auu", "transport"): lambda a, da, b, db, c: -db * c["mv"] * da - c["beta"] * b * a,
+        ("AuT", "transport"): lambda a, da, b, db, c: db * c["pT"] * a,
+        ("ATn", "conduction"): lambda a, da, b, db, c: db * (-c["kn"] * c["dT"] * a - c["mun"] * c["dn"] * a
+                                                             - c["mu"] * da),
+        ("ATn", "dissipation"): lambda a, da, b, db, c: -c["Ln"] * b * a,
+        ("ATu", "transport"): lambda a, da, b, db, c: -1.5 * c["n"] * c["dT"] * b * a - c["p"] * b * da,
+        ("ATT", "conduction"): lambda a, da, b, db, c: db * (-c["kT"] * c["dT"] * a - c["k"] * da
+                                                             - c["muT"] * c["dn"] * a),
+        ("ATT", "dissipation"): lambda a, da, b, db, c: -c["LT"] * b * a,
+    }
+    # the energy norm of linear_stability.mode_character: ½ (p_n/n0) δn², ½ m n0 δu², ¾ (n0/T0) δT²
+    norms = {
+        "compression": lambda a, da, b, db, c: 0.5 * c["pn"] / c["n"] * a * b,
+        "kinetic": lambda a, da, b, db, c: 0.5 * m * c["n"] * a * b,
+        "thermal": lambda a, da, b, db, c: 0.75 * c["n"] / c["T"] * a * b,
+    }
+    coef["T"] = T
+    K = {name: form(expr).tolil() for name, expr in masses.items()}
+    parts = {key: form(expr).tolil() for key, expr in blocks.items()}
+    E = {name: form(expr) for name, expr in norms.items()}
 
     bottom_dof = int(np.argmin(zdof))
     top_dof = int(np.argmax(zdof))
     if bottom == "flux":
         nw, Tw = np.array([n0(nodes[:1])[0]]), np.array([T0(nodes[:1])[0]])
         _, Jn, JT = _partials(medium.wall_flux, nw, Tw)
-        K["ATn"][bottom_dof, bottom_dof] += Jn[0]
-        K["ATT"][bottom_dof, bottom_dof] += JT[0]
+        for name, value in (("ATn", Jn[0]), ("ATT", JT[0])):
+            parts[(name, "plate")] = sp.lil_matrix((basis.N, basis.N))
+            parts[(name, "plate")][bottom_dof, bottom_dof] = value
 
     if top_resistance is not None:
-        K["Auu"][top_dof, top_dof] -= 1.0 / top_resistance
-        K["Anu"][top_dof, top_dof] -= n0(nodes[-1:])[0]
+        parts[("Auu", "transport")][top_dof, top_dof] -= 1.0 / top_resistance
+        parts[("Anu", "transport")][top_dof, top_dof] -= n0(nodes[-1:])[0]
     all_dofs = np.arange(basis.N)
     walls = [bottom_dof] if top_resistance is not None else [bottom_dof, top_dof]
     free_u = np.setdiff1d(all_dofs, walls)
     free_T = np.setdiff1d(all_dofs, [bottom_dof]) if bottom == "temperature" else all_dofs
     idx = {"n": all_dofs, "u": free_u, "T": free_T}
 
-    def block(name, row, col):
-        return sp.csr_matrix(K[name])[idx[row]][:, idx[col]]
+    def block(matrix, row, col):
+        return sp.csr_matrix(matrix)[idx[row]][:, idx[col]]
 
-    A = sp.bmat([[None, block("Anu", "n", "u"), None],
-                 [block("Aun", "u", "n"), block("Auu", "u", "u"), block("AuT", "u", "T")],
-                 [block("ATn", "T", "n"), block("ATu", "T", "u"), block("ATT", "T", "T")]],
-                format="csc")
-    M = sp.block_diag([block("Mnn", "n", "n"), block("Muu", "u", "u"), block("MTT", "T", "T")],
+    def operator(group):
+        """The group's part of A (None-free: absent blocks are zero)."""
+        def b(name, row, col):
+            matrix = parts.get((name, group))
+            return block(matrix, row, col) if matrix is not None else sp.csr_matrix((len(idx[row]), len(idx[col])))
+        return sp.bmat([[b("Ann", "n", "n"), b("Anu", "n", "u"), b("AnT", "n", "T")],
+                        [b("Aun", "u", "n"), b("Auu", "u", "u"), b("AuT", "u", "T")],
+                        [b("ATn", "T", "n"), b("ATu", "T", "u"), b("ATT", "T", "T")]], format="csc")
+
+    groups = {group: operator(group) for group in ("transport", "conduction", "plate", "dissipation")}
+    A = sp.csc_matrix(sum(groups.values()))
+    M = sp.block_diag([block(K["Mnn"], "n", "n"), block(K["Muu"], "u", "u"), block(K["MTT"], "T", "T")],
                       format="csc")
+    zero = {key: sp.csr_matrix((len(idx[key]), len(idx[key]))) for key in idx}
+    energy_parts = {
+        "kinetic": sp.block_diag([zero["n"], block(E["kinetic"], "u", "u"), zero["T"]], format="csr"),
+        "compression": sp.block_diag([block(E["compression"], "n", "n"), zero["u"], zero["T"]], format="csr"),
+        "thermal": sp.block_diag([zero["n"], zero["u"], block(E["thermal"], "T", "T")], format="csr"),
+    }
 
     @LinearForm
     def first_moment(v, w):
@@ -197,4 +228,5 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
     zcm = np.concatenate([asm(first_moment, basis) / column_number,
                           np.zeros(len(free_u) + len(free_T))])
     kick = np.concatenate([np.zeros(basis.N), np.ones(len(free_u)), np.zeros(len(free_T))])
-    return P2Linearisation(LinearSystem(A=A, M=M, zcm=zcm, kick=kick), basis, free_u, free_T)
+    return P2Linearisation(LinearSystem(A=A, M=M, zcm=zcm, kick=kick), basis, free_u, free_T, groups,
+                           energy_parts, sp.csr_matrix(sum(energy_parts.values())))

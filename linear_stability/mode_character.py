@@ -44,14 +44,16 @@ d ln‖δX‖/dt = Re⟨δX, J(t) δX⟩/‖δX‖², so that over one period
 
     Re λ = (1/P) ∫_0^P Σ_g Re⟨δX, J_g(t) δX⟩/‖δX‖² dt
 
-(ln‖δX(P)‖ − ln‖δX(0)‖ = P Re λ): the split of the decay rate, averaged over the period. δX(t) is the
-linearised trajectory of the period map's θ-steps (central differences), so the identity holds up to the
-time discretisation (``split_residual``). The imaginary part has no such split (the phase of X̃ winds); it
-is not given, and the energy shares are period means.
+(ln‖δX(P)‖ − ln‖δX(0)‖ = P Re λ): the split of the decay rate, averaged over the period. δX(t) is
+integrated exactly over each step of the period map with J held at the step's start (an exponential
+integrator of the linearised equations, :func:`floquet_characters`); its growth over the period differs
+from the θ-map's multiplier by the time discretisation (``split_residual``). The imaginary part has no such
+split (the phase of X̃ winds); it is not given, and the energy shares are period means.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -234,49 +236,50 @@ def p2_characters(p2, modes) -> list[ModeCharacter]:
 
 
 # ------------------------------------------------------------------ Floquet modes
-def floquet_characters(period_map, y_star: np.ndarray, modes, epsilon: float = 1e-4) -> list[ModeCharacter]:
+def floquet_characters(period_map, y_star: np.ndarray, modes, samples: int = 5) -> list[ModeCharacter]:
     """The character of each Floquet mode (:class:`linear_stability.eigen.Mode`, vector at drive phase 0) of
     the periodic state y* of ``period_map`` (:class:`hydro.plate_frame.PeriodMap`), module docstring.
 
-    The mode's trajectory over one period by central differences of the map's steps (size ``epsilon`` in the
-    scaled variables, as :class:`linear_stability.floquet.MonodromyProducts`), the groups' Jacobians at each
-    step's base state; the split is of Re λ only (``split`` has real values).
+    The linearised dynamics dX/dt = J(t) X along the periodic orbit, with J(t) = Σ_g J_g held at its value
+    at the start of each of the map's steps, is integrated exactly over each step (X(t_j + s) =
+    exp(s J_j) X_j, ``samples`` points per step for Simpson's rule of the rates). Along it the split
+    Σ_g ∫ Re⟨X, J_g X⟩/‖X‖² dt = ln(‖X(P)‖/‖X(0)‖) holds exactly; it equals P Re λ insofar as this
+    exponential map and the θ-map agree on the mode (``split_residual``: the relative difference, a check of
+    the time discretisation). The split has real values (the decay rate's).
     """
+    from scipy.integrate import simpson
+    from scipy.sparse.linalg import expm_multiply
+
     op = period_map.op
-    scale = period_map.fix_scale(y_star)
     norm = FVEnergyNorm(op, y_star)
-    steps = period_map.steps_per_period
-    times = np.arange(steps) * period_map.h
+    steps, h = period_map.steps_per_period, period_map.h
     base, jacobians = np.asarray(y_star, dtype=float), []
-    for j, t in enumerate(times):
-        jacobians.append(fv_group_jacobians(op, t, base))
+    for j in range(steps):
+        jacobians.append(fv_group_jacobians(op, j * h, base))
         base = period_map.step(base, j)
-
-    def trajectory(part):
-        size = np.linalg.norm(part / scale)
-        if size == 0.0:
-            return np.zeros((steps + 1, part.size))
-        step = epsilon / size
-        up, down = y_star + step * part, y_star - step * part
-        rows = [part]
-        for j in range(steps):
-            up, down = period_map.step(up, j), period_map.step(down, j)
-            rows.append((up - down) / (2.0 * step))
-        return np.array(rows)
-
+    totals = [sp.csc_matrix(sum(jac.values())) for jac in jacobians]
+    period = steps * h
     out = []
     for mode in modes:
-        X = trajectory(mode.vector.real) + 1j * trajectory(mode.vector.imag)
+        X = np.asarray(mode.vector, dtype=complex)
+        start = norm.inner(X, X).real
         rates = {g: 0.0 for g in GROUPS}
         shares = {"kinetic": 0.0, "compression": 0.0, "thermal": 0.0}
-        for j in range(steps):       # the θ = 1 step: X_{j+1} − X_j = h J(t_j, y_j) X_{j+1}
-            size = norm.inner(X[j + 1], X[j + 1]).real
+        for j in range(steps):
+            path = expm_multiply(totals[j], X, start=0.0, stop=h, num=samples, endpoint=True)
+            sizes = np.array([norm.inner(x, x).real for x in path])
             for g in GROUPS:
-                rates[g] += norm.inner(X[j + 1], jacobians[j][g] @ X[j + 1]).real / size / steps
-            for k, v in norm.parts(X[j + 1]).items():
-                shares[k] += v / size / steps
-        out.append(character_of(mode.eigenvalue, shares, {g: complex(r) for g, r in rates.items()}, mode.zcm_weight,
-                                real_split=True))
+                values = [norm.inner(x, jacobians[j][g] @ x).real / size for x, size in zip(path, sizes)]
+                rates[g] += simpson(values, dx=h / (samples - 1)) / period
+            for x, size in zip(path[:-1], sizes[:-1]):
+                for k, v in norm.parts(x).items():
+                    shares[k] += v / size / (steps * (samples - 1))
+            X = path[-1]
+        growth = 0.5 * np.log(norm.inner(X, X).real / start) / period
+        character = character_of(mode.eigenvalue, shares, {g: complex(r) for g, r in rates.items()},
+                                 mode.zcm_weight, real_split=True)
+        residual = abs(growth - mode.eigenvalue.real) / max(abs(mode.eigenvalue.real), 1e-300)
+        out.append(dataclasses.replace(character, split_residual=float(residual)))
     return out
 
 

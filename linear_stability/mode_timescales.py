@@ -35,12 +35,13 @@ RESOLVED = {"fixed": 1e-6, "floquet": 1e-3}
 """Largest residual of a mode that is classified (eigenpair residual; Floquet: the Ritz estimate)."""
 
 
-def fixed_plate_modes(scene, model, steady):
-    """The fixed plate's modes for the classification: the LFO search plus the real shifts."""
+def fixed_plate_modes(scene, model, steady, cm=None):
+    """The fixed plate's modes for the classification: the LFO search (``cm``, a
+    :class:`linear_stability.modes.ContinuumModes` of this steady state, if already found) plus the real shifts."""
     from linear_stability.eigen import modes_near
     from linear_stability.modes import continuum_modes
 
-    cm = continuum_modes(scene, model, steady=steady)
+    cm = continuum_modes(scene, model, steady=steady) if cm is None else cm
     extra = modes_near(cm.linearisation.system, list(REAL_SHIFTS), k=MODES_PER_REAL_SHIFT)
     known = list(cm.modes)
     for mode in extra:
@@ -66,9 +67,10 @@ def named_times(characters, lfo_eigenvalue: complex) -> dict:
             "dissipative_eigenvalue": [float(diss.eigenvalue.real), float(diss.eigenvalue.imag)] if diss else None}
 
 
-def steady_timescales(scene, model, steady) -> dict:
-    """The named times of a fixed plate's steady state (``hydro.steady.SteadyState``), its modes and scalings."""
-    cm, modes = fixed_plate_modes(scene, model, steady)
+def steady_timescales(scene, model, steady, cm=None) -> dict:
+    """The named times of a fixed plate's steady state (``hydro.steady.SteadyState``), its modes and scalings
+    (``cm``: its ContinuumModes, if already found)."""
+    cm, modes = fixed_plate_modes(scene, model, steady, cm)
     modes = [m for m in modes if m.residual < RESOLVED["fixed"] and m.decays]
     characters = fv_characters(cm.linearisation, modes)
     return _result(characters, cm.lfo.eigenvalue, continuum_timescales(steady, model, scene), "eigenmodes (fixed plate)")

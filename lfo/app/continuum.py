@@ -203,3 +203,14 @@ def _moving_plate(scene, model, gamma_walls, progress: bool) -> ContinuumSolutio
     volume = np.pi * scene.grains.diameter**3 / 6.0
     return ContinuumSolution(scene=scene, model=pf.model, z_cm_mean_m=pf.state.z_cm_mean, z=op.grid.centres.copy(),
                              phi=volume * n, T=T, widths=op.grid.widths, lfo=lfo, plate_frame=pf, notes=notes)
+
+
+def solution_timescales(sol: ContinuumSolution) -> dict:
+    """τ_osc, τ_heat, τ_diss (s) of the solved continuum from its classified linear modes
+    (:mod:`linear_stability.mode_timescales`): the fixed plate's eigenmodes, the moving plate's Floquet modes.
+    The one function ``lfo eigen`` and ``lfo run`` take them from."""
+    from linear_stability.mode_timescales import periodic_timescales, steady_timescales
+
+    if sol.plate_frame is not None:
+        return periodic_timescales(sol.scene, sol.plate_frame)
+    return steady_timescales(sol.scene, sol.model, sol.steady, cm=sol.modes)

@@ -186,14 +186,25 @@ def continuum_route(scene: Scene, progress: bool = False):
 def eigen_route(scene: Scene, solution=None) -> RouteSummary:
     """The LFO of the scene's continuum: the linear modes of its steady state (fixed plate) or the Floquet
     mode of its periodic state (moving plate)."""
-    from lfo.app.continuum import scene_continuum
+    from lfo.app.continuum import scene_continuum, solution_timescales
 
     solution = scene_continuum(scene) if solution is None else solution
     summary = RouteSummary("Floquet (moving plate)" if solution.moving_plate else "eigenmodes (linear)")
     summary.lfo = solution.lfo
     summary.values["z_cm_mean_m"] = solution.z_cm_mean_m
     summary.notes += summary.lfo.notes
+    times = solution_timescales(solution)
+    for key in ("tau_osc_s", "tau_heat_s", "tau_diss_s"):
+        if times[key] is not None:
+            summary.values[key] = times[key]
+    summary.notes.append(TIMESCALE_NOTE + "; " + ", ".join(
+        f"{k} {'none' if times[k] is None else format(times[k], '.4g')} s" for k in ("tau_osc_s", "tau_heat_s", "tau_diss_s")))
     return summary
+
+
+#: How the eigen route's τ_osc, τ_heat, τ_diss are defined (linear_stability.mode_timescales).
+TIMESCALE_NOTE = ("tau_osc = 1/|Im lambda| of the LFO, tau_heat and tau_diss = -1/Re lambda of the slowest thermal "
+                  "and dissipative modes (linear_stability.mode_timescales)")
 
 
 def noise_run_grid(scene: Scene, z_cm: float):

@@ -15,8 +15,11 @@ continuum's time scales. ``--spectrum`` adds the z_CM spectrum driven by the
 fluctuating-hydrodynamics noise and the predicted LFOResult (I_LFO, V_T²). ``--plot`` draws
 the mode shapes δφ(z), δT(z) (real parts) and |δu(z)|, each scaled to a maximum δφ of 1.
 
-``--json`` prints the common LFO record under "lfo" and the modes under "eigen" (fixed plate)
-or "floquet" (moving plate). The scaling sweep over the paper's range is the sweep file
+Both print τ_osc, τ_heat and τ_diss of the classified modes (linear_stability.mode_timescales: mechanical,
+thermal, dissipative from the energy shares and the split of λ by term group), beside the steady-state
+estimates and the paper's scalings, and the leading classified modes; ``lfo run`` shows the same three.
+``--json`` prints the common LFO record under "lfo", the modes under "eigen" (fixed plate)
+or "floquet" (moving plate), and the named times under "mode_timescales". The scaling sweep over the paper's range is the sweep file
 ``sweeps/eigen_paper.toml``: ``lfo sweep sweeps/eigen_paper.toml``, then ``lfo sweep --report DIR``.
 """
 
@@ -56,7 +59,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(f"--modes {args.modes} is not allowed; use K >= 1")
     if args.guess is not None and any(not f > 0 for f in args.guess):
         raise UserError(f"--guess {args.guess} is not allowed; frequencies must be > 0 Hz")
-    from lfo.app.continuum import scene_continuum
+    from lfo.app.continuum import scene_continuum, solution_timescales
 
     scene, model, cells = scene_with_model_arguments(load_scene(args.scene, args.set), args)
     if scene.continuum.plate == "moving":
@@ -65,6 +68,8 @@ def _run(args: argparse.Namespace) -> int:
     cm = continuum_modes(scene, sol.model, guesses=tuple(args.guess) if args.guess else GUESS_FREQUENCIES,
                          steady=sol.steady)
     out = cm.summary(args.modes)
+    sol.modes = cm
+    times = solution_timescales(sol)
     predicted = None
     if args.spectrum:
         predicted = predicted_result(cm, predicted_spectrum(cm))
@@ -72,15 +77,16 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot:
         _plot(cm, args.modes, args.plot)
     if args.json:
-        print_json(eigen_json(cm, scene, out, predicted))
+        print_json({**eigen_json(cm, scene, out, predicted), "mode_timescales": times})
     else:
         _print_table(cm, args.modes, out.get("predicted"))
+        _print_times(times)
     return 0
 
 
 def _floquet(args, scene, model) -> int:
     """The moving plate's Floquet LFO (lfo.app.continuum.scene_continuum)."""
-    from lfo.app.continuum import describe, scene_continuum
+    from lfo.app.continuum import describe, scene_continuum, solution_timescales
 
     if args.plot or args.spectrum or args.guess:
         raise UserError("--plot, --spectrum and --guess are for the fixed plate's linear modes; add --plate fixed")
@@ -90,11 +96,13 @@ def _floquet(args, scene, model) -> int:
     modes = [{"frequency_hz": m.frequency, "psd_peak_frequency_hz": m.psd_peak_frequency, "decay_time_s": m.decay_time,
               "zcm_weight": m.zcm_weight, "multiplier_abs": float(abs(mu))}
              for m, mu in zip(fl.modes[:args.modes], _multipliers(fl)[:args.modes])]
+    times = solution_timescales(sol)
     if args.json:
         print_json({"lfo": sol.lfo.record(sol.z_cm_mean_m),
                     "floquet": {"model": describe(scene), "lfo_multiplier_abs": float(abs(fl.lfo_multiplier)),
                                 "modes": modes, "periods": pf.state.periods, "converged": pf.state.converged,
-                                "notes": sol.notes}})
+                                "notes": sol.notes},
+                    "mode_timescales": times})
         return 0
     lfo = sol.lfo
     print(f"periodic state ({describe(scene)}; {'; '.join(sol.notes)}): z_CM = {1e3 * sol.z_cm_mean_m:.2f} mm (period mean)")
@@ -106,7 +114,29 @@ def _floquet(args, scene, model) -> int:
         mark = "LFO" if m is fl.lfo else ""
         print(f"{mark:3}{row['frequency_hz']:9.4g}{row['psd_peak_frequency_hz']:12.4g}{row['decay_time_s']:10.4g}"
               f"{row['multiplier_abs']:8.4f}{row['zcm_weight']:26.3e}")
+    _print_times(times)
     return 0
+
+
+def _print_times(times: dict, count: int = 8) -> None:
+    """The named modes' times beside the scalings, and the leading classified modes."""
+    from lfo.app.routes import TIMESCALE_NOTE
+
+    def show(value):
+        return "none" if value is None else f"{value:.4g}"
+
+    sc = times["scalings"]
+    print(f"time scales of the named modes ({times['source']}; {TIMESCALE_NOTE}), s:")
+    for kind in ("osc", "heat", "diss"):
+        print(f"  tau_{kind:<5}{show(times[f'tau_{kind}_s']):>10}   steady-state estimate {show(sc[f'tau_{kind}_continuum']):>9}"
+              f"   paper scaling {show(sc[f'tau_{kind}_paper']):>9}")
+    print(f"{'':3}{'Re lam (1/s)':>13}{'Im lam (1/s)':>13} {'character':12}{'kin':>6}{'comp':>6}{'therm':>6}"
+          f"{'transport':>11}{'conduction':>11}{'plate':>9}{'dissip.':>9}")
+    for m in times["modes"][:count]:
+        e, r = m["energy"], m["split_real"]
+        print(f"{'':3}{m['eigenvalue_real']:13.4g}{m['eigenvalue_imag']:13.4g} {m['character']:12}{e['kinetic']:6.2f}"
+              f"{e['compression']:6.2f}{e['thermal']:6.2f}{r['transport']:11.4g}{r['conduction']:11.4g}"
+              f"{r['plate']:9.4g}{r['dissipation']:9.4g}")
 
 
 def eigen_json(cm, scene, summary: dict, predicted=None) -> dict:

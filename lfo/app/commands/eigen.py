@@ -130,13 +130,14 @@ def _print_times(times: dict, count: int = 8) -> None:
     for kind in ("osc", "heat", "diss"):
         print(f"  tau_{kind:<5}{show(times[f'tau_{kind}_s']):>10}   steady-state estimate {show(sc[f'tau_{kind}_continuum']):>9}"
               f"   paper scaling {show(sc[f'tau_{kind}_paper']):>9}")
-    print(f"{'':3}{'Re lam (1/s)':>13}{'Im lam (1/s)':>13} {'character':12}{'kin':>6}{'comp':>6}{'therm':>6}"
-          f"{'transport':>11}{'conduction':>11}{'plate':>9}{'dissip.':>9}")
+    print("  leading modes: energy shares (kinetic, compression, thermal) and Re lambda split by term group (1/s)")
+    print(f"{'':3}{'Re lam':>10}{'Im lam':>10} {'character':12}{'kin':>6}{'comp':>6}{'therm':>6}"
+          f"{'transport':>11}{'conduction':>11}{'plate':>11}{'dissip.':>11}")
     for m in times["modes"][:count]:
         e, r = m["energy"], m["split_real"]
-        print(f"{'':3}{m['eigenvalue_real']:13.4g}{m['eigenvalue_imag']:13.4g} {m['character']:12}{e['kinetic']:6.2f}"
-              f"{e['compression']:6.2f}{e['thermal']:6.2f}{r['transport']:11.4g}{r['conduction']:11.4g}"
-              f"{r['plate']:9.4g}{r['dissipation']:9.4g}")
+        print(f"{'':3}{m['eigenvalue_real']:10.4g}{m['eigenvalue_imag']:10.4g} {m['character']:12}{e['kinetic']:6.2f}"
+              f"{e['compression']:6.2f}{e['thermal']:6.2f}" + "".join(f" {r[g]:10.3g}" for g in
+                                                                    ("transport", "conduction", "plate", "dissipation")))
 
 
 def eigen_json(cm, scene, summary: dict, predicted=None) -> dict:

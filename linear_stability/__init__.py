@@ -7,7 +7,9 @@ driven by fluctuating-hydrodynamics noise) are the entry points; see
 M dx/dt = A x), ``fv_linearised`` (the
 shared FV operator's Jacobian, with the near vacuum eliminated quasi-statically),
 ``p2_linearised`` + ``continuum_medium`` (the independent P2 cross-check), ``spectrum`` and
-``noise_covariance`` (predicted S(ω), I_LFO, V_T²), ``timescales``, ``sweep``.
+``noise_covariance`` (predicted S(ω), I_LFO, V_T²), ``timescales``, ``sweep``; ``mode_character``
+(energy shares, the split of λ by term group, mechanical / thermal / dissipative), ``mode_timescales``
+(τ_osc, τ_heat, τ_diss as the named modes' times) and ``mode_response`` (drive-step responses as sums of modes).
 """
 
 import lfo.core.jit_cache  # noqa: F401  (first: numba's cache directory, before any kernel is compiled)

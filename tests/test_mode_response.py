@@ -30,6 +30,7 @@ def scene():
     return dataclasses.replace(sc, continuum=dataclasses.replace(sc.continuum, plate="fixed", plug_grid=300))
 
 
+@pytest.mark.slow
 def test_step_response_matches_the_nonlinear_continuum():
     sc = scene()
     t = np.array([0.05, 0.2, 0.5, 1.0, 2.0])

@@ -19,7 +19,8 @@ Both print τ_osc, τ_heat and τ_diss of the classified modes (linear_stability
 thermal, dissipative from the energy shares and the split of λ by term group), beside the steady-state
 estimates and the paper's scalings, and the leading classified modes; ``lfo run`` shows the same three.
 ``--json`` prints the common LFO record under "lfo", the modes under "eigen" (fixed plate)
-or "floquet" (moving plate), and the named times under "mode_timescales". The scaling sweep over the paper's range is the sweep file
+or "floquet" (moving plate), and the named times under "mode_timescales".
+The scaling sweep over the paper's range is the sweep file
 ``sweeps/eigen_paper.toml``: ``lfo sweep sweeps/eigen_paper.toml``, then ``lfo sweep --report DIR``.
 """
 

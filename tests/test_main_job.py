@@ -24,13 +24,23 @@ def test_main_job_on_a_small_scene(tmp_path, capsys):
     assert "reused" in capsys.readouterr().out
 
 
-def test_main_job_reports_a_continuum_that_cannot_be_solved(tmp_path, capsys):
-    """The moving plate's periodic state of F = 4 loses positivity: lfo run says so below the table, exit 0."""
+def test_main_job_reports_a_continuum_that_cannot_be_solved(tmp_path, capsys, monkeypatch):
+    """A continuum solve that fails (here: made to fail, since the moving plate's start-up now reaches the
+    periodic state of every scene of the paper grid) is said below the table, the routes that need its state
+    are named as skipped, and lfo run exits 0 with the particles' results intact."""
+    from lfo.app import routes
+    from lfo.core.errors import SolverError
+
+    def failing(scene):
+        raise SolverError("the plate-frame state lost positivity at t = 0.1 s (cell 3); try continuum.plate = \"fixed\"")
+
+    monkeypatch.setattr(routes, "continuum_route", failing)
     path = tmp_path / "small.toml"
     path.write_text(Scene.default().with_values({"grains.layers": 4, "run.transient": 1.0}).to_toml())
     assert main(["run", str(path), "--routes", "continuum,eigen", "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "no continuum state" in out and "continuum.plate" in out
+    assert "no continuum state: the plate-frame state lost positivity" in out
+    assert "eigen: no continuum state to start from" in out
 
 
 def test_continuum_noise_route_measures_the_lfo_of_its_own_linear_mode(tmp_path):

@@ -15,7 +15,6 @@ continuum has a Leidenfrost state there (plug at z ≈ 31–37 mm). Checks:
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
 from scipy.optimize import curve_fit
 
 from hydro.model import ContinuumModel
@@ -24,7 +23,7 @@ from lfo.core.scene import Scene
 from linear_stability.continuum_medium import continuum_medium
 from linear_stability.eigen import lfo_mode, modes_near
 from linear_stability.fv_linearised import fv_linear_system
-from linear_stability.p2_linearised import linearise_p2
+from p2_of_fv_steady import p2_of_fv_steady
 
 SCENE = Scene.default()
 MODEL = ContinuumModel(restitution=0.97, wall_restitution=0.97)
@@ -57,12 +56,7 @@ def test_fv_and_p2_agree_on_the_leidenfrost_state():
     lin = fv_linear_system(st.operator, st.state)
     fv = lfo_mode(modes_near(lin.system, [SHIFT], k=8)).eigenvalue
     medium = continuum_medium(SCENE, MODEL)
-    top, grid = lin.top_cell, st.operator.grid
-    log_n = CubicSpline(st.z[: top + 3], np.log(st.n[: top + 3]))
-    log_T = CubicSpline(st.z[: top + 3], np.log(st.T[: top + 3]))
-    slab = np.sum(grid.widths[top + 1:] / medium.viscosity(st.n[top + 1:], st.T[top + 1:]))
-    p2 = linearise_p2(grid.faces[: top + 2], lambda z: np.exp(log_n(z)), lambda z: np.exp(log_T(z)),
-                      medium, bottom="flux", top_resistance=slab)
+    p2 = p2_of_fv_steady(st, lin, medium)
     pe = lfo_mode(modes_near(p2.system, [SHIFT], k=8)).eigenvalue
     print(f"FV {fv}, P2 {pe}")
     assert fv.imag == pytest.approx(pe.imag, rel=5e-3)

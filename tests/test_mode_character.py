@@ -20,7 +20,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from scipy.interpolate import CubicSpline
 
 from hydro.fv_operator import P_G, FVOperator
 from hydro.grid import Grid
@@ -32,7 +31,7 @@ from linear_stability.eigen import modes_near
 from linear_stability.fv_linearised import fv_linear_system
 from linear_stability.mode_character import GROUPS, fv_characters, p2_characters
 from linear_stability.mode_timescales import named_times
-from linear_stability.p2_linearised import linearise_p2
+from p2_of_fv_steady import p2_of_fv_steady
 
 H = 10.0              # m, tall box: k ℓ = π ℓ / H ≈ 0.04 for the lowest mode
 PHI = 1e-3
@@ -140,12 +139,7 @@ def leidenfrost():
     st = steady(SCENE, MODEL, cells=400)
     lin = fv_linear_system(st.operator, st.state)
     medium = continuum_medium(SCENE, MODEL)
-    top, grid = lin.top_cell, st.operator.grid
-    log_n = CubicSpline(st.z[: top + 3], np.log(st.n[: top + 3]))
-    log_T = CubicSpline(st.z[: top + 3], np.log(st.T[: top + 3]))
-    slab = np.sum(grid.widths[top + 1:] / medium.viscosity(st.n[top + 1:], st.T[top + 1:]))
-    p2 = linearise_p2(grid.faces[: top + 2], lambda z: np.exp(log_n(z)), lambda z: np.exp(log_T(z)),
-                      medium, bottom="flux", top_resistance=slab)
+    p2 = p2_of_fv_steady(st, lin, medium)
     return lin, p2
 
 

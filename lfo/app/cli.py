@@ -15,12 +15,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
-import signal
 import sys
-import threading
 import warnings
 
 from lfo import __version__
+from lfo.app.interrupts import Terminated, interrupts_reach_the_command
 from lfo.core.errors import UserError
 
 #: The sub-command modules, in the order ``lfo --help`` lists them.
@@ -56,14 +55,6 @@ def _commands_to_register(argv: list[str] | None) -> tuple[str, ...]:
     return (first,) if first in COMMANDS else COMMANDS
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where Ctrl-C would be, so that a run saves and says how to continue."""
-
-
-def _terminate(signum, frame):
-    raise Terminated()
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
@@ -71,10 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    in_main_thread = threading.current_thread() is threading.main_thread()    # where signals can be handled
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
-        with warnings.catch_warnings(record=True) as held:
+        with interrupts_reach_the_command(), warnings.catch_warnings(record=True) as held:
             warnings.simplefilter("default", RuntimeWarning)
             code = int(args.func(args) or 0)
         for w in held:
@@ -90,9 +79,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         print("terminated" if isinstance(exc, Terminated) else "interrupted", file=sys.stderr)
         return 143 if isinstance(exc, Terminated) else 130
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
 
 
 def _silence_stdout() -> None:

@@ -3,8 +3,9 @@
 Each sub-command lives in ``lfo/app/commands/<name>.py`` and exposes ``register(subparsers)``.
 A :class:`~lfo.core.errors.UserError` becomes one line ``error: ...`` on stderr and exit code 2;
 Ctrl-C ends with exit code 130 after the command has saved what it had, SIGTERM alike (it is
-raised as :class:`Terminated`, a KeyboardInterrupt, so the commands print the same "continue
-with ..." hint) with exit code 143. A reader that closes the pipe early (``lfo eigen | head -1``)
+raised as :class:`~lfo.app.interrupts.Terminated`, a KeyboardInterrupt, so the commands print the
+same "continue with ..." hint) with exit code 143; either is delivered again if it lands in a finalizer
+(:mod:`lfo.app.interrupts`). A reader that closes the pipe early (``lfo eigen | head -1``)
 ends the command quietly with exit code 141 (as a process killed by SIGPIPE), no traceback.
 Numerical RuntimeWarnings (overflow, invalid value) are held back while a command runs: shown
 after a result, dropped before the one error line that explains the failure.

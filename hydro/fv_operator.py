@@ -312,21 +312,13 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
     for i in range(N):
         s = (diag[D_U, i + 1] - diag[D_U, i]) / dz[i]
         sigma = diag[D_VISC, i] * s + extra_stress[i]
-        f_hi = diag[D_Q, i + 1]
-        f_lo = diag[D_Q, i]
-        if i < N - 1:
-            f_hi += _face_value(i + 1, y, i_en, w, diag[D_U, i + 1], upwind) * diag[D_U, i + 1]
-        if i > 0:
-            f_lo += _face_value(i, y, i_en, w, diag[D_U, i], upwind) * diag[D_U, i]
+        f_hi = _energy_flux(i + 1, N, diag[D_Q, i + 1], y, i_en, w, diag[D_U, i + 1], upwind)
+        f_lo = _energy_flux(i, N, diag[D_Q, i], y, i_en, w, diag[D_U, i], upwind)
         out[i_en + i] = (-(f_hi - f_lo) / dz[i] + (sigma - diag[D_P, i]) * s
                          - diag[D_DISS, i] - diag[D_SIDE, i])
         if two_t:       # E_z: all the compression work and the plate's flux, 3/5 of q inside (Grad)
-            fz_hi = diag[D_QZ, i + 1]
-            fz_lo = diag[D_QZ, i]
-            if i < N - 1:
-                fz_hi += _face_value(i + 1, y, i_z, w, diag[D_U, i + 1], upwind) * diag[D_U, i + 1]
-            if i > 0:
-                fz_lo += _face_value(i, y, i_z, w, diag[D_U, i], upwind) * diag[D_U, i]
+            fz_hi = _energy_flux(i + 1, N, diag[D_QZ, i + 1], y, i_z, w, diag[D_U, i + 1], upwind)
+            fz_lo = _energy_flux(i, N, diag[D_QZ, i], y, i_z, w, diag[D_U, i], upwind)
             out[i_z + i] = (-(fz_hi - fz_lo) / dz[i] + (sigma - diag[D_P, i]) * s - diag[D_RELAX, i]
                             - diag[D_DISS, i] * diag[D_TZ, i] / (3.0 * diag[D_T, i]))
 
@@ -427,6 +419,16 @@ def _face_value(k, y, offset, w, u, upwind):
         return y[offset + k - 1] if u > 0.0 else y[offset + k]
     wk = w[k - 1]
     return wk * y[offset + k - 1] + (1.0 - wk) * y[offset + k]
+
+
+@njit(cache=True, error_model="numpy")
+def _energy_flux(k, N, q, y, offset, w, u, upwind):
+    """Flux (W/m²) of the energy field y[offset + i] through face k of N cells: the conductive flux q,
+    plus the field advected at the face velocity u on interior faces (the bottom and top faces carry
+    none)."""
+    if 0 < k < N:
+        return q + _face_value(k, y, offset, w, u, upwind) * u
+    return q
 
 
 def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:

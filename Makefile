@@ -8,6 +8,9 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
 export OMP_NUM_THREADS ?= 1
+# test processes (pytest-xdist): one per core, at most 4; a test file stays on one process, so its
+# module fixtures are built once
+TEST_WORKERS ?= auto
 
 .PHONY: run test test-slow bench clean
 
@@ -36,7 +39,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --maxprocesses 4 --dist loadfile --durations 20
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow

@@ -7,10 +7,14 @@ run would go on as if the signal had never come. :func:`interrupts_reach_the_com
 ``sys.unraisablehook`` that, for a dropped :class:`KeyboardInterrupt` (Ctrl-C) or :class:`Terminated`
 (SIGTERM), delivers the same signal again :data:`REDELIVERY_DELAY` s later from a helper thread, by
 when the main thread has left the finalizer; other unraisable exceptions go to the previous hook.
+The helper thread trips the signal with :func:`_thread.interrupt_main`, which runs the Python handler
+in the main thread without an operating-system signal, so a signal mask that a library set on the
+main thread (and the helper thread inherits) cannot swallow the second delivery.
 """
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import signal
 import sys
@@ -29,7 +33,7 @@ def _terminate(signum, frame):
 
 
 def _redeliver(signum: int) -> None:
-    timer = threading.Timer(REDELIVERY_DELAY, signal.raise_signal, (signum,))
+    timer = threading.Timer(REDELIVERY_DELAY, _thread.interrupt_main, (signum,))
     timer.daemon = True
     timer.start()
 

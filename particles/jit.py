@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from numba import njit
 
-from lfo.core.numba_startup import load_numba_numpy_support
+from lfo.core.numba_startup import fast_numba_start
 
-load_numba_numpy_support()
+fast_numba_start()
 
 
 def _probe():

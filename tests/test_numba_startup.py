@@ -32,3 +32,44 @@ def test_numba_loads_without_scipy_linalg_and_linalg_still_works(tmp_path):
     env = dict(os.environ, PYTHONPATH=root, NUMBA_CACHE_DIR=str(tmp_path))
     out = subprocess.run([sys.executable, "-c", CHECK], env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
+
+
+KERNEL = """
+import numba
+
+@numba.njit(cache=True)
+def sum_of_squares(a):
+    total = 0.0
+    for x in a:
+        total += x * x
+    return total
+"""
+
+WARM_LOAD = """
+import sys
+from lfo.core.numba_startup import fast_numba_start
+fast_numba_start()
+import numba, numpy as np
+import kernel
+assert kernel.sum_of_squares(np.arange(4.0)) == 14.0             # 0 + 1 + 4 + 9
+loaded = sum(kernel.sum_of_squares.stats.cache_hits.values()) == 1
+assert loaded == (sys.argv[1] == "warm"), kernel.sum_of_squares.stats
+assert ("numba.np.arraymath" in sys.modules) == (not loaded), "registries loaded by a cache hit"
+@numba.njit
+def mean_of_squares(a):
+    return kernel.sum_of_squares(a) / a.size
+assert mean_of_squares(np.arange(4.0)) == 3.5                    # a compilation after the load
+assert "numba.np.arraymath" in sys.modules
+assert "scipy.linalg" not in sys.modules, "numba's BLAS probe imported scipy.linalg"
+"""
+
+
+def test_a_cached_kernel_loads_without_the_registries_and_compiling_still_works(tmp_path):
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    (tmp_path / "kernel.py").write_text(KERNEL)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, str(tmp_path)]),
+               NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    for stage in ("cold", "warm"):
+        out = subprocess.run([sys.executable, "-c", WARM_LOAD, stage], env=env, capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, f"{stage}: {out.stderr}"

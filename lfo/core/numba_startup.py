@@ -64,9 +64,16 @@ def load_cached_kernels_without_registries() -> None:
 
 def fast_numba_start() -> None:
     """Load cached kernels without numba's registries, and numba's NumPy support (without the
-    BLAS probe) only when the registries load, at the first compilation."""
-    from numba.core.cpu import CPUContext
-
+    BLAS probe) only when the registries load, at the first compilation. A numba whose
+    internals have moved starts as it would without this module, the NumPy support loaded now."""
+    try:
+        from numba.core import caching
+        from numba.core.cpu import CPUContext
+        from numba.core.runtime import rtsys
+        caching.Cache.load_overload, CPUContext.load_additional_registries, rtsys.initialize
+    except (ImportError, AttributeError):
+        load_numba_numpy_support()
+        return
     load_cached_kernels_without_registries()
     registries = CPUContext.load_additional_registries
     if getattr(registries, "numpy_support_first", False):

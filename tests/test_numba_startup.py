@@ -34,6 +34,14 @@ def test_numba_loads_without_scipy_linalg_and_linalg_still_works(tmp_path):
     assert out.returncode == 0, out.stderr
 
 
+UFUNC = """
+import numba
+
+@numba.vectorize(["float64(float64)"], cache=True)
+def halve(x):
+    return 0.5 * x
+"""
+
 KERNEL = """
 import numba
 
@@ -63,13 +71,26 @@ assert "numba.np.arraymath" in sys.modules
 assert "scipy.linalg" not in sys.modules, "numba's BLAS probe imported scipy.linalg"
 """
 
+VECTORIZE_AFTER_LOAD = """
+import sys
+from lfo.core.numba_startup import fast_numba_start
+fast_numba_start()
+import numpy as np
+import kernel
+assert kernel.sum_of_squares(np.arange(4.0)) == 14.0
+import ufunc                     # builds its loop with the lowering registries after its load
+assert np.array_equal(ufunc.halve(np.arange(4.0)), [0.0, 0.5, 1.0, 1.5])
+"""
+
 
 def test_a_cached_kernel_loads_without_the_registries_and_compiling_still_works(tmp_path):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     (tmp_path / "kernel.py").write_text(KERNEL)
+    (tmp_path / "ufunc.py").write_text(UFUNC)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, str(tmp_path)]),
                NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    for stage in ("cold", "warm"):
-        out = subprocess.run([sys.executable, "-c", WARM_LOAD, stage], env=env, capture_output=True,
+    for stage, code in (("cold", WARM_LOAD), ("warm", WARM_LOAD), ("cold", VECTORIZE_AFTER_LOAD),
+                        ("warm", VECTORIZE_AFTER_LOAD)):
+        out = subprocess.run([sys.executable, "-c", code, stage], env=env, capture_output=True,
                              text=True, timeout=300)
         assert out.returncode == 0, f"{stage}: {out.stderr}"

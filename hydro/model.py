@@ -83,6 +83,12 @@ heat_flux_limit : bool (default False)
     temperatures Grad-split) flux, q_fs the energy flux that a half-Maxwellian carries one way — the most
     the gas can carry when the mean free path is long against the gradient (a Knudsen layer). Fourier
     wherever |q_F| ≪ q_fs; no constant.
+knudsen_length : float (default 0.0, off)
+    L (m) > 0: the heat-flux coefficients κ, μ become Sherman's transition-regime values κ/(1 + a ℓ/L),
+    ℓ Enskog's local mean free path, a = 75π/64 from the dilute hard spheres' Fourier and free-molecular
+    fluxes (docs/physics.md §4.15, :mod:`hydro.physics.knudsen_layer`): the conduction across a gas layer
+    of thickness L whose Knudsen number ℓ/L is of order one. L → ∞ (ℓ/L → 0) is the Navier–Stokes gas.
+    Off until validated against the particles (docs/continuum_vs_particles.md).
 kinetic_viscosity_blend : float (default 0.0)
     Sensitivity only, with ``two_temperature``: adds this share of GD99's Navier–Stokes kinetic viscosity
     (4/3) η_k to the collisional stress, on top of the anisotropy that already is the kinetic stress (1
@@ -150,6 +156,7 @@ class ContinuumModel:
     friction_form: str = "regularised"
     two_temperature: bool = False
     heat_flux_limit: bool = False
+    knudsen_length: float = 0.0
     kinetic_viscosity_blend: float = 0.0
     viscosity_scale: float = 1.0
     conduction_scale: float = 1.0
@@ -189,6 +196,8 @@ class ContinuumModel:
         if not 0.0 <= self.kinetic_viscosity_blend <= 1.0:
             raise SceneError(f"model.kinetic_viscosity_blend = {self.kinetic_viscosity_blend!r} is not allowed; "
                              "use 0 <= blend <= 1")
+        if not self.knudsen_length >= 0.0:
+            raise SceneError(f"model.knudsen_length = {self.knudsen_length!r} m is not allowed; use L > 0 (m), or 0 (off)")
         for name in ("viscosity_scale", "conduction_scale"):
             if not getattr(self, name) > 0.0:
                 raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed; use > 0")

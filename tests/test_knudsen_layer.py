@@ -90,3 +90,11 @@ def test_operator_continuum_limit_and_reduced_flux():
 def test_negative_length_is_refused():
     with pytest.raises(SceneError, match="knudsen_length"):
         ContinuumModel(knudsen_length=-1e-3)
+
+
+def test_cli_refuses_a_nonpositive_layer_thickness(capsys):
+    from lfo.app.cli import main
+
+    assert main(["eigen", "--knudsen-length", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--knudsen-length 0.0" in err[0] and "L > 0" in err[0]

@@ -71,6 +71,10 @@ def add_model_arguments(parser) -> None:
     group.add_argument("--heat-flux-limit", action="store_true",
                        help="research: bound the heat flux by the free-streaming flux of the gas (docs/physics.md "
                             "section 4.14; hydro.model.ContinuumModel.heat_flux_limit)")
+    group.add_argument("--knudsen-length", type=float, default=None, metavar="L",
+                       help="research: Sherman's transition-regime conduction across a gas layer of L metres, "
+                            "kappa, mu x 1/(1 + (75 pi/64) l/L) (docs/physics.md section 4.15; "
+                            "hydro.model.ContinuumModel.knudsen_length)")
     group.add_argument("--bottom", default=None,
                        help="research, fixed plate: plate condition flux, kinetic (default), thermal, inelastic, adiabatic")
 
@@ -131,9 +135,15 @@ def scene_with_model_arguments(scene, args, calibration_run: str | None = None):
         research.update(bottom=args.bottom)
     if getattr(args, "heat_flux_limit", False):
         research.update(heat_flux_limit=True)
+    length = getattr(args, "knudsen_length", None)
+    if length is not None:
+        if not length > 0.0:
+            raise UserError(f"--knudsen-length {length} is not allowed; use a layer thickness L > 0 (m)")
+        research.update(knudsen_length=length)
     if research:
         if scene.continuum.wall_friction == "measured":
-            raise UserError("--restitution/--bottom/--heat-flux-limit are not allowed with --wall-friction measured")
+            raise UserError("--restitution/--bottom/--heat-flux-limit/--knudsen-length are not allowed with "
+                            "--wall-friction measured")
         model = dataclasses.replace(ContinuumModel.from_scene(scene), **research)
     if args.cells is not None and args.cells < 20:
         raise UserError(f"--cells {args.cells} is too few; allowed: at least 20")

@@ -272,7 +272,8 @@ def moving_plate_comparison(run_path: str | Path, scene, model=None) -> Comparis
         Row("i_lfo", "I_LFO", "m^2 s", _lfo_value(particle_lfo, "i_lfo"), None),
         Row("v_t2", "V_T^2", "m^2/s^2", _lfo_value(particle_lfo, "v_t2"), None),
     ]
-    notes = [f"continuum: {describe(scene)}; {'; '.join(sol.notes)}",
+    research = "" if model is None else f" (research model: {describe_model(model)})"
+    notes = [f"continuum: {describe(scene)}{research}; {'; '.join(sol.notes)}",
              f"particles: {profiles.snapshots} snapshots after the {scene.run.transient:g} s transient",
              "continuum: the time-resolved plate has no noise spectrum (I_LFO, V_T^2 not predicted)"]
     if forces_failure:

@@ -85,6 +85,8 @@ def test_operator_continuum_limit_and_reduced_flux():
     factor = kl.sherman_factor_scalar(n[0], D, chi, L)
     assert 0.05 < factor < 0.95                       # the test state is in the transition regime there
     assert d1["kappa"][0] == pytest.approx(factor * d0["kappa"][0], rel=1e-12)
+    assert d1["mu"][0] == pytest.approx(factor * d0["mu"][0], rel=1e-12)
+    assert d1["visc"][0] == d0["visc"][0]             # the viscosity is not changed
 
 
 def test_negative_length_is_refused():

@@ -70,7 +70,8 @@ the plate law sees the vertical T_z at the plate and its flux q(0) goes into E_z
 (GD99's q when T_z = T); at the plate q_z(0) = q(0).
 
 Transition-regime conduction (``model.knudsen_length`` L > 0, docs/physics.md §4.15): κ and μ of every cell
-times Sherman's 1/(1 + a ℓ/L), ℓ Enskog's mean free path of the cell (:mod:`hydro.physics.knudsen_layer`).
+times Sherman's 1/(1 + a ℓ/L), ℓ Enskog's mean free path of the cell (:mod:`hydro.physics.knudsen_layer`);
+with ``model.knudsen_viscosity`` (one temperature) also 4η/3 + γ_b × 1/(1 + a_η ℓ/L).
 
 Free-streaming bound (``model.heat_flux_limit``, docs/physics.md §4.14): each interior-face flux q_F of
 the above becomes q_F/(1 + |q_F|/q_fs), q_fs the energy flux of the half-Maxwellian at the face's n and
@@ -123,7 +124,7 @@ P_MASS, P_DIAMETER, P_E, P_EW, P_G, P_PLATE_ACC, P_OMEGA, P_MOTION, P_VPLATE, P_
     P_TWALL, P_PHI_F, P_PHI_C, P_MU_ON, P_MU_LN, P_SIDE_PA, P_FRICTION, P_USLIP, P_UPWIND, \
     P_EFFECTIVE, P_EPS_SCALE, P_FRICTION_KINETIC, P_CONTACT_FRICTION, P_TC_PAIR, P_TC_WALL, P_WALLS_PA, \
     P_PLATE_CONTACT, P_VISC_SCALE, P_COND_SCALE, P_TWO_T, P_RELAX_SCALE, P_FLUX_LIMIT, P_KINETIC_VISC, \
-    P_KNUDSEN_LENGTH, N_PAR = range(35)
+    P_KNUDSEN_LENGTH, P_KNUDSEN_VISC, N_PAR = range(36)
 """P_EFFECTIVE: 1 for ``inelasticity = "effective"`` (e, e_w from the ε_eff table at the local T);
 P_EPS_SCALE: s multiplying ε_eff there (1 for the model; the steady solver's continuation
 lowers it); P_FRICTION_KINETIC: 1 for ``friction_form = "kinetic"``; P_CONTACT_FRICTION: 1 for
@@ -136,7 +137,8 @@ the model; the two-temperature steady solver's continuation starts it large); P_
 ``heat_flux_limit`` (the free-streaming bound of the heat flux; q_fs is divided by it, so values in (0, 1)
 weaken the bound: the two-temperature steady solver's continuation), 0 without; P_KINETIC_VISC:
 ``kinetic_viscosity_blend`` (share of (4/3) η_k added to the two-temperature gas's stress); P_KNUDSEN_LENGTH:
-``knudsen_length`` L (m; 0: off), Sherman's transition-regime conduction κ, μ × 1/(1 + a ℓ/L)."""
+``knudsen_length`` L (m; 0: off), Sherman's transition-regime conduction κ, μ × 1/(1 + a ℓ/L); P_KNUDSEN_VISC: 1 for
+``knudsen_viscosity`` (4η/3 + γ_b × 1/(1 + a_η ℓ/L) as well)."""
 BOTTOM_ADIABATIC, BOTTOM_THERMAL, BOTTOM_FLUX, BOTTOM_INELASTIC, BOTTOM_KINETIC = 0.0, 1.0, 2.0, 3.0, 4.0
 """Codes of the plate condition in ``par[P_BOTTOM]`` (``model.bottom``, see hydro.model)."""
 BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux": BOTTOM_FLUX,
@@ -212,6 +214,8 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             diag[D_PXX, i] = p
             diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c)
                                                           + cl.gamma_star_scalar(phi, e, c))
+            if par[P_KNUDSEN_VISC] != 0.0:
+                diag[D_VISC, i] *= kl.sherman_viscosity_factor_scalar(n, d, c, par[P_KNUDSEN_LENGTH])
             diag[D_RELAX, i] = 0.0
         conduction = par[P_COND_SCALE]
         if par[P_KNUDSEN_LENGTH] > 0.0:     # Sherman's transition-regime conduction (hydro.physics.knudsen_layer)
@@ -483,6 +487,7 @@ def parameter_vector(scene, model: ContinuumModel) -> np.ndarray:
     par[P_FLUX_LIMIT] = 1.0 if model.heat_flux_limit else 0.0
     par[P_KINETIC_VISC] = model.kinetic_viscosity_blend
     par[P_KNUDSEN_LENGTH] = model.knudsen_length
+    par[P_KNUDSEN_VISC] = 1.0 if model.knudsen_viscosity else 0.0
     return par
 
 

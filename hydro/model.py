@@ -89,6 +89,9 @@ knudsen_length : float (default 0.0, off)
     fluxes (docs/physics.md §4.15, :mod:`hydro.physics.knudsen_layer`): the conduction across a gas layer
     of thickness L whose Knudsen number ℓ/L is of order one. L → ∞ (ℓ/L → 0) is the Navier–Stokes gas.
     Off until validated against the particles (docs/continuum_vs_particles.md).
+knudsen_viscosity : bool (default False)
+    With ``knudsen_length``: the viscous stress coefficient 4η/3 + γ_b too becomes η/(1 + a_η ℓ/L), a_η = 5π/8
+    from plane Couette flow's Newton and free-molecular stresses (docs/physics.md §4.15).
 kinetic_viscosity_blend : float (default 0.0)
     Sensitivity only, with ``two_temperature``: adds this share of GD99's Navier–Stokes kinetic viscosity
     (4/3) η_k to the collisional stress, on top of the anisotropy that already is the kinetic stress (1
@@ -157,6 +160,7 @@ class ContinuumModel:
     two_temperature: bool = False
     heat_flux_limit: bool = False
     knudsen_length: float = 0.0
+    knudsen_viscosity: bool = False
     kinetic_viscosity_blend: float = 0.0
     viscosity_scale: float = 1.0
     conduction_scale: float = 1.0
@@ -198,6 +202,11 @@ class ContinuumModel:
                              "use 0 <= blend <= 1")
         if not self.knudsen_length >= 0.0:
             raise SceneError(f"model.knudsen_length = {self.knudsen_length!r} m is not allowed; use L > 0 (m), or 0 (off)")
+        if self.knudsen_viscosity and not self.knudsen_length > 0.0:
+            raise SceneError("model.knudsen_viscosity = True is not allowed without a knudsen_length L > 0 (m)")
+        if self.knudsen_viscosity and self.two_temperature:
+            raise SceneError("model.knudsen_viscosity = True is not allowed with two_temperature = True "
+                             "(the two-temperature gas's kinetic stress is its anisotropy); use one of them")
         for name in ("viscosity_scale", "conduction_scale"):
             if not getattr(self, name) > 0.0:
                 raise SceneError(f"model.{name} = {getattr(self, name)!r} is not allowed; use > 0")

@@ -13,6 +13,7 @@ transport, and for each its Floquet LFO and the band forces of the LFO
   path (``ContinuumModel.knudsen_length``, docs/physics.md §4.15). L = a0 is the thickness of the hot gas layer
   the plate sweeps (the base state's temperature halves 3.7 mm above the plate at F = 12); at F = 12 also 1, 2
   and 8 mm;
+- "Sherman κ, μ and η": the same for the viscous stress as well (``knudsen_viscosity``, a_η = 5π/8);
 - "κ, μ × s" (F = 12): the whole gas's conduction scaled — what any reduction of the conduction can do at most;
 - "bound" (F = 12): the free-streaming bound of §4.14 (``heat_flux_limit``).
 
@@ -46,7 +47,8 @@ MU_W = {8: 0.0454, 12: 0.0487, 16: 0.0547}
 
 def variants(layers: int, a0: float):
     """(label, ContinuumModel changes) of one F."""
-    rows = [("NS", {}), (f"Sherman L = a0 = {1e3 * a0:g} mm", {"knudsen_length": a0})]
+    rows = [("NS", {}), (f"Sherman L = a0 = {1e3 * a0:g} mm", {"knudsen_length": a0}),
+            ("Sherman κ, μ and η, L = a0", {"knudsen_length": a0, "knudsen_viscosity": True})]
     if layers == 12:
         rows += [(f"Sherman L = {L:g} mm", {"knudsen_length": 1e-3 * L}) for L in (1, 2, 8)]
         rows += [(f"κ, μ × {s:g}", {"conduction_scale": s}) for s in (0.75, 0.5, 0.25, 0.1)]

@@ -48,6 +48,20 @@ def test_free_molecular_limit_is_the_flux_between_two_accommodating_walls():
         assert q_sherman == pytest.approx(q_fm, rel=2e-3 + 2.0 * L / kl.mean_free_path_scalar(n, D, 1.0))
 
 
+def test_free_molecular_limit_of_the_viscosity_is_couette_between_diffuse_walls():
+    # walls at x-velocities ∓U/2 each emit a half-Maxwellian carrying their velocity: the stress is m U times the
+    # one-way number flux through a plane, n ∫_0^∞ v g(v) dv
+    n, U = 1e8, 0.01
+    s = math.sqrt(T / M)
+    one_way = n * integrate.quad(lambda v: v * math.exp(-0.5 * (v / s) ** 2) / (math.sqrt(2 * math.pi) * s),
+                                 0.0, 12 * s)[0]
+    tau_fm = M * U * one_way
+    eta0 = cl.eta0_scalar(T, M, D)
+    for L in (1e-7, 1e-8):
+        tau = eta0 * kl.sherman_viscosity_factor_scalar(n, D, 1.0, L) * U / L
+        assert tau == pytest.approx(tau_fm, rel=1e-6 + 2.0 * L / kl.mean_free_path_scalar(n, D, 1.0))
+
+
 def test_continuum_limit_is_fourier():
     n = 1e8
     ell = kl.mean_free_path_scalar(n, D, 1.0)
@@ -87,11 +101,17 @@ def test_operator_continuum_limit_and_reduced_flux():
     assert d1["kappa"][0] == pytest.approx(factor * d0["kappa"][0], rel=1e-12)
     assert d1["mu"][0] == pytest.approx(factor * d0["mu"][0], rel=1e-12)
     assert d1["visc"][0] == d0["visc"][0]             # the viscosity is not changed
+    both = _operator(dataclasses.replace(base, knudsen_length=L, knudsen_viscosity=True)).diagnostics(0.0, y)
+    assert both["visc"][0] == pytest.approx(kl.sherman_viscosity_factor_scalar(n[0], D, chi, L) * d0["visc"][0],
+                                            rel=1e-12)
+    assert both["kappa"][0] == pytest.approx(d1["kappa"][0], rel=1e-12)
 
 
 def test_negative_length_is_refused():
     with pytest.raises(SceneError, match="knudsen_length"):
         ContinuumModel(knudsen_length=-1e-3)
+    with pytest.raises(SceneError, match="knudsen_viscosity"):
+        ContinuumModel(knudsen_viscosity=True)
 
 
 def test_cli_refuses_a_nonpositive_layer_thickness(capsys):

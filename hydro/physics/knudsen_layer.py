@@ -16,6 +16,13 @@ so q_c/q_fm = (75π/64) ℓ/L with ℓ = 1/(√2 π n d²), and Sherman's law is
 Enskog's, ℓ = 1/(√2 π n d² χ); ℓ → 0 in the plug, where κ_eff = κ. The same factor multiplies the
 density-gradient flux μ ∂_z n (it is part of the same heat flux).
 
+The viscous stress has the same two limits in plane Couette flow (walls at relative speed U, diffuse
+reflection): Newton's η₀ U/L and the free-molecular n U √(m T/(2π)) (each wall's emitted half-Maxwellian
+carries its velocity), so τ_c/τ_fm = (5π/8) ℓ/L and η_eff = η/(1 + a_η Kn), a_η = 5π/8
+(:data:`SHERMAN_VISCOSITY`). The 1-D column's viscous stress is the normal one, (4η/3 + γ_b) ∂_z u; applying
+the Couette interpolation to it (``ContinuumModel.knudsen_viscosity``) is an assumption of the model, not a
+result of the two limits.
+
 Units SI: n in m⁻³, d and L in m.
 """
 
@@ -27,6 +34,9 @@ from numba import njit
 
 SHERMAN_CONDUCTION = 75.0 * math.pi / 64.0
 """a = q_c/(q_fm Kn) for dilute hard spheres (≈ 3.68): Fourier's flux over the free-molecular one at Kn = 1."""
+SHERMAN_VISCOSITY = 5.0 * math.pi / 8.0
+"""a_η = τ_c/(τ_fm Kn) for dilute hard spheres (≈ 1.96): plane Couette flow, Newton's stress η₀ U/L over the
+free-molecular one n U √(m T/(2π)) of two diffusely reflecting walls at relative speed U."""
 
 
 @njit(cache=True, error_model="numpy")
@@ -39,3 +49,9 @@ def mean_free_path_scalar(n, d, chi_):
 def sherman_factor_scalar(n, d, chi_, length):
     """κ_eff/κ = 1/(1 + a ℓ/L) of Sherman's interpolation across a layer of thickness ``length`` L (m)."""
     return 1.0 / (1.0 + SHERMAN_CONDUCTION * mean_free_path_scalar(n, d, chi_) / length)
+
+
+@njit(cache=True, error_model="numpy")
+def sherman_viscosity_factor_scalar(n, d, chi_, length):
+    """η_eff/η = 1/(1 + a_η ℓ/L): the same interpolation for the viscous stress (``length`` L in m)."""
+    return 1.0 / (1.0 + SHERMAN_VISCOSITY * mean_free_path_scalar(n, d, chi_) / length)

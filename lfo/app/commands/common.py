@@ -75,6 +75,9 @@ def add_model_arguments(parser) -> None:
                        help="research: Sherman's transition-regime conduction across a gas layer of L metres, "
                             "kappa, mu x 1/(1 + (75 pi/64) l/L) (docs/physics.md section 4.15; "
                             "hydro.model.ContinuumModel.knudsen_length)")
+    group.add_argument("--knudsen-viscosity", action="store_true",
+                       help="research, with --knudsen-length: the viscous stress too, x 1/(1 + (5 pi/8) l/L) "
+                            "(hydro.model.ContinuumModel.knudsen_viscosity)")
     group.add_argument("--bottom", default=None,
                        help="research, fixed plate: plate condition flux, kinetic (default), thermal, inelastic, adiabatic")
 
@@ -140,6 +143,10 @@ def scene_with_model_arguments(scene, args, calibration_run: str | None = None):
         if not length > 0.0:
             raise UserError(f"--knudsen-length {length} is not allowed; use a layer thickness L > 0 (m)")
         research.update(knudsen_length=length)
+    if getattr(args, "knudsen_viscosity", False):
+        if length is None:
+            raise UserError("--knudsen-viscosity is not allowed without --knudsen-length L (the layer's thickness, m)")
+        research.update(knudsen_viscosity=True)
     if research:
         if scene.continuum.wall_friction == "measured":
             raise UserError("--restitution/--bottom/--heat-flux-limit/--knudsen-length are not allowed with "

@@ -35,6 +35,7 @@ class FigureInput:
     store: Path         # the sweep's folder (run files are named relative to it)
     out: Path           # where the figure's PNG, PDF and CSV go
     label: str = ""     # e.g. "quick grid", shown in the figure's title
+    quick: bool = False  # the quick grid: figures that make their own runs make short ones
 
     def route(self, route: str) -> list:
         return [r for r in self.rows if r["route"] == route]

@@ -1,78 +1,106 @@
 """Paper Fig. 3 from a rendered default-scene run read back through the camera route.
 
-    python -m paper_figures.fig3_camera [--run RUN.h5] [--out-dir out/paper_figures]
+The camera figures (3 and 4) share one particle run of the default scene with frames at
+FRAME_RATE over RECORD_S seconds after its transient (the paper's acquisition, 2 min at
+500 fps; the quick grid: QUICK_RECORD_S after a 2 s transient), rendered at PX_PER_MM
+(lfo.camera.render; H.264, the quick grid a TIFF stack) and read back (lfo.camera.profile) by
+the paper's row average and with the line-of-sight correction. Run, movie and camera files
+are kept in the sweep store's ``camera/`` folder and reused by the next ``lfo figures``.
 
-A particle run with camera frames (``--run``; default: 8 s of the default scene, frames at
-500 Hz after its 5 s transient, simulated into the output folder, reused when there) is
-rendered as H.264 at 10 px/mm (lfo.camera.render) and read back (lfo.camera.profile):
-(a) frames over one drive period, (b) the kymograph of the density profile with z_CM and the
-fitted plate, (c) the time-averaged density profile. Writes fig3_camera.png, .pdf,
-fig3_camera_profile.csv (z, time-averaged density) and fig3_camera_kymograph.csv (t, z_CM,
-plate, then the density of each row).
+Fig. 3 (lfo.camera.figure): (a) frames over one drive period from the plate's upward zero
+crossing, (b) the kymograph of the density profile with z_CM and the fitted plate, (c) the
+time-averaged density profile. Writes fig3_camera.png, .pdf, .csv (z, time-averaged density)
+and fig3_camera_kymograph.csv (t, z_CM, plate, then the density of each row).
 """
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from paper_figures.common import FigureInput
+
+NUMBER = 3
+USES_GRID = False       # the camera figures make their own run (camera_files)
 PX_PER_MM = 10.0
 FRAME_RATE = 500.0
+RECORD_S = 120.0
+QUICK_RECORD_S, QUICK_TRANSIENT_S = 10.0, 2.0
 
 
-def particle_run_with_frames(path: Path, duration: float, start: float | None = None) -> Path:
-    """The particle run at ``path``, simulated (default scene, frames at FRAME_RATE from ``start``,
-    default the scene's transient) unless it exists."""
+@dataclass(frozen=True)
+class CameraFiles:
+    """The particle run with frames, its movie and the camera run files of both readings."""
+
+    run: Path
+    movie: Path
+    camera: Path
+    unstacked: Path
+
+
+def camera_files(data: FigureInput) -> CameraFiles:
+    """The camera figures' run, rendered and read back both ways, in ``data.store``/camera (module
+    docstring); what is there already is reused."""
     from lfo.core.scene import Scene
     from particles.simulate import simulate
 
-    if path.exists():
-        return path
+    folder = Path(data.store) / "camera"
+    folder.mkdir(parents=True, exist_ok=True)
     scene = Scene.default()
-    start = scene.run.transient if start is None else start
-    return simulate(scene, out=path, duration=duration, frames=(FRAME_RATE, start, None))
+    record, suffix = (QUICK_RECORD_S, ".tif") if data.quick else (RECORD_S, ".mp4")
+    if data.quick:
+        scene = scene.with_values({"run.transient": QUICK_TRANSIENT_S})
+    run = folder / f"default_{record:g}s.h5"
+    if not run.exists():
+        simulate(scene, out=run, duration=scene.run.transient + record, progress=False,
+                 frames=(FRAME_RATE, scene.run.transient, None))
+    movie = folder / f"{run.stem}_movie{suffix}"
+    camera, unstacked = folder / f"{run.stem}_camera.h5", folder / f"{run.stem}_camera_unstacked.h5"
+    read_back(run, movie, camera, unstacked)
+    return CameraFiles(run, movie, camera, unstacked)
 
 
-def camera_round_trip(run: Path, folder: Path, defects: dict | None = None):
-    """Render ``run``'s frames to ``folder``/movie.mp4 and read them back into ``folder``/camera.h5."""
+def read_back(run: Path, movie: Path, camera: Path, unstacked: Path, defects: dict | None = None) -> None:
+    """Render ``run`` to ``movie`` at PX_PER_MM (with camera ``defects``) and read it into ``camera`` by
+    the paper's method and into ``unstacked`` with --unstack κ, κ of the rendered grains at the first
+    reading's threshold (lfo.camera.render.grain_fill); each step skipped when its file is there."""
     from lfo.camera.profile import measure
-    from lfo.camera.render import render_run
+    from lfo.camera.render import Camera, grain_fill, render_run
     from lfo.core.runfile import RunFile
 
-    movie = folder / f"{run.stem}_movie.mp4"
-    info = render_run(run, movie, dict(px_per_mm=PX_PER_MM, **(defects or {})))
     with RunFile(run) as rf:
         scene = rf.scene
-    result = measure(movie, folder / f"{run.stem}_camera.h5", fps=info["frame_rate"], mm_per_px=1.0 / PX_PER_MM,
-                     scene=scene, overwrite=True)
-    return info, result
+    if not movie.exists():
+        part = movie.with_name("part_" + movie.name)           # a movie is complete once it has its name
+        render_run(run, part, dict(px_per_mm=PX_PER_MM, **(defects or {})), progress=False)
+        part.replace(movie)
+    read = dict(fps=FRAME_RATE, mm_per_px=1.0 / PX_PER_MM, scene=scene, progress=False, overwrite=True)
+    if not camera.exists():
+        measure(movie, camera, **read)
+    if not unstacked.exists():
+        with RunFile(camera) as cam:
+            level = float(cam.stats["threshold"])
+        measure(movie, unstacked, **read, unstack=grain_fill(Camera.for_scene(scene, PX_PER_MM), scene.radius, level))
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--run", type=Path, default=None, help="particle run with frames (lfo particles --frames)")
-    parser.add_argument("--out-dir", type=Path, default=Path("out/paper_figures"))
-    args = parser.parse_args(argv)
-    args.out_dir.mkdir(parents=True, exist_ok=True)
-    run = args.run or particle_run_with_frames(args.out_dir / "fig3_run.h5", 8.0)
-    from lfo.camera.figure import draw_fig3
+def draw(data: FigureInput) -> list:
     from lfo.analysis.plotting import save_figure
+    from lfo.camera.figure import draw_fig3
 
-    info, result = camera_round_trip(run, args.out_dir)
-    fig, d = draw_fig3(result.path, result.stills, result.stills_t)
-    fig.savefig(args.out_dir / "fig3_camera.pdf")
-    save_figure(fig, args.out_dir / "fig3_camera.png")
-    np.savetxt(args.out_dir / "fig3_camera_profile.csv", np.column_stack([d["z"], d["density"]]), delimiter=",",
+    files = camera_files(data)
+    fig, d = draw_fig3(files.camera)
+    fig.suptitle(f"Fig. 3: the default scene rendered at {PX_PER_MM:g} px/mm and read back {data.label}", fontsize=10)
+    data.out.mkdir(parents=True, exist_ok=True)
+    paths = [data.out / "fig3_camera.png", data.out / "fig3_camera.pdf"]
+    save_figure(fig, paths[0], close=False)              # its own layout: no tight_layout
+    save_figure(fig, paths[1])
+    paths.append(data.out / "fig3_camera.csv")
+    np.savetxt(paths[-1], np.column_stack([d["z"], d["density"]]), delimiter=",",
                header="z_m,grain_fraction_of_row_time_averaged_above_plate", comments="")
+    paths.append(data.out / "fig3_camera_kymograph.csv")
     header = "t_s,z_cm_m,plate_z_m," + ",".join(f"{z:.6g}" for z in d["z"][d["rows"]])
-    np.savetxt(args.out_dir / "fig3_camera_kymograph.csv",
-               np.column_stack([d["t"], d["z_cm"], d["plate_z"], d["kymograph"][d["rows"]].T]),
+    np.savetxt(paths[-1], np.column_stack([d["t"], d["z_cm"], d["plate_z"], d["kymograph"][d["rows"]].T]),
                delimiter=",", header=header, comments="", fmt="%.6g")
-    print(f"rendered {info['frames']} frames at {info['fps_render']:.0f} frames/s; read back at "
-          f"{result.fps:.0f} frames/s; wrote fig3_camera.png/.pdf/.csv in {args.out_dir}")
-
-
-if __name__ == "__main__":
-    main()
+    return paths

@@ -4,7 +4,8 @@ The grid is :data:`GRID` (paper_grid.toml, the paper's simulations) or :data:`QU
 (quick_grid.toml: a few short runs). Its tasks go through the sweep engine exactly as with
 ``lfo sweep`` (:func:`lfo.app.sweep.run.run_sweep` into ``OUT/store``: finished points are reused,
 interrupted ones resumed), then every requested figure module draws from the store's rows and
-run files into ``OUT``, and RESULTS.md is written (:mod:`paper_figures.results`).
+run files into ``OUT``, and RESULTS.md is written (:mod:`paper_figures.results`). The camera
+figures 3 and 4 make their own particle run (paper_figures.fig3_camera), kept in ``OUT/store/camera``.
 """
 
 from __future__ import annotations
@@ -15,14 +16,14 @@ from pathlib import Path
 from lfo.core.errors import UserError
 from lfo.app.sweep.file import read_sweep
 from lfo.app.sweep.run import SweepOutcome, run_sweep
-from paper_figures import fig5, fig6, fig7, fig8, fig9, fig10
+from paper_figures import fig3_camera, fig4_camera_check, fig5, fig6, fig7, fig8, fig9, fig10
 from paper_figures.common import FigureInput
 from paper_figures.results import write_results
 
 HERE = Path(__file__).resolve().parent
 GRID = HERE / "paper_grid.toml"
 QUICK_GRID = HERE / "quick_grid.toml"
-FIGURES = {m.NUMBER: m for m in (fig5, fig6, fig7, fig8, fig9, fig10)}
+FIGURES = {m.NUMBER: m for m in (fig3_camera, fig4_camera_check, fig5, fig6, fig7, fig8, fig9, fig10)}
 STORE = "store"
 
 
@@ -33,7 +34,7 @@ class Made:
     outcome: SweepOutcome
     files: list
     store: Path
-    results: Path
+    results: Path | None
 
 
 def parse_only(text: str | None) -> list[int]:
@@ -76,18 +77,26 @@ def make_figures(out: str | Path, quick: bool = False, only: list[int] | None = 
                  scheduler: str | None = None, results: str | Path | None = None, progress: bool = True,
                  say=print) -> Made:
     """Run the grid's sweep into ``out/store`` (reusing finished tasks), draw the figures into ``out``,
-    write RESULTS.md (default ``out/RESULTS.md``)."""
+    write RESULTS.md (default ``out/RESULTS.md``). Figures that make their own runs (``USES_GRID =
+    False``: the camera figures) need no sweep: with only them requested, none is run and no
+    RESULTS.md written (``results`` is then None)."""
     out = Path(out)
     grid = QUICK_GRID if quick else GRID
     sweep = read_sweep(grid)
     store = out / STORE
-    outcome = run_sweep(sweep.tasks(), store, workers=workers, scheduler=scheduler, progress=progress, say=say)
+    numbers = only or sorted(FIGURES)
+    needs_grid = any(getattr(FIGURES[n], "USES_GRID", True) for n in numbers)
+    outcome = run_sweep(sweep.tasks() if needs_grid else [], store, workers=workers, scheduler=scheduler,
+                        progress=progress, say=say)
     label = "(QUICK grid: short runs, low resolution)" if quick else "(paper grid)"
-    data = FigureInput([r for r in outcome.rows if r["status"] == "ok"], store.resolve(), out, label)
+    data = FigureInput([r for r in outcome.rows if r["status"] == "ok"], store.resolve(), out, label, quick)
     files = []
-    for number in only or sorted(FIGURES):
-        files += FIGURES[number].draw(data)
-        say(f"figure {number}: " + ", ".join(str(p) for p in files[-3:]))
+    for number in numbers:
+        drawn = FIGURES[number].draw(data)
+        files += drawn
+        say(f"figure {number}: " + ", ".join(str(p) for p in drawn))
+    if not needs_grid:
+        return Made(outcome, files, store, None)
     command = "lfo figures" + (" --quick" if quick else "") + (f" --results {results}" if results else "")
     results = Path(results) if results else out / "RESULTS.md"
     note = paper_grid_estimate() if quick else ""

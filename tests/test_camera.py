@@ -405,16 +405,6 @@ def test_round_trip_of_a_short_particle_run(tmp_path):
     assert np.corrcoef(z_img, z_grains)[0, 1] > 0.9
     assert abs(z_img.mean() - z_grains.mean()) < 2 * scene.grains.diameter
     assert (tmp_path / "fig3.png").stat().st_size > 0
-    # the paper-figure script renders and reads the same run again (H.264 is not bitwise reproducible):
-    # its profile CSV is the time-averaged profile of the camera run file it read back
-    from paper_figures import fig3_camera
-
-    fig3_camera.main(["--run", str(run), "--out-dir", str(tmp_path / "figures")])
-    profile = np.loadtxt(tmp_path / "figures" / "fig3_camera_profile.csv", delimiter=",", skiprows=1)
-    with RunFile(tmp_path / "figures" / "run_camera.h5") as cam:
-        np.testing.assert_allclose(profile[:, 0], cam.stats["profile_z"])
-        np.testing.assert_allclose(profile[:, 1], cam.stats["profile_density"], equal_nan=True)
-    assert (tmp_path / "figures" / "fig3_camera.png").stat().st_size > 0
 
 
 # ---------------------------------------------------------------- bad input

@@ -26,7 +26,7 @@ import sys
 import pytest
 
 from paper_figures import claims
-from paper_figures.common import PARTICLES
+from paper_figures.common import PARTICLES, FigureInput
 from paper_figures.make import FIGURES, make_figures
 
 LFO = [sys.executable, "-m", "lfo.app.cli"]
@@ -53,7 +53,7 @@ def test_quick_grid_runs_every_task_and_finds_every_lfo(made, rows):
 def test_every_figure_is_written_as_png_pdf_and_csv(made):
     names = {p.name for p in made.files}
     for number in FIGURES:
-        stems = {n.rsplit(".", 1)[0] for n in names if n.startswith(f"fig{number}_")}
+        stems = {n.rsplit(".", 1)[0] for n in names if n.startswith(f"fig{number}_") and n.endswith(".png")}
         assert len(stems) == 1, (number, names)
         stem = stems.pop()
         for ext in ("png", "pdf", "csv"):
@@ -61,6 +61,30 @@ def test_every_figure_is_written_as_png_pdf_and_csv(made):
             assert path.stat().st_size > 1000, path
         with open(made.store.parent / f"{stem}.csv") as handle:
             assert len(list(csv.DictReader(handle))) >= 3, stem
+
+
+def test_camera_figures_draw_the_camera_file_they_read_and_reuse_it(made):
+    """Figs. 3 and 4 (the quick grid's 10 s default-scene run, rendered and read back): Fig. 3's CSV is the
+    time-averaged profile of the camera run file in the store, Fig. 4's CSV its z_CM(t) beside the grains' at
+    the frame times; drawing them again reuses the run, the movie and both readings."""
+    import numpy as np
+
+    from lfo.core.runfile import RunFile
+    from paper_figures import fig3_camera
+
+    data = FigureInput(made.outcome.rows, made.store, made.store.parent, "(test)", quick=True)
+    files = fig3_camera.camera_files(data)
+    profile = np.loadtxt(made.store.parent / "fig3_camera.csv", delimiter=",", skiprows=1)
+    check = np.loadtxt(made.store.parent / "fig4_camera_check.csv", delimiter=",", skiprows=1)
+    with RunFile(files.camera) as cam, RunFile(files.run) as rf:
+        np.testing.assert_allclose(profile[:, 0], cam.stats["profile_z"])
+        np.testing.assert_allclose(profile[:, 1], cam.stats["profile_density"], equal_nan=True)
+        np.testing.assert_array_equal(check[:, 2], cam.timeseries("z_cm"))
+        np.testing.assert_array_equal(check[:, 0], rf.frame_times)
+        np.testing.assert_array_equal(check[:, 1], rf.timeseries("z_cm")[np.rint(rf.frame_times * rf.fs).astype(int)])
+    stamps = {p: p.stat().st_mtime_ns for p in (files.run, files.movie, files.camera, files.unstacked)}
+    fig3_camera.draw(data)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
 
 
 def test_results_md_is_labelled_quick_and_has_every_quantity(made):

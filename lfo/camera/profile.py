@@ -143,8 +143,6 @@ class CameraResult:
     roi: Roi
     z: np.ndarray = field(repr=False)            # m, ROI rows
     density: np.ndarray = field(repr=False)      # time-averaged profile
-    stills: np.ndarray = field(repr=False)       # frames of one drive period (ROI), for Fig. 3a
-    stills_t: np.ndarray = field(repr=False)
     frames_read: int = 0           # frames read in this call (fewer than ``frames`` when resumed)
 
     @property
@@ -382,7 +380,6 @@ def _read(writer, options, scene, progress) -> CameraResult:
     done = int(state.get("frames_read", 0))
     level = state.get("threshold")
     shape = (int(state["frame_rows"]), int(state["frame_cols"])) if "frame_rows" in state else None
-    stills, stills_t = [], []
     first = done
     if not state.get("reading_done", 0):
         frames = open_frames(source, options["chunk"], start=done)
@@ -398,7 +395,6 @@ def _read(writer, options, scene, progress) -> CameraResult:
                     state = {"frames_read": 0, "threshold": level, "frame_rows": shape[0], "frame_cols": shape[1]}
                     writer.append_block({}, checkpoint={}, checkpoint_attrs=state)
                 c, e = _profile_chunk(view, box, level, options["invert"], done + pending, source)
-                _keep_stills(stills, stills_t, view, done + pending, fps, f0)
                 counts.append(c)
                 edges.append(e)
                 pending += len(c)
@@ -414,10 +410,6 @@ def _read(writer, options, scene, progress) -> CameraResult:
                             f"> {1 / (LFO_MAX_FRACTION_OF_F0 * f0):.4g} s); record longer")
         writer.append_block({}, checkpoint={}, checkpoint_attrs={**state, "frames_read": done, "reading_done": 1})
     box = Roi.parse(options["roi"], shape)
-    if first:       # the frames of the first drive period (Fig. 3a) were read before the interruption
-        period = int(math.ceil(fps / f0)) + 1
-        view = next(iter(open_frames(source, period)))[:, box.z0:box.z1, box.x0:box.x1]
-        _keep_stills(stills, stills_t, view, 0, fps, f0)
     total = writer.n_snapshots
     t = np.arange(total) / fps
     edges = writer.snapshot("plate_edge_row")
@@ -426,7 +418,6 @@ def _read(writer, options, scene, progress) -> CameraResult:
     writer.set_scene(scene.with_values({"run.duration": total / fps}))
     target = writer.finish()
     return CameraResult(target, total, time.perf_counter() - started, level, fit, box, z, density,
-                        np.stack(stills) if stills else np.empty((0, 0, 0)), np.array(stills_t),
                         frames_read=total - first)
 
 
@@ -515,14 +506,6 @@ def _check_contrast(lo, hi, first: int, source, dtype) -> None:
                 else f"uniform grey {value}")
         raise CameraInputError(f"{str(source)!r}: frame {first + k} is {what} in the ROI (no contrast): "
                                "check the exposure, --roi and the input")
-
-
-def _keep_stills(stills, stills_t, view, first, fps, f0, count: int = 6) -> None:
-    """Keep up to ``count`` frames spread over the first drive period (Fig. 3a)."""
-    wanted = np.unique(np.rint(np.arange(count) * fps / (count * f0)).astype(int))
-    for k in wanted[(wanted >= first) & (wanted < first + len(view))]:
-        stills.append(view[k - first].copy())
-        stills_t.append(k / fps)
 
 
 def _parse_plate(plate) -> int | None:

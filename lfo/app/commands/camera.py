@@ -104,5 +104,5 @@ def run(args) -> int:
     if args.plot:
         from lfo.camera.figure import plot_fig3
 
-        plot_fig3(result.path, args.plot, stills=result.stills, stills_t=result.stills_t)
+        plot_fig3(result.path, args.plot)
     return 0

@@ -1,4 +1,4 @@
-"""``lfo figures``: the paper's Figs. 5–10 from our own simulations (paper_figures/).
+"""``lfo figures``: the paper's Figs. 3–10 from our own simulations (paper_figures/).
 
     lfo figures [--quick] [--only 5,6] [--out DIR] [--workers N | --scheduler ADDRESS] [--results PATH]
 
@@ -16,11 +16,11 @@ from pathlib import Path
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
-        "figures", help="run the paper's simulation grid (reusing finished points) and draw its Figs. 5-10",
+        "figures", help="run the paper's simulation grid (reusing finished points) and draw its Figs. 3-10",
         description="Run paper_figures/paper_grid.toml (or --quick: quick_grid.toml) on the sweep engine "
-                    "and draw the paper's Figs. 5-10 (PNG, PDF, CSV) and RESULTS.md into --out.")
+                    "and draw the paper's Figs. 3-10 (PNG, PDF, CSV) and RESULTS.md into --out.")
     parser.add_argument("--quick", action="store_true", help="the quick grid: a few short runs (minutes)")
-    parser.add_argument("--only", metavar="5,6", help="comma-separated figure numbers (default: 5-10)")
+    parser.add_argument("--only", metavar="5,6", help="comma-separated figure numbers (default: 3-10)")
     parser.add_argument("--out", metavar="DIR", help="figures and store (default: out/paper_figures[_quick])")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="worker processes of the LocalCluster (default: one per core)")

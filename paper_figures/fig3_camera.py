@@ -2,7 +2,9 @@
 
 The camera figures (3 and 4) share one particle run of the default scene with frames at
 FRAME_RATE over RECORD_S seconds after its transient (the paper's acquisition, 2 min at
-500 fps; the quick grid: QUICK_RECORD_S after a 2 s transient), rendered at PX_PER_MM
+500 fps; the quick grid: QUICK_RECORD_S at QUICK_FRAME_RATE after a 2 s transient: the
+shortest record whose f_LFO the analysis finds in every 16 s piece of studies/camera_round_trip.py's
+runs), rendered at PX_PER_MM
 (lfo.camera.render; H.264, the quick grid a TIFF stack) and read back (lfo.camera.profile) by
 the paper's row average and with the line-of-sight correction. Run, movie and camera files
 are kept in the sweep store's ``camera/`` folder and reused by the next ``lfo figures``.
@@ -27,7 +29,7 @@ USES_GRID = False       # the camera figures make their own run (camera_files)
 PX_PER_MM = 10.0
 FRAME_RATE = 500.0
 RECORD_S = 120.0
-QUICK_RECORD_S, QUICK_TRANSIENT_S = 10.0, 2.0
+QUICK_RECORD_S, QUICK_FRAME_RATE, QUICK_TRANSIENT_S = 16.0, 250.0, 2.0
 
 
 @dataclass(frozen=True)
@@ -49,13 +51,13 @@ def camera_files(data: FigureInput) -> CameraFiles:
     folder = Path(data.store) / "camera"
     folder.mkdir(parents=True, exist_ok=True)
     scene = Scene.default()
-    record, suffix = (QUICK_RECORD_S, ".tif") if data.quick else (RECORD_S, ".mp4")
+    record, rate, suffix = (QUICK_RECORD_S, QUICK_FRAME_RATE, ".tif") if data.quick else (RECORD_S, FRAME_RATE, ".mp4")
     if data.quick:
         scene = scene.with_values({"run.transient": QUICK_TRANSIENT_S})
-    run = folder / f"default_{record:g}s.h5"
+    run = folder / f"default_{record:g}s_{rate:g}fps.h5"
     if not run.exists():
         simulate(scene, out=run, duration=scene.run.transient + record, progress=False,
-                 frames=(FRAME_RATE, scene.run.transient, None))
+                 frames=(rate, scene.run.transient, None))
     movie = folder / f"{run.stem}_movie{suffix}"
     camera, unstacked = folder / f"{run.stem}_camera.h5", folder / f"{run.stem}_camera_unstacked.h5"
     read_back(run, movie, camera, unstacked)
@@ -72,11 +74,12 @@ def read_back(run: Path, movie: Path, camera: Path, unstacked: Path, defects: di
 
     with RunFile(run) as rf:
         scene = rf.scene
+        fps = round(1.0 / float(np.median(np.diff(rf.frame_times))), 6)
     if not movie.exists():
         part = movie.with_name("part_" + movie.name)           # a movie is complete once it has its name
         render_run(run, part, dict(px_per_mm=PX_PER_MM, **(defects or {})), progress=False)
         part.replace(movie)
-    read = dict(fps=FRAME_RATE, mm_per_px=1.0 / PX_PER_MM, scene=scene, progress=False, overwrite=True)
+    read = dict(fps=fps, mm_per_px=1.0 / PX_PER_MM, scene=scene, progress=False, overwrite=True)
     if not camera.exists():
         measure(movie, camera, **read)
     if not unstacked.exists():

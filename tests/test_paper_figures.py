@@ -23,6 +23,7 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from paper_figures import claims
@@ -64,11 +65,9 @@ def test_every_figure_is_written_as_png_pdf_and_csv(made):
 
 
 def test_camera_figures_draw_the_camera_file_they_read_and_reuse_it(made):
-    """Figs. 3 and 4 (the quick grid's 10 s default-scene run, rendered and read back): Fig. 3's CSV is the
-    time-averaged profile of the camera run file in the store, Fig. 4's CSV its z_CM(t) beside the grains' at
-    the frame times; drawing them again reuses the run, the movie and both readings."""
-    import numpy as np
-
+    """Figs. 3 and 4 (the quick grid's 16 s default-scene run at 250 fps, rendered and read back): Fig. 3's
+    CSV is the time-averaged profile of the camera run file in the store, Fig. 4's CSV its z_CM(t) beside the
+    grains' at the frame times; drawing them again reuses the run, the movie and both readings."""
     from lfo.core.runfile import RunFile
     from paper_figures import fig3_camera
 
@@ -85,6 +84,20 @@ def test_camera_figures_draw_the_camera_file_they_read_and_reuse_it(made):
     stamps = {p: p.stat().st_mtime_ns for p in (files.run, files.movie, files.camera, files.unstacked)}
     fig3_camera.draw(data)
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+
+
+def test_camera_round_trip_of_the_quick_run(made):
+    """The CI-sized camera round trip (Fig. 4's quick run: 16 s at 250 fps, TIFF). Bounds from
+    studies/results/camera_round_trip.md (3 seeds x 120 s at 500 fps, H.264): read with the line-of-sight
+    correction, f_LFO of the images is +1.5 % off the grains' and a 16 s piece scatters by sd 1.0 %, so within
+    4.5 % (bias + 3 sd); the paper's plain reading puts the mean z_CM 0.475 mm below the grains' (seed to seed
+    +-0.003 mm), here within 0.05 mm of that; the low-passed signals correlate at 0.95, the corrected raw
+    ones at 0.92 (above 0.9 in every seed)."""
+    with open(made.store.parent / "fig4_camera_check_summary.csv") as handle:
+        c = {k: float(v) for k, v in next(csv.DictReader(handle)).items()}
+    assert abs(c["f_lfo_image_unstacked_hz"] / c["f_lfo_grains_hz"] - 1) <= 0.045, c
+    assert abs(c["mean_overprediction_m"] + 0.475e-3) <= 0.05e-3, c
+    assert c["correlation_lowpassed"] > 0.9 and c["correlation_raw_unstacked"] > 0.9, c
 
 
 def test_results_md_is_labelled_quick_and_has_every_quantity(made):

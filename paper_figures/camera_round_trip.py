@@ -46,19 +46,24 @@ def seed_run(folder: Path, seed: int, duration: float) -> Path:
                     frames=(FRAME_RATE, scene.run.transient, None))
 
 
-def read_back(run: Path, folder: Path, defects: bool) -> dict:
-    """Render ``run`` (with DEFECTS if ``defects``) into ``folder`` and read it back both ways
-    (paper_figures.fig3_camera.read_back): {"plain" | "defects": camera run file, "unstacked" |
+def read_back(run: Path, folder: Path, defects: bool, unstacked: bool = True) -> dict:
+    """Render ``run`` (with DEFECTS if ``defects``) into ``folder`` and read it back (paper_figures.
+    fig3_camera.read_back): {"plain" | "defects": camera run file} and, if ``unstacked``, {"unstacked" |
     "defects_unstacked": the same read with --unstack κ}; files already there are reused."""
     from lfo.core.runfile import RunFile
 
     with RunFile(run) as rf:
         seed = rf.scene.run.seed
-    name = "defects" if defects else "plain"
-    out = {key: Path(folder) / f"{run.stem}_{key}.h5" for key in (name, f"{name}_unstacked")}
-    read_back_both(run, Path(folder) / f"{run.stem}_{name}.mp4", *out.values(),
+    name, corrected = ("defects", "defects_unstacked") if defects else ("plain", "unstacked")
+    out = {key: camera_path(run, folder, key) for key in (name, corrected)}
+    read_back_both(run, Path(folder) / f"{run.stem}_{name}.mp4", out[name], out[corrected] if unstacked else None,
                    dict(DEFECTS, seed=seed) if defects else None)
-    return out
+    return out if unstacked else {name: out[name]}
+
+
+def camera_path(run: Path, folder: Path, reading: str) -> Path:
+    """The camera run file of ``reading`` (READINGS) of ``run``."""
+    return Path(folder) / f"{run.stem}_{'plain_unstacked' if reading == 'unstacked' else reading}.h5"
 
 
 def signals(run: Path, camera: Path) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -115,14 +120,19 @@ def _jackknife(left_out) -> float:
     return float(math.sqrt((len(x) - 1) / len(x) * np.sum((x - x.mean()) ** 2)))
 
 
-def seed_rows(folder: Path, seed: int, duration: float, readings=READINGS) -> dict:
-    """{reading: paired(...)} for one seed (runs and movies kept in ``folder`` and reused)."""
-    run = seed_run(folder, seed, duration)
-    files = {}
-    for defects in (False, True):
-        if any(r.startswith("defects") == defects for r in readings):
-            files.update(read_back(run, folder, defects))
-    return {r: paired(*signals(run, files[r])) for r in readings}
+def seed_rows(folder: Path, seed: int, duration: float, readings=READINGS, existing: bool = False) -> dict:
+    """{reading: paired(...)} for one seed (runs and movies kept in ``folder`` and reused);
+    ``existing``: only the readings whose camera files are there, nothing simulated, rendered or read."""
+    run = seed_run(folder, seed, duration) if not existing else Path(folder) / f"seed{seed}_{duration:g}s.h5"
+    if existing:
+        files = {r: camera_path(run, folder, r) for r in readings if camera_path(run, folder, r).exists()}
+    else:
+        files = {}
+        for defects in (False, True):
+            wanted = [r for r in readings if r.startswith("defects") == defects]
+            if wanted:
+                files.update(read_back(run, folder, defects, unstacked=any(r.endswith("unstacked") for r in wanted)))
+    return {r: paired(*signals(run, files[r])) for r in readings if r in files}
 
 
 def over_seeds(rows: list[dict], key: str) -> tuple[float, float]:

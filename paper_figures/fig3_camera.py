@@ -64,10 +64,10 @@ def camera_files(data: FigureInput) -> CameraFiles:
     return CameraFiles(run, movie, camera, unstacked)
 
 
-def read_back(run: Path, movie: Path, camera: Path, unstacked: Path, defects: dict | None = None) -> None:
+def read_back(run: Path, movie: Path, camera: Path, unstacked: Path | None, defects: dict | None = None) -> None:
     """Render ``run`` to ``movie`` at PX_PER_MM (with camera ``defects``) and read it into ``camera`` by
-    the paper's method and into ``unstacked`` with --unstack κ, κ of the rendered grains at the first
-    reading's threshold (lfo.camera.render.grain_fill); each step skipped when its file is there."""
+    the paper's method and into ``unstacked`` (unless None) with --unstack κ, κ of the rendered grains at
+    the first reading's threshold (lfo.camera.render.grain_fill); each step skipped when its file is there."""
     from lfo.camera.profile import measure
     from lfo.camera.render import Camera, grain_fill, render_run
     from lfo.core.runfile import RunFile
@@ -82,7 +82,7 @@ def read_back(run: Path, movie: Path, camera: Path, unstacked: Path, defects: di
     read = dict(fps=fps, mm_per_px=1.0 / PX_PER_MM, scene=scene, progress=False, overwrite=True)
     if not camera.exists():
         measure(movie, camera, **read)
-    if not unstacked.exists():
+    if unstacked is not None and not unstacked.exists():
         with RunFile(camera) as cam:
             level = float(cam.stats["threshold"])
         measure(movie, unstacked, **read, unstack=grain_fill(Camera.for_scene(scene, PX_PER_MM), scene.radius, level))

@@ -35,6 +35,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--duration", type=float, default=120.0, help="record after the transient (s)")
     parser.add_argument("--runs", type=Path, default=ROOT / "out" / "camera_round_trip")
+    parser.add_argument("--readings", nargs="+", choices=READINGS, default=list(READINGS))
+    parser.add_argument("--existing", action="store_true",
+                        help="only the readings whose camera files are in --runs (nothing simulated or read)")
     parser.add_argument("--out", default=str(ROOT / "studies" / "results" / "camera_round_trip.md"),
                         help="page to write (default: %(default)s)")
     args = parser.parse_args()
@@ -43,9 +46,12 @@ def main() -> None:
     rows = {}
     for seed in tqdm(args.seeds, desc="seeds", file=sys.stderr):
         cache = args.runs / f"seed{seed}_{args.duration:g}s.json"
-        if not cache.exists():
-            cache.write_text(json.dumps(seed_rows(args.runs, seed, args.duration), indent=1))
-        rows[seed] = json.loads(cache.read_text())
+        done = json.loads(cache.read_text()) if cache.exists() else {}
+        wanted = [r for r in args.readings if r not in done]
+        if wanted:
+            done.update(seed_rows(args.runs, seed, args.duration, wanted, existing=args.existing))
+            cache.write_text(json.dumps(done, indent=1))
+        rows[seed] = done
     print(page := _page(rows, args.duration))
     provenance.write_markdown(args.out, "Camera round trip: f_LFO and z_CM of the images against the grains, "
                               "paired over seeds", page, record)
@@ -54,34 +60,37 @@ def main() -> None:
 
 def _page(rows: dict, duration: float) -> str:
     seeds = sorted(rows)
-    short = rows[seeds[0]][READINGS[0]]["short_s"]
+    readings = [r for r in READINGS if any(r in rows[s] for s in seeds)]
+    short = next(iter(rows[seeds[0]].values()))["short_s"]
     lines = [f"Default scene, seeds {', '.join(map(str, seeds))}; {duration:g} s at 500 fps after the 5 s "
              "transient; H.264 at 10 px/mm; d = f_LFO(images) / f_LFO(grains) − 1, Δz = ⟨z_CM images⟩ − "
              "⟨z_CM grains⟩ (the grains' z_CM at the frame times); ± within a seed: delete-one-block jackknife "
              f"of the pair ({JACKKNIFE_BLOCKS} blocks); over seeds: mean ± standard error; d of {short:g} s: "
-             f"each {short:g} s piece of the records analysed alone.\n",
-             "| reading | seed | f_LFO grains (Hz) | f_LFO images (Hz) | d (%) | Δz (mm) | correlation |",
-             "|---|---|---|---|---|---|---|"]
-    for reading in READINGS:
-        for seed in seeds:
+             f"each {short:g} s piece of the records analysed alone (pieces without an LFO left out).\n",
+             "| reading | seed | f_LFO grains (Hz) | f_LFO images (Hz) | d (%) | Δz (mm) | correlation raw, "
+             "below f_c |", "|---|---|---|---|---|---|---|"]
+    for reading in readings:
+        for seed in (s for s in seeds if reading in rows[s]):
             r = rows[seed][reading]
             lines.append(f"| {reading} | {seed} | {r['f_grains_hz']:.3f} ± {r['f_grains_err_hz']:.3f} | "
                          f"{r['f_image_hz']:.3f} ± {r['f_image_err_hz']:.3f} | {100 * r['d']:+.2f} ± "
                          f"{100 * r['d_err']:.2f} | {1e3 * r['dz_m']:+.3f} ± {1e3 * r['dz_err_m']:.3f} | "
-                         f"{r['correlation']:.3f} |")
-    lines += ["", f"| reading | mean d (%) | sd of d over seeds (%) | mean jackknife error of d (%) | "
-              f"mean Δz (mm) | mean correlation | d of {short:g} s: mean, sd, max abs (%) |",
-              "|---|---|---|---|---|---|---|"]
-    for reading in READINGS:
-        per = [rows[s][reading] for s in seeds]
+                         f"{r['correlation']:.3f}, {r['correlation_lowpassed']:.3f} |")
+    lines += ["", f"| reading | seeds | mean d (%) | sd of d over seeds (%) | mean jackknife error of d (%) | "
+              f"mean Δz (mm) | mean correlation raw, below f_c | d of {short:g} s: mean, sd, max abs (%) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for reading in readings:
+        per = [rows[s][reading] for s in seeds if reading in rows[s]]
         d, d_se = over_seeds(per, "d")
         dz, dz_se = over_seeds(per, "dz_m")
         c, _ = over_seeds(per, "correlation")
+        c_low, _ = over_seeds(per, "correlation_lowpassed")
         jk = float(np.mean([r["d_err"] for r in per]))
         pieces = np.concatenate([r["d_short"] for r in per])
-        lines.append(f"| {reading} | {100 * d:+.2f} ± {100 * d_se:.2f} | {100 * d_se * math.sqrt(len(per)):.2f} | "
-                     f"{100 * jk:.2f} | {1e3 * dz:+.3f} ± {1e3 * dz_se:.3f} | {c:.3f} | "
-                     f"{100 * pieces.mean():+.1f}, {100 * pieces.std(ddof=1):.1f}, "
+        pieces = pieces[np.isfinite(pieces)]
+        lines.append(f"| {reading} | {len(per)} | {100 * d:+.2f} ± {100 * d_se:.2f} | "
+                     f"{100 * d_se * math.sqrt(len(per)):.2f} | {100 * jk:.2f} | {1e3 * dz:+.3f} ± {1e3 * dz_se:.3f} | "
+                     f"{c:.3f}, {c_low:.3f} | {100 * pieces.mean():+.1f}, {100 * pieces.std(ddof=1):.1f}, "
                      f"{100 * np.abs(pieces).max():.1f} ({len(pieces)} pieces) |")
     return "\n".join(lines)
 

@@ -9,8 +9,8 @@ path, so that consecutive frames are alike as in a real recording), written once
 cameras export), a multi-page TIFF stack and a folder of PNGs. For each, the median of
 ``--repeats`` runs of
 
-- decoding alone: ffmpeg (one thread) to raw grey frames into /dev/null for a video, the
-  frame reader (lfo.camera.read) alone for a TIFF or a folder;
+- decoding alone: ffmpeg (one thread) decoding into its null muxer (``-f null -``: no pixel
+  conversion, no pipe) for a video, the frame reader (lfo.camera.read) alone for a TIFF or a folder;
 - ``lfo.camera.profile.measure`` end to end (decode, threshold, row counts, plate edge, plate
   fit, z_CM, the run file written with its checkpoints).
 
@@ -26,20 +26,26 @@ frames per second of rendering alone (encoding excluded).
 
 Other processes on the machine share its cores: the load average is printed before and after.
 
-Measured (2026-12-19, the 2-core VM, `taskset -c 0`, load average 17 from other jobs, so only the
-per-CPU-second column means anything; frames per CPU second, decoding alone / read + profile):
+Measured (2026-12-20, the 2-core VM, `taskset -c 0`, load average 20-24 from other jobs, so only the
+per-CPU-second columns mean anything; frames per CPU second, medians of 3; decoding alone / read +
+profile):
 
-    H.264 mp4     540 /  449   no   decode-bound (libx264 High, yuv420p, one decoding thread)
-    FFV1 avi      687 /  614   no   decode-bound (range coder, one thread)
-    MJPEG avi    1756 / 1158   no   decode-bound (the decoder alone is below 2000/s)
-    raw avi      5095 / 3167   yes  (ffmpeg only copies; the pipe and the profile share the rest)
-    TIFF stack  85484 / 15678  yes  (memory-mapped: the profile is the cost)
-    PNG folder    493 /  496   no   decode-bound (zlib inflate in imageio/Pillow)
+    H.264 mp4     612 /  450   no   decode-bound (libx264 High, yuv420p, crf 8, one decoding thread)
+    FFV1 avi      662 /  561   no   decode-bound (range coder, one thread)
+    MJPEG avi    1623 / 1086   no   decode-bound (the decoder alone is below 2000/s)
+    raw avi      7826 / 2780   yes  (ffmpeg only copies; the pipe and the profile share the rest)
+    TIFF stack  82443 / 15473  yes  (memory-mapped: the profile is the cost)
+    PNG folder    486 /  441   no   decode-bound (zlib inflate in imageio/Pillow)
 
-The profile itself (threshold, row counts, plate edge, z_CM, run file with its checkpoints) costs
-0.1-0.3 CPU-s per 2000 frames (7000-15000 frames/s); a compressed video cannot reach 2000 frames/s
-on one core because its decoder alone cannot. The paper's 2 min at 500 fps (60000 frames) is read
-in ~19 s from an uncompressed AVI, ~4 s from a TIFF stack, ~130 s from H.264 (one core).
+The reader is not what limits: ffmpeg decoding into its null muxer (no pixel conversion, no pipe)
+is the bound, and asking it for grey (the Y plane of yuv input) costs 0-10 % on top. PyAV 18.1
+(libavcodec in-process, thread_count = 1, the Y plane straight into numpy) decodes at the same
+rate (H.264 556/s, FFV1 689/s, MJPEG 1883/s; raw AVI 29000/s, where the target is met already),
+so it is not a dependency. H.264 decodes faster at a lower bitrate or without CABAC, but no
+setting tried reaches 2000/s on one core: crf 18 826/s, crf 8 with -tune fastdecode 1240/s, crf
+18 with -tune fastdecode 1469/s. A compressed video cannot reach 2000 frames/s on one core because
+its decoder alone cannot; the paper's 2 min at 500 fps (60000 frames) is read in ~22 s from an
+uncompressed AVI, ~4 s from a TIFF stack, ~130 s from H.264 (one core).
 """
 
 from __future__ import annotations
@@ -130,13 +136,13 @@ def timed(call, repeats: int) -> tuple[float, float]:
 
 
 def decode_only(path: Path):
-    """Decoding alone: ffmpeg (one thread) to raw grey frames into /dev/null, or the frame reader."""
+    """Decoding alone: ffmpeg (one thread) into its null muxer, or the frame reader."""
     if path.is_dir() or path.suffix == ".tif":
         return lambda: [chunk.max() for chunk in open_frames(path)]      # touches every pixel
     import imageio_ffmpeg
 
     cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-loglevel", "error", "-threads", "1", "-i", str(path),
-           "-threads", "1", "-f", "rawvideo", "-pix_fmt", "gray", "-y", os.devnull]
+           "-threads", "1", "-f", "null", "-"]
     return lambda: subprocess.run(cmd, check=True)
 
 

@@ -88,13 +88,20 @@ def read_back(run: Path, movie: Path, camera: Path, unstacked: Path | None, defe
         measure(movie, unstacked, **read, unstack=grain_fill(Camera.for_scene(scene, PX_PER_MM), scene.radius, level))
 
 
+def record_label(data: FigureInput) -> str:
+    """The camera figures' record, for their titles."""
+    return (f"(QUICK: {QUICK_RECORD_S:g} s at {QUICK_FRAME_RATE:g} fps, TIFF)" if data.quick
+            else f"({RECORD_S:g} s at {FRAME_RATE:g} fps, H.264)")
+
+
 def draw(data: FigureInput) -> list:
     from lfo.analysis.plotting import save_figure
     from lfo.camera.figure import draw_fig3
 
     files = camera_files(data)
     fig, d = draw_fig3(files.camera)
-    fig.suptitle(f"Fig. 3: the default scene rendered at {PX_PER_MM:g} px/mm and read back {data.label}", fontsize=10)
+    fig.suptitle(f"Fig. 3: the default scene rendered at {PX_PER_MM:g} px/mm and read back {record_label(data)}",
+                 fontsize=10)
     data.out.mkdir(parents=True, exist_ok=True)
     paths = [data.out / "fig3_camera.png", data.out / "fig3_camera.pdf"]
     save_figure(fig, paths[0], close=False)              # its own layout: no tight_layout

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from paper_figures.common import FigureInput, save
-from paper_figures.fig3_camera import camera_files
+from paper_figures.fig3_camera import camera_files, record_label
 
 NUMBER = 4
 USES_GRID = False
@@ -93,7 +93,10 @@ def draw(data: FigureInput) -> list:
     files = camera_files(data)
     c = compare(files.run, files.camera, files.unstacked)
     fig = draw_check(c)
-    fig.suptitle(f"Fig. 4: z_CM of the grains and of their images {data.label}", fontsize=10)
+    d, d_corrected = (c[key] / c["f_lfo_grains_hz"] - 1 for key in ("f_lfo_image_hz", "f_lfo_image_unstacked_hz"))
+    fig.suptitle(f"Fig. 4: z_CM of the grains and of their images {record_label(data)}\nf_LFO "
+                 f"{c['f_lfo_grains_hz']:.2f} Hz (grains), {c['f_lfo_image_hz']:.2f} Hz ({100 * d:+.1f} %, images), "
+                 f"{c['f_lfo_image_unstacked_hz']:.2f} Hz ({100 * d_corrected:+.1f} %, line-of-sight corrected)", fontsize=9)
     paths = save(fig, data.out, "fig4_camera_check")
     paths.append(data.out / "fig4_camera_check.csv")
     np.savetxt(paths[-1], np.column_stack([c["t"], c["z_grains"], c["z_image"], c["z_image_unstacked"]]),

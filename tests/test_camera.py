@@ -20,6 +20,7 @@ from lfo.camera.render import _require_encoder, render_run
 from lfo.core.errors import SceneError, UserError
 from lfo.core.runfile import RunFile, RunFileWriter, part_path
 from lfo.core.scene import Scene
+from paper_figures.camera_round_trip import READINGS, over_seeds, seed_rows
 from particles.simulate import simulate
 
 tifffile = pytest.importorskip("tifffile")
@@ -472,86 +473,64 @@ def test_bad_inputs_end_in_one_line_and_exit_2(tmp_path, capsys):
 
 
 # ---------------------------------------------------------------- the full round trip (slow)
-def _lowpassed_correlation(a, b, fs, f_c):
-    from lfo.analysis.decorrelation import lowpass
-
-    return float(np.corrcoef(lowpass(a - a.mean(), fs, f_c), lowpass(b - b.mean(), fs, f_c))[0, 1])
+SEEDS, RECORD_S = (1, 2, 3), 120.0
+# measured by studies/camera_round_trip.py (studies/results/camera_round_trip.md), the same protocol;
+# ± is the standard error of the seed mean
+PLAIN_REASON = (
+    "a bias, not scatter: f_LFO of the images +6.15 +- 0.20 % off the grains' 8.97 Hz (seeds 1 and 3). The image "
+    "z_CM is the grains' through a filter whose gain rises with frequency (|H| 0.82 at 5 Hz, 0.95 at 9 Hz, 1.19 "
+    "at 13 Hz; coherence 0.99 at f_LFO): the row average saturates where grains stack in depth and under-weights "
+    "the dense plug. The spectra's maximum bin is the same; the Langevin fit's peak moves with the tilt "
+    "(omega 57.5 -> 61.4 1/s, eta 15.9 -> 19.3 1/s). Read with --unstack: +1.5 %")
+DEFECTS_REASON = "TBD"
+OFFSET_REASON = ("paper Fig. 4: the image over-predicts z_CM. Measured: the image's mean z_CM is 0.475 +- 0.002 mm "
+                 "below the grains' (+0.021 mm with --unstack): the dense plug floats over a gas, and under-weighting "
+                 "it pulls the image z_CM down; no over-prediction")
+RAW_REASON = ("the raw z_CM(t) of images and grains correlate at 0.74 (0.95 below f_c): the under-weighted plug makes "
+              "the near-plate gas's response at f0 3x stronger in the image; read with --unstack: 0.92")
 
 
 @pytest.fixture(scope="module")
-def default_scene_run(tmp_path_factory):
-    """45 s of the default scene with frames at 500 Hz after its 5 s transient."""
-    path = tmp_path_factory.mktemp("default_scene") / "run.h5"
-    return simulate(Scene.default(), out=path, duration=45.0, progress=False, frames=(500.0, 5.0, None))
+def round_trips(tmp_path_factory):
+    """paper_figures.camera_round_trip on seeds 1-3 of the default scene, each 120 s at 500 fps after its
+    transient (the paper's acquisition), H.264 at 10 px/mm clean and with every camera defect, read back
+    plainly and with the line-of-sight correction: {reading: [the pair's numbers of each seed]}."""
+    folder = tmp_path_factory.mktemp("round_trips")
+    rows = [seed_rows(folder, seed, RECORD_S) for seed in SEEDS]
+    return {reading: [r[reading] for r in rows] for reading in READINGS}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("defects, tolerance", [
-    pytest.param({}, 0.02, marks=pytest.mark.xfail(strict=True, reason=(
-        "measured on the default scene (45 s, H.264 at 10 px/mm, the paper's plain row average): f_LFO of "
-        "the images +7.7 % off the grains' 8.92 +- 0.19 Hz (read with --unstack: +2.26 %)"))),
-    pytest.param({"blur_px": 1.0, "noise": 0.05, "lighting": 0.3, "jitter": True, "seed": 7}, 0.03,
-                 marks=pytest.mark.xfail(strict=True, reason=(
-                     "measured as above with blur, noise, uneven lighting and jitter: +7.25 % "
-                     "(read with --unstack: +1.0 %)")))])
-def test_round_trip_on_the_default_scene(tmp_path, default_scene_run, defects, tolerance):
-    """The default scene's frames rendered to H.264 at 10 px/mm and read back: f_LFO of the images within
-    2 % (3 % with camera defects) of the grains'; the z_CM(t) signals low-passed at the analysis's f_c
-    correlate above 0.9 (the raw signals less, ~0.74: the image under-weights the dense plug, so the
-    dilute gas's response at f0 shows 3x stronger than in the grains' z_CM)."""
-    scene = Scene.default()
-    run = default_scene_run
-    render_run(run, tmp_path / "movie.mp4", dict(px_per_mm=10.0, **defects), progress=False)
-    measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene, progress=False)
-    from lfo.analysis.signal_io import read_acquisitions
-
-    grains, image = (read_acquisitions([p]) for p in (run, tmp_path / "cam.h5"))
-    r_grains = analyze(grains.signals, grains.fs, grains.f0)
-    r_image = analyze(image.signals, image.fs, image.f0)
-    assert abs(r_image.f_lfo_hz - r_grains.f_lfo_hz) <= tolerance * r_grains.f_lfo_hz
-    assert _lowpassed_correlation(grains.signals[0], image.signals[0], 500.0, r_grains.f_c_hz) > 0.9
-
-
-def _round_trip_signals(tmp_path, run, unstack: bool = False):
-    """z_CM(t) of the grains and of their images (H.264 at 10 px/mm); ``unstack``: read with --unstack,
-    kappa of the rendered grains at the reader's threshold."""
-    from lfo.camera.render import Camera, grain_fill
-
-    scene = Scene.default()
-    render_run(run, tmp_path / "movie.mp4", {"px_per_mm": 10.0}, progress=False)
-    result = measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
-                     progress=False)
-    if unstack:
-        kappa = grain_fill(Camera.for_scene(scene, 10.0), scene.radius, result.threshold)
-        measure(tmp_path / "movie.mp4", tmp_path / "cam.h5", fps=500.0, mm_per_px=0.1, scene=scene,
-                progress=False, overwrite=True, unstack=kappa)
-    from lfo.analysis.signal_io import read_acquisitions
-
-    return (read_acquisitions([p]).signals[0] for p in (run, tmp_path / "cam.h5"))
+@pytest.mark.parametrize("reading, bound", [
+    pytest.param("plain", 0.02, marks=pytest.mark.xfail(strict=True, reason=PLAIN_REASON)),
+    pytest.param("defects", 0.03, marks=pytest.mark.xfail(strict=True, reason=DEFECTS_REASON)),
+    ("unstacked", 0.02), ("defects_unstacked", 0.03)])
+def test_f_lfo_of_the_images_is_the_grains_over_seeds(round_trips, reading, bound):
+    """f_LFO of the images within 2 % of the grains' (3 % with blur, noise, uneven lighting and jitter): the
+    seed mean of d = f_image / f_grains - 1 and its standard error both inside the bound (|d| + 2 SE)."""
+    d, se = over_seeds(round_trips[reading], "d")
+    assert abs(d) + 2 * se <= bound, (d, se)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="paper Fig. 4: the image profile over-predicts z_CM. Measured on the "
-                   "default scene (45 s, H.264 at 10 px/mm): the image's mean z_CM is 0.47 mm below the grains' "
-                   "(+0.02 mm with --unstack): the dense cluster floats over a gas, and under-weighting it "
-                   "(stacked grains count once) pulls the image z_CM down; no over-prediction")
-def test_the_image_over_predicts_the_mean_z_cm(tmp_path, default_scene_run):
-    grains, image = _round_trip_signals(tmp_path, default_scene_run)
-    assert image.mean() > grains.mean() + 0.1 * Scene.default().grains.diameter
+@pytest.mark.parametrize("reading", ["plain", "defects", "unstacked", "defects_unstacked"])
+def test_the_lowpassed_z_cm_of_the_images_follows_the_grains_above_0_9(round_trips, reading):
+    """Below the analysis's f_c the two z_CM(t) correlate above 0.9 in every seed (measured 0.95; the raw
+    signals of the plain reading less, 0.74: the test below)."""
+    assert min(r["correlation_lowpassed"] for r in round_trips[reading]) > 0.9
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured on the default scene (45 s, H.264 at 10 px/mm): the raw z_CM(t) "
-                   "of images and grains correlate at 0.74 (0.95 below f_c): the paper's average under-weights "
-                   "the dense cluster (stacked grains count once), so the near-plate gas's response at f0 is 3x "
-                   "stronger in it; read with --unstack: 0.92 (test below)")
-def test_the_raw_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
-    grains, image = _round_trip_signals(tmp_path, default_scene_run)
-    assert np.corrcoef(grains, image)[0, 1] > 0.9
+@pytest.mark.xfail(strict=True, reason=OFFSET_REASON)
+def test_the_image_over_predicts_the_mean_z_cm(round_trips):
+    dz, se = over_seeds(round_trips["plain"], "dz_m")
+    assert dz - 2 * se > 0.1 * Scene.default().grains.diameter
 
 
 @pytest.mark.slow
-def test_the_unstacked_image_z_cm_follows_the_grains_above_0_9(tmp_path, default_scene_run):
-    """With the line-of-sight correction (measured: 0.92), the raw z_CM(t) signals correlate above 0.9."""
-    grains, image = _round_trip_signals(tmp_path, default_scene_run, unstack=True)
-    assert np.corrcoef(grains, image)[0, 1] > 0.9
+@pytest.mark.parametrize("reading", [
+    pytest.param("plain", marks=pytest.mark.xfail(strict=True, reason=RAW_REASON)), "unstacked"])
+def test_the_raw_image_z_cm_follows_the_grains_above_0_9(round_trips, reading):
+    """The raw z_CM(t) signals correlate above 0.9 in every seed (with the line-of-sight correction,
+    measured 0.92)."""
+    assert min(r["correlation"] for r in round_trips[reading]) > 0.9

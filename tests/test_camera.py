@@ -477,13 +477,13 @@ SEEDS, RECORD_S = (1, 2, 3), 120.0
 # measured by studies/camera_round_trip.py (studies/results/camera_round_trip.md), the same protocol;
 # ± is the standard error of the seed mean
 PLAIN_REASON = (
-    "a bias, not scatter: f_LFO of the images +6.15 +- 0.20 % off the grains' 8.97 Hz (seeds 1 and 3). The image "
+    "a bias, not scatter: f_LFO of the images +6.31 +- 0.19 % off the grains' 8.99 Hz (seeds 1-3). The image "
     "z_CM is the grains' through a filter whose gain rises with frequency (|H| 0.82 at 5 Hz, 0.95 at 9 Hz, 1.19 "
     "at 13 Hz; coherence 0.99 at f_LFO): the row average saturates where grains stack in depth and under-weights "
     "the dense plug. The spectra's maximum bin is the same; the Langevin fit's peak moves with the tilt "
-    "(omega 57.5 -> 61.4 1/s, eta 15.9 -> 19.3 1/s). Read with --unstack: +1.5 %")
+    "(omega 57.5 -> 61.4 1/s, eta 15.9 -> 19.3 1/s). Read with --unstack: +1.64 +- 0.11 %")
 DEFECTS_REASON = "TBD"
-OFFSET_REASON = ("paper Fig. 4: the image over-predicts z_CM. Measured: the image's mean z_CM is 0.475 +- 0.002 mm "
+OFFSET_REASON = ("paper Fig. 4: the image over-predicts z_CM. Measured: the image's mean z_CM is 0.474 +- 0.001 mm "
                  "below the grains' (+0.021 mm with --unstack): the dense plug floats over a gas, and under-weighting "
                  "it pulls the image z_CM down; no over-prediction")
 RAW_REASON = ("the raw z_CM(t) of images and grains correlate at 0.74 (0.95 below f_c): the under-weighted plug makes "

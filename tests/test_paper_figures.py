@@ -89,14 +89,14 @@ def test_camera_figures_draw_the_camera_file_they_read_and_reuse_it(made):
 def test_camera_round_trip_of_the_quick_run(made):
     """The CI-sized camera round trip (Fig. 4's quick run: 16 s at 250 fps, TIFF). Bounds from
     studies/results/camera_round_trip.md (3 seeds x 120 s at 500 fps, H.264): read with the line-of-sight
-    correction, f_LFO of the images is +1.5 % off the grains' and a 16 s piece scatters by sd 1.0 %, so within
-    4.5 % (bias + 3 sd); the paper's plain reading puts the mean z_CM 0.475 mm below the grains' (seed to seed
-    +-0.003 mm), here within 0.05 mm of that; the low-passed signals correlate at 0.95, the corrected raw
-    ones at 0.92 (above 0.9 in every seed)."""
+    correction, f_LFO of a 16 s piece of the images is +0.1 % off the grains' with sd 1.2 % (20 pieces), so
+    within 4 %; the paper's plain reading puts the mean z_CM 0.474 +- 0.001 mm below the grains', here within
+    0.05 mm of that; the low-passed signals correlate at 0.95, the corrected raw ones at 0.92 (above 0.9 in
+    every seed)."""
     with open(made.store.parent / "fig4_camera_check_summary.csv") as handle:
         c = {k: float(v) for k, v in next(csv.DictReader(handle)).items()}
-    assert abs(c["f_lfo_image_unstacked_hz"] / c["f_lfo_grains_hz"] - 1) <= 0.045, c
-    assert abs(c["mean_overprediction_m"] + 0.475e-3) <= 0.05e-3, c
+    assert abs(c["f_lfo_image_unstacked_hz"] / c["f_lfo_grains_hz"] - 1) <= 0.04, c
+    assert abs(c["mean_overprediction_m"] + 0.474e-3) <= 0.05e-3, c
     assert c["correlation_lowpassed"] > 0.9 and c["correlation_raw_unstacked"] > 0.9, c
 
 

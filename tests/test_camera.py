@@ -482,7 +482,8 @@ PLAIN_REASON = (
     "at 13 Hz; coherence 0.99 at f_LFO): the row average saturates where grains stack in depth and under-weights "
     "the dense plug. The spectra's maximum bin is the same; the Langevin fit's peak moves with the tilt "
     "(omega 57.5 -> 61.4 1/s, eta 15.9 -> 19.3 1/s). Read with --unstack: +1.64 +- 0.11 %")
-DEFECTS_REASON = "TBD"
+DEFECTS_REASON = ("the same bias with blur 1 px, noise 0.05, lighting 0.3 and jitter: +5.74 +- 0.30 % (seeds 1 and 3; "
+                  "seed 2's defect movie was not made)")
 OFFSET_REASON = ("paper Fig. 4: the image over-predicts z_CM. Measured: the image's mean z_CM is 0.474 +- 0.001 mm "
                  "below the grains' (+0.021 mm with --unstack): the dense plug floats over a gas, and under-weighting "
                  "it pulls the image z_CM down; no over-prediction")

@@ -2,7 +2,7 @@
 cooling time of a homogeneous gas in a periodic box (the particle engine, no plate) recovered by the
 drive-off fit.
 
-Synthetic responses: y(t) = c + a exp(−t/τ) plus noise correlated from bin to bin (an AR(1)
+Synthetic responses: y(t) = c + a exp(−t/τ) (or a damped cosine c + a e^(−t/τ) cos(ωt + φ)) plus noise correlated from bin to bin (an AR(1)
 process, as the column's slow fluctuations are), independent between windows. Over 100 seeds the
 95 % intervals must cover τ in about 95 of them (binomial: ≥ 90 is 2.3 standard deviations below),
 the 99 % intervals in ≥ 95, and the 68 % intervals in no more than 82 (errors not overstated).
@@ -33,20 +33,22 @@ def synthetic_windows(rng, n_windows, model, noise=0.05, rho=0.8, bins=60):
     return out
 
 
-def coverage(model_name, truth, make, n_windows=8, seeds=100, key="tau"):
-    hits = {0.6827: 0, 0.95: 0, 0.99: 0}
+def coverage(model_name, truths, make, n_windows=8, seeds=100):
+    """{parameter: {confidence: number of seeds whose interval covers its true value}} for truths {parameter: value}."""
+    hits = {key: {0.6827: 0, 0.95: 0, 0.99: 0} for key in truths}
     for seed in range(seeds):
         rng = np.random.default_rng(seed)
         fit = fit_response(average("step_up", "y", [make(rng, n_windows)], 1 / F0), model_name)
-        for level in hits:
-            lo, hi = fit.interval(key, level)
-            hits[level] += lo <= truth <= hi
+        for key, truth in truths.items():
+            for level in hits[key]:
+                lo, hi = fit.interval(key, level)
+                hits[key][level] += lo <= truth <= hi
     return hits
 
 
 def test_exponential_fit_intervals_cover_the_true_time():
     tau = 0.25
-    hits = coverage("exp", tau, lambda rng, n: synthetic_windows(rng, n, lambda t: 1.0 - 0.3 * np.exp(-t / tau)))
+    hits = coverage("exp", {"tau": tau}, lambda rng, n: synthetic_windows(rng, n, lambda t: 1.0 - 0.3 * np.exp(-t / tau)))["tau"]
     assert hits[0.99] >= 95 and hits[0.95] >= 90 and hits[0.6827] <= 82, hits
 
 
@@ -61,10 +63,21 @@ def test_two_exponential_fit_recovers_both_times():
     assert fit.errors["tau2"] < 0.1 * 0.3
 
 
+def test_damped_cosine_fit_intervals_cover_the_true_decay_time_and_tau_osc():
+    """The centre of mass after a step: z_inf − a e^(−t/τ) cos(ωt + φ) with the default scene's LFO eigenvalue
+    −1/τ + iω = −17.4 + 60.1i 1/s (docs/physics.md §5.6), in bins of one drive period (3.3 bins per radian of
+    decay, 5.8 per period). Both τ and τ_osc = 1/ω are covered at the levels of the exponential's test."""
+    tau, omega = 1 / 17.4, 60.1
+    hits = coverage("dcos", {"tau": tau, "tau_osc": 1 / omega}, lambda rng, n: synthetic_windows(
+        rng, n, lambda t: 1.0 - 0.3 * np.exp(-t / tau) * np.cos(omega * t + 0.4)))
+    for key in hits:
+        assert hits[key][0.99] >= 95 and hits[key][0.95] >= 90 and hits[key][0.6827] <= 82, hits
+
+
 def test_haff_fit_intervals_cover_the_true_cooling_time():
     t0 = 0.05
-    hits = coverage("haff", t0, lambda rng, n: np.exp(synthetic_windows(rng, n, lambda t: -2 * np.log1p(t / t0),
-                                                                          noise=0.02)), key="t0")
+    hits = coverage("haff", {"t0": t0}, lambda rng, n: np.exp(synthetic_windows(rng, n, lambda t: -2 * np.log1p(t / t0),
+                                                                                  noise=0.02)))["t0"]
     assert hits[0.99] >= 95 and hits[0.95] >= 90 and hits[0.6827] <= 82, hits
 
 

@@ -13,6 +13,12 @@ Fits (:func:`fit_response`), by least squares on the mean response:
 
 - ``"exp"``: y = c + a exp(−t/τ) (one relaxation time with a fitted offset c);
 - ``"exp2"``: y = c + a₁ exp(−t/τ₁) + a₂ exp(−t/τ₂), τ₁ < τ₂;
+- ``"dcos"``: y = c + e^(−t/τ) (p cos ωt + q sin ωt) = c + a e^(−t/τ) cos(ωt + φ) — a damped
+  oscillation (the centre of mass after a step: the LFO rung by the step), with the derived
+  τ_osc = 1/ω (s per radian) and a = √(p² + q²). Bin means of a damped cosine are the damped cosine at the
+  bin centres times a constant complex factor, absorbed in p and q, so τ and ω are unbiased by the
+  binning; ω must lie between π/t_last (half a period in the range) and π/Δt (the bins' Nyquist
+  frequency), τ within :func:`tau_bounds`, else the oscillation is not resolved;
 - ``"haff"``: y = E₀ / (1 + t/t₀)² — Haff's law for the free cooling of a homogeneous gas
   (Haff, J. Fluid Mech. 134, 401 (1983); docs/physics.md §3.6), fitted to ln y.
 
@@ -40,7 +46,7 @@ from scipy import optimize, stats
 
 from lfo.core.errors import AnalysisError
 
-MODELS = ("exp", "exp2", "haff")
+MODELS = ("exp", "exp2", "dcos", "haff")
 #: Quantities computed from the run-file series (run_responses).
 DERIVED = ("mechanical_energy", "fluctuation_energy")
 #: Bins needed per fitted parameter.
@@ -136,11 +142,20 @@ def _exp2(t, c, a1, tau1, a2, tau2):
     return c + a1 * np.exp(-t / tau1) + a2 * np.exp(-t / tau2)
 
 
+def _dcos(t, c, p, q, tau, omega):
+    return c + np.exp(-t / tau) * (p * np.cos(omega * t) + q * np.sin(omega * t))
+
+
 def _log_haff(t, log_e0, t0):
     return log_e0 - 2.0 * np.log1p(t / t0)
 
 
-NAMES = {"exp": ("c", "a", "tau"), "exp2": ("c", "a1", "tau1", "a2", "tau2"), "haff": ("E0", "t0")}
+NAMES = {"exp": ("c", "a", "tau"), "exp2": ("c", "a1", "tau1", "a2", "tau2"), "dcos": ("c", "p", "q", "tau", "omega"),
+         "haff": ("E0", "t0")}
+#: Parameters computed from the fitted ones (their errors by the same jackknife, or the delta method).
+DERIVED_PARAMS = {"dcos": {"tau_osc": lambda p: 1.0 / p[4], "a": lambda p: math.hypot(p[1], p[2])}}
+#: Start values of the damped-cosine fit: a grid of (τ, ω) within the bounds, c, p, q by linear least squares.
+DCOS_GRID = (16, 32)
 
 
 def _guess_exp(t, y):
@@ -153,8 +168,39 @@ def _guess_exp(t, y):
     return c, a, max(tau, 0.5 * float(t[0]) or 1e-9)
 
 
+def omega_bounds(t: np.ndarray) -> tuple[float, float]:
+    """The angular frequencies (rad/s) a damped-cosine fit can resolve on bins at times t (s, evenly spaced):
+    from half a period within the range, π/t_last, to the bins' Nyquist frequency π/Δt."""
+    return math.pi / float(t[-1]), math.pi / float(t[1] - t[0])
+
+
+def _guess_dcos(t, y):
+    """(c, p, q, τ, ω) of the least-squares best point of a log-spaced (τ, ω) grid (DCOS_GRID)."""
+    (t_lo, t_hi), (w_lo, w_hi) = tau_bounds(t), omega_bounds(t)
+    tau = np.geomspace(1.05 * t_lo, 0.95 * t_hi, DCOS_GRID[0])[:, None, None]
+    omega = np.geomspace(1.05 * w_lo, 0.95 * w_hi, DCOS_GRID[1])[None, :, None]
+    decay = np.exp(-t / tau)
+    basis = np.stack(np.broadcast_arrays(np.ones_like(t), decay * np.cos(omega * t), decay * np.sin(omega * t)), -1)
+    trans = np.swapaxes(basis, -1, -2)
+    coef = np.linalg.solve(trans @ basis + 1e-12 * np.eye(3), trans @ y[:, None])
+    ssr = np.sum(((basis @ coef)[..., 0] - y) ** 2, axis=-1)
+    coef = coef[..., 0]
+    i, j = np.unravel_index(np.argmin(ssr), ssr.shape)
+    return (*coef[i, j], float(tau[i, 0, 0]), float(omega[0, j, 0]))
+
+
+def _dcos_jacobian(t, c, p, q, tau, omega):
+    decay, cos, sin = np.exp(-t / tau), np.cos(omega * t), np.sin(omega * t)
+    osc = decay * (p * cos + q * sin)
+    return np.column_stack([np.ones_like(t), decay * cos, decay * sin, osc * t / tau**2,
+                            decay * t * (q * cos - p * sin)])
+
+
 def _fit_once(model: str, t: np.ndarray, y: np.ndarray, start=None):
     """(parameters, covariance) of one least-squares fit; RuntimeError when it does not converge."""
+    if model == "dcos":         # unbounded (Levenberg-Marquardt); fit_response rejects a time outside the bounds
+        p0 = start if start is not None else _guess_dcos(t, y)
+        return optimize.curve_fit(_dcos, t, y, p0=p0, jac=_dcos_jacobian, maxfev=20000)
     if model == "exp":
         lo, hi = tau_bounds(t)
         p0 = np.array(start if start is not None else _guess_exp(t, y), dtype=float)
@@ -229,11 +275,13 @@ def fit_response(response: Response, model: str = "exp", t_max: float | None = N
         p, cov = _ordered(model, *_fit_once(model, t, response.mean[index]))
     except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
         raise AnalysisError(f"{response.quantity} {response.protocol}: the {model} fit did not converge ({exc})") from None
-    if model == "exp":
-        lo, hi = tau_bounds(t)
-        if not lo * 1.001 < p[2] < hi * 0.999:
-            raise AnalysisError(f"{response.quantity} {response.protocol}: the fitted time {p[2]:.3g} s is at the "
-                                f"bound of what the bins resolve ({lo:.3g} to {hi:.3g} s): no relaxation seen")
+    _check_resolved(model, p, t, f"{response.quantity} {response.protocol}")
+    derived = DERIVED_PARAMS.get(model, {})
+    names = names + tuple(derived)
+
+    def extended(q):
+        return np.concatenate([q, [f(q) for f in derived.values()]])
+
     n = response.windows
     notes = []
     if n >= 3:
@@ -241,20 +289,41 @@ def fit_response(response: Response, model: str = "exp", t_max: float | None = N
         for i in range(n):
             rest = np.delete(response.samples[:, index], i, axis=0).mean(axis=0)
             try:
-                reps.append(_ordered(model, *_fit_once(model, t, rest, start=p))[0])
+                reps.append(extended(_ordered(model, *_fit_once(model, t, rest, start=p))[0]))
             except (RuntimeError, ValueError):
                 notes.append(f"jackknife replicate {i} did not converge")
         reps = np.array(reps)
         m = len(reps)
-        se = np.sqrt((m - 1) / m * ((reps - reps.mean(axis=0)) ** 2).sum(axis=0)) if m >= 3 else np.full(len(p), np.nan)
+        se = np.sqrt((m - 1) / m * ((reps - reps.mean(axis=0)) ** 2).sum(axis=0)) if m >= 3 else np.full(len(names), np.nan)
         method, dof = "jackknife", m - 1
     else:
-        se = np.sqrt(np.diag(cov))
+        se = np.sqrt(np.diag(_delta_covariance(cov, p, derived.values())))
         method, dof = "covariance", index.size - len(p)
-    curve = {"exp": _exp, "exp2": _exp2}.get(model)
+    curve = {"exp": _exp, "exp2": _exp2, "dcos": _dcos}.get(model)
     fitted = curve(t, *p) if curve else p[0] / (1.0 + t / p[1]) ** 2
-    return Fit(model, dict(zip(names, map(float, p))), dict(zip(names, map(float, se))), int(dof), t, fitted,
-               method, notes)
+    return Fit(model, dict(zip(names, map(float, extended(p)))), dict(zip(names, map(float, se))), int(dof), t,
+               fitted, method, notes)
+
+
+def _check_resolved(model: str, p: np.ndarray, t: np.ndarray, what: str) -> None:
+    """AnalysisError when a fitted time or frequency ends at the bound of what the bins resolve."""
+    checks = {"exp": ((2, "time", "s", tau_bounds(t)),),
+              "dcos": ((3, "decay time", "s", tau_bounds(t)), (4, "angular frequency", "rad/s", omega_bounds(t)))}
+    for k, name, unit, (lo, hi) in checks.get(model, ()):
+        if not lo * 1.001 < p[k] < hi * 0.999:
+            raise AnalysisError(f"{what}: the fitted {name} {p[k]:.3g} {unit} is at or beyond the bounds of what "
+                                f"the bins resolve ({lo:.3g} to {hi:.3g} {unit}): no {'oscillation' if k == 4 else 'relaxation'} seen")
+
+
+def _delta_covariance(cov: np.ndarray, p: np.ndarray, functions) -> np.ndarray:
+    """The covariance of the parameters and of functions of them (delta method, central differences)."""
+    functions = list(functions)
+    rows = [np.eye(len(p))]
+    for f in functions:
+        h = 1e-6 * np.maximum(np.abs(p), 1e-300)
+        rows.append(np.array([[(f(p + h[j] * e) - f(p - h[j] * e)) / (2 * h[j]) for j, e in enumerate(np.eye(len(p)))]]))
+    jac = np.vstack(rows)
+    return jac @ cov @ jac.T
 
 
 def first_sample_time(route: str, fs: float) -> float:

@@ -12,7 +12,10 @@ seeds and fitted (:mod:`lfo.analysis.step_response`):
 - τ_heat: the relaxation time of the kinetic energy after a step (``"exp"`` fit; step up and step
   down fitted separately and combined with inverse-variance weights) — the time the column's
   energy takes to reach its new level;
-- τ_osc: the relaxation time of z_CM after a step (``"exp"``) — the mechanical response of the bed;
+- τ_osc and τ_lfo: z_CM after a step rings as a damped oscillation (the LFO struck by the step), fitted by
+  z_inf + a e^(−t/τ_lfo) cos(t/τ_osc + φ) (``"dcos"``; up and down combined as for τ_heat): τ_osc = 1/ω is
+  the oscillation's time per radian, τ_lfo its decay time — the measured counterparts of 1/Im λ and
+  −1/Re λ of the LFO eigenvalue λ of the modes route;
 - τ_diss: the early decay of the fluctuation energy, the kinetic energy less the bed's ½ M V_CM², after the
   drive stops (``"exp"`` with offset, at the sample resolution, fitted until it first rises again — the
   plug landing on the stopped plate turns its fall into fluctuations — or has fallen to
@@ -44,7 +47,7 @@ from lfo.core.errors import AnalysisError, SceneError, SolverError
 from lfo.core.scene import Scene
 
 ROUTES = ("particles", "continuum", "modes")
-SCALES = ("tau_osc", "tau_heat", "tau_diss")
+SCALES = ("tau_osc", "tau_heat", "tau_diss", "tau_lfo")
 #: The drive-off fit stops where the energy's excess over its minimum has fallen to this fraction of the first bin's.
 COOLING_FLOOR = 0.05
 #: Checkpoints of the protocol's continuum runs (s): a drive-off run that fails keeps its samples up to the last.
@@ -52,10 +55,13 @@ CONTINUUM_CHECKPOINT = 0.05
 #: Time bins (s) of the temperature-profile responses, and the particle runs' snapshots per second.
 PROFILE_BIN = 0.1
 SNAPSHOT_RATE = 20.0
-#: What each scale is measured from: (protocols, quantity).
-MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy"),
-                 "tau_osc": (("step_up", "step_down"), "z_cm"),
-                 "tau_diss": (("drive_off",), "fluctuation_energy")}
+#: What each scale is measured from: (protocols, quantity, fit model, fitted parameter).
+MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy", "exp", "tau"),
+                 "tau_osc": (("step_up", "step_down"), "z_cm", "dcos", "tau_osc"),
+                 "tau_diss": (("drive_off",), "fluctuation_energy", "exp", "tau"),
+                 "tau_lfo": (("step_up", "step_down"), "z_cm", "dcos", "tau")}
+#: A measured time is resolved when its two-sided interval at this confidence excludes zero.
+RESOLVED_CONFIDENCE = 0.95
 
 
 @dataclass(frozen=True)
@@ -104,6 +110,7 @@ class RouteTimes:
     name: str
     times: dict[str, float | None] = field(default_factory=dict)
     errors: dict[str, float | None] = field(default_factory=dict)
+    resolved: dict[str, bool] = field(default_factory=dict)     # scale -> its interval excludes 0 (measured routes)
     responses: dict = field(default_factory=dict)      # (protocol, quantity) -> Response
     profiles: dict = field(default_factory=dict)       # protocol -> ProfileResponse of T(z)
     predicted: dict = field(default_factory=dict)      # protocol -> {"t": s, quantity: values} (modes)
@@ -111,7 +118,7 @@ class RouteTimes:
     notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return {"times_s": self.times, "errors_s": self.errors, "notes": self.notes,
+        return {"times_s": self.times, "errors_s": self.errors, "resolved": self.resolved, "notes": self.notes,
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
                 "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
                 "responses": {f"{p}/{q}": r.to_dict() for (p, q), r in self.responses.items()},
@@ -133,24 +140,38 @@ def paper_scalings(scene: Scene) -> dict[str, float]:
 
 
 def measure(responses: dict, name: str) -> RouteTimes:
-    """The three times of a route from its responses {(protocol, quantity): Response}."""
+    """The times of a route from its responses {(protocol, quantity): Response} (module docstring)."""
     out = RouteTimes(name, responses=responses)
-    for scale, (protocols, quantity) in MEASURED_FROM.items():
-        values = []
+    for scale, (protocols, quantity, model, parameter) in MEASURED_FROM.items():
+        values, resolved = [], []        # (time, error) and whether its interval excludes 0, per fit
         for protocol in protocols:
             response = responses.get((protocol, quantity))
             if response is None:
                 continue
-            off = protocol == "drive_off"
-            try:
-                fit = fit_response(response, "exp", floor=COOLING_FLOOR if off else None, to_minimum=off)
-            except AnalysisError as exc:
-                out.notes.append(f"{scale} from {quantity} {protocol}: {exc}")
-                continue
-            out.fits[(protocol, quantity)] = fit
-            values.append((fit.params["tau"], fit.errors["tau"]))
+            fit = out.fits.get((protocol, quantity))
+            if fit is None:
+                off = protocol == "drive_off"
+                try:
+                    fit = fit_response(response, model, floor=COOLING_FLOOR if off else None, to_minimum=off)
+                except AnalysisError as exc:
+                    out.notes.append(f"{scale} from {quantity} {protocol}: {exc}")
+                    continue
+                out.fits[(protocol, quantity)] = fit
+            values.append((fit.params[parameter], fit.errors[parameter]))
+            resolved.append(bool(fit.interval(parameter, RESOLVED_CONFIDENCE)[0] > 0))
         out.times[scale], out.errors[scale] = _combine(values)
+        if values:
+            out.resolved[scale] = resolved[0] if len(values) == 1 else _resolved(out.times[scale], out.errors[scale])
     return out
+
+
+def _resolved(value: float, error: float | None) -> bool:
+    """Whether an inverse-variance mean of several fits is resolved: its 95 % interval (normal) excludes 0."""
+    if error is None or not math.isfinite(error):
+        return False
+    from scipy import stats
+
+    return bool(value - stats.norm.ppf(0.5 + RESOLVED_CONFIDENCE / 2) * error > 0)
 
 
 def _combine(values) -> tuple[float | None, float | None]:
@@ -175,9 +196,8 @@ def particle_times(scene: Scene, protocol: Protocol, workdir: Path, progress: bo
     from particles.simulate import simulate
 
     ensure_folder(workdir)
-    responses, notes, profiles = {}, [], {}
+    notes, paths = [], {}
     for kind in ("step", "off"):
-        paths = []
         for k in range(protocol.seeds):
             run_scene = protocol.scene(scene, kind, k)
             path = workdir / run_file_name(run_scene, f"timescales-{kind}", run_scene.run.duration)
@@ -185,11 +205,22 @@ def particle_times(scene: Scene, protocol: Protocol, workdir: Path, progress: bo
             done = cached_run(path, make=lambda: simulate(run_scene, out=path, progress=progress, snapshots_every=every),
                               resume=lambda: simulate(resume=path, progress=progress))
             notes.append(f"{done} {path}")
-            paths.append(path)
-        responses.update(run_responses(paths))
-        profiles.update(_profile_responses(paths, "particles", scene, notes))
+            paths.setdefault(kind, []).append(path)
+    out = particle_runs_times(paths, scene)
+    out.notes = notes + out.notes
+    return out
+
+
+def particle_runs_times(paths: dict, scene: Scene, profiles: bool = True) -> RouteTimes:
+    """The particle route's times from finished run files {"step": [paths], "off": [paths]} (runs of ``scene``'s
+    protocol, any number of seeds, pooled), with the temperature-profile responses unless ``profiles`` is False."""
+    responses, notes, profile_responses = {}, [], {}
+    for kind, files in paths.items():
+        responses.update(run_responses(files))
+        if profiles:
+            profile_responses.update(_profile_responses(files, "particles", scene, notes))
     out = measure(responses, "particles")
-    out.profiles = profiles
+    out.profiles = profile_responses
     out.notes = notes + out.notes
     return out
 
@@ -286,6 +317,8 @@ def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) ->
     from linear_stability.mode_timescales import mode_timescales
 
     times = mode_timescales(scene)
+    if times.get("lfo_eigenvalue") is not None and times["lfo_eigenvalue"][0] < 0:
+        times["tau_lfo_s"] = -1.0 / times["lfo_eigenvalue"][0]       # the LFO's decay time, −1/Re λ
     out = RouteTimes("modes")
     for scale in SCALES:
         value = times.get(f"{scale}_s")

@@ -1,11 +1,20 @@
-"""The figure of ``lfo timescales --plot``: each route's responses, normalised by their fits, with the fits.
+"""The figure of ``lfo timescales --plot``: each route's raw responses with their error bands and fits.
 
-A measured response y(t) fitted by c + a exp(−t/τ) is drawn as (y − c)/a with its standard error
-band, the fit as exp(−t/τ) over the fitted range: every route and protocol then starts at 1 and
-relaxes to 0, and the time scales are compared at a glance. A predicted response of the modes (no fit)
-is normalised by its first and last values. Panels: kinetic energy after a step (τ_heat), z_CM after a
-step (τ_osc), fluctuation energy (kinetic less the bed's ½ M V_CM²) after the drive stops (τ_diss, logarithmic), and the temperature profile
-T(z)/(m g d) in the first and the last time bin after a step up.
+Panels, in the quantities' own units (no normalisation by a fitted amplitude, which turns a response
+that is mostly noise into noise of order one):
+
+- the kinetic energy after a step less its fitted final level c (µJ), τ_heat;
+- z_CM after a step less its fitted final level z_inf (mm), with the damped-cosine fit, τ_osc and τ_lfo;
+- the fluctuation energy (kinetic less the bed's ½ M V_CM², µJ, logarithmic) after the drive stops, τ_diss;
+- the temperature profile T(z)/(m g d) in the first and the last time bin after a step up.
+
+A step down is drawn with its sign reversed (dashed), so that up and down relax from the same side. The
+measured responses are bands of ± one standard error over the windows; the fits (black, over their fitted
+range) are labelled with their times in the legend below each panel, and an unresolved one (its 95 %
+interval includes 0, or the fit failed) says so. The modes' predictions (no fit) are the sums of modes of
+:mod:`linear_stability.mode_response`, relative to their final value (steps) or the steady kinetic energy
+plus the early-time slope (drive off, up to half the cooling time K/|dK/dt|). Each panel's time axis ends
+where the slowest fitted relaxation has decayed (:data:`DECAY_TIMES` times), within the data.
 """
 
 from __future__ import annotations
@@ -14,59 +23,118 @@ import numpy as np
 
 from lfo.analysis.plotting import pyplot, save_figure
 
-PANELS = ((("step_up", "step_down"), "kinetic_energy", "kinetic energy after a step (tau_heat)", False),
-          (("step_up", "step_down"), "z_cm", "z_CM after a step (tau_osc)", False),
-          (("drive_off",), "fluctuation_energy", "fluctuation energy after the drive stops (tau_diss)", True))
+PANELS = ((("step_up", "step_down"), "kinetic_energy", "kinetic energy after a step (tau_heat)", 1e6, "µJ"),
+          (("step_up", "step_down"), "z_cm", "z_CM after a step (tau_osc, tau_lfo)", 1e3, "mm"),
+          (("drive_off",), "fluctuation_energy", "fluctuation energy after the drive stops (tau_diss)", 1e6, "µJ"))
 COLOURS = {"particles": "C0", "continuum": "C1", "modes": "C2"}
+STYLES = {"step_up": "-", "step_down": "--", "drive_off": "-"}
+DECAY_TIMES = 5.0
+"""A panel's time axis runs to this many of its slowest fitted time (decay time, τ_lfo for z_CM)."""
 
 
 def plot_responses(result: dict, path) -> None:
     """Write the figure of a :func:`lfo.app.timescales.timescales` result to ``path``."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(18, 4.2))
-    _profiles(axes[3], result)
-    for ax, (protocols, quantity, title, log) in zip(axes, PANELS):
+    fig, axes = plt.subplots(1, 4, figsize=(19, 5.6))
+    for ax, (protocols, quantity, title, unit, label) in zip(axes, PANELS):
+        log = quantity == "fluctuation_energy"
+        t_end = []
         for name, route in result.items():
             if name == "paper":
                 continue
-            colour = COLOURS.get(name, "k")
-            for protocol, style in zip(protocols, ("-", "--")):
+            for protocol in protocols:
                 if name == "modes":
-                    _predicted(ax, route.predicted.get(protocol), quantity, colour, style, f"{name} {protocol}")
-                    continue
-                response, fit = route.responses.get((protocol, quantity)), route.fits.get((protocol, quantity))
-                if response is None or fit is None:
-                    continue
-                c, a, tau = fit.params["c"], fit.params["a"], fit.params["tau"]
-                y, err = (response.mean - c) / a, np.abs(response.err / a)
-                ax.fill_between(response.t, y - err, y + err, color=colour, alpha=0.2, lw=0)
-                ax.plot(response.t, y, style, color=colour, lw=0.8,
-                        label=f"{name} {protocol} ({response.windows} windows)")
-                ax.plot(fit.t_fit, np.exp(-fit.t_fit / tau), ":", color="k", lw=1.2)
-                ax.annotate(f"{1e3 * tau:.3g} ms", (tau, np.exp(-1.0)), color=colour, fontsize=8)
+                    _predicted(ax, route.predicted.get(protocol), protocol, quantity, unit, log)
+                else:
+                    t_end.append(_measured(ax, name, route, protocol, quantity, unit, log))
+        ends = [t for t in t_end if t is not None]
+        if ends:
+            ax.set_xlim(0.0, max(ends))
+        if log:
+            _log_limits(ax)
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("time since the switch (s)")
-        ax.set_ylabel("normalised response")
+        ax.set_ylabel(f"{'' if log else 'deviation from the fitted final level, '}{label}")
         if log:
             ax.set_yscale("log")
-            ax.set_ylim(1e-2, 2.0)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
-    fig.suptitle("drive steps and drive stops: responses normalised by their fits c + a exp(-t/tau) (dotted)",
-                 fontsize=10)
+        else:
+            ax.axhline(0.0, color="0.6", lw=0.6)
+        _legend_below(ax)
+    _profiles(axes[3], result)
+    fig.suptitle("drive steps (a0 x (1 +- step); step down sign-reversed, dashed) and drive stops: responses "
+                 "+- one standard error, fits in black", fontsize=10)
     fig.tight_layout()
     save_figure(fig, path)
 
 
-def _predicted(ax, response, quantity, colour, style, label) -> None:
-    """A mode prediction {quantity: array, "t": times} normalised by its first and last values."""
+def _measured(ax, name, route, protocol, quantity, unit, log) -> float | None:
+    """Draw a measured response and its fit; returns the time the panel should show for it (s)."""
+    response = route.responses.get((protocol, quantity))
+    if response is None:
+        return None
+    fit = route.fits.get((protocol, quantity))
+    sign = -1.0 if protocol == "step_down" else 1.0
+    base = 0.0 if log or fit is None else fit.params["c"]
+    y, err = sign * (response.mean - base) * unit, response.err * unit
+    colour = COLOURS.get(name, "k")
+    what = f"{name} {protocol.replace('_', ' ')}{' (sign reversed)' if sign < 0 else ''}, {response.windows} windows"
+    ax.fill_between(response.t, y - err, y + err, color=colour, alpha=0.25, lw=0)
+    ax.plot(response.t, y, STYLES[protocol], color=colour, lw=0.9, label=what)
+    if fit is None:
+        ax.plot([], [], " ", label="   fit: none, unresolved (see the notes)")
+        return None
+    curve = sign * (fit.curve - base) * unit
+    ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3, label="   fit: " + _fit_label(fit))
+    if fit.interval("tau", 0.95)[0] <= 0:           # an unresolved time does not set the axis
+        return float(response.t[-1]) if not log else float(fit.t_fit[-1]) * 1.5
+    return min(float(response.t[-1]), max(DECAY_TIMES * fit.params["tau"], float(fit.t_fit[-1]) * (1.5 if log else 1.0)))
+
+
+def _fit_label(fit) -> str:
+    """The fitted times (ms) ± standard errors, "unresolved" where the 95 % interval includes 0."""
+    names = {"exp": ("tau",), "dcos": ("tau_osc", "tau")}[fit.model]
+    text = {"tau": "tau", "tau_osc": "tau_osc = 1/omega"}
+    if fit.model == "dcos":
+        text["tau"] = "tau_lfo"
+    parts = []
+    for key in names:
+        value, err = 1e3 * fit.params[key], 1e3 * fit.errors[key]
+        flag = "" if fit.interval(key, 0.95)[0] > 0 else " UNRESOLVED"
+        parts.append(f"{text[key]} = {value:.3g} ± {err:.2g} ms{flag}")
+    return ", ".join(parts)
+
+
+def _predicted(ax, response, protocol, quantity, unit, log) -> None:
+    """A mode prediction {quantity: array, "t": times}: steps relative to the final value (sign-reversed for a
+    step down), the drive off as the steady energy plus the early-time slope up to half the cooling time."""
     if not response or quantity not in response:
         return
+    t = np.asarray(response["t"], dtype=float)
     y = np.asarray(response[quantity], dtype=float)
-    t = np.asarray(response.get("t", np.arange(y.size)), dtype=float)
-    span = y[0] - y[-1]
-    if span != 0.0:
-        ax.plot(t, (y - y[-1]) / span, style, color=colour, lw=1.2, label=label + " (modes)")
+    if log:
+        if "kinetic_energy_steady_j" not in response:
+            return
+        keep = t <= 0.5 * response["cooling_time_s"]
+        t, y = t[keep], (y + response["kinetic_energy_steady_j"])[keep]
+    else:
+        y = (-1.0 if protocol == "step_down" else 1.0) * (y - y[-1])
+    ax.plot(t, y * unit, STYLES[protocol], color=COLOURS["modes"], lw=1.2,
+            label=f"modes {protocol.replace('_', ' ')} (sum of modes{', early-time slope' if log else ''})")
+
+
+def _log_limits(ax) -> None:
+    """y limits of a logarithmic panel from the positive values of its lines within the time axis."""
+    lo, hi = ax.get_xlim()
+    values = np.concatenate([line.get_ydata()[(line.get_xdata() >= lo) & (line.get_xdata() <= hi)]
+                             for line in ax.get_lines() if len(line.get_xdata())] or [np.array([])])
+    values = values[np.isfinite(values) & (values > 0)]
+    if values.size:
+        ax.set_ylim(0.5 * values.min(), 2.0 * values.max())
+
+
+def _legend_below(ax) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
 
 
 def _profiles(ax, result: dict) -> None:
@@ -84,5 +152,4 @@ def _profiles(ax, result: dict) -> None:
     ax.set_xlabel("T / (m g d)")
     ax.set_ylabel("z (mm)")
     ax.set_title("temperature profile after a step up", fontsize=10)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7)
+    _legend_below(ax)

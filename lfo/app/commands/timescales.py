@@ -9,7 +9,7 @@ plate, and the plate stopped — in each route asked for, fits the averaged resp
 table of the three times with their standard errors, the paper's scalings beside them. ``--duration``
 sets how long each run lasts (as many cycles of 2 × hold as fit after the start), instead of
 ``--repeats``. ``--json`` prints the same as JSON with the fits; ``--plot`` draws the step and cooling
-responses of each route, normalised by their fits, with the fits over them. The particle runs show a
+responses of each route with their fits (:mod:`lfo.app.timescales_plot`). The particle runs show a
 progress bar; run files are kept in ``--workdir`` (default ``out/``) and reused or resumed.
 """
 
@@ -22,7 +22,7 @@ from lfo.app.commands.common import add_scene_argument, load_scene, print_json
 from lfo.core.errors import UserError
 
 LABELS = {"tau_osc": ("tau_osc", "a0 f0/g"), "tau_heat": ("tau_heat", "F a0 f0/g"),
-          "tau_diss": ("tau_diss", "a0 f0/(g eps F)")}
+          "tau_diss": ("tau_diss", "a0 f0/(g eps F)"), "tau_lfo": ("tau_lfo", None)}
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -106,21 +106,24 @@ def to_json(result: dict, protocol) -> dict:
 def _print_table(result: dict) -> None:
     routes = [name for name in result if name != "paper"]
     paper = result["paper"]
-    header = f"{'scale':<10}" + "".join(f"{name:>22}" for name in routes) + f"{'paper scaling':>28}"
+    header = f"{'scale':<10}" + "".join(f"{name:>24}" for name in routes) + f"{'paper scaling':>28}"
     print(header)
     for scale, (label, formula) in LABELS.items():
         cells = []
         for name in routes:
             value, err = result[name].times.get(scale), result[name].errors.get(scale)
+            mark = "" if result[name].resolved.get(scale, True) else "?"
             if value is None:
-                cells.append(f"{'-':>22}")
+                cells.append(f"{'-':>24}")
             elif err is None:
-                cells.append(f"{value * 1e3:>19.4g} ms")
+                cells.append(f"{value * 1e3:>21.4g} ms")
             else:
-                cells.append(f"{value * 1e3:>11.4g} ± {err * 1e3:<6.2g}ms")
-        print(f"{label:<10}" + "".join(cells) + f"{paper[scale] * 1e3:>11.4g} ms ({formula})")
-    print(f"(eps = 1 - e^2 = {paper['epsilon']:.4g}; errors: one standard error, jackknife over the windows "
-          "where there are >= 3)")
+                cells.append(f"{value * 1e3:>11.4g} ± {err * 1e3:<6.2g}ms{mark:1}")
+        scaling = f"{paper[scale] * 1e3:>11.4g} ms ({formula})" if formula else f"{'-':>12}"
+        print(f"{label:<10}" + "".join(cells) + scaling)
+    print(f"(tau_osc = 1/omega and tau_lfo = the decay time of z_CM's damped oscillation after a step; modes: "
+          f"1/Im and -1/Re of the LFO eigenvalue. eps = 1 - e^2 = {paper['epsilon']:.4g}; errors: one standard "
+          "error, jackknife over the windows where there are >= 3; ?: unresolved, the 95 % interval includes 0)")
     for name in routes:
         for note in result[name].notes:
             print(f"{name}: {note}")

@@ -31,6 +31,11 @@ Format (every key optional except at least one route)::
     cells = 400                          # stretched cells (twice that where the steady solve fails)
     model = "main"                       # "main" (ContinuumModel.main_job) or "constant" (ContinuumModel())
     spectrum = true                      # also I_LFO and V_T^2 from the fluctuating-hydrodynamics noise
+    [routes.timescales]                  # tau_osc, tau_heat, tau_diss, tau_lfo of the particles' drive-step and
+    seeds = [1, 2]                       # drive-off protocol (lfo.app.timescales; one task per seed, both runs)
+    hold = 1.0                           # s per level; repeats: cycles; off_hold, off_recover: s (Protocol)
+    [routes.mode-timescales]             # the same times of the continuum's named linear modes
+                                         # (linear_stability.mode_timescales: the scene's [continuum] model)
     [routes.floquet]                     # the moving-plate Floquet LFO (linear_stability.plate_frame_lfo)
     model = "main"                       # also "scene": the point's [continuum] model (contact friction, TC,
                                          # side-wall friction as the scene says; hydro.model.ContinuumModel.from_scene)
@@ -72,8 +77,11 @@ ROUTES: dict[str, dict[str, Any]] = {
     "continuum-noise": {"duration": None, "seeds": None},
     "eigen": {"cells": 400, "model": "main", "spectrum": True},
     "floquet": {"model": "main"},
+    "timescales": {"seeds": None, "hold": 1.0, "repeats": 4, "start": None, "step": 0.1, "off_hold": 0.15,
+                   "off_recover": 3.0},
+    "mode-timescales": {},
 }
-STOCHASTIC = ("particles", "continuum-noise")
+STOCHASTIC = ("particles", "continuum-noise", "timescales")
 MODELS = ("main", "constant")
 TOP_KEYS = ("scene", "set", "grid", "point", "exclude", "routes")
 
@@ -138,7 +146,7 @@ class Sweep:
                 seeds = opts.pop("seeds", None)
                 if route in STOCHASTIC:
                     scene_run = _point_run_settings(self.base, changes)
-                    if opts.get("duration") is None:
+                    if "duration" in ROUTES[route] and opts.get("duration") is None:
                         opts["duration"] = scene_run["duration"]
                     seeds = seeds if seeds is not None else [scene_run["seed"]]
                 else:
@@ -270,5 +278,12 @@ def _check_route_options(name: str, opts: dict, source: str) -> None:
     cells = opts.get("cells")
     if cells is not None and not (isinstance(cells, int) and not isinstance(cells, bool) and cells >= 20):
         raise SweepFileError(f"{where}.cells = {cells!r}; allowed: an integer >= 20")
+    for key in ("hold", "step", "off_hold", "off_recover", "start"):
+        value = opts.get(key)
+        if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0):
+            raise SweepFileError(f"{where}.{key} = {value!r}; allowed: a number > 0")
+    repeats = opts.get("repeats")
+    if repeats is not None and not (isinstance(repeats, int) and not isinstance(repeats, bool) and repeats >= 1):
+        raise SweepFileError(f"{where}.repeats = {repeats!r}; allowed: an integer >= 1")
     if "spectrum" in opts and not isinstance(opts["spectrum"], bool):
         raise SweepFileError(f"{where}.spectrum = {opts['spectrum']!r}; allowed: true or false")

@@ -205,8 +205,50 @@ def _why_no_lfo(summary) -> str:
     return "; ".join(n for n in summary.notes if n.startswith("no ")) or "no LFO"
 
 
+def protocol_of(options: dict):
+    """The :class:`lfo.app.timescales.Protocol` of a timescales task's options (one seed: the task's)."""
+    from lfo.app.timescales import Protocol
+
+    return Protocol(**{k: options[k] for k in ("step", "hold", "repeats", "start", "off_hold", "off_recover")})
+
+
+def _timescales(task, scene, out: Path) -> dict:
+    """The particles' τ_osc, τ_heat, τ_diss, τ_lfo (s) with their jackknife errors and whether each is resolved
+    (its 95 % interval excludes 0), from the drive-step and drive-off runs of this seed (lfo.app.timescales)."""
+    from lfo.app.timescales import particle_times
+
+    start = time.process_time()
+    for part in (out / RUNS / task.name).glob("*.h5.part"):
+        drop_unresumable_part(part.with_suffix(""))
+    times = particle_times(scene, protocol_of(task.options), out / RUNS / task.name, progress=False)
+    return {**_time_fields(times), "cpu_seconds": time.process_time() - start,
+            "message": "; ".join(n for n in times.notes if not n.startswith(("simulated", "reused", "resumed")))}
+
+
+def _mode_timescales(task, scene, out: Path) -> dict:
+    """The named linear modes' τ_osc, τ_heat, τ_diss (s) and τ_lfo = −1/Re λ_LFO (linear_stability.mode_timescales)."""
+    from lfo.app.timescales import mode_times
+
+    start = time.process_time()
+    times = mode_times(scene, protocol=None)
+    return {**_time_fields(times), "cpu_seconds": time.process_time() - start}
+
+
+def _time_fields(times) -> dict:
+    """A RouteTimes as row fields: tau_X_s, tau_X_err_s and tau_X_resolved for X in lfo.app.timescales.SCALES."""
+    from lfo.app.timescales import SCALES
+
+    fields = {}
+    for scale in SCALES:
+        fields[f"{scale}_s"] = times.times.get(scale)
+        fields[f"{scale}_err_s"] = times.errors.get(scale)
+        fields[f"{scale}_resolved"] = times.resolved.get(scale, times.times.get(scale) is not None)
+    return fields
+
+
 class _RouteFailed(UserError):
     """A route that ended without a measurement (its notes say why)."""
 
 
-_ROUTES = {"particles": _particles, "continuum-noise": _continuum_noise, "eigen": _eigen, "floquet": _floquet}
+_ROUTES = {"particles": _particles, "continuum-noise": _continuum_noise, "eigen": _eigen, "floquet": _floquet,
+           "timescales": _timescales, "mode-timescales": _mode_timescales}

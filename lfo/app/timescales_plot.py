@@ -13,8 +13,9 @@ measured responses are bands of ± one standard error over the windows; the fits
 range) are labelled with their times in the legend below each panel, and an unresolved one (its 95 %
 interval includes 0, or the fit failed) says so. The modes' predictions (no fit) are the sums of modes of
 :mod:`linear_stability.mode_response`, relative to their final value (steps) or the steady kinetic energy
-plus the early-time slope (drive off, up to half the cooling time K/|dK/dt|). Each panel's time axis ends
-where the slowest fitted relaxation has decayed (:data:`DECAY_TIMES` times), within the data.
+plus the early-time slope (drive off, up to half the cooling time K/|dK/dt|). A step panel's time axis ends
+where the slowest resolved relaxation has decayed (:data:`DECAY_TIMES` times its time), the drive-off panel at
+1.5 times the end of the longest fit, within the data.
 """
 
 from __future__ import annotations
@@ -68,7 +69,8 @@ def plot_responses(result: dict, path) -> None:
 
 
 def _measured(ax, name, route, protocol, quantity, unit, log) -> float | None:
-    """Draw a measured response and its fit; returns the time the panel should show for it (s)."""
+    """Draw a measured response and its fit; returns the time the panel should show for it (s; None: no resolved
+    fit, the panel shows all the data unless another route's fit sets its axis)."""
     response = route.responses.get((protocol, quantity))
     if response is None:
         return None
@@ -86,8 +88,9 @@ def _measured(ax, name, route, protocol, quantity, unit, log) -> float | None:
     curve = sign * (fit.curve - base) * unit
     ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3, label="   fit: " + _fit_label(fit))
     if fit.interval("tau", 0.95)[0] <= 0:           # an unresolved time does not set the axis
-        return float(response.t[-1]) if not log else float(fit.t_fit[-1]) * 1.5
-    return min(float(response.t[-1]), max(DECAY_TIMES * fit.params["tau"], float(fit.t_fit[-1]) * (1.5 if log else 1.0)))
+        return None
+    shown = 1.5 * float(fit.t_fit[-1]) if log else DECAY_TIMES * fit.params["tau"]   # drive off: the fit stops early
+    return min(float(response.t[-1]), shown)
 
 
 def _fit_label(fit) -> str:

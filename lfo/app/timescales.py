@@ -60,7 +60,8 @@ MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy", "exp",
                  "tau_osc": (("step_up", "step_down"), "z_cm", "dcos", "tau_osc"),
                  "tau_diss": (("drive_off",), "fluctuation_energy", "exp", "tau"),
                  "tau_lfo": (("step_up", "step_down"), "z_cm", "dcos", "tau")}
-#: A measured time is resolved when its two-sided interval at this confidence excludes zero.
+#: A measured time is resolved when its two-sided interval at this confidence excludes zero (a mean of the step up
+#: and step down: when one of them is resolved and the mean's interval excludes zero).
 RESOLVED_CONFIDENCE = 0.95
 
 
@@ -161,12 +162,12 @@ def measure(responses: dict, name: str) -> RouteTimes:
             resolved.append(bool(fit.interval(parameter, RESOLVED_CONFIDENCE)[0] > 0))
         out.times[scale], out.errors[scale] = _combine(values)
         if values:
-            out.resolved[scale] = resolved[0] if len(values) == 1 else _resolved(out.times[scale], out.errors[scale])
+            out.resolved[scale] = any(resolved) and (len(values) == 1 or _resolved(out.times[scale], out.errors[scale]))
     return out
 
 
 def _resolved(value: float, error: float | None) -> bool:
-    """Whether an inverse-variance mean of several fits is resolved: its 95 % interval (normal) excludes 0."""
+    """Whether an inverse-variance mean's 95 % interval (normal) excludes 0."""
     if error is None or not math.isfinite(error):
         return False
     from scipy import stats

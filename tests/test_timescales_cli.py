@@ -55,7 +55,7 @@ def test_modes_route_takes_the_linear_modes_modules(capsys, tmp_path, monkeypatc
     calls = []
     timescales_module = types.ModuleType("linear_stability.mode_timescales")
     timescales_module.mode_timescales = lambda scene, model=None, floquet=None: {
-        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033}
+        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033, "lfo_eigenvalue": [-20.0, 90.9]}
     response_module = types.ModuleType("linear_stability.mode_response")
 
     def predicted_response(scene, protocol, t, step=0.1, model=None):
@@ -68,7 +68,8 @@ def test_modes_route_takes_the_linear_modes_modules(capsys, tmp_path, monkeypatc
     assert main(["timescales", "--routes", "modes", "--json", "--plot", str(tmp_path / "m.png"), "--hold", "0.5",
                  "--workdir", str(tmp_path)]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["routes"]["modes"]["times_s"] == {"tau_osc": 0.011, "tau_heat": 0.22, "tau_diss": 0.033}
+    assert out["routes"]["modes"]["times_s"] == {"tau_osc": 0.011, "tau_heat": 0.22, "tau_diss": 0.033,
+                                                 "tau_lfo": 1 / 20.0}        # the LFO's decay time, −1/Re λ
     f0 = Scene.default().driving.frequency
     assert sorted(calls) == [(p, 0.1, int(0.5 * f0)) for p in ("drive_off", "step_down", "step_up")]
     assert (tmp_path / "m.png").stat().st_size > 10_000

@@ -115,6 +115,7 @@ def _holds(fit: dict, key: str) -> str:
 
 
 def points_section(particles: list[dict], modes: list[dict]) -> str:
+    particles, modes = (sorted(rows, key=lambda r: (r.get("F") or 0, r.get("S_d") or 0)) for rows in (particles, modes))
     modes_at = {(round(r["F"], 6), round(r["S_d"], 6)): r for r in modes if r.get("F") is not None}
     lines = ["## Points", "",
              "Times in ms; particles: pooled seeds, ± one standard error (jackknife over the windows), ? = unresolved "

@@ -33,6 +33,10 @@ REAL_SHIFTS = (-3.0, -10.0, -30.0, -100.0, -300.0, -1000.0)
 MODES_PER_REAL_SHIFT = 10
 RESOLVED = {"fixed": 1e-6, "floquet": 1e-3}
 """Largest residual of a mode that is classified (eigenpair residual; Floquet: the Ritz estimate)."""
+NEUTRAL = 1e-4
+"""|λ| / |λ_LFO| below which a mode is the neutral mode of the conserved total mass (λ = 0 up to round-off,
+multiplier 1 of the period map), not a relaxation: at the default scene |λ| < 6e-3 1/s, a decay time of
+thousands of LFO periods. Its round-off sign would otherwise make it the slowest mode of its kind."""
 
 
 def fixed_plate_modes(scene, model, steady, cm=None):
@@ -51,9 +55,11 @@ def fixed_plate_modes(scene, model, steady, cm=None):
 
 
 def named_times(characters, lfo_eigenvalue: complex) -> dict:
-    """τ_osc from the LFO, τ_heat and τ_diss from the slowest thermal and dissipative modes (s; None if absent)."""
+    """τ_osc from the LFO, τ_heat and τ_diss from the slowest thermal and dissipative modes (s; None if absent),
+    the neutral mass mode left out (:data:`NEUTRAL`)."""
     def slowest(kind):
-        found = [c for c in characters if c.character == kind and c.eigenvalue.real < 0]
+        found = [c for c in characters if c.character == kind and c.eigenvalue.real < 0
+                 and abs(c.eigenvalue) >= NEUTRAL * abs(lfo_eigenvalue)]
         return max(found, key=lambda c: c.eigenvalue.real) if found else None
 
     heat, diss = slowest("thermal"), slowest("dissipative")

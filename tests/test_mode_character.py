@@ -186,3 +186,19 @@ def test_fv_and_p2_give_the_same_tau_heat_and_tau_diss(leidenfrost):
     fv_times, p2_times, _, _ = _named(leidenfrost)
     for key in ("tau_heat_s", "tau_diss_s"):
         assert fv_times[key] == pytest.approx(p2_times[key], rel=1e-2), key
+
+
+
+def test_a_neutral_mode_is_no_relaxation(leidenfrost):
+    """The Floquet sweep (studies/results/timescale_scaling.md) met modes with |λ| of 1e-7 to 1e-10 1/s, the
+    neutral mode of the conserved mass (multiplier 1) with a round-off sign: such a mode is no thermal or
+    dissipative relaxation, and adding it changes none of the named times."""
+    from linear_stability.eigen import lfo_mode
+
+    lin, _ = leidenfrost
+    modes, characters = classified(lin.system, fv_characters, lin)
+    lfo = lfo_mode(modes).eigenvalue
+    without = named_times(characters, lfo)
+    for kind in ("thermal", "dissipative"):
+        neutral = dataclasses.replace(characters[0], eigenvalue=complex(-1.0 / 6.96e9, 0.0), character=kind)
+        assert named_times(characters + [neutral], lfo) == without, kind

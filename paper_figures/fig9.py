@@ -30,8 +30,10 @@ def draw(data: FigureInput) -> list:
     ax.set_xlabel("S_d = (a0 ω0)² / (g d)")
     ax.set_ylabel("τ (s)")
     ax.set_title("(b) τ from the extrema of the low-passed ξ(t0)", fontsize=8)
-    ax.legend(fontsize=6, loc="upper left")
-    a0_legend(ax, has(particles, "tau_s"), loc="lower right")
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, high * (high / low) ** 0.6)          # headroom on the log axis: the legend above the points
+    ax.legend(fontsize=6, loc="upper left", ncol=2)
+    a0_legend(ax, has(particles, "tau_s"), loc="upper right")
     plain_log_ticks(ax)
     ax = axes[1]
     draw_points(ax, particles, "B", "tau_over_tau_d", colors, label_series=False)

@@ -90,7 +90,6 @@ def paired(grains: np.ndarray, image: np.ndarray, fs: float, f0: float, blocks: 
     """The pair's numbers (module docstring): f_LFO of both and their errors from the pipeline, d and
     Δz with delete-one-block jackknife errors, the raw correlation, and d of each ``short_s`` piece
     analysed alone (what a short record gives)."""
-    from lfo.analysis.decorrelation import lowpass
     from lfo.analysis.pipeline import analyze
 
     rg, ri = analyze(grains, fs, f0), analyze(image, fs, f0)
@@ -107,17 +106,26 @@ def paired(grains: np.ndarray, image: np.ndarray, fs: float, f0: float, blocks: 
             "f_image_hz": ri.f_lfo_hz, "f_image_err_hz": ri.f_lfo_err_hz,
             "d": ri.f_lfo_hz / rg.f_lfo_hz - 1, "d_err": _jackknife(d_out),
             "dz_m": float(image.mean() - grains.mean()), "dz_err_m": _jackknife(dz_out),
-            "correlation": float(np.corrcoef(grains, image)[0, 1]),
-            "correlation_lowpassed": float(np.corrcoef(*(lowpass(z - z.mean(), fs, rg.f_c_hz)
-                                                         for z in (grains, image)))[0, 1]),
+            **dict(zip(("correlation", "correlation_lowpassed"), correlations(grains, image, fs, rg.f_c_hz))),
             "f_c_hz": rg.f_c_hz, "d_short": [float(x) for x in d_short],
             "short_s": short_s}
 
 
 def _jackknife(left_out) -> float:
-    """The delete-one-block jackknife error from the leave-one-out estimates."""
-    x = np.asarray(left_out, dtype=float)
-    return float(math.sqrt((len(x) - 1) / len(x) * np.sum((x - x.mean()) ** 2)))
+    """The delete-one-block jackknife error from the leave-one-out estimates (nan where one is not finite)."""
+    from lfo.analysis.pipeline import jackknife_se
+
+    se = jackknife_se(left_out)
+    return math.nan if se is None else se
+
+
+def correlations(grains, image, fs: float, f_c: float) -> tuple[float, float]:
+    """Correlation coefficients of two z_CM(t) (same times, rate fs Hz): raw, and both low-passed at f_c (Hz)
+    after removing their means (lfo.analysis.decorrelation.lowpass, the pipeline's filter)."""
+    from lfo.analysis.decorrelation import lowpass
+
+    low = [lowpass(z - z.mean(), fs, f_c) for z in (grains, image)]
+    return float(np.corrcoef(grains, image)[0, 1]), float(np.corrcoef(*low)[0, 1])
 
 
 def seed_rows(folder: Path, seed: int, duration: float, readings=READINGS, existing: bool = False) -> dict:

@@ -151,10 +151,12 @@ def figure(ncols: int, title: str, width: float = 5.2, height: float = 4.2):
     return fig, list(axes[0])
 
 
-def save(fig, out: Path, stem: str) -> list[Path]:
-    """``out/stem.png`` and ``out/stem.pdf``; the figure is closed afterwards."""
+def save(fig, out: Path, stem: str, tight: bool = True) -> list[Path]:
+    """``out/stem.png`` and ``out/stem.pdf``; the figure is closed afterwards (``tight``: tight_layout first;
+    False for a figure that sets its own layout)."""
     out.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    if tight:
+        fig.tight_layout()
     paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
     save_figure(fig, paths[0], close=False)
     save_figure(fig, paths[1])

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from paper_figures.common import FigureInput
+from paper_figures.common import FigureInput, save
 
 NUMBER = 3
 USES_GRID = False       # the camera figures make their own run (camera_files)
@@ -95,17 +95,13 @@ def record_label(data: FigureInput) -> str:
 
 
 def draw(data: FigureInput) -> list:
-    from lfo.analysis.plotting import save_figure
     from lfo.camera.figure import draw_fig3
 
     files = camera_files(data)
     fig, d = draw_fig3(files.camera)
     fig.suptitle(f"Fig. 3: the default scene rendered at {PX_PER_MM:g} px/mm and read back {record_label(data)}",
                  fontsize=10)
-    data.out.mkdir(parents=True, exist_ok=True)
-    paths = [data.out / "fig3_camera.png", data.out / "fig3_camera.pdf"]
-    save_figure(fig, paths[0], close=False)              # its own layout: no tight_layout
-    save_figure(fig, paths[1])
+    paths = save(fig, data.out, "fig3_camera", tight=False)          # its own layout
     paths.append(data.out / "fig3_camera.csv")
     np.savetxt(paths[-1], np.column_stack([d["z"], d["density"]]), delimiter=",",
                header="z_m,grain_fraction_of_row_time_averaged_above_plate", comments="")

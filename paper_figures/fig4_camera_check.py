@@ -28,8 +28,8 @@ def compare(run: Path, camera: Path, unstacked: Path) -> dict:
     """The z_CM(t) on the frames' times and the numbers of the check (``_unstacked``: of the reading
     with the line-of-sight correction)."""
     from lfo.analysis.pipeline import analyze
-    from lfo.analysis.decorrelation import lowpass
     from lfo.core.runfile import RunFile
+    from paper_figures.camera_round_trip import correlations
 
     with RunFile(run) as rf:
         t = rf.frame_times
@@ -44,11 +44,10 @@ def compare(run: Path, camera: Path, unstacked: Path) -> dict:
     fs = 1.0 / np.median(np.diff(t))
     grains, image, corrected = (analyze(z, fs, scene=scene) for z in (z_grains, z_image, z_unstacked))
     f_c = grains.f_c_hz or scene.f_c(0.0)
-    low = [lowpass(z - z.mean(), fs, f_c) for z in (z_grains, z_image)]
+    raw, lowpassed = correlations(z_grains, z_image, fs, f_c)
     return {"t": t, "z_grains": z_grains, "z_image": z_image, "z_image_unstacked": z_unstacked,
             "mean_overprediction_m": float(z_image.mean() - z_grains.mean()),
-            "correlation_raw": float(np.corrcoef(z_grains, z_image)[0, 1]),
-            "correlation_lowpassed": float(np.corrcoef(*low)[0, 1]), "f_c_hz": f_c,
+            "correlation_raw": raw, "correlation_lowpassed": lowpassed, "f_c_hz": f_c,
             "f_lfo_grains_hz": grains.f_lfo_hz, "f_lfo_grains_err_hz": grains.f_lfo_err_hz,
             "f_lfo_image_hz": image.f_lfo_hz, "f_lfo_image_err_hz": image.f_lfo_err_hz,
             "f0_hz": scene.driving.frequency, "unstack_kappa": kappa,

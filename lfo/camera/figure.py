@@ -62,8 +62,7 @@ def fig3_data(run_path, kymograph_s: float = KYMOGRAPH_S) -> dict:
     margin = int(round(5e-3 / float(stats["m_per_px"])))          # 5 mm above the densest rows seen
     top = max(int(seen[0]) - margin, 0) if seen.size else 0
     return {"t": t, "z": z, "kymograph": kymo.T, "z_cm": z_cm, "plate_z": plate, "density": density,
-            "rows": slice(top, len(z)), "m_per_px": float(stats["m_per_px"]),
-            "roi": stats["roi"].astype(int)}
+            "rows": slice(top, len(z)), "m_per_px": float(stats["m_per_px"])}
 
 
 def plot_fig3(run_path, out) -> dict:

@@ -55,7 +55,8 @@ def fixed_plate_modes(scene, model, steady, cm=None):
 
 
 def named_times(characters, lfo_eigenvalue: complex) -> dict:
-    """τ_osc from the LFO, τ_heat and τ_diss from the slowest thermal and dissipative modes (s; None if absent),
+    """τ_osc = 1/|Im λ| and τ_lfo = −1/Re λ from the LFO, τ_heat and τ_diss from the slowest thermal and
+    dissipative modes (s; None if absent),
     the neutral mass mode left out (:data:`NEUTRAL`)."""
     def slowest(kind):
         found = [c for c in characters if c.character == kind and c.eigenvalue.real < 0
@@ -65,6 +66,7 @@ def named_times(characters, lfo_eigenvalue: complex) -> dict:
     heat, diss = slowest("thermal"), slowest("dissipative")
     omega = abs(lfo_eigenvalue.imag)
     return {"tau_osc_s": 1.0 / omega if omega > 0 else None,
+            "tau_lfo_s": -1.0 / lfo_eigenvalue.real if lfo_eigenvalue.real < 0 else None,
             "period_osc_s": 2 * math.pi / omega if omega > 0 else None,
             "tau_heat_s": heat.decay_time if heat else None,
             "tau_diss_s": diss.decay_time if diss else None,

@@ -14,12 +14,12 @@ import numpy as np
 
 from lfo.analysis.plotting import pyplot, save_figure
 from lfo.app.sweep.scaling import drive_time
+from lfo.app.timescales import SCALES
 from lfo.core import provenance
 from paper_figures.claims import PAPER_TAU_OVER_TAU_D
 from paper_figures.common import write_csv
 
 STEM = "timescales"
-SCALES = ("tau_osc", "tau_heat", "tau_diss", "tau_lfo")
 TITLES = {"tau_osc": "τ_osc = 1/ω of z_CM's ringing", "tau_heat": "τ_heat: kinetic energy after a step",
           "tau_diss": "τ_diss: cooling after the drive stops", "tau_lfo": "τ_lfo: decay of z_CM's ringing"}
 

@@ -27,12 +27,12 @@ from lfo.app.sweep.run import final_line, run_sweep
 from lfo.app.sweep.scaling import AGREEMENT_SIGMAS, PAPER_EXPONENTS, drive_time, exponents
 from lfo.app.sweep.store import rebuild
 from lfo.app.sweep.tasks import RUNS, scene_fields
+from lfo.app.timescales import SCALES
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SWEEP = provenance.REPOSITORY / "sweeps" / "timescales.toml"
 STORE = provenance.REPOSITORY / "out" / "timescales"
 FIGURES = provenance.REPOSITORY / "paper_figures" / "figures"
-SCALES = tuple(PAPER_EXPONENTS)
 FORMULAS = {"tau_osc": "a0 f0/g", "tau_heat": "F a0 f0/g", "tau_diss": "a0 f0/(g ε F)", "tau_lfo": "∝ a0 f0/(g F)"}
 
 
@@ -65,25 +65,16 @@ def pooled_particle_rows(sweep, store: Path) -> list[dict]:
     return out
 
 
-NEUTRAL_TIME = 10.0
-"""s; a named mode slower than this (|Re λ| < 0.1 s⁻¹, against 10-100 s⁻¹ of the relaxations) is a neutral mode of
-the discretisation, not a relaxation of the column: its time is kept in the table but marked unresolved."""
-
-
 def mode_rows(sweep, rows: list[dict]) -> list[dict]:
-    """The mode-timescales rows that finished, with ε, neutral modes marked (:data:`NEUTRAL_TIME`)."""
+    """The mode-timescales rows that finished, with ε (neutral modes are left out by
+    linear_stability.mode_timescales itself)."""
     from lfo.app.timescales import paper_scalings
 
     scenes = {t.name: t for t in sweep.tasks() if t.route == "mode-timescales"}
     out = []
     for r in rows:
         if r["route"] == "mode-timescales" and r["name"] in scenes:
-            row = {**r, "epsilon": paper_scalings(scenes[r["name"]].scene())["epsilon"]}
-            for scale in SCALES:
-                if (row.get(f"{scale}_s") or 0.0) > NEUTRAL_TIME:
-                    row[f"{scale}_resolved"] = False
-                    row["message"] = (row.get("message") or "") + f"{scale} = {row[f'{scale}_s']:.3g} s: a neutral mode; "
-            out.append(row)
+            out.append({**r, "epsilon": paper_scalings(scenes[r["name"]].scene())["epsilon"]})
     return out
 
 
@@ -119,8 +110,8 @@ def points_section(particles: list[dict], modes: list[dict]) -> str:
     modes_at = {(round(r["F"], 6), round(r["S_d"], 6)): r for r in modes if r.get("F") is not None}
     lines = ["## Points", "",
              "Times in ms; particles: pooled seeds, ± one standard error (jackknife over the windows), ? = unresolved "
-             "(95 % interval includes 0); modes: Floquet modes of the scene's continuum (? = a neutral mode, slower "
-             f"than {NEUTRAL_TIME:g} s); paper: the scalings with "
+             "(95 % interval includes 0); modes: Floquet modes of the scene's continuum (the conserved mass's neutral "
+             "mode left out: linear_stability.mode_timescales.NEUTRAL); paper: the scalings with "
              "ε = 1 − e² of the continuum model's e.", "",
              "| F | S_d | a0 f0/g (ms) | ε | windows | particles τ_osc | τ_heat | τ_diss | τ_lfo | modes τ_osc | τ_heat | "
              "τ_diss | τ_lfo | paper τ_osc | τ_heat | τ_diss |",

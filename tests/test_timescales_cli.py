@@ -55,7 +55,8 @@ def test_modes_route_takes_the_linear_modes_modules(capsys, tmp_path, monkeypatc
     calls = []
     timescales_module = types.ModuleType("linear_stability.mode_timescales")
     timescales_module.mode_timescales = lambda scene, model=None, floquet=None: {
-        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033, "lfo_eigenvalue": [-20.0, 90.9]}
+        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033, "tau_lfo_s": 1 / 20.0,
+        "lfo_eigenvalue": [-20.0, 90.9]}
     response_module = types.ModuleType("linear_stability.mode_response")
 
     def predicted_response(scene, protocol, t, step=0.1, model=None):

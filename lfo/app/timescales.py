@@ -318,8 +318,6 @@ def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) ->
     from linear_stability.mode_timescales import mode_timescales
 
     times = mode_timescales(scene)
-    if times.get("lfo_eigenvalue") is not None and times["lfo_eigenvalue"][0] < 0:
-        times["tau_lfo_s"] = -1.0 / times["lfo_eigenvalue"][0]       # the LFO's decay time, −1/Re λ
     out = RouteTimes("modes")
     for scale in SCALES:
         value = times.get(f"{scale}_s")

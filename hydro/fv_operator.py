@@ -205,7 +205,7 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             diag[D_PXX, i] = p + n * (0.5 * (3.0 * T - T_z) - T)
             diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (an.collisional_viscosity_star_scalar(phi, e, c)
                                                           + par[P_KINETIC_VISC] * 4.0 / 3.0
-                                                          * an.kinetic_viscosity_star_scalar(phi, e, c))
+                                                          * cl.eta_k_star_scalar(phi, e, c))
             diag[D_RELAX, i] = (par[P_RELAX_SCALE] * an.relaxation_rate_scalar(n, T, m, d, phi, e, c)
                                 * (y[i_z + i] - y[i_en + i] / 3.0))
         else:

@@ -59,24 +59,16 @@ Z_ENERGY_FLUX_SHARE = 0.6
 
 
 @njit(cache=True, error_model="numpy")
-def kinetic_viscosity_star_scalar(phi, e, chi_):
-    """η_k* of GD99 (the kinetic part of η* = η_k*[1 + (4/5)φχ(1 + e)] + (3/5)γ*; dimensionless)."""
-    cs = cl.c_star_scalar(e)
-    nu_eta = chi_ * (1.0 - 0.25 * (1.0 - e) ** 2) * (1.0 - cs / 64.0)
-    return (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * phi * chi_) / (nu_eta - 0.5 * cl.zeta_star_scalar(e, chi_))
-
-
-@njit(cache=True, error_model="numpy")
 def collisional_viscosity_star_scalar(phi, e, chi_):
     """(4/3) η_c* + γ*, η_c* = η* − η_k*: the viscous stress left beside the kinetic anisotropy (dimensionless)."""
-    return (4.0 / 3.0 * (cl.eta_star_scalar(phi, e, chi_) - kinetic_viscosity_star_scalar(phi, e, chi_))
+    return (4.0 / 3.0 * (cl.eta_star_scalar(phi, e, chi_) - cl.eta_k_star_scalar(phi, e, chi_))
             + cl.gamma_star_scalar(phi, e, chi_))
 
 
 @njit(cache=True, error_model="numpy")
 def relaxation_rate_star_scalar(phi, e, chi_):
     """ν_R/ν₀ = p*/η_k* − ζ*(e), ν₀ = n T/η₀ (module docstring; = 1 for elastic dilute spheres)."""
-    return (cl.pressure_star_scalar(phi, e, chi_) / kinetic_viscosity_star_scalar(phi, e, chi_)
+    return (cl.pressure_star_scalar(phi, e, chi_) / cl.eta_k_star_scalar(phi, e, chi_)
             - cl.zeta_star_scalar(e, chi_))
 
 

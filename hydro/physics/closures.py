@@ -123,11 +123,17 @@ def gamma_star_scalar(phi, e, chi_):
 
 
 @njit(cache=True, error_model="numpy")
-def eta_star_scalar(phi, e, chi_):
-    """Shear viscosity η* = η/η₀ = η_k*[1 + (4/5) φ χ (1 + e)] + (3/5) γ*."""
+def eta_k_star_scalar(phi, e, chi_):
+    """Kinetic part of the shear viscosity η_k* = [1 − (2/5)(1 + e)(1 − 3e) φ χ] / (ν_η* − ζ*/2), GD99."""
     cs = c_star_scalar(e)
     nu_eta = chi_ * (1.0 - 0.25 * (1.0 - e) ** 2) * (1.0 - cs / 64.0)
-    eta_k = (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * phi * chi_) / (nu_eta - 0.5 * zeta_star_scalar(e, chi_))
+    return (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * phi * chi_) / (nu_eta - 0.5 * zeta_star_scalar(e, chi_))
+
+
+@njit(cache=True, error_model="numpy")
+def eta_star_scalar(phi, e, chi_):
+    """Shear viscosity η* = η/η₀ = η_k*[1 + (4/5) φ χ (1 + e)] + (3/5) γ*."""
+    eta_k = eta_k_star_scalar(phi, e, chi_)
     return eta_k * (1.0 + 0.8 * phi * chi_ * (1.0 + e)) + 0.6 * gamma_star_scalar(phi, e, chi_)
 
 

@@ -32,6 +32,19 @@ REPORT_JSON = "report.json"
 SERIES_DIGITS = 6
 
 
+def weighted_lstsq(A, y, w, weighted: bool):
+    """Least squares of y on the columns of A with weights w: (coefficients, their covariance, χ²/dof).
+    Weighted (w = 1/σ²): the covariance is scaled by χ²/dof when that exceeds 1 (Birge); unweighted (w = 1):
+    the errors come from the residuals (covariance × χ²/dof; nan without degrees of freedom)."""
+    cov = np.linalg.inv(A.T @ (w[:, None] * A))
+    coef = cov @ (A.T @ (w * y))
+    dof = y.size - A.shape[1]
+    chi2_dof = float(np.sum(w * (y - A @ coef) ** 2)) / dof if dof > 0 else math.nan
+    if not weighted or chi2_dof > 1.0:
+        cov = cov * chi2_dof
+    return coef, cov, chi2_dof
+
+
 def weighted_line(x, y, sigma=None) -> dict:
     """Fit y = a + b x by (weighted) least squares: {"slope", "slope_err", "intercept", "intercept_err",
     "chi2_dof", "points"}; ``sigma``: the errors of y (None: unweighted, errors from the residuals)."""
@@ -41,17 +54,7 @@ def weighted_line(x, y, sigma=None) -> dict:
         return {"points": int(n)}
     weighted = sigma is not None
     w = 1.0 / np.asarray(sigma, float) ** 2 if weighted else np.ones(n)
-    A = np.vstack([np.ones(n), x]).T
-    normal = A.T @ (w[:, None] * A)
-    cov = np.linalg.inv(normal)
-    coef = cov @ (A.T @ (w * y))
-    dof = n - 2
-    chi2 = float(np.sum(w * (y - A @ coef) ** 2))
-    chi2_dof = chi2 / dof if dof > 0 else math.nan
-    if not weighted:
-        cov = cov * chi2_dof if dof > 0 else cov * math.nan
-    elif dof > 0 and chi2_dof > 1.0:
-        cov = cov * chi2_dof
+    coef, cov, chi2_dof = weighted_lstsq(np.vstack([np.ones(n), x]).T, y, w, weighted)
     return {"slope": float(coef[1]), "slope_err": float(math.sqrt(cov[1, 1])), "intercept": float(coef[0]),
             "intercept_err": float(math.sqrt(cov[0, 0])), "chi2_dof": chi2_dof if weighted else None,
             "weighted": weighted, "points": int(n)}

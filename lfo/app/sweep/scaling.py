@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from lfo.app.sweep.report import weighted_lstsq
+
 PAPER_EXPONENTS = {"tau_osc": (0.0, 1.0), "tau_heat": (1.0, 1.0), "tau_diss": (-1.0, 1.0), "tau_lfo": (-1.0, 1.0)}
 """(exponent in F, exponent in a0 f0/g) of the paper's scalings (module docstring)."""
 AGREEMENT_SIGMAS = 3.0
@@ -42,17 +44,9 @@ def power_law(F, X, y, sigma=None) -> dict:
     if n < 4 or np.ptp(np.log(F)) == 0 or np.ptp(np.log(X)) == 0:
         return {"points": int(n)}
     A = np.column_stack([np.ones(n), np.log(F), np.log(X)])
-    ln_y = np.log(y)
     weighted = sigma is not None
-    w = (np.asarray(y, float) / np.asarray(sigma, float)) ** 2 if weighted else np.ones(n)
-    cov = np.linalg.inv(A.T @ (w[:, None] * A))
-    coef = cov @ (A.T @ (w * ln_y))
-    dof = n - 3
-    chi2_dof = float(np.sum(w * (ln_y - A @ coef) ** 2)) / dof if dof > 0 else math.nan
-    if not weighted:
-        cov = cov * chi2_dof
-    elif chi2_dof > 1.0:
-        cov = cov * chi2_dof
+    w = (np.asarray(y, float) / np.asarray(sigma, float)) ** 2 if weighted else np.ones(n)   # σ of ln y = σ/y
+    coef, cov, chi2_dof = weighted_lstsq(A, np.log(y), w, weighted)
     return {"p": float(coef[1]), "p_err": float(math.sqrt(cov[1, 1])), "q": float(coef[2]),
             "q_err": float(math.sqrt(cov[2, 2])), "c": float(coef[0]), "chi2_dof": chi2_dof if weighted else None,
             "weighted": weighted, "points": int(n)}

@@ -146,14 +146,13 @@ class PositiveSteps:
         only through g_eff(t), so h f(t + h/2, y) + ΔN = h f(t + h/2, y; σ̃, q̃) + h q̃_w/Δz_0 on E_0.
         (σ̃, q̃, q̃_w) are :meth:`hydro.noise.LandauLifshitzNoise.fluxes` for ξ.
         """
-        from hydro.noise import plate_energy_rows
-
         if xi is None:
             return h * self.op.rhs(t + 0.5 * h, y)
         stress, heat, plate_heat = self.noise.fluxes(y, h, xi)
         drive = h * self.op.rhs(t + 0.5 * h, y, extra_stress=stress, extra_heat_flux=heat)
-        for row in plate_energy_rows(self.op):
-            drive[row] += h * plate_heat / self.op.grid.widths[0]
+        drive[self.op.energy_slice.start] += h * plate_heat / self.op.grid.widths[0]
+        if getattr(self.op, "z_energy_slice", None) is not None:     # a plate impact changes c_z only
+            drive[self.op.z_energy_slice.start] += h * plate_heat / self.op.grid.widths[0]
         return drive
 
 

@@ -1,0 +1,103 @@
+"""An upper bound on a relaxation time shorter than the response's first bin.
+
+A step response binned at one drive period w (:mod:`lfo.analysis.step_response`) cannot resolve a relaxation
+that is over within the first bin: the exp fit then ends at its lower time bound. The first bin still says
+how fast the relaxation was. For y(t) = y∞ − Δ e^(−t/τ) after the step, Δ = y∞ − y_before the step's whole
+change, the first bin's mean lies below the new level y∞ by the fraction
+
+    g(w/τ) = (τ/w) (1 − e^(−w/τ))            (the mean of e^(−t/τ) over [0, w))
+
+of Δ, and g falls monotonically from 1 (τ ≫ w) to 0 (τ ≪ w). With the measured fraction
+ĝ = −(ȳ₀ − y∞)/Δ and its standard error, the one-sided upper confidence limit g_hi (Student's t over the
+windows) gives τ < w / g⁻¹(g_hi).
+
+Levels: y∞ is each window's mean over its late bins (t ≥ ``late_from``), y_before the late level of the
+opposite protocol's windows (a drive-step schedule alternates step up and step down, so the level before
+an up step is the late level after a down step). The windows of both protocols are pooled: ĝ is the mean of
+their fractions, its error their scatter over the windows plus that of the two changes Δ. The bound assumes the step response is the relaxation plus noise in the first bin: an oscillation
+rung by the step (the LFO) that is not averaged out within the first bin biases ĝ either way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, stats
+
+from lfo.core.errors import AnalysisError
+
+
+def first_bin_fraction(x: np.ndarray | float) -> np.ndarray | float:
+    """g(x) = (1 − e^(−x))/x, x = w/τ: the mean of e^(−t/τ) over the first bin [0, w) (g(0) = 1)."""
+    x = np.asarray(x, dtype=float)
+    out = np.where(x > 1e-8, -np.expm1(-x) / np.where(x > 1e-8, x, 1.0), 1.0 - x / 2.0)
+    return float(out) if out.ndim == 0 else out
+
+
+def bin_width_over_time(fraction: float) -> float:
+    """x = w/τ with g(x) = ``fraction`` (0 < fraction < 1): the inverse of :func:`first_bin_fraction`."""
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction {fraction!r} must lie in (0, 1)")
+    hi = 2.0 / fraction + 1.0          # g(x) < 1/x, so g(hi) < fraction
+    return float(optimize.brentq(lambda x: first_bin_fraction(x) - fraction, 1e-12, hi, xtol=1e-14, rtol=1e-12))
+
+
+@dataclass(frozen=True)
+class FastRelaxation:
+    """The first bin's remaining fraction ĝ ± its standard error, the degrees of freedom, the bin width w (s),
+    and the upper bound on τ (s) at ``confidence`` (None when the data allow any τ: g_hi ≥ 1)."""
+
+    fraction: float
+    error: float
+    dof: int
+    bin_width: float
+    confidence: float
+    tau_max: float | None
+
+    def to_dict(self) -> dict:
+        return {"first_bin_fraction": self.fraction, "error": self.error, "dof": self.dof,
+                "bin_width_s": self.bin_width, "confidence": self.confidence, "tau_max_s": self.tau_max}
+
+
+def _window_fractions(response, opposite, late_from: float) -> tuple[np.ndarray, float]:
+    """Each window's first-bin fraction −(y₀ − y∞)/Δ of one protocol, and the relative variance var(Δ)/Δ² of the
+    step's change Δ that they share."""
+    late = response.t >= late_from
+    late_opposite = opposite.t >= late_from
+    if late.sum() < 1 or late_opposite.sum() < 1 or response.windows < 2 or opposite.windows < 2:
+        raise AnalysisError(f"{response.quantity} {response.protocol}: no late bins (t >= {late_from:g} s) or fewer "
+                            "than 2 windows to bound a fast relaxation")
+    level = response.samples[:, late].mean(axis=1)              # y∞ per window
+    before = opposite.samples[:, late_opposite].mean(axis=1)    # y_before per (opposite) window
+    change = level.mean() - before.mean()
+    if change == 0.0:
+        raise AnalysisError(f"{response.quantity} {response.protocol}: the step changes nothing to bound")
+    var_change = level.var(ddof=1) / response.windows + before.var(ddof=1) / opposite.windows
+    return -(response.samples[:, 0] - level) / change, float(var_change / change**2)
+
+
+def fast_relaxation(responses, late_from: float, confidence: float = 0.95) -> FastRelaxation:
+    """The bound on τ from the first bins of two opposite step responses ``responses`` = (up, down), each a
+    :class:`lfo.analysis.step_response.Response` binned at the same width (module docstring)."""
+    up, down = responses
+    if up.t.size < 2 or not np.allclose(up.t[:2], down.t[:2]):
+        raise AnalysisError("the two step responses must share their bins")
+    width = float(up.t[1] - up.t[0])
+    (g_up, rel_up), (g_down, rel_down) = _window_fractions(up, down, late_from), _window_fractions(down, up, late_from)
+    pooled = np.concatenate([g_up, g_down])
+    g, n = float(pooled.mean()), pooled.size
+    if np.ptp(pooled) == 0.0:
+        raise AnalysisError("the first bins have no scatter to bound a fast relaxation by")
+    se = float(math.sqrt(pooled.var(ddof=1) / n + g * g * (rel_up + rel_down) / 4.0))
+    dof = n - 1
+    g_hi = g + stats.t.ppf(confidence, dof) * se
+    if g_hi >= 1.0:
+        tau_max = None
+    elif g_hi <= 0.0:
+        raise AnalysisError(f"the first bins lie beyond the new levels (remaining fraction {g:.3g} ± {se:.2g}): "
+                            "no relaxation from the old level fits them")
+    else:
+        tau_max = width / bin_width_over_time(g_hi)
+    return FastRelaxation(g, se, dof, width, confidence, tau_max)

@@ -2,7 +2,8 @@
 
 This is the cross-check of the finite-volume eigenvalues: the same equations
 (docs/physics.md §4.1) linearised by hand around a steady profile ``n0(z), T0(z), u0 = 0`` and
-discretised with continuous quadratic elements (scikit-fem), with no code shared with the
+discretised with continuous finite elements (scikit-fem; quadratic for δu and δT, linear for δn,
+see "Elements" below), with no code shared with the
 finite-volume operator except the pointwise constitutive laws.
 
 Linearised equations (δ: perturbation; p_n = ∂p/∂n etc., all at (n0, T0)):
@@ -22,8 +23,21 @@ slab, ``top_resistance``); top adiabatic (δq = 0); bottom one of
 so δq(0) = J_n δn + J_T δT). The weak form integrates the flux divergences by parts, so
 mass is conserved exactly (the density equation's test function 1 gives d/dt ∫δn = 0).
 
-The result is ``M dx/dt = A x`` with x = [δn at all P2 nodes, δu at interior nodes, δT at
-free nodes], returned as a :class:`~linear_stability.eigen.LinearSystem` with the z_CM
+Elements: δu and δT are continuous quadratics (P2), δn is a continuous linear (P1), the
+Taylor–Hood pair for the pressure–velocity coupling (the staggered grid's counterpart in the
+finite-volume operator). Equal order is not stable here: a P2 density of values 1 at the
+vertices and −½ at the midpoints is orthogonal to every w′ of a quadratic w on each element, so
+the pressure gradient does not act on it (at constant p_n; nearly so where p_n varies), and the
+density equation has no diffusion to damp it. Such modes, moved only by the weak couplings
+(cooling, the density heat flux), appear as clusters of slow real modes whose number grows with
+the elements and whose rates do not converge; they hybridise with the column's slow thermal
+and dissipative modes (docs/physics.md §5.5). The P1 density removes them and keeps the
+acoustic eigenvalues fourth-order accurate. All forms are assembled on the P2 basis; the
+density's trial and test space is the P1 subspace, x_n(P2 nodes) = P x_n(vertices) with P the
+P1 interpolation, so its blocks are Pᵀ K, K P and Pᵀ K P.
+
+The result is ``M dx/dt = A x`` with x = [δn at the element vertices, δu at interior P2 nodes,
+δT at free P2 nodes], returned as a :class:`~linear_stability.eigen.LinearSystem` with the z_CM
 functional δz_CM = ∫ z δn dz / ∫ n0 dz and a kick of uniform δu = 1 m/s.
 
 Pointwise derivatives of the constitutive laws are central differences with relative step
@@ -37,7 +51,7 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, ElementLineP2, LinearForm, MeshLine, asm
+from skfem import Basis, BilinearForm, ElementLineP1, ElementLineP2, LinearForm, MeshLine, asm
 
 from lfo.core.errors import SolverError
 from linear_stability.eigen import LinearSystem
@@ -92,18 +106,20 @@ class P2Linearisation:
     basis: Basis
     free_u: np.ndarray   # P2 node indices carrying δu
     free_T: np.ndarray   # P2 node indices carrying δT
+    density: sp.csr_matrix = None   # P: δn at the P2 nodes = P @ (δn at the vertices), the P1 interpolation
     parts: dict = None           # A split by term group (transport, conduction, plate, dissipation): A = Σ parts
     energy_parts: dict = None    # kinetic, compression, thermal matrices of the energy norm (linear_stability.mode_character)
     energy_matrix: object = None  # their sum
 
     def fields(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """Split a state vector into nodal δn, δu, δT on all P2 nodes (sorted by z) and z."""
-        nn = self.basis.N
+        nn, nv = self.basis.N, self.density.shape[1]
         order = np.argsort(self.basis.doflocs[0])
         du, dT = np.zeros(nn, x.dtype), np.zeros(nn, x.dtype)
-        du[self.free_u] = x[nn:nn + len(self.free_u)]
-        dT[self.free_T] = x[nn + len(self.free_u):]
-        return {"z": self.basis.doflocs[0][order], "n": x[:nn][order], "u": du[order], "T": dT[order]}
+        du[self.free_u] = x[nv:nv + len(self.free_u)]
+        dT[self.free_T] = x[nv + len(self.free_u):]
+        return {"z": self.basis.doflocs[0][order], "n": (self.density @ x[:nv])[order], "u": du[order],
+                "T": dT[order]}
 
 
 def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
@@ -124,8 +140,10 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
     nodes = np.asarray(nodes, float)
     if nodes.ndim != 1 or len(nodes) < 3 or np.any(np.diff(nodes) <= 0):
         raise SolverError("P2 nodes must be an increasing 1-D array of at least 3 points")
-    basis = Basis(MeshLine(nodes), ElementLineP2(), intorder=6)
+    mesh = MeshLine(nodes)
+    basis = Basis(mesh, ElementLineP2(), intorder=6)
     zdof = basis.doflocs[0]
+    density = sp.csr_matrix(Basis(mesh, ElementLineP1()).probes(basis.doflocs))   # P (module docstring)
     n0_h, T0_h = basis.interpolate(n0(zdof)), basis.interpolate(T0(zdof))
     m, g = medium.grain_mass, medium.gravity
 
@@ -192,15 +210,19 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
     free_u = np.setdiff1d(all_dofs, walls)
     free_T = np.setdiff1d(all_dofs, [bottom_dof]) if bottom == "temperature" else all_dofs
     idx = {"n": all_dofs, "u": free_u, "T": free_T}
+    size = {"n": density.shape[1], "u": len(free_u), "T": len(free_T)}
 
     def block(matrix, row, col):
-        return sp.csr_matrix(matrix)[idx[row]][:, idx[col]]
+        """The (row, col) block of a P2 matrix, the density's rows and columns on its P1 subspace."""
+        out = sp.csr_matrix(matrix)[idx[row]][:, idx[col]]
+        out = density.T @ out if row == "n" else out
+        return sp.csr_matrix(out @ density if col == "n" else out)
 
     def operator(group):
         """The group's part of A (None-free: absent blocks are zero)."""
         def b(name, row, col):
             matrix = parts.get((name, group))
-            return block(matrix, row, col) if matrix is not None else sp.csr_matrix((len(idx[row]), len(idx[col])))
+            return block(matrix, row, col) if matrix is not None else sp.csr_matrix((size[row], size[col]))
         return sp.bmat([[b("Ann", "n", "n"), b("Anu", "n", "u"), b("AnT", "n", "T")],
                         [b("Aun", "u", "n"), b("Auu", "u", "u"), b("AuT", "u", "T")],
                         [b("ATn", "T", "n"), b("ATu", "T", "u"), b("ATT", "T", "T")]], format="csc")
@@ -209,7 +231,7 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
     A = sp.csc_matrix(sum(groups.values()))
     M = sp.block_diag([block(K["Mnn"], "n", "n"), block(K["Muu"], "u", "u"), block(K["MTT"], "T", "T")],
                       format="csc")
-    zero = {key: sp.csr_matrix((len(idx[key]), len(idx[key]))) for key in idx}
+    zero = {key: sp.csr_matrix((size[key], size[key])) for key in idx}
     energy_parts = {
         "kinetic": sp.block_diag([zero["n"], block(E["kinetic"], "u", "u"), zero["T"]], format="csr"),
         "compression": sp.block_diag([block(E["compression"], "n", "n"), zero["u"], zero["T"]], format="csr"),
@@ -225,8 +247,8 @@ def linearise_p2(nodes: np.ndarray, n0: Callable, T0: Callable, medium: Medium,
         return w["n0"] * v
 
     column_number = asm(integral, basis, n0=n0_h).sum()   # ∫ n0 dz, 1/m²
-    zcm = np.concatenate([asm(first_moment, basis) / column_number,
+    zcm = np.concatenate([density.T @ asm(first_moment, basis) / column_number,
                           np.zeros(len(free_u) + len(free_T))])
-    kick = np.concatenate([np.zeros(basis.N), np.ones(len(free_u)), np.zeros(len(free_T))])
-    return P2Linearisation(LinearSystem(A=A, M=M, zcm=zcm, kick=kick), basis, free_u, free_T, groups,
+    kick = np.concatenate([np.zeros(size["n"]), np.ones(len(free_u)), np.zeros(len(free_T))])
+    return P2Linearisation(LinearSystem(A=A, M=M, zcm=zcm, kick=kick), basis, free_u, free_T, density, groups,
                            energy_parts, sp.csr_matrix(sum(energy_parts.values())))

@@ -12,8 +12,9 @@
    docs/physics.md §4.3 (δ(ζ T) = (3/2) ζ δT since ζ ∝ √T), and it is dissipative with λ_diss = λ.
 3. The split sums to λ (FV: each group differenced separately; P2: each group assembled separately).
 4. FV and P2 on the same inelastic Leidenfrost state (e = 0.97, tests/test_linear_modes_steady.py) give
-   the same LFO (character, energy shares, split, τ_osc within 0.5 %). Their slow real spectra differ, and
-   with them τ_heat and τ_diss (a strict xfail that states the numbers).
+   the same LFO (character, energy shares, split, τ_osc within 0.5 %), the same slow real modes that carry
+   heat (within their measured wander with the cells, 8 %) and the same τ_diss (5 %). τ_heat differs: the
+   classification of the two slowest conduction-carrying modes is marginal (a strict xfail that states it).
 """
 
 import dataclasses
@@ -179,14 +180,47 @@ def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(leidenfrost):
         assert fv_lfo.split[group].real == pytest.approx(p2_lfo.split[group].real, abs=0.05 * abs(fv_lfo.eigenvalue.real))
 
 
-@pytest.mark.xfail(strict=True, reason="the slow real spectrum differs: P2 has a cascade of dissipative modes at "
-                                       "1.5-12 1/s (z_CM weight ~1e-4 m per m/s) that FV does not have, so the "
-                                       "slowest thermal / dissipative modes differ (FV 42.7 / 12.1 1/s, P2 25.6 / 1.5 1/s)")
-def test_fv_and_p2_give_the_same_tau_heat_and_tau_diss(leidenfrost):
-    fv_times, p2_times, _, _ = _named(leidenfrost)
-    for key in ("tau_heat_s", "tau_diss_s"):
-        assert fv_times[key] == pytest.approx(p2_times[key], rel=1e-2), key
+#: The slow real modes that carry heat: thermal share of the energy norm at least this, Re λ above SLOW.
+HEAT_SHARE, SLOW = 0.2, -50.0
+#: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 cells): the dissipative
+#: mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s; the thermal pair at 28.2 / 30.0 / 28.7 and
+#: 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders by up to 7 % in either
+#: discretisation: these modes lie inside the ladder of the plug edge's density modes (the Navier–Stokes
+#: operator's continuous spectrum λ = −n p_n/μ_v, 177 1/s down to 3e-4 1/s at the vacuum cut-off, sampled one
+#: mode per cell) and shift at avoided crossings with its rungs. The LFO, an isolated mode, agrees to 0.5 %.
+SLOW_REL = 0.08
 
+
+def test_fv_and_p2_have_the_same_slow_real_spectrum(leidenfrost):
+    """Every slow real mode that carries heat in one discretisation has a partner in the other (the equal-order
+    P2 density had a cluster of them at 1.3–13 1/s with no FV partner: its checkerboard modes)."""
+    lin, p2 = leidenfrost
+    found = {}
+    for name, system, characters_of, target in (("FV", lin.system, fv_characters, lin),
+                                                ("P2", p2.system, p2_characters, p2)):
+        modes, chars = classified(system, characters_of, target)
+        found[name] = [m.eigenvalue.real for m, c in zip(modes, chars)
+                       if not m.is_oscillatory and c.energy["thermal"] >= HEAT_SHARE]
+    print(found)
+    for mine, other in (("FV", "P2"), ("P2", "FV")):
+        for lam in (x for x in found[mine] if x > SLOW):
+            partner = min(found[other], key=lambda x: abs(x - lam))
+            assert partner == pytest.approx(lam, rel=SLOW_REL), (mine, lam, found[other])
+
+
+def test_fv_and_p2_give_the_same_tau_diss(leidenfrost):
+    fv_times, p2_times, _, _ = _named(leidenfrost)
+    print(fv_times["tau_diss_s"], p2_times["tau_diss_s"])
+    assert fv_times["tau_diss_s"] == pytest.approx(p2_times["tau_diss_s"], rel=0.05)   # measured spread 4 % (above)
+
+
+@pytest.mark.xfail(strict=True, reason="the thermal pair at 29 and 44 1/s is in both discretisations (above), but "
+                                       "both modes have transport ≈ conduction in their splits, and which of them "
+                                       "classify() calls thermal flips with the cells in either discretisation "
+                                       "(FV: 28.2, 42.7, 28.7 1/s; P2: 29.2, 28.7, 43.7 1/s at 200, 400, 800 cells)")
+def test_fv_and_p2_give_the_same_tau_heat(leidenfrost):
+    fv_times, p2_times, _, _ = _named(leidenfrost)
+    assert fv_times["tau_heat_s"] == pytest.approx(p2_times["tau_heat_s"], rel=SLOW_REL)
 
 
 def test_a_neutral_mode_is_no_relaxation(leidenfrost):

@@ -144,34 +144,36 @@ def leidenfrost():
     return lin, p2
 
 
-def classified(system, characters_of, lin):
-    modes = [m for m in modes_near(system, SHIFTS, k=8) if m.residual < 1e-6]
-    return modes, characters_of(lin, modes)
-
-
-def test_split_sums_to_the_eigenvalue(leidenfrost):
+@pytest.fixture(scope="module")
+def spectra(leidenfrost):
+    """{"FV": (modes, characters), "P2": (modes, characters)}: the resolved modes near SHIFTS, classified."""
     lin, p2 = leidenfrost
-    for system, characters_of, target in ((lin.system, fv_characters, lin), (p2.system, p2_characters, p2)):
-        modes, chars = classified(system, characters_of, target)
+    out = {}
+    for name, target, characters_of in (("FV", lin, fv_characters), ("P2", p2, p2_characters)):
+        modes = [m for m in modes_near(target.system, SHIFTS, k=8) if m.residual < 1e-6]
+        out[name] = modes, characters_of(target, modes)
+    return out
+
+
+def test_split_sums_to_the_eigenvalue(spectra):
+    for modes, chars in spectra.values():
         for mode, c in zip(modes, chars):
             total = sum(c.split.values())
             assert abs(total - mode.eigenvalue) < 1e-6 * abs(mode.eigenvalue), (mode.eigenvalue, c.split)
             assert set(c.split) == set(GROUPS)
 
 
-def _named(leidenfrost):
+def _named(spectra):
     from linear_stability.eigen import lfo_mode
 
-    lin, p2 = leidenfrost
-    fv_modes, fv = classified(lin.system, fv_characters, lin)
-    p2_modes, pc = classified(p2.system, p2_characters, p2)
+    (fv_modes, fv), (p2_modes, pc) = spectra["FV"], spectra["P2"]
     return (named_times(fv, lfo_mode(fv_modes).eigenvalue), named_times(pc, lfo_mode(p2_modes).eigenvalue),
             [c for c, m in zip(fv, fv_modes) if m is lfo_mode(fv_modes)][0],
             [c for c, m in zip(pc, p2_modes) if m is lfo_mode(p2_modes)][0])
 
 
-def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(leidenfrost):
-    fv_times, p2_times, fv_lfo, p2_lfo = _named(leidenfrost)
+def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(spectra):
+    fv_times, p2_times, fv_lfo, p2_lfo = _named(spectra)
     assert fv_lfo.character == p2_lfo.character == "mechanical"
     assert fv_times["tau_osc_s"] == pytest.approx(p2_times["tau_osc_s"], rel=5e-3)
     for share in ("kinetic", "compression", "thermal"):
@@ -182,25 +184,22 @@ def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(leidenfrost):
 
 #: The slow real modes that carry heat: thermal share of the energy norm at least this, Re λ above SLOW.
 HEAT_SHARE, SLOW = 0.2, -50.0
-#: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 cells): the dissipative
-#: mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s; the thermal pair at 28.2 / 30.0 / 28.7 and
-#: 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders by up to 7 % in either
+#: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 stretched cells): the
+#: dissipative mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s; the thermal pair at 28.2 / 30.0 / 28.7
+#: and 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders by up to 7 % in either
 #: discretisation: these modes lie inside the ladder of the plug edge's density modes (the Navier–Stokes
 #: operator's continuous spectrum λ = −n p_n/μ_v, 177 1/s down to 3e-4 1/s at the vacuum cut-off, sampled one
-#: mode per cell) and shift at avoided crossings with its rungs. The LFO, an isolated mode, agrees to 0.5 %.
+#: rung per cell) and shift where they hybridise with a rung (docs/physics.md §5.5). The LFO, an isolated mode,
+#: agrees to 0.5 %.
 SLOW_REL = 0.08
 
 
-def test_fv_and_p2_have_the_same_slow_real_spectrum(leidenfrost):
+def test_fv_and_p2_have_the_same_slow_real_spectrum(spectra):
     """Every slow real mode that carries heat in one discretisation has a partner in the other (the equal-order
     P2 density had a cluster of them at 1.3–13 1/s with no FV partner: its checkerboard modes)."""
-    lin, p2 = leidenfrost
-    found = {}
-    for name, system, characters_of, target in (("FV", lin.system, fv_characters, lin),
-                                                ("P2", p2.system, p2_characters, p2)):
-        modes, chars = classified(system, characters_of, target)
-        found[name] = [m.eigenvalue.real for m, c in zip(modes, chars)
-                       if not m.is_oscillatory and c.energy["thermal"] >= HEAT_SHARE]
+    found = {name: [m.eigenvalue.real for m, c in zip(modes, chars)
+                    if not m.is_oscillatory and c.energy["thermal"] >= HEAT_SHARE]
+             for name, (modes, chars) in spectra.items()}
     print(found)
     for mine, other in (("FV", "P2"), ("P2", "FV")):
         for lam in (x for x in found[mine] if x > SLOW):
@@ -208,29 +207,30 @@ def test_fv_and_p2_have_the_same_slow_real_spectrum(leidenfrost):
             assert partner == pytest.approx(lam, rel=SLOW_REL), (mine, lam, found[other])
 
 
-def test_fv_and_p2_give_the_same_tau_diss(leidenfrost):
-    fv_times, p2_times, _, _ = _named(leidenfrost)
+def test_fv_and_p2_give_the_same_tau_diss(spectra):
+    fv_times, p2_times, _, _ = _named(spectra)
     print(fv_times["tau_diss_s"], p2_times["tau_diss_s"])
-    assert fv_times["tau_diss_s"] == pytest.approx(p2_times["tau_diss_s"], rel=0.05)   # measured spread 4 % (above)
+    # the measured spread above, 4 %. On this grid neither 12 1/s mode is hybridised; where one is (P2 on plug
+    # grids of 750 and 1500 cells) it is called mechanical and τ_diss jumps to the next dissipative mode
+    assert fv_times["tau_diss_s"] == pytest.approx(p2_times["tau_diss_s"], rel=0.05)
 
 
 @pytest.mark.xfail(strict=True, reason="the thermal pair at 29 and 44 1/s is in both discretisations (above), but "
                                        "both modes have transport ≈ conduction in their splits, and which of them "
                                        "classify() calls thermal flips with the cells in either discretisation "
                                        "(FV: 28.2, 42.7, 28.7 1/s; P2: 29.2, 28.7, 43.7 1/s at 200, 400, 800 cells)")
-def test_fv_and_p2_give_the_same_tau_heat(leidenfrost):
-    fv_times, p2_times, _, _ = _named(leidenfrost)
+def test_fv_and_p2_give_the_same_tau_heat(spectra):
+    fv_times, p2_times, _, _ = _named(spectra)
     assert fv_times["tau_heat_s"] == pytest.approx(p2_times["tau_heat_s"], rel=SLOW_REL)
 
 
-def test_a_neutral_mode_is_no_relaxation(leidenfrost):
+def test_a_neutral_mode_is_no_relaxation(spectra):
     """The Floquet sweep (studies/results/timescale_scaling.md) met modes with |λ| of 1e-7 to 1e-10 1/s, the
     neutral mode of the conserved mass (multiplier 1) with a round-off sign: such a mode is no thermal or
     dissipative relaxation, and adding it changes none of the named times."""
     from linear_stability.eigen import lfo_mode
 
-    lin, _ = leidenfrost
-    modes, characters = classified(lin.system, fv_characters, lin)
+    modes, characters = spectra["FV"]
     lfo = lfo_mode(modes).eigenvalue
     without = named_times(characters, lfo)
     for kind in ("thermal", "dissipative"):

@@ -184,19 +184,19 @@ def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(spectra):
 
 #: The slow real modes that carry heat: thermal share of the energy norm at least this, Re λ above SLOW.
 HEAT_SHARE, SLOW = 0.2, -50.0
-#: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 stretched cells): the
-#: dissipative mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s; the thermal pair at 28.2 / 30.0 / 28.7
-#: and 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders by up to 7 % in either
-#: discretisation: these modes lie inside the ladder of the plug edge's density modes (the Navier–Stokes
-#: operator's continuous spectrum λ = −n p_n/μ_v, 177 1/s down to 3e-4 1/s at the vacuum cut-off, sampled one
-#: rung per cell) and shift where they hybridise with a rung (docs/physics.md §5.5). The LFO, an isolated mode,
-#: agrees to 0.5 %.
+#: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 stretched cells):
+#: the dissipative mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s; the thermal pair at
+#: 28.2 / 30.0 / 28.7 and 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders
+#: by up to 7 % in either discretisation: these modes lie inside the ladder of the plug edge's density modes
+#: (the Navier–Stokes operator's continuous spectrum λ = −n p_n/μ_v, 177 1/s down to 3e-4 1/s at the vacuum
+#: cut-off, sampled one rung per cell) and shift where they hybridise with a rung (docs/physics.md §5.5).
+#: The LFO, an isolated mode, agrees to 0.5 %.
 SLOW_REL = 0.08
 
 
 def test_fv_and_p2_have_the_same_slow_real_spectrum(spectra):
-    """Every slow real mode that carries heat in one discretisation has a partner in the other (the equal-order
-    P2 density had a cluster of them at 1.3–13 1/s with no FV partner: its checkerboard modes)."""
+    """Every slow real mode that carries heat in one discretisation has a partner in the other (the
+    equal-order P2 density had a cluster of them at 1.3–13 1/s with no FV partner: its checkerboard modes)."""
     found = {name: [m.eigenvalue.real for m, c in zip(modes, chars)
                     if not m.is_oscillatory and c.energy["thermal"] >= HEAT_SHARE]
              for name, (modes, chars) in spectra.items()}
@@ -210,15 +210,15 @@ def test_fv_and_p2_have_the_same_slow_real_spectrum(spectra):
 def test_fv_and_p2_give_the_same_tau_diss(spectra):
     fv_times, p2_times, _, _ = _named(spectra)
     print(fv_times["tau_diss_s"], p2_times["tau_diss_s"])
-    # the measured spread above, 4 %. On this grid neither 12 1/s mode is hybridised; where one is (P2 on plug
-    # grids of 750 and 1500 cells) it is called mechanical and τ_diss jumps to the next dissipative mode
+    # the measured spread above, 4 %. On this grid neither 12 1/s mode is hybridised; where one is (P2 on
+    # plug grids of 750 and 1500 cells) it is called mechanical and τ_diss jumps to the next dissipative mode
     assert fv_times["tau_diss_s"] == pytest.approx(p2_times["tau_diss_s"], rel=0.05)
 
 
-@pytest.mark.xfail(strict=True, reason="the thermal pair at 29 and 44 1/s is in both discretisations (above), but "
-                                       "both modes have transport ≈ conduction in their splits, and which of them "
-                                       "classify() calls thermal flips with the cells in either discretisation "
-                                       "(FV: 28.2, 42.7, 28.7 1/s; P2: 29.2, 28.7, 43.7 1/s at 200, 400, 800 cells)")
+@pytest.mark.xfail(strict=True, reason=(
+    "the thermal pair at 29 and 44 1/s is in both discretisations (above), but both modes have transport ≈ "
+    "conduction in their splits, and which of them classify() calls thermal flips with the cells in either "
+    "discretisation (FV: 28.2, 42.7, 28.7 1/s; P2: 29.2, 28.7, 43.7 1/s at 200, 400, 800 cells)"))
 def test_fv_and_p2_give_the_same_tau_heat(spectra):
     fv_times, p2_times, _, _ = _named(spectra)
     assert fv_times["tau_heat_s"] == pytest.approx(p2_times["tau_heat_s"], rel=SLOW_REL)

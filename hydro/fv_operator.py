@@ -623,11 +623,13 @@ class FVOperator:
         return e.reshape(np.shape(T)), e_w.reshape(np.shape(T))
 
     def plate_contact_state(self, y: np.ndarray) -> tuple[float, float, float]:
-        """(contact density p_w/T_w in m⁻³, T_w in J, e_w) at the plate, as the plate law sees them."""
+        """(contact density p_w/T_w in m⁻³, T_w in J, e_w) at the plate, as the plate law sees them: T_w is
+        extrapolated from the vertical temperature T_z of cells 0 and 1 (T with one temperature; a plate
+        impact changes c_z only, docs/physics.md §4.13)."""
         n = y[self.n_slice]
-        T = y[self.energy_slice][:2] / (1.5 * n[:2])
+        T_z = self.vertical_temperature(y)
         g = self.grid
-        _, n_contact, T_w, _, e_w = plate_contact(n[0], n[1], T[0], T[1], g.centres[0], g.spacings[0],
+        _, n_contact, T_w, _, e_w = plate_contact(n[0], n[1], T_z[0], T_z[1], g.centres[0], g.spacings[0],
                                                   self.params, self.inelasticity_table)
         return float(n_contact), float(T_w), float(e_w)
 

@@ -249,3 +249,37 @@ def test_anisotropy_next_to_the_plate_matches_the_particles(tmp_path):
         continuum = float(np.interp(height, st.z, T_z / (0.5 * (3.0 * st.T - T_z))))
         assert particles > 1.5                                   # the particles' layer is anisotropic
         assert continuum == pytest.approx(particles, rel=0.3)
+
+
+def test_plate_shot_noise_sees_the_vertical_temperature():
+    """The plate's collision shot noise in the two-temperature gas (hydro.noise.plate_collision_moments at
+    FVOperator.plate_contact_state): grains of contact density n p*(φ) reach a wall at rest with the vertical
+    velocities of a Maxwellian of temperature T_z, whatever T_xy. Per area and time, with c = √(T_z/m) and the
+    half-Maxwellian moments ⟨c_z^k; c_z > 0⟩ = c^k M_k, M_3 = √(2/π), M_4 = 3/2, M_5 = 8/√(2π) (written out here):
+    Σ Δp² = m²(1 + e_w)² n p* c³ M_3, Σ Δp ΔE = −½ m²(1 + e_w)(1 − e_w²) n p* c⁴ M_4,
+    Σ ΔE² = ¼ m²(1 − e_w²)² n p* c⁵ M_5; p* = 1 + 2(1 + e)φχ with Carnahan–Starling's χ."""
+    from hydro.noise import LandauLifshitzNoise
+
+    scene = Scene.default()
+    e, e_w = 0.9, 0.8
+    model = ContinuumModel(restitution=e, wall_restitution=e_w, side_walls=False, bottom="inelastic",
+                           two_temperature=True)
+    op = FVOperator(scene, model, Grid.uniform(scene.container.height, 40))
+    m, d, N = scene.mass, scene.grains.diameter, op.n_cells
+    phi = 0.05
+    n = phi / (math.pi * d ** 3 / 6.0)
+    chi = (1.0 - phi / 2.0) / (1.0 - phi) ** 3
+    contact = n * (1.0 + 2.0 * (1.0 + e) * phi * chi)
+    noise = LandauLifshitzNoise(op, np.random.default_rng(0), plate_noise="shot")
+    T0 = 50.0 * m * scene.driving.gravity * d
+    for T_z, T_xy in ((2.0 * T0, 0.5 * T0), (0.5 * T0, 2.0 * T0), (T0, T0)):
+        y = op.state(np.full(N, n), np.full(N, (T_z + 2.0 * T_xy) / 3.0), T_z=np.full(N, T_z))
+        L = noise.plate_factor(y, 1.0)
+        cov = L @ L.T * op.scene.area                     # L Lᵀ = cov/(A Δt), Δt = 1 s
+        c = math.sqrt(T_z / m)
+        expected = np.array([
+            [m * m * (1 + e_w) ** 2 * contact * c ** 3 * math.sqrt(2 / math.pi),
+             -0.5 * m * m * (1 + e_w) * (1 - e_w ** 2) * contact * c ** 4 * 1.5],
+            [0.0, 0.25 * m * m * (1 - e_w ** 2) ** 2 * contact * c ** 5 * 8 / math.sqrt(2 * math.pi)]])
+        expected[1, 0] = expected[0, 1]
+        np.testing.assert_allclose(cov, expected, rtol=1e-10)

@@ -8,7 +8,8 @@ default ``ContinuumModel()`` (constant e = 0.93, flux wall) and/or ``lfo.app.rou
 (ε_eff(T), kinetic plate) — prints the median, min and max over ``--repeat`` runs of the wall
 time and of the process CPU time of ``steady(scene)`` from scratch, and the Newton iterations
 and continuation steps it took; then, for the first F, a warm start from a neighbouring scene's
-state (a parameter sweep's case: a0 changed by 1 %), one operator evaluation and one Jacobian.
+state (a parameter sweep's case: a0 changed by 1 %), one operator evaluation (and one of the
+two-temperature gas at that state with T_z = 1.2 T) and one Jacobian.
 The first call of each model (numba compilation / cache load) is excluded. The machine's load
 (``os.getloadavg``) is printed before and after: on a shared machine the wall time grows with
 the load, the CPU time much less. Target: < 0.5 s for the default scene.
@@ -17,6 +18,7 @@ the load, the CPU time much less. Target: < 0.5 s for the default scene.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import sys
@@ -24,6 +26,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+from hydro.fv_operator import FVOperator  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.steady import DEFAULT_CELLS, steady  # noqa: E402
 from lfo.core import provenance  # noqa: E402
@@ -97,6 +100,11 @@ def main(argv=None) -> int:
         op, y = state.operator, state.state
         wall, _, _ = _timed(lambda: [op.rhs(0.0, y) for _ in range(100)], args.repeat)
         _line("100 x op.rhs", wall)
+        two_t = FVOperator(scene, dataclasses.replace(model, two_temperature=True), op.grid)
+        n, T = y[op.n_slice], y[op.energy_slice] / (1.5 * y[op.n_slice])
+        y_2t = two_t.state(n, T, T_z=1.2 * T)
+        wall, _, _ = _timed(lambda: [two_t.rhs(0.0, y_2t) for _ in range(100)], args.repeat)
+        _line("100 x op.rhs, two-temperature gas", wall)
         wall, _, _ = _timed(lambda: op.jacobian(0.0, y), args.repeat)
         _line("op.jacobian (coloured FD, 15 evaluations)", wall)
     print(f"load average after: {provenance.load_text()}")

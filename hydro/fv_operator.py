@@ -146,7 +146,7 @@ BOTTOM_CODE = {"adiabatic": BOTTOM_ADIABATIC, "thermal": BOTTOM_THERMAL, "flux":
 
 # ------------------------------------------------------------------ diagnostic rows
 D_T, D_P, D_VISC, D_KAPPA, D_MU, D_DISS, D_SIDE, D_Q, D_KAPPA_F, D_T_F, D_U, D_N_F, D_E, D_EW, \
-    D_EPS, D_EPS_W, D_TC_PAIR, D_PI, D_TZ, D_PXX, D_RELAX, D_QZ, N_DIAG = range(23)
+    D_EPS, D_EPS_W, D_TC_PAIR, D_PI, D_TZ, D_PXX, D_RELAX, D_QZ, D_TZ_F, N_DIAG = range(24)
 """Rows of ``diag`` (length N+1 each; cell rows use [0:N], face rows [0:N+1]):
 T (J), p (Pa), 4η/3 + γ_b (Pa s), κ (m⁻¹ s⁻¹), μ (W m² per unit n-gradient), dissipation (3/2) n ζ T
 (W/m³), Q_side (W/m³) in cells; total heat flux q incl. the extra one (W/m², faces 0 … N; face 0 is
@@ -155,7 +155,8 @@ cell-(N−1) values for κ, T, n and u = 0); e and e_w used in each cell; the lo
 per wall impact ε_w (in units of T, TC share included), the TC model's inelastic pair share f, and the
 momentum flux Π = p + m n u u_c − σ at cell centres (Pa); T_z (J), the horizontal normal stress p_xx (Pa)
 and the exchange ν_R (E_z − E/3) from E_z to E_xy (W/m³) in cells (T_z = T, p_xx = p, 0 without
-``two_temperature``); the flux of E_z at the faces, q_z (W/m², two temperatures only)."""
+``two_temperature``); the flux of E_z at the faces, q_z (W/m², two temperatures only); T_z at the faces
+(interpolated as T; the face T without ``two_temperature``)."""
 
 STENCIL_REACH = 2
 """Every component of f at position r (cell i or face k ↦ position i or k) depends on state
@@ -194,7 +195,15 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         diag[D_EW, i] = e_w
         phi = grain_volume * n
         c = cl.chi_scalar(phi, phi_f, phi_c)
-        p = n * T * cl.pressure_star_scalar(phi, e, c)
+        # the dimensionless coefficients shared by the closures, each evaluated once (closures' _given forms)
+        cs = cl.c_star_scalar(e)
+        zs = cl.cooling_star_given(1.0 - e * e, c, cs)
+        ps = cl.pressure_star_scalar(phi, e, c)
+        eta_k = cl.eta_k_star_given(phi, e, c, cs, zs)
+        gamma = cl.gamma_star_given(phi, e, c, cs)
+        nu_kappa = cl.nu_kappa_star_given(e, c, cs)
+        kappa_k = cl.kappa_k_star_given(phi, e, c, cs, ps, zs, nu_kappa)
+        p = n * T * ps
         et0 = cl.eta0_scalar(T, m, d)
         k0 = 3.75 / m * et0
         diag[D_T, i] = T
@@ -203,34 +212,33 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             diag[D_TZ, i] = T_z
             diag[D_P, i] = p + n * (T_z - T)
             diag[D_PXX, i] = p + n * (0.5 * (3.0 * T - T_z) - T)
-            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (an.collisional_viscosity_star_scalar(phi, e, c)
-                                                          + par[P_KINETIC_VISC] * 4.0 / 3.0
-                                                          * cl.eta_k_star_scalar(phi, e, c))
-            diag[D_RELAX, i] = (par[P_RELAX_SCALE] * an.relaxation_rate_scalar(n, T, m, d, phi, e, c)
+            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (an.collisional_viscosity_star_given(phi, e, c, eta_k, gamma)
+                                                          + par[P_KINETIC_VISC] * 4.0 / 3.0 * eta_k)
+            diag[D_RELAX, i] = (par[P_RELAX_SCALE] * an.relaxation_rate_given(n, T, et0, ps, eta_k, zs)
                                 * (y[i_z + i] - y[i_en + i] / 3.0))
         else:
             diag[D_TZ, i] = T
             diag[D_P, i] = p
             diag[D_PXX, i] = p
-            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_scalar(phi, e, c)
-                                                          + cl.gamma_star_scalar(phi, e, c))
+            diag[D_VISC, i] = par[P_VISC_SCALE] * et0 * (4.0 / 3.0 * cl.eta_star_given(phi, e, c, eta_k, gamma)
+                                                          + gamma)
             if par[P_KNUDSEN_VISC] != 0.0:
                 diag[D_VISC, i] *= kl.sherman_viscosity_factor_scalar(n, d, c, par[P_KNUDSEN_LENGTH])
             diag[D_RELAX, i] = 0.0
         conduction = par[P_COND_SCALE]
         if par[P_KNUDSEN_LENGTH] > 0.0:     # Sherman's transition-regime conduction (hydro.physics.knudsen_layer)
             conduction *= kl.sherman_factor_scalar(n, d, c, par[P_KNUDSEN_LENGTH])
-        diag[D_KAPPA, i] = conduction * k0 * cl.kappa_star_scalar(phi, e, c)
+        diag[D_KAPPA, i] = conduction * k0 * cl.kappa_star_given(phi, e, c, cs, kappa_k)
         if par[P_MU_ON] != 0.0:
-            diag[D_MU, i] = conduction * T * k0 / n * cl.mu_star_scalar(
-                phi, e, c, cl.dchi_dphi_scalar(phi, phi_f, phi_c), par[P_MU_LN])
+            diag[D_MU, i] = conduction * T * k0 / n * cl.mu_star_given(
+                phi, e, c, cl.dchi_dphi_scalar(phi, phi_f, phi_c), par[P_MU_LN], cs, ps, zs, nu_kappa, kappa_k)
         else:
             diag[D_MU, i] = 0.0
         eps, eps_w, f_pair = _losses_per_collision(n, T, p, c, e, e_w, par, table)
         diag[D_EPS, i] = eps
         diag[D_EPS_W, i] = eps_w
         diag[D_TC_PAIR, i] = f_pair
-        diag[D_DISS, i] = 1.5 * n * T * cl.cooling_rate_scalar(n, T, m, d, cl.cooling_star_scalar(eps, e, c))
+        diag[D_DISS, i] = 1.5 * n * T * cl.cooling_rate_scalar(n, T, m, d, cl.cooling_star_given(eps, c, cs))
         if two_t:       # side-wall impacts change the horizontal velocity: contact density p_xx/T_xy
             diag[D_SIDE, i] = cl.wall_loss_scalar(diag[D_PXX, i], 0.5 * (3.0 * T - diag[D_TZ, i]), m, eps_w,
                                                   par[P_SIDE_PA])
@@ -244,6 +252,10 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         diag[D_N_F, k] = nf
         diag[D_U, k] = y[i_mom + k - 1] / (m * nf)
         diag[D_T_F, k] = wk * diag[D_T, k - 1] + (1.0 - wk) * diag[D_T, k]
+        if two_t:
+            diag[D_TZ_F, k] = wk * diag[D_TZ, k - 1] + (1.0 - wk) * diag[D_TZ, k]
+        else:
+            diag[D_TZ_F, k] = diag[D_T_F, k]
         kf = wk * diag[D_KAPPA, k - 1] + (1.0 - wk) * diag[D_KAPPA, k]
         diag[D_KAPPA_F, k] = kf
         muf = wk * diag[D_MU, k - 1] + (1.0 - wk) * diag[D_MU, k]
@@ -254,7 +266,7 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             q_z = an.Z_ENERGY_FLUX_SHARE * (-(kf * dT_z + muf * dn) / h[k - 1] + extra_heat[k - 1])
             q_xy = (1.0 - an.Z_ENERGY_FLUX_SHARE) * (-(kf * dT_xy + muf * dn) / h[k - 1] + extra_heat[k - 1])
             if par[P_FLUX_LIMIT] != 0.0:
-                T_zf = wk * diag[D_TZ, k - 1] + (1.0 - wk) * diag[D_TZ, k]
+                T_zf = diag[D_TZ_F, k]
                 T_xyf = 1.5 * diag[D_T_F, k] - 0.5 * T_zf
                 q_z = an.limited_flux_scalar(q_z, an.free_streaming_flux_scalar(nf, T_zf, T_zf, m) / par[P_FLUX_LIMIT])
                 q_xy = an.limited_flux_scalar(q_xy,
@@ -273,6 +285,7 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
         diag[D_N_F, k] = y[j]
         diag[D_U, k] = 0.0
         diag[D_T_F, k] = diag[D_T, j]
+        diag[D_TZ_F, k] = diag[D_TZ, j]
         diag[D_KAPPA_F, k] = diag[D_KAPPA, j]
     diag[D_Q, N] = 0.0
 
@@ -314,8 +327,7 @@ def evaluate(t, y, zc, dz, h, w, par, table, extra_stress, extra_heat, out, diag
             pf = w[k - 1] * diag[D_PXX, k - 1] + (1.0 - w[k - 1]) * diag[D_PXX, k]
             slip = diag[D_U, k] + v_walls
             if par[P_FRICTION_KINETIC] != 0.0:
-                T_zf = w[k - 1] * diag[D_TZ, k - 1] + (1.0 - w[k - 1]) * diag[D_TZ, k]
-                sign = math.erf(slip / math.sqrt(2.0 * T_zf / m))
+                sign = math.erf(slip / math.sqrt(2.0 * diag[D_TZ_F, k] / m))
             else:
                 sign = math.tanh(slip / par[P_USLIP])
             friction = par[P_FRICTION] * pf * sign

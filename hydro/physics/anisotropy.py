@@ -59,24 +59,18 @@ Z_ENERGY_FLUX_SHARE = 0.6
 
 
 @njit(cache=True, error_model="numpy")
-def collisional_viscosity_star_scalar(phi, e, chi_):
-    """(4/3) η_c* + γ*, η_c* = η* − η_k*: the viscous stress left beside the kinetic anisotropy (dimensionless)."""
-    return (4.0 / 3.0 * (cl.eta_star_scalar(phi, e, chi_) - cl.eta_k_star_scalar(phi, e, chi_))
-            + cl.gamma_star_scalar(phi, e, chi_))
+def collisional_viscosity_star_given(phi, e, chi_, eta_k, gamma):
+    """(4/3) η_c* + γ*, η_c* = η* − η_k*: the viscous stress left beside the kinetic anisotropy (dimensionless),
+    from the cell's η_k* = ``eta_k`` and γ* = ``gamma`` (:mod:`hydro.physics.closures`, the ``_given`` forms)."""
+    return 4.0 / 3.0 * (cl.eta_star_given(phi, e, chi_, eta_k, gamma) - eta_k) + gamma
 
 
 @njit(cache=True, error_model="numpy")
-def relaxation_rate_star_scalar(phi, e, chi_):
-    """ν_R/ν₀ = p*/η_k* − ζ*(e), ν₀ = n T/η₀ (module docstring; = 1 for elastic dilute spheres)."""
-    return (cl.pressure_star_scalar(phi, e, chi_) / cl.eta_k_star_scalar(phi, e, chi_)
-            - cl.zeta_star_scalar(e, chi_))
-
-
-@njit(cache=True, error_model="numpy")
-def relaxation_rate_scalar(n, T, m, d, phi, e, chi_):
-    """ν_R (s⁻¹): the rate at which collisions relax E_z − E/3 (besides the cooling's share)."""
-    return n * T / cl.eta0_scalar(T, m, d) * relaxation_rate_star_scalar(phi, e, chi_)
-
+def relaxation_rate_given(n, T, eta0, ps, eta_k, zs):
+    """ν_R = (n T/η₀)(p*/η_k* − ζ*(e)) (s⁻¹): the rate at which collisions relax E_z − E/3 (besides the cooling's
+    share; module docstring), from the cell's η₀ (Pa s), p* = ``ps``, η_k* = ``eta_k`` and ζ* = ``zs``; ν_R/ν₀ = 1
+    for elastic dilute spheres."""
+    return n * T / eta0 * (ps / eta_k - zs)
 
 
 @njit(cache=True, error_model="numpy")

@@ -88,6 +88,10 @@ def dchi_dphi_scalar(phi, phi_f, phi_c):
 
 
 # --------------------------------------------------------------- dimensionless (GD99)
+# Each coefficient is written once, as ``name_given`` taking the Sonine coefficient c*, the cooling rate ζ*,
+# p* and the kinetic parts it is built from; ``name_scalar`` evaluates those and calls it. The operator's
+# cell loop (hydro.fv_operator) evaluates c*, ζ*, p*, η_k*, γ*, ν_κ* and κ_k* once per cell and calls the
+# ``_given`` forms: the same floating-point operations, so the same bits.
 @njit(cache=True, error_model="numpy")
 def c_star_scalar(e):
     """Sonine coefficient of the homogeneous cooling state, c* = 32(1−e)(1−2e²)/[81 − 17e + 30e²(1−e)]."""
@@ -101,13 +105,19 @@ def pressure_star_scalar(phi, e, chi_):
 
 
 @njit(cache=True, error_model="numpy")
+def cooling_star_given(eps, chi_, cs):
+    """ζ* = (5/12) χ ε (1 + 3c*/32) with c* = ``cs`` (:func:`cooling_star_scalar`)."""
+    return (5.0 / 12.0) * chi_ * eps * (1.0 + 3.0 * cs / 32.0)
+
+
+@njit(cache=True, error_model="numpy")
 def cooling_star_scalar(eps, e, chi_):
     """ζ* = (5/12) χ ε (1 + 3c*(e)/32) for an energy loss per collision ε T (ε = 1 − e² for smooth spheres).
 
     ε may hold more than the normal restitution's 1 − e² (friction, the TC model: hydro.fv_operator);
     the Sonine correction c* stays that of the normal e.
     """
-    return (5.0 / 12.0) * chi_ * eps * (1.0 + 3.0 * c_star_scalar(e) / 32.0)
+    return cooling_star_given(eps, chi_, c_star_scalar(e))
 
 
 @njit(cache=True, error_model="numpy")
@@ -117,47 +127,95 @@ def zeta_star_scalar(e, chi_):
 
 
 @njit(cache=True, error_model="numpy")
+def gamma_star_given(phi, e, chi_, cs):
+    """γ* of :func:`gamma_star_scalar` with c* = ``cs``."""
+    return (128.0 / (5.0 * math.pi)) * phi * phi * chi_ * (1.0 + e) * (1.0 - cs / 32.0)
+
+
+@njit(cache=True, error_model="numpy")
 def gamma_star_scalar(phi, e, chi_):
     """Bulk viscosity γ* = γ_b/η₀ = (128/(5π)) φ² χ (1 + e)(1 − c*/32)."""
-    return (128.0 / (5.0 * math.pi)) * phi * phi * chi_ * (1.0 + e) * (1.0 - c_star_scalar(e) / 32.0)
+    return gamma_star_given(phi, e, chi_, c_star_scalar(e))
+
+
+@njit(cache=True, error_model="numpy")
+def eta_k_star_given(phi, e, chi_, cs, zs):
+    """η_k* of :func:`eta_k_star_scalar` with c* = ``cs`` and ζ* = ``zs`` (that of the normal e)."""
+    nu_eta = chi_ * (1.0 - 0.25 * (1.0 - e) ** 2) * (1.0 - cs / 64.0)
+    return (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * phi * chi_) / (nu_eta - 0.5 * zs)
 
 
 @njit(cache=True, error_model="numpy")
 def eta_k_star_scalar(phi, e, chi_):
     """Kinetic part of the shear viscosity η_k* = [1 − (2/5)(1 + e)(1 − 3e) φ χ] / (ν_η* − ζ*/2), GD99."""
     cs = c_star_scalar(e)
-    nu_eta = chi_ * (1.0 - 0.25 * (1.0 - e) ** 2) * (1.0 - cs / 64.0)
-    return (1.0 - 0.4 * (1.0 + e) * (1.0 - 3.0 * e) * phi * chi_) / (nu_eta - 0.5 * zeta_star_scalar(e, chi_))
+    return eta_k_star_given(phi, e, chi_, cs, cooling_star_given(1.0 - e * e, chi_, cs))
+
+
+@njit(cache=True, error_model="numpy")
+def eta_star_given(phi, e, chi_, eta_k, gamma):
+    """η* of :func:`eta_star_scalar` from its kinetic part η_k* = ``eta_k`` and γ* = ``gamma``."""
+    return eta_k * (1.0 + 0.8 * phi * chi_ * (1.0 + e)) + 0.6 * gamma
 
 
 @njit(cache=True, error_model="numpy")
 def eta_star_scalar(phi, e, chi_):
     """Shear viscosity η* = η/η₀ = η_k*[1 + (4/5) φ χ (1 + e)] + (3/5) γ*."""
-    eta_k = eta_k_star_scalar(phi, e, chi_)
-    return eta_k * (1.0 + 0.8 * phi * chi_ * (1.0 + e)) + 0.6 * gamma_star_scalar(phi, e, chi_)
+    return eta_star_given(phi, e, chi_, eta_k_star_scalar(phi, e, chi_), gamma_star_scalar(phi, e, chi_))
+
+
+@njit(cache=True, error_model="numpy")
+def nu_kappa_star_given(e, chi_, cs):
+    """ν_κ* of :func:`nu_kappa_star_scalar` with c* = ``cs``."""
+    return (chi_ / 3.0) * (1.0 + e) * (1.0 + (33.0 / 16.0) * (1.0 - e) + (19.0 - 3.0 * e) * cs / 1024.0)
 
 
 @njit(cache=True, error_model="numpy")
 def nu_kappa_star_scalar(e, chi_):
     """Collision frequency of the heat flux ν_κ* = (χ/3)(1 + e)[1 + (33/16)(1 − e) + (19 − 3e)c*/1024]."""
-    return (chi_ / 3.0) * (1.0 + e) * (1.0 + (33.0 / 16.0) * (1.0 - e) + (19.0 - 3.0 * e) * c_star_scalar(e) / 1024.0)
+    return nu_kappa_star_given(e, chi_, c_star_scalar(e))
+
+
+@njit(cache=True, error_model="numpy")
+def kappa_k_star_given(phi, e, chi_, cs, ps, zs, nu_kappa):
+    """κ_k* of :func:`kappa_k_star_scalar` with c* = ``cs``, p* = ``ps``, ζ* = ``zs`` and ν_κ* = ``nu_kappa``."""
+    num = (2.0 / 3.0) * (1.0 + 0.5 * (1.0 + ps) * cs + 0.6 * phi * chi_ * (1.0 + e) ** 2
+                         * (2.0 * e - 1.0 + (0.5 * (1.0 + e) - 5.0 / (3.0 * (1.0 + e))) * cs))
+    return num / (nu_kappa - 2.0 * zs)
 
 
 @njit(cache=True, error_model="numpy")
 def kappa_k_star_scalar(phi, e, chi_):
     """Kinetic part of the conductivity κ_k* (GD99; docs/physics.md §4.3)."""
     cs = c_star_scalar(e)
-    ps = pressure_star_scalar(phi, e, chi_)
-    num = (2.0 / 3.0) * (1.0 + 0.5 * (1.0 + ps) * cs + 0.6 * phi * chi_ * (1.0 + e) ** 2
-                         * (2.0 * e - 1.0 + (0.5 * (1.0 + e) - 5.0 / (3.0 * (1.0 + e))) * cs))
-    return num / (nu_kappa_star_scalar(e, chi_) - 2.0 * zeta_star_scalar(e, chi_))
+    return kappa_k_star_given(phi, e, chi_, cs, pressure_star_scalar(phi, e, chi_),
+                              cooling_star_given(1.0 - e * e, chi_, cs), nu_kappa_star_given(e, chi_, cs))
+
+
+@njit(cache=True, error_model="numpy")
+def kappa_star_given(phi, e, chi_, cs, kappa_k):
+    """κ* of :func:`kappa_star_scalar` with c* = ``cs`` and its kinetic part κ_k* = ``kappa_k``."""
+    return (kappa_k * (1.0 + 1.2 * phi * chi_ * (1.0 + e))
+            + (256.0 / (25.0 * math.pi)) * phi * phi * chi_ * (1.0 + e) * (1.0 + 7.0 * cs / 32.0))
 
 
 @njit(cache=True, error_model="numpy")
 def kappa_star_scalar(phi, e, chi_):
     """Conductivity κ* = κ/κ₀ = κ_k*[1 + (6/5) φ χ (1 + e)] + (256/(25π)) φ² χ (1 + e)(1 + 7c*/32)."""
-    return (kappa_k_star_scalar(phi, e, chi_) * (1.0 + 1.2 * phi * chi_ * (1.0 + e))
-            + (256.0 / (25.0 * math.pi)) * phi * phi * chi_ * (1.0 + e) * (1.0 + 7.0 * c_star_scalar(e) / 32.0))
+    return kappa_star_given(phi, e, chi_, c_star_scalar(e), kappa_k_star_scalar(phi, e, chi_))
+
+
+@njit(cache=True, error_model="numpy")
+def mu_star_given(phi, e, chi_, dchi, dlnchi_form, cs, ps, zs, nu_kappa, kappa_k):
+    """μ* of :func:`mu_star_scalar` with c* = ``cs``, p* = ``ps``, ζ* = ``zs``, ν_κ* = ``nu_kappa`` and
+    κ_k* = ``kappa_k``."""
+    dfac = dchi / chi_ if dlnchi_form != 0.0 else dchi
+    num = ((1.0 + phi * dfac) * zs * kappa_k
+           + (ps / 3.0 + (2.0 / 3.0) * phi * (1.0 + e) * (chi_ + phi * dchi)) * cs
+           - 0.8 * phi * chi_ * (1.0 + 0.5 * phi * dfac) * (1.0 + e)
+           * (e * (1.0 - e) + 0.25 * (4.0 / 3.0 + e * (1.0 - e)) * cs))
+    mu_k = 2.0 * num / (2.0 * nu_kappa - 3.0 * zs)
+    return mu_k * (1.0 + 1.2 * phi * chi_ * (1.0 + e))
 
 
 @njit(cache=True, error_model="numpy")
@@ -170,15 +228,9 @@ def mu_star_scalar(phi, e, chi_, dchi, dlnchi_form):
     default of the model) or D = χ' when it is 0 (MFIX's variant). Vanishes at e = 1.
     """
     cs = c_star_scalar(e)
-    zs = zeta_star_scalar(e, chi_)
-    dfac = dchi / chi_ if dlnchi_form != 0.0 else dchi
-    ps = pressure_star_scalar(phi, e, chi_)
-    num = ((1.0 + phi * dfac) * zs * kappa_k_star_scalar(phi, e, chi_)
-           + (ps / 3.0 + (2.0 / 3.0) * phi * (1.0 + e) * (chi_ + phi * dchi)) * cs
-           - 0.8 * phi * chi_ * (1.0 + 0.5 * phi * dfac) * (1.0 + e)
-           * (e * (1.0 - e) + 0.25 * (4.0 / 3.0 + e * (1.0 - e)) * cs))
-    mu_k = 2.0 * num / (2.0 * nu_kappa_star_scalar(e, chi_) - 3.0 * zs)
-    return mu_k * (1.0 + 1.2 * phi * chi_ * (1.0 + e))
+    return mu_star_given(phi, e, chi_, dchi, dlnchi_form, cs, pressure_star_scalar(phi, e, chi_),
+                         cooling_star_given(1.0 - e * e, chi_, cs), nu_kappa_star_given(e, chi_, cs),
+                         kappa_k_star_scalar(phi, e, chi_))
 
 
 # ------------------------------------------------------------------- dimensional (SI)

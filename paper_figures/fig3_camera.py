@@ -67,8 +67,10 @@ def camera_files(data: FigureInput) -> CameraFiles:
 def read_back(run: Path, movie: Path, camera: Path, unstacked: Path | None, defects: dict | None = None) -> None:
     """Render ``run`` to ``movie`` at PX_PER_MM (with camera ``defects``) and read it into ``camera`` by
     the paper's method and into ``unstacked`` (unless None) with --unstack κ, κ of the rendered grains at
-    the first reading's threshold (lfo.camera.render.grain_fill); each step skipped when its file is there."""
-    from lfo.camera.profile import measure
+    the first reading's threshold (lfo.camera.render.grain_fill), re-weighed from the first reading's stored
+    grain pixels (lfo.camera.profile.reweigh: the movie is decoded once); each step skipped when its file is
+    there."""
+    from lfo.camera.profile import measure, reweigh
     from lfo.camera.render import Camera, grain_fill, render_run
     from lfo.core.runfile import RunFile
 
@@ -85,7 +87,7 @@ def read_back(run: Path, movie: Path, camera: Path, unstacked: Path | None, defe
     if unstacked is not None and not unstacked.exists():
         with RunFile(camera) as cam:
             level = float(cam.stats["threshold"])
-        measure(movie, unstacked, **read, unstack=grain_fill(Camera.for_scene(scene, PX_PER_MM), scene.radius, level))
+        reweigh(camera, unstacked, grain_fill(Camera.for_scene(scene, PX_PER_MM), scene.radius, level), overwrite=True)
 
 
 def record_label(data: FigureInput) -> str:

@@ -145,6 +145,44 @@ def test_unstacking_undoes_grains_stacked_along_the_line_of_sight(tmp_path):
     assert abs(bias[kappa]) < 1.0
 
 
+@pytest.mark.parametrize("roi, plate", [(None, "auto"), ("2:14,20:", "170")])
+def test_reweighing_the_stored_pixels_is_the_second_reading_value_for_value(tmp_path, roi, plate):
+    """The paper's and the line-of-sight reading of one movie from one decoding (lfo.camera.profile.reweigh on
+    the first reading's stored grain pixels) equal the two readings of the movie made separately, value for
+    value: every time series, snapshot and stat, and the recorded options."""
+    from lfo.camera.profile import OPTIONS_ATTR, reweigh
+
+    source = _write_ffv1(tmp_path / "acq.avi", _bar_over_plate(300, 250.0))
+    read = dict(fps=250.0, mm_per_px=0.1, f0=55.7, roi=roi, plate=plate, progress=False)
+    measure(source, tmp_path / "plain.h5", **read)
+    separate = measure(source, tmp_path / "separate.h5", **read, unstack=0.7)
+    again = reweigh(tmp_path / "plain.h5", tmp_path / "reweighed.h5", 0.7)
+    a, b = _run_file_contents(tmp_path / "separate.h5"), _run_file_contents(tmp_path / "reweighed.h5")
+    assert a.keys() == b.keys() and len(a["timeseries/z_cm"]) == 300
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    plain = _run_file_contents(tmp_path / "plain.h5")
+    assert not np.array_equal(plain["timeseries/z_cm"], b["timeseries/z_cm"])       # the weights did change
+    with RunFile(tmp_path / "separate.h5") as s1, RunFile(tmp_path / "reweighed.h5") as s2:
+        assert s1.provenance[OPTIONS_ATTR] == s2.provenance[OPTIONS_ATTR]
+        assert s1.scene.to_toml() == s2.scene.to_toml()
+    assert (again.threshold, again.roi, again.plate) == (separate.threshold, separate.roi, separate.plate)
+
+
+@pytest.mark.parametrize("compression", [None, "zlib"])
+def test_a_tiff_is_opened_once_for_its_frame_count_and_its_frames(tmp_path, monkeypatch, compression):
+    """A contiguous stack (memory-mapped) and a compressed TIFF (page by page): one TiffFile per read."""
+    from lfo.camera import profile
+
+    opened = []
+    original = tifffile.TiffFile
+    monkeypatch.setattr(tifffile, "TiffFile", lambda *a, **kw: opened.append(a) or original(*a, **kw))
+    tifffile.imwrite(tmp_path / "acq.tif", _bar_over_plate(300, 250.0), compression=compression)
+    monkeypatch.setattr(profile, "DEFAULT_CHUNK", 64)
+    measure(tmp_path / "acq.tif", tmp_path / "cam.h5", fps=250.0, mm_per_px=0.1, f0=55.7, progress=False)
+    assert len(opened) == 1
+
+
 def test_grain_fill_is_the_projected_lit_cap_of_a_lambertian_sphere():
     """kappa of rendered grains: pixels brighter than a level L are where ambient + (1 - ambient) n.l > L/255,
     a spherical cap of half-angle alpha = arccos(c) about the light l, c = (L/255 - ambient)/(1 - ambient).

@@ -28,7 +28,7 @@ The result is a run file like any other route's (route "camera"): ``timeseries/`
 plate_z (the fitted plate, m) at fs = the camera's frame rate, ``plate_z_detected`` (the
 per-frame edge, NaN where none was found) and ``grain_pixels_total``; ``snapshots/`` the
 per-frame profile ``grain_pixels`` (uint16, one row per ROI row) at every frame; ``stats/``
-the scale, ROI, threshold, the plate fit (amplitude, phase φ of plate_z = a sin(2π f0 t + φ),
+the scale, the frame size, ROI, threshold, the plate fit (amplitude, phase φ of plate_z = a sin(2π f0 t + φ),
 mean row, frames used, rms residual) and the time-averaged profile ``profile_z`` (m),
 ``profile_density`` (each row averaged over the frames in which it lies above the plate).
 Its scene is the experiment's (or the default) with run.sample_rate = fps,
@@ -43,7 +43,9 @@ computed from the stored counts, block by block. Ctrl-C or a full disk leaves th
 with every finished block; :func:`resume` (``lfo camera --resume cam.h5``) checks that the
 input is unchanged (size and modification time), reads on from the first frame after the last
 checkpoint, and gives the run file of an uninterrupted read. Any other error (bad input, a
-frame without contrast, ...) removes the ``.part``.
+frame without contrast, ...) removes the ``.part``. :func:`reweigh` runs pass (2) alone on the
+stored counts of a finished read with other row weights (the paper's and the line-of-sight
+reading of one movie from one decoding).
 """
 
 from __future__ import annotations
@@ -66,6 +68,7 @@ FIT_OUTLIER_SIGMAS = 4.0
 LFO_MAX_FRACTION_OF_F0 = 0.9   # as lfo.analysis.pipeline: an LFO is below 0.9 f0, its period above 1 / (0.9 f0)
 BLOCK = 2048                   # frames per stored block: at most this many are read again after an interruption
 OPTIONS_ATTR = "camera_options"  # provenance attribute: the input and options, JSON (what resume reads)
+SNAPSHOT_FIELDS = ("grain_pixels", "plate_edge_row")    # what the first pass stores per frame
 
 
 @dataclass
@@ -310,9 +313,7 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
         raise UserError(f"--f0 {f0!r} Hz; allowed: 0 < f0 < fps / 2 = {fps / 2:g} Hz (the drive must be resolved)")
     _parse_threshold(threshold)
     _parse_plate(plate)
-    if unstack is not None and not (0 < unstack <= 1):
-        raise UserError(f"--unstack {unstack!r}; allowed: 0 < K <= 1, the fraction of a lone grain's disc "
-                        "that reads as grain")
+    _check_unstack(unstack)
     frames = open_frames(source, chunk or DEFAULT_CHUNK)
     target = Path(out)
     _check_target(target, overwrite)
@@ -325,7 +326,49 @@ def measure(source, out, fps: float | None, mm_per_px: float, roi: str | None = 
     writer = RunFileWriter.create(target, run_scene, route="camera", fs=fps, overwrite=True,
                                   attrs={"source": str(source), "threshold_mode": str(threshold), "invert": invert,
                                          "plate_mode": str(plate), OPTIONS_ATTR: json.dumps(options)})
-    return _guarded(writer, options, run_scene, progress)
+    return _guarded(writer, lambda: _read(writer, options, run_scene, progress))
+
+
+def reweigh(camera, out, unstack: float | None, overwrite: bool = False) -> CameraResult:
+    """The camera run file ``out`` of the input and options of the finished camera run file ``camera``, its
+    rows weighted with ``unstack`` (:func:`row_weights`) instead: the per-frame grain pixels and plate edges
+    that ``camera`` stores are weighed again, no frame is read. Value for value the file that
+    :func:`measure` with the same options and ``unstack`` writes (the threshold is ``camera``'s, which is
+    the one measure's "auto" finds again in the same frames). Any error or interruption removes ``out``.part."""
+    from lfo.core.runfile import RunFile, RunFileWriter
+
+    started = time.perf_counter()
+    _check_unstack(unstack)
+    target = Path(out)
+    _check_target(target, overwrite)
+    with RunFile(camera) as rf:
+        text = rf.provenance.get(OPTIONS_ATTR) if rf.route == "camera" and rf.complete else None
+        if text is None:
+            raise UserError(f"{str(camera)!r} is not a finished camera read (lfo camera); read the frames first")
+        options = {**json.loads(text), "unstack": None if unstack is None else float(unstack)}
+        attrs = {**{key: rf.provenance[key] for key in ("source", "threshold_mode", "invert", "plate_mode")},
+                 OPTIONS_ATTR: json.dumps(options)}
+        stats, scene, total = rf.stats, rf.scene, rf.snapshot_times.size
+        if "frame_size_px" not in stats:
+            raise UserError(f"{str(camera)!r} was read by a version of lfo camera that did not store the frame "
+                            "size; read the frames again")
+        writer = RunFileWriter.create(target, scene, route="camera", fs=options["fps"], overwrite=True, attrs=attrs)
+        try:
+            level, shape = float(stats["threshold"]), tuple(int(v) for v in stats["frame_size_px"])
+            for start in range(0, total, BLOCK):
+                stop = min(start + BLOCK, total)
+                writer.append_snapshots(np.arange(start, stop) / options["fps"],
+                                        {name: rf.snapshot(name, start, stop) for name in SNAPSHOT_FIELDS},
+                                        rows_per_chunk=BLOCK)
+            writer.append_block({}, checkpoint={}, checkpoint_attrs={
+                "frames_read": total, "threshold": level, "frame_rows": shape[0], "frame_cols": shape[1],
+                "reading_done": 1})
+            return _finish(writer, options, scene, Roi(*(int(v) for v in stats["roi"])), level, shape, started,
+                           total)
+        except BaseException:
+            writer.close()
+            writer.path.unlink(missing_ok=True)
+            raise
 
 
 def resume(out, progress: bool = True) -> CameraResult:
@@ -350,16 +393,16 @@ def resume(out, progress: bool = True) -> CameraResult:
     except BaseException:
         writer.close()
         raise
-    return _guarded(writer, options, scene, progress)
+    return _guarded(writer, lambda: _read(writer, options, scene, progress))
 
 
-def _guarded(writer, options, scene, progress) -> CameraResult:
-    """:func:`_read` with the cleanup of the module docstring: an interruption (or a full disk: a
-    RunFileError) keeps the .part with its finished blocks, any other error removes it."""
+def _guarded(writer, read) -> CameraResult:
+    """``read()`` (:func:`_read` of ``writer``) with the cleanup of the module docstring: an interruption (or
+    a full disk: a RunFileError) keeps the .part with its finished blocks, any other error removes it."""
     from lfo.core.errors import RunFileError
 
     try:
-        return _read(writer, options, scene, progress)
+        return read()
     except (KeyboardInterrupt, RunFileError):
         writer.close()
         raise
@@ -375,20 +418,22 @@ def _read(writer, options, scene, progress) -> CameraResult:
     from lfo.core.progress import progress_bar
 
     started = time.perf_counter()
-    source, fps, f0, m_per_px = options["source"], options["fps"], options["f0"], options["mm_per_px"] * 1e-3
+    source, fps, f0 = options["source"], options["fps"], options["f0"]
     state = writer.checkpoint[1]
     done = int(state.get("frames_read", 0))
     level = state.get("threshold")
     shape = (int(state["frame_rows"]), int(state["frame_cols"])) if "frame_rows" in state else None
     first = done
+    box = None if shape is None else Roi.parse(options["roi"], shape)
     if not state.get("reading_done", 0):
         frames = open_frames(source, options["chunk"], start=done)
         counts, edges, pending = [], [], 0
         with progress_bar(total=frames.frames_hint(), initial=done, unit="frame", disable=not progress,
                           desc="reading") as bar, contextlib.closing(iter(frames)) as chunks:   # ffmpeg ends with it
             for block in chunks:
-                shape = frames.shape
-                box = Roi.parse(options["roi"], shape)
+                if box is None:         # the frame size is known from the first chunk on (one size: FrameSource)
+                    shape = frames.shape
+                    box = Roi.parse(options["roi"], shape)
                 view = block[:, box.z0:box.z1, box.x0:box.x1]
                 if level is None:
                     level = _threshold(options["threshold"], view)
@@ -409,12 +454,18 @@ def _read(writer, options, scene, progress) -> CameraResult:
                             f"one period of any LFO (f_LFO < 0.9 f0 = {LFO_MAX_FRACTION_OF_F0 * f0:.4g} Hz: "
                             f"> {1 / (LFO_MAX_FRACTION_OF_F0 * f0):.4g} s); record longer")
         writer.append_block({}, checkpoint={}, checkpoint_attrs={**state, "frames_read": done, "reading_done": 1})
-    box = Roi.parse(options["roi"], shape)
+    return _finish(writer, options, scene, box, level, shape, started, first)
+
+
+def _finish(writer, options, scene, box: Roi, level, shape, started: float, first: int) -> CameraResult:
+    """The second pass over the stored grain pixels and plate edges: the plate fit, z_CM and the stats, and
+    the finished file (``first``: the frames stored before this call, not read by it)."""
+    fps, f0, m_per_px = options["fps"], options["f0"], options["mm_per_px"] * 1e-3
     total = writer.n_snapshots
     t = np.arange(total) / fps
     edges = writer.snapshot("plate_edge_row")
     fit = _plate_fit(options["plate"], t, edges, f0, m_per_px, shape)
-    z, density = _write_series(writer, t, edges, fit, box, level, m_per_px, fps, options.get("unstack"))
+    z, density = _write_series(writer, t, edges, fit, box, level, m_per_px, fps, options.get("unstack"), shape)
     writer.set_scene(scene.with_values({"run.duration": total / fps}))
     target = writer.finish()
     return CameraResult(target, total, time.perf_counter() - started, level, fit, box, z, density,
@@ -438,7 +489,7 @@ def _store(writer, counts: list, edges: list, done: int, fps: float, state: dict
     if not counts:
         return done
     c, e = np.concatenate(counts), np.concatenate(edges)
-    writer.append_snapshots(np.arange(done, done + len(c)) / fps, {"grain_pixels": c, "plate_edge_row": e},
+    writer.append_snapshots(np.arange(done, done + len(c)) / fps, dict(zip(SNAPSHOT_FIELDS, (c, e))),
                             rows_per_chunk=BLOCK)
     done += len(c)
     state["frames_read"] = done
@@ -508,6 +559,12 @@ def _check_contrast(lo, hi, first: int, source, dtype) -> None:
                                "check the exposure, --roi and the input")
 
 
+def _check_unstack(unstack) -> None:
+    if unstack is not None and not (0 < unstack <= 1):
+        raise UserError(f"--unstack {unstack!r}; allowed: 0 < K <= 1, the fraction of a lone grain's disc "
+                        "that reads as grain")
+
+
 def _parse_plate(plate) -> int | None:
     """None for "auto", else the plate's row (UserError for anything else)."""
     if plate == "auto":
@@ -527,7 +584,7 @@ def _plate_fit(plate, t, edges, f0, m_per_px, shape) -> PlateFit:
     return PlateFit(float(row), 0.0, 0.0, 2 * math.pi * f0, m_per_px, 0, 0.0, fitted=False)
 
 
-def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, unstack):
+def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fps, unstack, shape):
     """The time series in blocks of BLOCK frames from the stored counts, then the stats."""
     rows = box.z1 - box.z0
     dens_sum, dens_n = np.zeros(rows), np.zeros(rows)
@@ -547,7 +604,8 @@ def _write_series(writer, t, edges, fit: PlateFit, box: Roi, level, m_per_px, fp
     z_rows = (fit.mean_row - box.z0 - np.arange(rows) - 0.5) * m_per_px
     with np.errstate(invalid="ignore", divide="ignore"):
         density = dens_sum / dens_n / box.width
-    writer.set_stats({"m_per_px": m_per_px, "fps": fps, "roi": np.array([box.x0, box.x1, box.z0, box.z1]),
+    writer.set_stats({"m_per_px": m_per_px, "fps": fps, "frame_size_px": np.array(shape),
+                      "roi": np.array([box.x0, box.x1, box.z0, box.z1]),
                       "roi_width_px": box.width, "threshold": level, "plate_fitted": int(fit.fitted),
                       "plate_amplitude": fit.amplitude, "plate_phase": fit.phase,
                       "plate_mean_row": fit.mean_row, "plate_fit_frames": fit.frames_used,

@@ -21,6 +21,7 @@ a video codec ffmpeg has no decoder for and frames of changing size are
 
 from __future__ import annotations
 
+import functools
 import re
 import subprocess
 import tempfile
@@ -48,6 +49,7 @@ class FrameSource:
         self.chunk = chunk
         self.start = start
         self.shape: tuple[int, int] | None = None
+        self._pages_file = None         # a TIFF read page by page: the file its layout check opened
         if not self.path.exists():
             raise CameraInputError(f"{str(self.path)!r} does not exist")
         if self.path.is_dir():
@@ -69,7 +71,7 @@ class FrameSource:
         (grey or colour) from the others, gathered here."""
         if self.kind == "video":
             chunks = self._video()
-        elif self.kind == "tiff" and (stack := self._tiff_stack()) is not None:
+        elif self.kind == "tiff" and (stack := self._tiff_stack) is not None:
             chunks = (stack[i:i + self.chunk] for i in range(self.start, len(stack), self.chunk))
         else:
             chunks = self._gather(self._folder() if self.kind == "folder" else self._tiff_pages())
@@ -99,7 +101,7 @@ class FrameSource:
         if self.kind == "folder":
             return len(self._files)
         if self.kind == "tiff":
-            stack = self._tiff_stack()
+            stack = self._tiff_stack
             return None if stack is None else len(stack)
         text = self._video_info[2]
         duration = re.search(r"Duration: (\d+):(\d+):(\d+(?:\.\d*)?)", text)
@@ -133,18 +135,26 @@ class FrameSource:
         except (OSError, ValueError, tifffile.TiffFileError) as exc:
             raise CameraInputError(f"{str(self.path)!r} is not a readable TIFF ({_first_line(exc)})") from None
 
+    @functools.cached_property
     def _tiff_stack(self):
         """One contiguous uncompressed stack of grey frames, memory-mapped (chunks are views of the
-        file: no per-page overhead, no copy); None for any other TIFF."""
-        with self._open_tiff() as tif:
+        file: no per-page overhead, no copy); None for any other TIFF, whose open file the first
+        page-by-page read takes over. The file is opened once for the frame count and the frames."""
+        tif = self._open_tiff()
+        try:
             series = tif.series[0]
             if not (len(tif.series) == 1 and series.dataoffset is not None and len(series.shape) == 3
                     and series.dtype.kind == "u"):
+                self._pages_file, tif = tif, None
                 return None
             return np.memmap(self.path, dtype=series.dtype, mode="r", offset=series.dataoffset, shape=series.shape)
+        finally:
+            if tif is not None:
+                tif.close()
 
     def _tiff_pages(self):
-        with self._open_tiff() as tif:
+        tif, self._pages_file = self._pages_file or self._open_tiff(), None
+        with tif:
             for page in tif.pages[self.start:]:
                 yield page.asarray()
 

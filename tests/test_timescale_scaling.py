@@ -3,8 +3,8 @@
 - ln τ = c + p ln F + q ln(a0 f0/g) recovers the exponents of an exact power law to round-off, and on noisy
   values with known errors its 95 % intervals cover the true exponents at the nominal rate;
 - the paper's exponents are flagged where the data follow another law, unresolved rows are left out;
-- the ``timescales`` route of a sweep gives the same row as ``lfo timescales``' particle route on the same
-  run files (one pipeline), and its file options are checked.
+- the ``timescales`` route of a sweep, on run files of known responses, gives their relaxation and oscillation
+  times, and its file options are checked.
 """
 
 import math
@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from lfo.app.sweep.scaling import exponents, power_law
+from lfo.app.sweep.scaling import AGREEMENT_SIGMAS, exponents, power_law
 from lfo.core.errors import UserError
 
 G = 9.81
@@ -39,7 +39,9 @@ def test_exact_power_law_is_recovered():
     fit = exponents(grid_rows(lambda F, x: 0.3 * F**0.7 * x**1.3), "tau_heat")
     assert fit["p"] == pytest.approx(0.7, abs=1e-10) and fit["q"] == pytest.approx(1.3, abs=1e-10)
     assert fit["points"] == 20 and fit["left_out"] == 0
-    assert not fit["p_holds"] and fit["q_holds"] is not None          # paper: (1, 1); p = 0.7 exactly is not 1
+    # paper: (1, 1); the data's exact (0.7, 1.3) are not it, p below and q above
+    assert not fit["p_holds"] and not fit["q_holds"]
+    assert fit["p_sigmas"] < -AGREEMENT_SIGMAS and fit["q_sigmas"] > AGREEMENT_SIGMAS
 
 
 def test_weighted_intervals_cover_the_true_exponents():
@@ -84,21 +86,63 @@ def test_bad_timescales_route_options_are_one_line(options, words):
     assert words in str(caught.value) and "\n" not in str(caught.value)
 
 
-def test_sweep_route_is_the_commands_particle_route(tmp_path):
-    """A one-point sweep's timescales row (4 layers, short holds) against lfo.app.timescales.particle_times on the
-    run files the task wrote (reused, not run again): the same times, errors and resolved flags."""
+TRUE_TIMES = {"tau_heat": 0.15, "tau_osc": 1.0 / 50.0, "tau_lfo": 0.1, "tau_diss": 0.03}
+"""The times (s) of the synthetic protocol runs (:func:`synthetic_protocol_runs`)."""
+
+
+def synthetic_protocol_runs(scene, protocol, folder, rng, noise=2e-3):
+    """Run files in the place of the particle runs of ``protocol`` on ``scene``, under the names that
+    lfo.app.timescales.particle_times gives them (so the route reuses them), holding exact laws with the
+    TRUE_TIMES: after each switch of a0 the kinetic energy K relaxes to its new level K0 (a0/a0_base)² as
+    e^(−t/τ_heat) and z_CM to Z0 a0/a0_base as e^(−t/τ_lfo) cos(t/τ_osc); after the drive stops z_CM stays put
+    (no flight: the fluctuation energy is K) and K decays as e^(−t/τ_diss); relative white noise ``noise``."""
+    from lfo.app.routes import run_file_name
+    from lfo.core.drive_schedule import DriveSchedule
+    from lfo.core.runfile import RunFileWriter
+
+    folder.mkdir(parents=True)
+    K0, Z0 = 1e-4, 5e-3
+    for kind in ("step", "off"):
+        run_scene = protocol.scene(scene, kind, 0)
+        fs = run_scene.run.sample_rate
+        t = np.arange(int(round(run_scene.run.duration * fs)) + 1) / fs
+        schedule = DriveSchedule.from_scene(run_scene)
+        K, z = np.full(t.size, K0), np.full(t.size, Z0)
+        for switch in schedule.switches:
+            after, since = t >= switch.time, t[t >= switch.time] - switch.time
+            level = switch.a0_after / schedule.base_amplitude
+            if switch.protocol == "drive_off":
+                K[after] = K0 * np.exp(-since / TRUE_TIMES["tau_diss"])
+                continue
+            K_before, z_before = K[after][0], z[after][0]
+            K[after] = K0 * level**2 + (K_before - K0 * level**2) * np.exp(-since / TRUE_TIMES["tau_heat"])
+            if switch.protocol != "drive_on":
+                z[after] = Z0 * level + (z_before - Z0 * level) * (np.exp(-since / TRUE_TIMES["tau_lfo"])
+                                                                   * np.cos(since / TRUE_TIMES["tau_osc"]))
+        path = folder / run_file_name(run_scene, f"timescales-{kind}", run_scene.run.duration)
+        writer = RunFileWriter.create(path, run_scene, route="particles", fs=fs)
+        writer.append_block({"kinetic_energy": K * (1 + noise * rng.standard_normal(t.size)),
+                             "z_cm": z * (1 + noise * rng.standard_normal(t.size))})
+        writer.finish()
+
+
+def test_sweep_route_recovers_the_times_of_known_responses(tmp_path):
+    """A one-point sweep's timescales route on run files of known responses (synthetic_protocol_runs, reused by the
+    route in place of particle runs; 8 windows per protocol): its τ_heat, τ_osc, τ_lfo and τ_diss are the TRUE_TIMES
+    within 4 of their jackknife errors and 1 %, each resolved."""
     from lfo.app.sweep.file import sweep_from_dict
     from lfo.app.sweep.tasks import RUNS, protocol_of, run_task
-    from lfo.app.timescales import SCALES, particle_times
 
     sweep = sweep_from_dict({"set": {"grains.layers": 4}, "routes": {"timescales": {
-        "seeds": [3], "hold": 0.2, "repeats": 3, "start": 0.3, "off_recover": 0.6}}})
+        "seeds": [3], "hold": 1.0, "repeats": 8, "start": 0.3, "off_recover": 0.6}}})
     task = sweep.tasks()[0]
+    folder = tmp_path / RUNS / task.name
+    synthetic_protocol_runs(task.scene(), protocol_of(task.options), folder, np.random.default_rng(4))
+    written = sorted(folder.iterdir())
     row = run_task(task, tmp_path)
     assert row["status"] == "ok", row["message"]
-    times = particle_times(task.scene(), protocol_of(task.options), tmp_path / RUNS / task.name, progress=False)
-    assert all(n.startswith("reused") for n in times.notes[:2])
-    for scale in SCALES:
-        assert row[f"{scale}_s"] == times.times.get(scale)
-        assert row[f"{scale}_err_s"] == times.errors.get(scale)
-    assert row["tau_diss_s"] is not None and row["cpu_seconds"] > 0
+    assert sorted(folder.iterdir()) == written                  # reused, nothing simulated
+    for scale, true in TRUE_TIMES.items():
+        value, err = row[f"{scale}_s"], row[f"{scale}_err_s"]
+        assert row[f"{scale}_resolved"] and err > 0, (scale, row)
+        assert abs(value - true) <= 4 * err and abs(value - true) <= 0.01 * true, (scale, value, err, true)

@@ -90,13 +90,22 @@ def test_camera_round_trip_of_the_quick_run(made):
     """The CI-sized camera round trip (Fig. 4's quick run: 16 s at 250 fps, TIFF). Bounds from
     studies/results/camera_round_trip.md (3 seeds x 120 s at 500 fps, H.264): read with the line-of-sight
     correction, f_LFO of a 16 s piece of the images is +0.1 % off the grains' with sd 1.2 % (20 pieces), so
-    within 4 %; the paper's plain reading puts the mean z_CM 0.474 +- 0.001 mm below the grains', here within
-    0.05 mm of that; the low-passed signals correlate at 0.95, the corrected raw ones at 0.92 (above 0.9 in
-    every seed)."""
+    within 4 %; the low-passed signals correlate at 0.95, the corrected raw ones at 0.92 (above 0.9 in every seed).
+
+    The mean z_CM, from the geometry of the image. A row's grain fraction saturates where grains stack along the
+    line of sight (a row of grains at random in depth covers 1 − exp(−λ), λ the grains its lines of sight cross),
+    so the paper's row average under-weights the dense plug against the gas; in the default scene the plug floats
+    over the gas the plate heats, which holds more grains than the cold gas above it, so the plain image's z_CM
+    lies below the grains'. The line-of-sight reading (λ = −ln(1 − ρ/κ)) undoes the stacking of grains at random
+    in depth and keeps each row's centre (the chord of a disc is symmetric): what is left of the stacking and the
+    rows' quantisation is less than one pixel, and less than the plain reading's offset."""
+    from paper_figures.fig3_camera import PX_PER_MM
+
     with open(made.store.parent / "fig4_camera_check_summary.csv") as handle:
         c = {k: float(v) for k, v in next(csv.DictReader(handle)).items()}
     assert abs(c["f_lfo_image_unstacked_hz"] / c["f_lfo_grains_hz"] - 1) <= 0.04, c
-    assert abs(c["mean_overprediction_m"] + 0.474e-3) <= 0.05e-3, c
+    assert c["mean_overprediction_m"] < 0.0, c
+    assert abs(c["mean_overprediction_unstacked_m"]) < min(1e-3 / PX_PER_MM, abs(c["mean_overprediction_m"])), c
     assert c["correlation_lowpassed"] > 0.9 and c["correlation_raw_unstacked"] > 0.9, c
 
 

@@ -12,7 +12,9 @@ cameras export), a multi-page TIFF stack and a folder of PNGs. For each, the med
 - decoding alone: ffmpeg (one thread) decoding into its null muxer (``-f null -``: no pixel
   conversion, no pipe) for a video, the frame reader (lfo.camera.read) alone for a TIFF or a folder;
 - ``lfo.camera.profile.measure`` end to end (decode, threshold, row counts, plate edge, plate
-  fit, z_CM, the run file written with its checkpoints).
+  fit, z_CM, the run file written with its checkpoints);
+- then ``lfo.camera.profile.reweigh``: a second reading (``--unstack``) from the last read's stored
+  grain pixels, no frame decoded.
 
 Reported: frames per CPU second (this process + ffmpeg's: the rate on one core, whatever else
 the machine runs) and frames per wall second (meaningful on an idle core: run it under
@@ -45,7 +47,8 @@ so it is not a dependency. H.264 decodes faster at a lower bitrate or without CA
 setting tried reaches 2000/s on one core: crf 18 826/s, crf 8 with -tune fastdecode 1240/s, crf
 18 with -tune fastdecode 1469/s. A compressed video cannot reach 2000 frames/s on one core because
 its decoder alone cannot; the paper's 2 min at 500 fps (60000 frames) is read in ~22 s from an
-uncompressed AVI, ~4 s from a TIFF stack, ~130 s from H.264 (one core).
+uncompressed AVI, ~4 s from a TIFF stack, ~130 s from H.264 (one core). Its second reading
+(reweigh) runs at ~30000 frames per CPU second (2026-12-20, `taskset -c 0`, load 4-5): ~2 s.
 """
 
 from __future__ import annotations
@@ -64,7 +67,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from lfo.camera.profile import measure  # noqa: E402
+from lfo.camera.profile import measure, reweigh  # noqa: E402
 from lfo.camera.read import open_frames  # noqa: E402
 from lfo.camera.render import Camera, render_chunk  # noqa: E402
 from lfo.core.scene import Scene  # noqa: E402
@@ -161,6 +164,9 @@ def bench_reading(frames: np.ndarray, repeats: int, folder: Path) -> None:
         size = (sum(p.stat().st_size for p in path.iterdir()) if path.is_dir() else path.stat().st_size) / 1e6
         print(f"  {label:11s} {size:7.1f}  {n / decode_cpu:10.0f}/s  {n / cpu:12.0f}/s  {n / wall:5.0f}/s  "
               f"{min(decode_cpu / cpu, 1):11.0%}  {'yes' if n / cpu >= 2000 else 'no'}")
+    wall, cpu = timed(lambda: reweigh(folder / "cam.h5", folder / "unstacked.h5", 0.78, overwrite=True), repeats)
+    print(f"  the second reading from the first one's stored grain pixels (reweigh, --unstack 0.78): "
+          f"{n / cpu:.0f}/s per CPU second, {n / wall:.0f}/s wall")
 
 
 def bench_rendering(repeats: int, n: int, rng) -> None:

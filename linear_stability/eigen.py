@@ -23,7 +23,7 @@ factor ``Q = ω_LFO/η``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -54,13 +54,16 @@ class Mode:
 
     ``vector`` is normalised so that its z_CM displacement ``cᵀ v`` is 1 m (or, when the
     mode does not move z_CM at all, to unit Euclidean norm). ``zcm_weight`` is the modulus
-    of the z_CM residue after the kick (m per unit kick, see module docstring).
+    of the z_CM residue after the kick (m per unit kick, see module docstring). ``left`` is the
+    left eigenvector w (wᴴ A = λ wᴴ M, unit norm) where the mode was found by :func:`modes_near`,
+    else None; the coefficient of a state x on the mode is wᴴ M x / wᴴ M v.
     """
 
     eigenvalue: complex
     vector: np.ndarray
     zcm_weight: float
     residual: float = 0.0    # ‖A v − λ M v‖ / (|λ| ‖M v‖): how well the eigenpair is resolved
+    left: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def decay_rate(self) -> float:
@@ -200,7 +203,7 @@ def _mode(system: LinearSystem, lam: complex, v: np.ndarray) -> Mode:
     Mv = M @ v
     residual = np.linalg.norm(system.A @ v - lam * Mv) / (max(abs(lam), 1e-300) * np.linalg.norm(Mv))
     return Mode(eigenvalue=complex(lam), vector=v / scale, zcm_weight=float(abs(residue)),
-                residual=float(residual))
+                residual=float(residual), left=w)
 
 
 def modes_near(system: LinearSystem, shifts, k: int = 6) -> list[Mode]:
@@ -227,6 +230,16 @@ def modes_near(system: LinearSystem, shifts, k: int = 6) -> list[Mode]:
     kept = [(l, v) for l, v in found if abs(l) > NEUTRAL_TOLERANCE * scale]
     out = [_mode(system, l, v) for l, v in kept]
     return sorted(out, key=lambda m: -m.zcm_weight)
+
+
+def merged(known: list[Mode], more: list[Mode]) -> list[Mode]:
+    """``known`` followed by the modes of ``more`` whose eigenvalue is not already there (within 1e-7 relative,
+    as :func:`modes_near` merges the shifts)."""
+    out = list(known)
+    for mode in more:
+        if not any(abs(mode.eigenvalue - m.eigenvalue) <= 1e-7 * max(abs(mode.eigenvalue), 1.0) for m in out):
+            out.append(mode)
+    return out
 
 
 def lfo_mode(modes: list[Mode]) -> Mode:

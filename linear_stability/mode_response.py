@@ -22,12 +22,22 @@ and its linear modes A v_k = λ_k v_k (:mod:`linear_stability.modes`, with the s
 Observables (per the particles' definitions, SI): the total kinetic energy of the grains
 K = A ∫ (½ m n u² + (3/2) n T) dz (J; A the cross-section; its perturbation about u = 0 is A ∫ δE dz, the
 ½ m n u² term being of second order), z_CM (m) and the temperature profile δT(z) (J, cell centres). All are
-deviations from the initial steady state.
+deviations from the initial steady state. The fluctuation energy K − ½ M V_CM² of the measured routes is K
+to first order (V_CM² is of second order; at the steady state u = 0, so K0 is all fluctuation energy).
+
+Values at times t are point values, or with ``bin_width`` w the means over [t − w/2, t + w/2], as the
+measured routes' responses are bin means (:mod:`lfo.analysis.step_response`): each mode's e^{λt} becomes
+(e^{λ(t + w/2)} − e^{λ(t − w/2)})/(λ w).
+
+Everything the three protocols share — the fixed plate's steady state, its modes with their left vectors —
+is a :class:`ResponseBasis`, solved once (:func:`response_basis`) and passed to every
+:func:`predicted_response`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from functools import cached_property
 
 import numpy as np
 
@@ -49,14 +59,71 @@ def drive_scene(scene, factor: float):
     return dataclasses.replace(scene, driving=dataclasses.replace(scene.driving, amplitude=scene.driving.amplitude * factor))
 
 
+@dataclasses.dataclass
+class ResponseBasis:
+    """The fixed plate's steady state and its modes, shared by the protocols' predictions.
+
+    ``scene``: the scene with the plate fixed; ``model``: its ContinuumModel (with the wall friction used);
+    ``steady``: its hydro.steady.SteadyState; ``cm``: a linear_stability.modes.ContinuumModes of that steady
+    state (its LFO search) if already found, with ``known`` more modes of it found near the real shifts
+    ``searched`` (1/s; e.g. the named modes' search), to which the modes near the real shifts
+    :data:`RESPONSE_SHIFTS` not searched yet are added. The linearisation and the modes are found on first use
+    (a drive-off prediction needs neither).
+    """
+
+    scene: object
+    model: object
+    steady: object
+    cm: object = None
+    known: tuple = ()
+    searched: tuple = ()
+
+    @cached_property
+    def _found(self):
+        from linear_stability.eigen import merged, modes_near
+        from linear_stability.modes import GUESS_FREQUENCIES, MODES_PER_SHIFT, continuum_modes
+
+        if self.cm is None:
+            cm = continuum_modes(self.scene, self.model, steady=self.steady, guesses=GUESS_FREQUENCIES,
+                                 extra_shifts=RESPONSE_SHIFTS)
+            return cm.linearisation, list(cm.modes)
+        lin = self.cm.linearisation
+        modes = merged(self.cm.modes, list(self.known))
+        shifts = [s for s in RESPONSE_SHIFTS if s not in self.searched]
+        return lin, merged(modes, modes_near(lin.system, shifts, k=MODES_PER_SHIFT)) if shifts else modes
+
+    @property
+    def linearisation(self):
+        """linear_stability.fv_linearised's linearisation about the steady state."""
+        return self._found[0]
+
+    @property
+    def modes(self) -> list:
+        """The modes of the sum (linear_stability.eigen.Mode, with their left vectors)."""
+        return self._found[1]
+
+
+def response_basis(scene, model=None, steady=None, cm=None) -> ResponseBasis:
+    """The :class:`ResponseBasis` of ``scene`` with its plate fixed: ``model`` (default the scene's), ``steady``
+    (default :func:`linear_stability.mode_timescales.fixed_plate_steady`), ``cm`` (default: searched on use)."""
+    from hydro.model import ContinuumModel
+    from linear_stability.mode_timescales import fixed_plate_steady
+
+    fixed = fixed_plate_scene(scene)
+    model = ContinuumModel.from_scene(fixed) if model is None else model
+    return ResponseBasis(fixed, model, fixed_plate_steady(fixed, model) if steady is None else steady, cm)
+
+
 def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(c_k, ρ): x = Σ_k c_k v_k (+ complex conjugates of the oscillatory modes) + ρ, c_k = w_kᴴ M x / w_kᴴ M v_k."""
+    """(c_k, ρ): x = Σ_k c_k v_k (+ complex conjugates of the oscillatory modes) + ρ, c_k = w_kᴴ M x / w_kᴴ M v_k
+    (w_k the mode's left vector, computed here for a mode found without it)."""
     M = system.mass()
+    Mx = M @ x
     c = np.empty(len(modes), dtype=complex)
     carried = np.zeros(x.size)
     for k, mode in enumerate(modes):
-        w = _left_vector(system, mode.eigenvalue)
-        c[k] = (np.conj(w) @ (M @ x)) / (np.conj(w) @ (M @ mode.vector))
+        w = mode.left if mode.left is not None else _left_vector(system, mode.eigenvalue)
+        c[k] = (np.conj(w) @ Mx) / (np.conj(w) @ (M @ mode.vector))
         part = c[k] * mode.vector
         carried += 2.0 * part.real if mode.is_oscillatory else part.real
     return c, x - carried
@@ -79,17 +146,34 @@ def observables(lin, op):
     return evaluate
 
 
-def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, model=None) -> dict[str, np.ndarray]:
+def relaxed_weights(t: np.ndarray, lam: np.ndarray, bin_width: float | None) -> np.ndarray:
+    """1 − e^{λ t} per time and mode (len(t), len(λ)), or its mean over [t − w/2, t + w/2] (``bin_width`` w, s;
+    needs t >= w/2)."""
+    if bin_width is None:
+        return -np.expm1(np.outer(t, lam))
+    h = 0.5 * bin_width
+    x = lam * h
+    small = np.abs(x) < 1e-8
+    safe = np.where(small, 1.0, lam)
+    mean = (np.exp(np.outer(t + h, lam)) - np.exp(np.outer(t - h, lam))) / (2.0 * h * safe)[None, :]
+    return 1.0 - np.where(small[None, :], np.exp(np.outer(t, lam)), mean)
+
+
+def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, model=None,
+                       basis: ResponseBasis | None = None, bin_width: float | None = None) -> dict[str, np.ndarray]:
     """The linear modes' prediction of the response to ``protocol`` at times ``t`` (s; module docstring).
 
-    Returns "kinetic_energy" (J), "z_cm" (m), "temperature_profile" (J, shape (len(t), cells)) as deviations
-    from the initial steady state, "z" (m, the cells), and "eigenvalues" (1/s), "amplitudes_kinetic_energy" (J,
-    each mode's share of K's change, complex), "unresolved_share" (|ρ| / |Δ| in K) and "linear_early_time"
-    (True for drive_off: only its early times are predicted).
+    ``basis``: the :class:`ResponseBasis` of this scene (and ``model``), if solved already (:func:`response_basis`;
+    default: solved here). ``bin_width`` (s): bin means instead of point values (module docstring).
+    Returns "kinetic_energy" (J), "fluctuation_energy" (J, the same to first order), "z_cm" (m),
+    "temperature_profile" (J, shape (len(t), cells)) as deviations from the initial steady state, "z" (m, the
+    cells), and "eigenvalues" (1/s), "amplitudes_kinetic_energy" (J, each mode's share of K's change, complex),
+    "unresolved_share" (|ρ| / |Δ| in K) and "linear_early_time" (True for drive_off: only its early times are
+    predicted, with "kinetic_energy_steady_j" K0, "kinetic_energy_rate_w" dK/dt(0) and "cooling_time_s"
+    K0/|dK/dt(0)|).
     """
     from hydro.fv_operator import FVOperator
     from hydro.steady import steady
-    from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
 
     if protocol not in PROTOCOLS:
         raise SceneError(f"protocol = {protocol!r} is not allowed; use one of {', '.join(PROTOCOLS)}")
@@ -98,12 +182,12 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or np.any(t < 0):
         raise SceneError("t must be a 1-D array of times >= 0 s")
-    from hydro.model import ContinuumModel
-    from linear_stability.mode_timescales import fixed_plate_steady
-
-    fixed = fixed_plate_scene(scene)
-    model = ContinuumModel.from_scene(fixed) if model is None else model
-    state = fixed_plate_steady(fixed, model)
+    if bin_width is not None and not (bin_width > 0 and np.all(t >= 0.5 * bin_width * (1 - 1e-12))):
+        raise SceneError(f"bin_width = {bin_width!r} is not allowed; use a width > 0 s with every t >= bin_width/2")
+    basis = response_basis(scene, model) if basis is None else basis
+    if basis.scene != fixed_plate_scene(scene):
+        raise ValueError("the response basis is not that of this scene (with its plate fixed)")
+    fixed, model, state = basis.scene, basis.model, basis.steady
     op = state.operator
     measure_full = kinetic_functional(op)
     if protocol == "drive_off":
@@ -113,18 +197,18 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
         dK = float(measure_full @ rate)
         n0 = state.state[op.n_slice]
         dT = rate[op.energy_slice] / (1.5 * n0)
-        return {"t": t, "kinetic_energy": dK * t, "z_cm": np.zeros_like(t), "temperature_profile": np.outer(t, dT),
-                "z": op.grid.centres.copy(), "kinetic_energy_rate_w": dK, "kinetic_energy_steady_j": K0,
-                "cooling_time_s": K0 / abs(dK) if dK != 0 else np.inf, "linear_early_time": True}
-    cm = continuum_modes(fixed, model, steady=state, guesses=GUESS_FREQUENCIES, extra_shifts=RESPONSE_SHIFTS)
-    lin = cm.linearisation
-    modes = cm.modes
+        return {"t": t, "kinetic_energy": dK * t, "fluctuation_energy": dK * t, "z_cm": np.zeros_like(t),
+                "temperature_profile": np.outer(t, dT), "z": op.grid.centres.copy(), "kinetic_energy_rate_w": dK,
+                "kinetic_energy_steady_j": K0, "cooling_time_s": K0 / abs(dK) if dK != 0 else np.inf,
+                "linear_early_time": True}
+    lin = basis.linearisation
+    modes = basis.modes
     lam = np.array([m.eigenvalue for m in modes])
     factor = 1.0 + step if protocol == "step_up" else 1.0 - step
     moved = steady(drive_scene(fixed, factor), model, grid=op.grid, initial=state)
     change = ((moved.state - lin.y0) / lin.scale)[lin.keep]
     c, rho = modal_amplitudes(lin.system, modes, change)
-    weights = -np.expm1(np.outer(t, lam))
+    weights = relaxed_weights(t, lam, bin_width)
     measure = observables(lin, op)
     per_mode = [measure(m.vector) for m in modes]
     K_modes = np.array([k for k, _, _ in per_mode])
@@ -135,9 +219,11 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     coef = weights * (twice * c)[None, :]
     amplitudes = twice * c * K_modes
     total = abs(K_rem) + np.sum(np.abs(amplitudes))
+    kinetic = (coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0)
     return {
         "t": t,
-        "kinetic_energy": (coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0),
+        "kinetic_energy": kinetic,
+        "fluctuation_energy": kinetic,
         "z_cm": (coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem * (t > 0),
         "temperature_profile": (coef @ T_modes).real + np.outer(t > 0, T_rem.real),
         "z": op.grid.centres.copy(),
@@ -154,4 +240,3 @@ def kinetic_functional(op) -> np.ndarray:
     k = np.zeros(op.n_state)
     k[op.energy_slice] = op.scene.area * op.grid.widths
     return k
-

@@ -17,6 +17,11 @@ are those found by shift-invert near the LFO guesses and the real shifts :data:`
 or the converged Ritz values of the monodromy map (moving plate; the slowest multipliers come first in
 Arnoldi), that are resolved (residual below :data:`RESOLVED`) and decay. A kind with no such mode has the
 time None.
+
+Which of the two a scene takes, and its state, model and wall friction, is decided by the one dispatch of
+the commands, :func:`lfo.app.continuum.scene_continuum`, and :func:`lfo.app.continuum.solution_timescales`
+calls :func:`steady_timescales` or :func:`periodic_timescales` on what it solved (this package may not
+import the application layer).
 """
 
 from __future__ import annotations
@@ -42,16 +47,11 @@ thousands of LFO periods. Its round-off sign would otherwise make it the slowest
 def fixed_plate_modes(scene, model, steady, cm=None):
     """The fixed plate's modes for the classification: the LFO search (``cm``, a
     :class:`linear_stability.modes.ContinuumModes` of this steady state, if already found) plus the real shifts."""
-    from linear_stability.eigen import modes_near
+    from linear_stability.eigen import merged, modes_near
     from linear_stability.modes import continuum_modes
 
     cm = continuum_modes(scene, model, steady=steady) if cm is None else cm
-    extra = modes_near(cm.linearisation.system, list(REAL_SHIFTS), k=MODES_PER_REAL_SHIFT)
-    known = list(cm.modes)
-    for mode in extra:
-        if not any(abs(mode.eigenvalue - m.eigenvalue) <= 1e-7 * max(abs(mode.eigenvalue), 1.0) for m in known):
-            known.append(mode)
-    return cm, known
+    return cm, merged(cm.modes, modes_near(cm.linearisation.system, list(REAL_SHIFTS), k=MODES_PER_REAL_SHIFT))
 
 
 def named_times(characters, lfo_eigenvalue: complex) -> dict:
@@ -75,10 +75,12 @@ def named_times(characters, lfo_eigenvalue: complex) -> dict:
             "dissipative_eigenvalue": [float(diss.eigenvalue.real), float(diss.eigenvalue.imag)] if diss else None}
 
 
-def steady_timescales(scene, model, steady, cm=None) -> dict:
+def steady_timescales(scene, model, steady, cm=None, modes=None) -> dict:
     """The named times of a fixed plate's steady state (``hydro.steady.SteadyState``), its modes and scalings
-    (``cm``: its ContinuumModes, if already found)."""
-    cm, modes = fixed_plate_modes(scene, model, steady, cm)
+    (``cm``: its ContinuumModes, if already found; ``modes``: what :func:`fixed_plate_modes` gives for it, if
+    already found)."""
+    if modes is None:
+        cm, modes = fixed_plate_modes(scene, model, steady, cm)
     modes = [m for m in modes if m.residual < RESOLVED["fixed"] and m.decays]
     characters = fv_characters(cm.linearisation, modes)
     return _result(characters, cm.lfo.eigenvalue, continuum_timescales(steady, model, scene), "eigenmodes (fixed plate)")
@@ -105,34 +107,6 @@ def _result(characters, lfo_eigenvalue, scalings, source: str) -> dict:
     return out
 
 
-def mode_timescales(scene, model=None, floquet: bool | None = None) -> dict:
-    """τ_osc, τ_heat, τ_diss (s) of ``scene``'s continuum from its classified modes (module docstring).
-
-    ``floquet``: the moving plate's Floquet modes (True), the fixed plate's eigenmodes (False); None: as the
-    scene's ``continuum.plate`` says. ``model``: a :class:`hydro.model.ContinuumModel` replacing the scene's
-    (for the moving plate it is turned into its plate-frame model). Keys: tau_osc_s, period_osc_s,
-    tau_heat_s, tau_diss_s, the named modes' eigenvalues, "modes" (each classified mode: character,
-    eigenvalue, energy shares, split), "scalings" (:func:`linear_stability.timescales.continuum_timescales`:
-    the steady-state estimates and the paper's scalings) and "source".
-    """
-    from hydro.model import ContinuumModel
-
-    moving = scene.continuum.plate == "moving" if floquet is None else bool(floquet)
-    if model is None:
-        plate = "moving" if moving else "fixed"
-        import dataclasses
-
-        scene = dataclasses.replace(scene, continuum=dataclasses.replace(scene.continuum, plate=plate))
-        model = ContinuumModel.from_scene(scene)
-    if moving:
-        from hydro.plate_frame import plate_frame_model
-        from linear_stability.plate_frame_lfo import plate_frame_lfo, scene_config
-
-        model = model if model.plate_motion else plate_frame_model(model)
-        return periodic_timescales(scene, plate_frame_lfo(scene, model, **scene_config(scene)))
-    return steady_timescales(scene, model, fixed_plate_steady(scene, model))
-
-
 def fixed_plate_steady(scene, model):
     """The fixed plate's steady state of ``scene`` under ``model`` on the scene's plug grid (as the commands)."""
     from hydro.grid import plug_grid
@@ -140,7 +114,7 @@ def fixed_plate_steady(scene, model):
 
     if model.plate_motion:
         raise SceneError("the fixed plate's modes need a fixed-plate model (model.plate_motion = False); "
-                         "use floquet = True for the plate-frame model")
+                         "the moving plate's are its Floquet modes (periodic_timescales)")
     cells = scene.continuum.plug_grid
     return steady(scene, model, grid=plug_grid(scene, cells) if cells > 0 else None)
 

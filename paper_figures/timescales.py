@@ -1,6 +1,6 @@
 """Beyond the paper: the time scales τ_osc, τ_heat, τ_diss and the LFO's decay τ_lfo over F and S_d, in units of
 the drive's time a0 f0/g, from the particles (points, ± one standard error; open: unresolved) and the continuum's
-named linear modes (lines; a neutral mode, marked unresolved by the study, is left out), with the paper's scalings (grey dashed: τ_osc = a0 f0/g, τ_heat = F a0 f0/g,
+linear modes (lines: their predicted responses to the same protocol, fitted as the particles'), with the paper's scalings (grey dashed: τ_osc = a0 f0/g, τ_heat = F a0 f0/g,
 τ_diss = a0 f0/(g ε F) with the grid's mean ε, τ_lfo = 50 a0 f0/(g F), paper Fig. 9c). A scaling that holds
 is a straight line of the paper's slope whatever S_d; the fitted exponents (:mod:`lfo.app.sweep.scaling`) are
 written under each panel. Drawn by ``studies/timescale_scaling.py`` from its rows.

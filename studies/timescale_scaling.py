@@ -1,9 +1,11 @@
 """Do the paper's time scales hold? Exponents of τ_osc, τ_heat, τ_diss (and the LFO's decay τ_lfo) in F and in
-a0 f0/g, from the particles' drive-step/drive-off protocol and from the continuum's named linear modes.
+a0 f0/g, from the particles' drive-step/drive-off protocol and from the continuum's linear modes: their
+predicted responses to the same protocol fitted as the particles' ("modes"), and the named modes' times
+("named modes": the LFO's 1/|Im λ| and −1/Re λ, the slowest thermal and dissipative modes' −1/Re λ).
 
 The sweep is ``sweeps/timescales.toml`` (F × S_d at d = 1 mm, a0 = 4 mm; routes ``timescales``, the particles'
-protocol of :mod:`lfo.app.timescales`, one task per seed, and ``mode-timescales``, the named modes of
-:mod:`linear_stability.mode_timescales`), run by the sweep engine as ``lfo sweep`` runs it (finished tasks are
+protocol of :mod:`lfo.app.timescales`, one task per seed, and ``mode-timescales``, the modes route of
+:func:`lfo.app.timescales.mode_times` with the named times of :mod:`linear_stability.mode_timescales`), run by the sweep engine as ``lfo sweep`` runs it (finished tasks are
 reused, interrupted runs resumed; ``--no-run``: use the store as it is). The particles' seeds of a point are
 pooled — their run files' responses averaged over all switches of all seeds and fitted once, as
 ``lfo timescales --seeds N`` does — and the exponents are fitted by :mod:`lfo.app.sweep.scaling`
@@ -78,9 +80,18 @@ def mode_rows(sweep, rows: list[dict]) -> list[dict]:
     return out
 
 
+def named_rows(modes: list[dict]) -> list[dict]:
+    """The mode-timescales rows with the named modes' times in the tau_X_s fields (no errors)."""
+    return [{**r, **{f"{s}_s": r.get(f"named_{s}_s") for s in SCALES}, **{f"{s}_err_s": None for s in SCALES},
+             **{f"{s}_resolved": r.get(f"named_{s}_s") is not None for s in SCALES}} for r in modes]
+
+
+ROUTES = ("particles", "modes", "named modes")
+
+
 def fits_section(particles: list[dict], modes: list[dict]) -> tuple[str, dict]:
     fits = {route: {scale: exponents(rows, scale) for scale in SCALES}
-            for route, rows in (("particles", particles), ("modes", modes))}
+            for route, rows in zip(ROUTES, (particles, modes, named_rows(modes)))}
     lines = ["## Exponents", "",
              "ln τ = c + p ln F + q ln(a0 f0/g) over the grid (lfo.app.sweep.scaling: weighted by the jackknife "
              "errors with the Birge ratio where it exceeds 1 for the particles, unweighted with residual errors for "
@@ -89,7 +100,7 @@ def fits_section(particles: list[dict], modes: list[dict]) -> tuple[str, dict]:
              "| scale | paper | route | p (F) | q (a0 f0/g) | χ²/dof | points | p holds | q holds |",
              "|---|---|---|---|---|---|---|---|---|"]
     for scale in SCALES:
-        for route in ("particles", "modes"):
+        for route in ROUTES:
             f = fits[route][scale]
             head = f"| {scale} | {FORMULAS[scale]}: ({f['paper_p']:g}, {f['paper_q']:g}) | {route} |"
             if "p" not in f:
@@ -110,8 +121,8 @@ def points_section(particles: list[dict], modes: list[dict]) -> str:
     modes_at = {(round(r["F"], 6), round(r["S_d"], 6)): r for r in modes if r.get("F") is not None}
     lines = ["## Points", "",
              "Times in ms; particles: pooled seeds, ± one standard error (jackknife over the windows), ? = unresolved "
-             "(95 % interval includes 0); modes: Floquet modes of the scene's continuum (the conserved mass's neutral "
-             "mode left out: linear_stability.mode_timescales.NEUTRAL); paper: the scalings with "
+             "(95 % interval includes 0); modes: the fixed plate's predicted responses as sums of linear modes, fitted as "
+             "the particles' (τ_diss: K0/|dK/dt(0)|; lfo.app.timescales.mode_times); paper: the scalings with "
              "ε = 1 − e² of the continuum model's e.", "",
              "| F | S_d | a0 f0/g (ms) | ε | windows | particles τ_osc | τ_heat | τ_diss | τ_lfo | modes τ_osc | τ_heat | "
              "τ_diss | τ_lfo | paper τ_osc | τ_heat | τ_diss |",

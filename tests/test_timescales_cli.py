@@ -44,33 +44,52 @@ def test_particle_route_table_json_and_plot(capsys, tmp_path):
     assert "tau_heat" in table and "paper scaling" in table and "reused" in table
 
 
-def test_modes_route_takes_the_linear_modes_modules(capsys, tmp_path, monkeypatch):
-    """The modes route imports linear_stability.mode_timescales and .mode_response only when asked for, and
-    puts their times in the table and their responses in the figure (here stand-ins with known values)."""
-    import sys
-    import types
+def test_modes_route_fits_the_predicted_responses(capsys, tmp_path, monkeypatch):
+    """The modes route fits its predicted responses with the measured routes' fits and keeps the named modes apart:
+    stand-ins for the continuum's solution and the sums of modes, with known times — K relaxing as one exponential
+    (τ_heat), z_CM ringing as one damped cosine (τ_osc = 1/ω, τ_lfo) — give them back in the table's modes column;
+    τ_diss is the drive off's K0/|dK/dt|; the named modes' times are another block."""
+    from types import SimpleNamespace
 
     import numpy as np
 
+    import lfo.app.continuum
+    import linear_stability.mode_response
+
+    tau_heat, omega, tau_lfo, K0, rate = 0.22, 90.9, 0.05, 3e-5, -6e-3
     calls = []
-    timescales_module = types.ModuleType("linear_stability.mode_timescales")
-    timescales_module.mode_timescales = lambda scene, model=None, floquet=None: {
-        "tau_osc_s": 0.011, "tau_heat_s": 0.22, "tau_diss_s": 0.033, "tau_lfo_s": 1 / 20.0,
-        "lfo_eigenvalue": [-20.0, 90.9]}
-    response_module = types.ModuleType("linear_stability.mode_response")
+    named = {"tau_osc_s": 0.0166, "tau_heat_s": 0.0221, "tau_diss_s": 0.0247, "tau_lfo_s": 0.0575,
+             "source": "Floquet modes (stand-in)"}
 
-    def predicted_response(scene, protocol, t, step=0.1, model=None):
-        calls.append((protocol, step, len(t)))
-        return {"kinetic_energy": 1e-5 * np.exp(-t / 0.22), "z_cm": 1e-3 * np.exp(-t / 0.011)}
+    def predicted_response(scene, protocol, t, step=0.1, model=None, basis=None, bin_width=None):
+        calls.append((protocol, step, len(t), basis))
+        if protocol == "drive_off":
+            return {"t": t, "kinetic_energy": rate * t, "fluctuation_energy": rate * t, "kinetic_energy_steady_j": K0,
+                    "kinetic_energy_rate_w": rate, "cooling_time_s": K0 / abs(rate)}
+        sign = 1.0 if protocol == "step_up" else -1.0
+        return {"t": t, "kinetic_energy": sign * 1e-5 * -np.expm1(-t / tau_heat),
+                "z_cm": sign * 1e-4 * (1 - np.exp(-t / tau_lfo) * np.cos(omega * t)), "unresolved_share": 0.01}
 
-    response_module.predicted_response = predicted_response
-    monkeypatch.setitem(sys.modules, "linear_stability.mode_timescales", timescales_module)
-    monkeypatch.setitem(sys.modules, "linear_stability.mode_response", response_module)
+    solution = SimpleNamespace(moving_plate=True, scene=None, model=None, steady=None)
+    monkeypatch.setattr(lfo.app.continuum, "scene_continuum", lambda scene, lfo=True: solution)
+    monkeypatch.setattr(lfo.app.continuum, "solution_timescales", lambda sol: named)
+    monkeypatch.setattr(linear_stability.mode_response, "predicted_response", predicted_response)
     assert main(["timescales", "--routes", "modes", "--json", "--plot", str(tmp_path / "m.png"), "--hold", "0.5",
                  "--workdir", str(tmp_path)]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["routes"]["modes"]["times_s"] == {"tau_osc": 0.011, "tau_heat": 0.22, "tau_diss": 0.033,
-                                                 "tau_lfo": 1 / 20.0}        # the LFO's decay time, −1/Re λ
-    f0 = Scene.default().driving.frequency
-    assert sorted(calls) == [(p, 0.1, int(0.5 * f0)) for p in ("drive_off", "step_down", "step_up")]
+    out = json.loads(capsys.readouterr().out)["routes"]["modes"]
+    times = out["times_s"]
+    assert times["tau_heat"] == pytest.approx(tau_heat, rel=1e-3)          # the exp fit's tolerance
+    assert times["tau_osc"] == pytest.approx(1 / omega, rel=1e-3)
+    assert times["tau_lfo"] == pytest.approx(tau_lfo, rel=1e-3)
+    assert times["tau_diss"] == pytest.approx(K0 / abs(rate), rel=1e-12)
+    assert set(out["errors_s"].values()) == {None}
+    assert out["named_modes"] == named
+    scene = Scene.default()
+    f0, fs = scene.driving.frequency, scene.run.sample_rate
+    assert sorted(c[:3] for c in calls) == [("drive_off", 0.1, int(0.15 * fs)), ("step_down", 0.1, int(0.5 * f0)),
+                                            ("step_up", 0.1, int(0.5 * f0))]
+    assert len({id(c[3]) for c in calls}) == 1                # one basis for the three protocols
     assert (tmp_path / "m.png").stat().st_size > 10_000
+    assert main(["timescales", "--routes", "modes", "--hold", "0.5", "--workdir", str(tmp_path)]) == 0
+    table = capsys.readouterr().out
+    assert "named modes (Floquet modes (stand-in)" in table and "tau_diss 24.7 ms" in table

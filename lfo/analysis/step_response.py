@@ -11,7 +11,10 @@ its standard error over windows.
 
 Fits (:func:`fit_response`), by least squares on the mean response:
 
-- ``"exp"``: y = c + a exp(−t/τ) (one relaxation time with a fitted offset c);
+- ``"exp"``: y = c + a exp(−t/τ) (one relaxation time with a fitted offset c), with the derived
+  initial e-folding time of y itself, y(0)/|y'(0)| = τ (c + a)/|a| (``"initial_time"``, s): the time the
+  initial rate takes to remove the initial value — the cooling time E(0)/|dE/dt(0)| of an energy decaying
+  after the drive stops, which equals τ only when the fitted offset c is 0;
 - ``"exp2"``: y = c + a₁ exp(−t/τ₁) + a₂ exp(−t/τ₂), τ₁ < τ₂;
 - ``"dcos"``: y = c + e^(−t/τ) (p cos ωt + q sin ωt) = c + a e^(−t/τ) cos(ωt + φ) — a damped
   oscillation (the centre of mass after a step: the LFO rung by the step), with the derived
@@ -153,7 +156,8 @@ def _log_haff(t, log_e0, t0):
 NAMES = {"exp": ("c", "a", "tau"), "exp2": ("c", "a1", "tau1", "a2", "tau2"), "dcos": ("c", "p", "q", "tau", "omega"),
          "haff": ("E0", "t0")}
 #: Parameters computed from the fitted ones (their errors by the same jackknife, or the delta method).
-DERIVED_PARAMS = {"dcos": {"tau_osc": lambda p: 1.0 / p[4], "a": lambda p: math.hypot(p[1], p[2])}}
+DERIVED_PARAMS = {"dcos": {"tau_osc": lambda p: 1.0 / p[4], "a": lambda p: math.hypot(p[1], p[2])},
+                  "exp": {"initial_time": lambda p: p[2] * (p[0] + p[1]) / abs(p[1]) if p[1] != 0 else math.inf}}
 #: Start values of the damped-cosine fit: a grid of (τ, ω) within the bounds, c, p, q by linear least squares.
 DCOS_GRID = (16, 32)
 

@@ -16,17 +16,29 @@ seeds and fitted (:mod:`lfo.analysis.step_response`):
   z_inf + a e^(−t/τ_lfo) cos(t/τ_osc + φ) (``"dcos"``; up and down combined as for τ_heat): τ_osc = 1/ω is
   the oscillation's time per radian, τ_lfo its decay time — the measured counterparts of 1/Im λ and
   −1/Re λ of the LFO eigenvalue λ of the modes route;
-- τ_diss: the early decay of the fluctuation energy, the kinetic energy less the bed's ½ M V_CM², after the
-  drive stops (``"exp"`` with offset, at the sample resolution, fitted until it first rises again — the
-  plug landing on the stopped plate turns its fall into fluctuations — or has fallen to
-  :data:`COOLING_FLOOR` of its first bin, before the bed comes to rest). Not the kinetic energy alone: the
-  bed in flight when the plate stops gains kinetic energy as it falls.
+- τ_diss: the drive-off's initial cooling time E(0)/|dE/dt(0)| of the fluctuation energy E, the kinetic
+  energy less the bed's ½ M V_CM², after the plate stops: the time the initial loss rate (the dissipation and
+  the plate now at rest) takes to remove the initial fluctuation energy. Measured routes: E after the stop is
+  fitted by c + a e^(−t/τ) (``"exp"`` with offset, at the sample resolution, until it first rises again — the
+  plug landing on the stopped plate turns its fall into fluctuations — or has fallen to :data:`COOLING_FLOOR`
+  of its first bin, before the bed comes to rest) and τ_diss is the fit's E(0)/|E'(0)| = τ (c + a)/a
+  (``"initial_time"``; the fit's τ, the decay time of E's excess over the offset c, is the same only when
+  c = 0, and is kept in the fit). Not the kinetic energy alone: the bed in flight when the plate stops gains
+  kinetic energy as it falls. Modes: K0/|dK/dt(0)| of the fixed plate's steady state, where u = 0 so that K0
+  is all fluctuation energy and dK/dt(0) = dE/dt(0) (:mod:`linear_stability.mode_response`): the same
+  quantity, which the linear modes predict exactly (they give only the initial rate, no decay curve to fit).
 
 Routes: ``particles`` (the event-driven engine, one run per seed and protocol), ``continuum`` (the
 time-dependent continuum of the scene's [continuum] table, with the settings of ``lfo hydro run``;
 deterministic, one run per protocol; a drive-off run that loses positivity as the gas freezes is
-analysed up to its last checkpoint) and ``modes`` (the linear modes: ``linear_stability.mode_timescales``
-and ``linear_stability.mode_response``, imported when the route is asked for). Beside them the paper's
+analysed up to its last checkpoint) and ``modes`` (:func:`mode_times`: the fixed plate's predicted responses
+as sums of linear modes, :mod:`linear_stability.mode_response`, as bin means on the measured routes' bins,
+fitted by the same fits — deterministic, one window, so no standard errors; the fits' covariance errors,
+kept in their JSON, measure only how far a sum of modes is from one exponential or one damped cosine).
+Beside the modes route's protocol times, its "named modes" (:func:`lfo.app.continuum.solution_timescales`,
+the times ``lfo eigen`` and ``lfo run`` report: the LFO's 1/|Im λ| and −1/Re λ, the slowest thermal and
+dissipative modes' −1/Re λ) are reported as a separate block: they are other quantities (a mode's decay
+time, not the response to a protocol). Beside them all the paper's
 scalings τ_osc = a0 f0/g, τ_heat = F a0 f0/g, τ_diss = a0 f0/(g ε F), ε = 1 − e² with e the continuum
 model's grain restitution (:mod:`linear_stability.timescales`).
 
@@ -42,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.analysis.step_response import fit_response, run_responses
+from lfo.analysis.step_response import Response, fit_response, run_responses
 from lfo.core.errors import AnalysisError, SceneError, SolverError
 from lfo.core.scene import Scene
 
@@ -58,7 +70,7 @@ SNAPSHOT_RATE = 20.0
 #: What each scale is measured from: (protocols, quantity, fit model, fitted parameter).
 MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy", "exp", "tau"),
                  "tau_osc": (("step_up", "step_down"), "z_cm", "dcos", "tau_osc"),
-                 "tau_diss": (("drive_off",), "fluctuation_energy", "exp", "tau"),
+                 "tau_diss": (("drive_off",), "fluctuation_energy", "exp", "initial_time"),
                  "tau_lfo": (("step_up", "step_down"), "z_cm", "dcos", "tau")}
 #: A measured time is resolved when its two-sided interval at this confidence excludes zero (a mean of the step up
 #: and step down: when one of them is resolved and the mean's interval excludes zero).
@@ -117,9 +129,11 @@ class RouteTimes:
     predicted: dict = field(default_factory=dict)      # protocol -> {"t": s, quantity: values} (modes)
     fits: dict = field(default_factory=dict)           # (protocol, quantity) -> Fit
     notes: list[str] = field(default_factory=list)
+    named: dict | None = None                          # modes: the named modes' times (solution_timescales)
 
     def to_dict(self) -> dict:
-        return {"times_s": self.times, "errors_s": self.errors, "resolved": self.resolved, "notes": self.notes,
+        extra = {} if self.named is None else {"named_modes": self.named}
+        return {"times_s": self.times, "errors_s": self.errors, "resolved": self.resolved, "notes": self.notes, **extra,
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
                 "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
                 "responses": {f"{p}/{q}": r.to_dict() for (p, q), r in self.responses.items()},
@@ -313,30 +327,62 @@ def _profile_responses(paths, route: str, scene: Scene, notes: list) -> dict:
     return {p: average_profiles(p, "temperature", b, z, PROFILE_BIN) for p, b in blocks.items()}
 
 
-def mode_times(scene: Scene, protocol: Protocol, t: np.ndarray | None = None) -> RouteTimes:
-    """The modes route: the named linear modes' times, and their predicted responses at times t (s)."""
-    from linear_stability.mode_timescales import mode_timescales
+#: What the modes route's predictions carry into the result (and its JSON), besides the responses.
+PREDICTED_KEYS = ("t", "kinetic_energy", "fluctuation_energy", "z_cm", "kinetic_energy_steady_j",
+                  "kinetic_energy_rate_w", "cooling_time_s", "unresolved_share")
 
-    times = mode_timescales(scene)
-    out = RouteTimes("modes")
-    for scale in SCALES:
-        value = times.get(f"{scale}_s")
-        out.times[scale] = None if value is None else float(value)
-        out.errors[scale] = None
-    if t is not None:
-        from linear_stability.mode_response import predicted_response
 
-        for kind in ("step_up", "step_down", "drive_off"):
-            predicted = predicted_response(scene, kind, t, step=protocol.step)
-            ke, z = np.asarray(predicted["kinetic_energy"]), np.asarray(predicted["z_cm"])
-            mass = scene.n_particles * scene.mass      # the measured routes' fluctuation energy (step_response)
-            out.predicted[kind] = {"t": t, **predicted,
-                                   "fluctuation_energy": ke - 0.5 * mass * np.gradient(z, t) ** 2}
+def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
+    """The modes route (module docstring): the linear modes' predicted responses to the protocol measured by the
+    measured routes' fits, and the named modes' times (``named``).
+
+    The scene's continuum is solved once by :func:`lfo.app.continuum.scene_continuum` (the named modes: its
+    Floquet modes for a moving plate, its eigenmodes for a fixed one) and so is the fixed plate's steady state
+    with its modes (the same solution when the plate is fixed), shared by the three protocols' predictions.
+    """
+    from lfo.app.continuum import scene_continuum, solution_timescales
+    from linear_stability.mode_response import ResponseBasis, fixed_plate_scene, predicted_response
+    from linear_stability.mode_timescales import REAL_SHIFTS, fixed_plate_modes, steady_timescales
+    from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
+
+    solution = scene_continuum(scene, lfo=False)
+    if solution.moving_plate:          # named: the Floquet modes; responses: the fixed plate's modes
+        named = solution_timescales(solution)
+        fixed = scene_continuum(fixed_plate_scene(scene), lfo=False)
+        basis = ResponseBasis(fixed.scene, fixed.model, fixed.steady)
+    else:                              # one steady state and one search for both (solution_timescales' modes)
+        solution.modes = continuum_modes(solution.scene, solution.model, steady=solution.steady,
+                                         guesses=GUESS_FREQUENCIES)
+        cm, known = fixed_plate_modes(solution.scene, solution.model, solution.steady, solution.modes)
+        named = steady_timescales(solution.scene, solution.model, solution.steady, cm, modes=known)
+        basis = ResponseBasis(solution.scene, solution.model, solution.steady, cm=cm, known=tuple(known),
+                              searched=REAL_SHIFTS)
+    responses, predicted = {}, {}
+    for kind in ("step_up", "step_down", "drive_off"):
+        width = 1.0 / scene.run.sample_rate if kind == "drive_off" else 1.0 / scene.driving.frequency
+        hold = protocol.off_hold if kind == "drive_off" else protocol.hold
+        t = (np.arange(int(math.floor(hold / width + 1e-9))) + 0.5) * width     # the measured routes' bins
+        p = predicted_response(scene, kind, t, step=protocol.step, basis=basis, bin_width=width)
+        predicted[kind] = {k: p[k] for k in PREDICTED_KEYS if k in p}
+        if kind != "drive_off":
+            for quantity in ("kinetic_energy", "z_cm"):
+                values = np.asarray(p[quantity], dtype=float)
+                responses[(kind, quantity)] = Response(kind, quantity, t, values, np.zeros_like(values),
+                                                       values[None, :])
+    out = measure(responses, "modes")
+    out.times["tau_diss"] = float(predicted["drive_off"]["cooling_time_s"])
+    out.errors = {scale: None for scale in out.times}          # deterministic: no statistical error
+    out.resolved = {scale: value is not None for scale, value in out.times.items()}
+    out.predicted = predicted
+    out.named = {k: v for k, v in named.items() if k != "modes"}
+    out.notes.append(f"named modes: {named['source']}; responses: sums of the fixed plate's modes "
+                     f"(unresolved share of K: step up {predicted['step_up']['unresolved_share']:.2g}, step down "
+                     f"{predicted['step_down']['unresolved_share']:.2g})")
     return out
 
 
 def timescales(scene: Scene, routes=ROUTES, protocol: Protocol = Protocol(), workdir: Path = Path("out"),
-               progress: bool = True, response_times: np.ndarray | None = None) -> dict:
+               progress: bool = True) -> dict:
     """{"paper": scalings, route: RouteTimes} for the routes asked for (module docstring)."""
     if not scene.is_column:
         raise SceneError("lfo timescales needs a column (container.kind = \"column\"); a periodic box has no drive "
@@ -351,5 +397,5 @@ def timescales(scene: Scene, routes=ROUTES, protocol: Protocol = Protocol(), wor
     if "continuum" in routes:
         out["continuum"] = continuum_times(scene, protocol, workdir, progress)
     if "modes" in routes:
-        out["modes"] = mode_times(scene, protocol, response_times)
+        out["modes"] = mode_times(scene, protocol)
     return out

@@ -10,10 +10,11 @@ that is mostly noise into noise of order one):
 
 A step down is drawn with its sign reversed (dashed), so that up and down relax from the same side. The
 measured responses are bands of ± one standard error over the windows; the fits (black, over their fitted
-range) are labelled with their times in the legend below each panel, and an unresolved one (its 95 %
-interval includes 0, or the fit failed) says so. The modes' predictions (no fit) are the sums of modes of
-:mod:`linear_stability.mode_response`, relative to their final value (steps) or the steady kinetic energy
-plus the early-time slope (drive off, up to half the cooling time K/|dK/dt|). A step panel's time axis ends
+range) are labelled with their times in the legend below each panel (the drive off's with its initial cooling
+time E(0)/|E'(0)|, τ_diss), and an unresolved one (its 95 % interval includes 0, or the fit failed) says so.
+The modes' step responses (sums of modes of :mod:`linear_stability.mode_response`, bin means, no band: they
+are deterministic) are drawn and fitted as the measured ones; their drive off is the steady kinetic energy
+plus the early-time slope (up to half the cooling time K0/|dK/dt|, its τ_diss). A step panel's time axis ends
 where the slowest resolved relaxation has decayed (:data:`DECAY_TIMES` times its time), the drive-off panel at
 1.5 times the end of the longest fit, within the data.
 """
@@ -44,8 +45,8 @@ def plot_responses(result: dict, path) -> None:
             if name == "paper":
                 continue
             for protocol in protocols:
-                if name == "modes":
-                    _predicted(ax, route.predicted.get(protocol), protocol, quantity, unit, log)
+                if name == "modes" and protocol == "drive_off":
+                    _predicted(ax, route.predicted.get(protocol), protocol, quantity, unit)
                 else:
                     t_end.append(_measured(ax, name, route, protocol, quantity, unit, log))
         ends = [t for t in t_end if t is not None]
@@ -79,24 +80,26 @@ def _measured(ax, name, route, protocol, quantity, unit, log) -> float | None:
     base = 0.0 if log or fit is None else fit.params["c"]
     y, err = sign * (response.mean - base) * unit, response.err * unit
     colour = COLOURS.get(name, "k")
-    what = f"{name} {protocol.replace('_', ' ')}{' (sign reversed)' if sign < 0 else ''}, {response.windows} windows"
+    what = f"{name} {protocol.replace('_', ' ')}{' (sign reversed)' if sign < 0 else ''}, " + (
+        "sum of modes" if name == "modes" else f"{response.windows} windows")
     ax.fill_between(response.t, y - err, y + err, color=colour, alpha=0.25, lw=0)
     ax.plot(response.t, y, STYLES[protocol], color=colour, lw=0.9, label=what)
     if fit is None:
         ax.plot([], [], " ", label="   fit: none, unresolved (see the notes)")
         return None
     curve = sign * (fit.curve - base) * unit
-    ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3, label="   fit: " + _fit_label(fit))
+    ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3, label="   fit: " + _fit_label(fit, log))
     if fit.interval("tau", 0.95)[0] <= 0:           # an unresolved time does not set the axis
         return None
     shown = 1.5 * float(fit.t_fit[-1]) if log else DECAY_TIMES * fit.params["tau"]   # drive off: the fit stops early
     return min(float(response.t[-1]), shown)
 
 
-def _fit_label(fit) -> str:
-    """The fitted times (ms) ± standard errors, "unresolved" where the 95 % interval includes 0."""
-    names = {"exp": ("tau",), "dcos": ("tau_osc", "tau")}[fit.model]
-    text = {"tau": "tau", "tau_osc": "tau_osc = 1/omega"}
+def _fit_label(fit, cooling: bool = False) -> str:
+    """The fitted times (ms) ± standard errors, "unresolved" where the 95 % interval includes 0; a cooling fit
+    (drive off) with its initial cooling time E(0)/|E'(0)| (tau_diss)."""
+    names = {"exp": ("tau", "initial_time") if cooling else ("tau",), "dcos": ("tau_osc", "tau")}[fit.model]
+    text = {"tau": "tau", "tau_osc": "tau_osc = 1/omega", "initial_time": "tau_diss = E(0)/|E'(0)|"}
     if fit.model == "dcos":
         text["tau"] = "tau_lfo"
     parts = []
@@ -107,22 +110,18 @@ def _fit_label(fit) -> str:
     return ", ".join(parts)
 
 
-def _predicted(ax, response, protocol, quantity, unit, log) -> None:
-    """A mode prediction {quantity: array, "t": times}: steps relative to the final value (sign-reversed for a
-    step down), the drive off as the steady energy plus the early-time slope up to half the cooling time."""
-    if not response or quantity not in response:
+def _predicted(ax, response, protocol, quantity, unit) -> None:
+    """The modes' drive off {quantity: array, "t": times}: the steady energy plus the early-time slope, up to half
+    the cooling time K0/|dK/dt| (tau_diss)."""
+    if not response or quantity not in response or "kinetic_energy_steady_j" not in response:
         return
     t = np.asarray(response["t"], dtype=float)
     y = np.asarray(response[quantity], dtype=float)
-    if log:
-        if "kinetic_energy_steady_j" not in response:
-            return
-        keep = t <= 0.5 * response["cooling_time_s"]
-        t, y = t[keep], (y + response["kinetic_energy_steady_j"])[keep]
-    else:
-        y = (-1.0 if protocol == "step_down" else 1.0) * (y - y[-1])
+    keep = t <= 0.5 * response["cooling_time_s"]
+    t, y = t[keep], (y + response["kinetic_energy_steady_j"])[keep]
     ax.plot(t, y * unit, STYLES[protocol], color=COLOURS["modes"], lw=1.2,
-            label=f"modes {protocol.replace('_', ' ')} (sum of modes{', early-time slope' if log else ''})")
+            label=f"modes {protocol.replace('_', ' ')} (early-time slope; tau_diss = K0/|dK/dt| = "
+                  f"{1e3 * response['cooling_time_s']:.3g} ms)")
 
 
 def _log_limits(ax) -> None:

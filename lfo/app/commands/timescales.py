@@ -8,7 +8,9 @@ Runs the protocol of :mod:`lfo.app.timescales` — a0 stepped by ±``--step`` at
 plate, and the plate stopped — in each route asked for, fits the averaged responses and prints a
 table of the three times with their standard errors, the paper's scalings beside them. ``--duration``
 sets how long each run lasts (as many cycles of 2 × hold as fit after the start), instead of
-``--repeats``. ``--json`` prints the same as JSON with the fits; ``--plot`` draws the step and cooling
+``--repeats``. The modes route's predicted responses are fitted as the measured ones; its named modes' times
+(as ``lfo eigen`` gives them) follow the table as a separate line. ``--json`` prints the same as JSON with
+the fits (the named modes under ``routes.modes.named_modes``); ``--plot`` draws the step and cooling
 responses of each route with their fits (:mod:`lfo.app.timescales_plot`). The particle runs show a
 progress bar; run files are kept in ``--workdir`` (default ``out/``) and reused or resumed.
 """
@@ -77,12 +79,7 @@ def _run(args: argparse.Namespace) -> int:
     protocol = _protocol(args, scene)
     for kind in ("step", "off"):           # validates step, holds and start on this scene before anything runs
         protocol.scene(scene, kind)
-    times = None
-    if args.plot and "modes" in routes:
-        import numpy as np
-
-        times = (np.arange(int(protocol.hold * scene.driving.frequency)) + 0.5) / scene.driving.frequency
-    result = timescales(scene, routes, protocol, Path(args.workdir), progress=not args.quiet, response_times=times)
+    result = timescales(scene, routes, protocol, Path(args.workdir), progress=not args.quiet)
     if args.plot:
         from lfo.app.timescales_plot import plot_responses
 
@@ -121,9 +118,19 @@ def _print_table(result: dict) -> None:
                 cells.append(f"{value * 1e3:>11.4g} ± {err * 1e3:<6.2g}ms{mark:1}")
         scaling = f"{paper[scale] * 1e3:>11.4g} ms ({formula})" if formula else f"{'-':>12}"
         print(f"{label:<10}" + "".join(cells) + scaling)
-    print(f"(tau_osc = 1/omega and tau_lfo = the decay time of z_CM's damped oscillation after a step; modes: "
-          f"1/Im and -1/Re of the LFO eigenvalue. eps = 1 - e^2 = {paper['epsilon']:.4g}; errors: one standard "
-          "error, jackknife over the windows where there are >= 3; ?: unresolved, the 95 % interval includes 0)")
+    print(f"(tau_heat: the exp fit's tau of the kinetic energy after a step; tau_osc = 1/omega and tau_lfo = the "
+          f"decay time of z_CM's damped cosine after a step; tau_diss = E(0)/|dE/dt(0)|, the initial cooling time of "
+          f"the fluctuation energy after the plate stops: tau (c + a)/a of its exp fit, for the modes K0/|dK/dt(0)|. "
+          f"modes: the sums of the fixed plate's modes fitted alike, no error (deterministic). eps = 1 - e^2 = "
+          f"{paper['epsilon']:.4g}; errors: one standard error, jackknife over the windows where there are >= 3; ?: "
+          "unresolved, the 95 % interval includes 0)")
+    named = result["modes"].named if "modes" in result else None
+    if named is not None:
+        cells = ", ".join(f"{scale} {'-' if named.get(scale + '_s') is None else format(1e3 * named[scale + '_s'], '.4g') + ' ms'}"
+                          for scale in LABELS)
+        print(f"named modes ({named['source']}; not the protocol's responses: tau_osc = 1/|Im lambda_LFO|, tau_lfo = "
+              f"-1/Re lambda_LFO, tau_heat and tau_diss = -1/Re lambda of the slowest thermal and dissipative mode, as "
+              f"lfo eigen and lfo run report them): {cells}")
     for name in routes:
         for note in result[name].notes:
             print(f"{name}: {note}")

@@ -226,12 +226,17 @@ def _timescales(task, scene, out: Path) -> dict:
 
 
 def _mode_timescales(task, scene, out: Path) -> dict:
-    """The named linear modes' τ_osc, τ_heat, τ_diss (s) and τ_lfo = −1/Re λ_LFO (linear_stability.mode_timescales)."""
-    from lfo.app.timescales import mode_times
+    """The linear modes' τ_osc, τ_heat, τ_diss, τ_lfo (s) from their predicted responses to the timescales route's
+    default protocol, fitted as the particles' (lfo.app.timescales.mode_times), and the named modes' times as
+    named_tau_X_s (linear_stability.mode_timescales: the LFO's 1/|Im λ| and −1/Re λ, the slowest thermal and
+    dissipative modes' −1/Re λ)."""
+    from lfo.app.timescales import SCALES, Protocol, mode_times
 
     start = time.process_time()
-    times = mode_times(scene, protocol=None)
-    return {**_time_fields(times), "cpu_seconds": time.process_time() - start}
+    times = mode_times(scene, Protocol())
+    named = {f"named_{scale}_s": times.named.get(f"{scale}_s") for scale in SCALES}
+    return {**_time_fields(times), **named, "cpu_seconds": time.process_time() - start,
+            "message": "; ".join(n for n in times.notes if not n.startswith("named modes:"))}
 
 
 def _time_fields(times) -> dict:

@@ -46,7 +46,7 @@ def plot_responses(result: dict, path) -> None:
                 continue
             for protocol in protocols:
                 if name == "modes" and protocol == "drive_off":
-                    _predicted(ax, route.predicted.get(protocol), protocol, quantity, unit)
+                    _predicted(ax, route.predicted.get(protocol), protocol, unit)
                 else:
                     t_end.append(_measured(ax, name, route, protocol, quantity, unit, log))
         ends = [t for t in t_end if t is not None]
@@ -110,16 +110,14 @@ def _fit_label(fit, cooling: bool = False) -> str:
     return ", ".join(parts)
 
 
-def _predicted(ax, response, protocol, quantity, unit) -> None:
-    """The modes' drive off {quantity: array, "t": times}: the steady energy plus the early-time slope, up to half
-    the cooling time K0/|dK/dt| (tau_diss)."""
-    if not response or quantity not in response or "kinetic_energy_steady_j" not in response:
+def _predicted(ax, response, protocol, unit) -> None:
+    """The modes' drive off (their predicted response): the steady energy K0 plus the early-time slope dK/dt, up to
+    half the cooling time K0/|dK/dt| (tau_diss)."""
+    if not response or "kinetic_energy_steady_j" not in response:
         return
-    t = np.asarray(response["t"], dtype=float)
-    y = np.asarray(response[quantity], dtype=float)
-    keep = t <= 0.5 * response["cooling_time_s"]
-    t, y = t[keep], (y + response["kinetic_energy_steady_j"])[keep]
-    ax.plot(t, y * unit, STYLES[protocol], color=COLOURS["modes"], lw=1.2,
+    t = np.linspace(0.0, 0.5 * response["cooling_time_s"], 50)      # a line: drawn at any resolution
+    y = response["kinetic_energy_steady_j"] + response["kinetic_energy_rate_w"] * t
+    ax.plot(t, y * unit, STYLES[protocol], color=COLOURS["modes"], lw=2.0, zorder=5,
             label=f"modes {protocol.replace('_', ' ')} (early-time slope; tau_diss = K0/|dK/dt| = "
                   f"{1e3 * response['cooling_time_s']:.3g} ms)")
 

@@ -34,8 +34,9 @@ Format (every key optional except at least one route)::
     [routes.timescales]                  # tau_osc, tau_heat, tau_diss, tau_lfo of the particles' drive-step and
     seeds = [1, 2]                       # drive-off protocol (lfo.app.timescales; one task per seed, both runs)
     hold = 1.0                           # s per level; repeats: cycles; off_hold, off_recover: s (Protocol)
-    [routes.mode-timescales]             # the same times of the continuum's named linear modes
-                                         # (linear_stability.mode_timescales: the scene's [continuum] model)
+    [routes.mode-timescales]             # the same times of the continuum's linear modes (their predicted
+                                         # responses to the default protocol, fitted alike; the named modes too)
+                                         # (lfo.app.timescales.mode_times: the scene's [continuum] model)
     [routes.floquet]                     # the moving-plate Floquet LFO (linear_stability.plate_frame_lfo)
     model = "main"                       # also "scene": the point's [continuum] model (contact friction, TC,
                                          # side-wall friction as the scene says; hydro.model.ContinuumModel.from_scene)

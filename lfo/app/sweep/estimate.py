@@ -5,7 +5,9 @@
   that of the default column);
 - timescales: the particles' rate on the simulated time of the protocol's two runs (drive steps and
   drive stops, :class:`lfo.app.timescales.Protocol`); measured on the default scene: 13 CPU-s for 30.6 s;
-- mode-timescales: 36 CPU-s per point (default scene: the Floquet modes and their classification);
+- mode-timescales: 47 CPU-s per point (default scene: the Floquet modes and their classification, the
+  fixed plate's steady state, modes and two stepped states, the fits; benchmarks/bench_modes_route.py,
+  median of 3 calls in process, load average about 4);
 - eigen: 0.33 CPU-s per point (default scene, 400 cells, with the noise spectrum), scaled ∝ cells;
 - floquet: 11 CPU-s per point (default scene: 77 periods to the periodic state, then the Floquet
   modes, 100 cells);
@@ -23,10 +25,10 @@ EIGEN_CPU_S = 0.33
 EIGEN_REFERENCE_CELLS = 400
 FLOQUET_CPU_S = 11.0
 NOISE_CPU_S_PER_SIM_S = 0.31
-MODE_TIMESCALES_CPU_S = 36.0
+MODE_TIMESCALES_CPU_S = 47.0
 BASIS = ("estimates: particles (and timescales) 3 simulated s per CPU-s at N = 300, scaled with N "
          "(benchmarks/particles_engine_log.md); eigen 0.33 s per point on 400 cells; floquet 11 s; "
-         "mode-timescales 36 s; "
+         "mode-timescales 47 s; "
          "continuum-noise 0.31 s per simulated s (default scene; lfo/app/sweep/estimate.py)")
 
 

@@ -88,7 +88,8 @@ def _measured(ax, name, route, protocol, quantity, unit, log) -> float | None:
         ax.plot([], [], " ", label="   fit: none, unresolved (see the notes)")
         return None
     curve = sign * (fit.curve - base) * unit
-    ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3, label="   fit: " + _fit_label(fit, log))
+    ax.plot(fit.t_fit, curve, STYLES[protocol], color="k", lw=1.3,
+            label="   fit: " + _fit_label(fit, log) + (" (± the fit's misfit, no noise)" if name == "modes" else ""))
     if fit.interval("tau", 0.95)[0] <= 0:           # an unresolved time does not set the axis
         return None
     shown = 1.5 * float(fit.t_fit[-1]) if log else DECAY_TIMES * fit.params["tau"]   # drive off: the fit stops early

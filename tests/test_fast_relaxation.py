@@ -63,3 +63,16 @@ def test_a_step_that_changes_nothing_is_refused():
     up.samples[:] = down.samples[:] = 50.0
     with pytest.raises(AnalysisError, match="changes nothing"):
         fast_relaxation((up, down), late_from=0.3)
+
+
+def test_the_timescales_route_bounds_an_unresolved_tau_heat():
+    """measure(): a kinetic-energy step relaxing within the first drive period leaves the exp fit unresolved;
+    the route then reports the first-bin bound, at or above the true τ and below one bin."""
+    from lfo.app.timescales import measure
+
+    up, down = _responses(0.002, 1.5, np.random.default_rng(3))
+    out = measure({("step_up", "kinetic_energy"): up, ("step_down", "kinetic_energy"): down}, "particles")
+    assert not out.resolved.get("tau_heat", False)
+    bound = out.bounds["tau_heat"].tau_max
+    assert 0.002 <= bound < WIDTH
+    assert out.to_dict()["upper_bounds"]["tau_heat"]["tau_max_s"] == bound

@@ -110,7 +110,10 @@ def _print_table(result: dict) -> None:
         for name in routes:
             value, err = result[name].times.get(scale), result[name].errors.get(scale)
             mark = "" if result[name].resolved.get(scale, True) else "?"
-            if value is None:
+            bound = result[name].bounds.get(scale)
+            if bound is not None and bound.tau_max is not None:
+                cells.append(f"{'< ' + format(bound.tau_max * 1e3, '.3g') + ' ms (95 %)':>24}")
+            elif value is None:
                 cells.append(f"{'-':>24}")
             elif err is None:
                 cells.append(f"{value * 1e3:>21.4g} ms")
@@ -123,7 +126,8 @@ def _print_table(result: dict) -> None:
           f"the fluctuation energy after the plate stops: tau (c + a)/a of its exp fit, for the modes K0/|dK/dt(0)|. "
           f"modes: the sums of the fixed plate's modes fitted alike, no error (deterministic). eps = 1 - e^2 = "
           f"{paper['epsilon']:.4g}; errors: one standard error, jackknife over the windows where there are >= 3; ?: "
-          "unresolved, the 95 % interval includes 0)")
+          "unresolved, the 95 % interval includes 0; < X (95 %): an unresolved step time's one-sided upper bound from "
+          "the first drive period's remaining fraction (tau/w)(1 - exp(-w/tau)) of the step, lfo.analysis.fast_relaxation)")
     named = result["modes"].named if "modes" in result else None
     if named is not None:
         cells = ", ".join(f"{scale} {'-' if named.get(scale + '_s') is None else format(1e3 * named[scale + '_s'], '.4g') + ' ms'}"

@@ -37,7 +37,7 @@ def test_step_response_matches_the_nonlinear_continuum():
     pred = predicted_response(sc, "step_up", t, step=STEP, model=MODEL)
     state = fixed_plate_steady(sc, MODEL)
     op = FVOperator(drive_scene(sc, 1.0 + STEP), MODEL, state.operator.grid)
-    sol = solve_ivp(op.rhs, (0, t[-1]), state.state, method="BDF", jac_sparsity=op.jac_sparsity(),
+    sol = solve_ivp(op.rhs, (0, t[-1]), state.state, method="BDF", jac=lambda time, y: op.jacobian(time, y),
                     rtol=1e-6, atol=1e-10 * op.state_scale(state.state), t_eval=t)
     assert sol.status == 0, sol.message
     z = np.array([op.z_cm(y) for y in sol.y.T]) - state.z_cm

@@ -17,12 +17,12 @@ must be small — below 2e-3 of the response per unit step (measured: 1e-3 in K 
 last trace; ≤ 4e-4 after, the O(s²) rest of the combination; the stepper's own error is 1e-8) — and the
 relative discrepancy (1.1 s in K, 0.5 s in z_CM) must double with s.
 
-Times: from 20 ms to 2 s (≈ 7 τ_heat = 7 F a0 f0/g). Earlier, the prediction carries the remainder ρ at
-once, while the stepped column relaxes it over the modes of rates 100–1000 1/s, most of which the
-shift-invert search does not find (on the CI grid a dense eigendecomposition of the same linear system has
-154 modes in that band carrying 22 % of K's change; 14 of them are found, and the modes not found carry
-9.5 % of Σ_k |c_k K_k|): the step-independent gap is ≈ 10 % of K's change at 0.5 ms, 1e-3 at 20 ms and
-< 5e-5 from 50 ms on; ``unresolved_share`` = 0.08.
+Times: from 20 ms (CI; 50 ms on the default grid, the slow test) to 2 s (≈ 7 τ_heat = 7 F a0 f0/g).
+Earlier, the prediction carries the remainder ρ at once, while the stepped column relaxes it over the modes
+of rates 100–1000 1/s, most of which the shift-invert search does not find (on the CI grid a dense
+eigendecomposition of the same linear system has 154 modes in that band carrying 22 % of K's change; 14 of
+them are found, and the modes not found carry 9.5 % of Σ_k |c_k K_k|): the step-independent gap is ≈ 10 %
+of K's change at 0.5 ms, 1e-3 at 20 ms and < 5e-5 from 50 ms on; ``unresolved_share`` = 0.08.
 
 CI scene: the default column, plate fixed, on a plug grid of 200 fine cells (400 cells; a Leidenfrost
 plug with its near vacuum above, n_top/n_max ≈ 1e-28) with the effective-inelasticity closures and without
@@ -43,11 +43,14 @@ from linear_stability.mode_response import fixed_plate_scene, predicted_response
 from linear_stability.mode_timescales import fixed_plate_steady
 
 STEPS = (0.01, 0.02)
-T_FIRST = 0.02
-TIMES = np.concatenate([np.linspace(T_FIRST, 0.2, 19), np.linspace(0.25, 2.0, 36)])
 RTOL = 1e-8
 """The stepper's relative tolerance: at 1e-9 instead the responses move by 1e-8 of the step's change, five
 decades below the discrepancies checked."""
+
+
+def times(first: float) -> np.ndarray:
+    """Comparison times (s): from ``first`` (after the remainder ρ has relaxed, module docstring) to 2 s."""
+    return np.concatenate([np.arange(first, 0.2 - 1e-9, 0.01), np.linspace(0.2, 2.0, 37)])
 
 
 def ci_scene() -> Scene:
@@ -83,14 +86,15 @@ def stepped_response(scene, model, state, schedule: str, step: float, t: np.ndar
     return K, z
 
 
-def discrepancies(scene, model, protocol: str):
-    """{s: (d_K, d_z, stepped K, stepped z)} for s in STEPS: the predicted minus the stepped responses."""
+def discrepancies(scene, model, protocol: str, t: np.ndarray):
+    """{s: (d_K, d_z, stepped K, stepped z)} for s in STEPS at times t (s): the predicted minus the stepped
+    responses."""
     state = fixed_plate_steady(scene, model)
     sign = 1.0 if protocol == "step_up" else -1.0
     out = {}
     for s in STEPS:
-        pred = predicted_response(scene, protocol, TIMES, step=s, model=model)
-        K, z = stepped_response(scene, model, state, "step", sign * s, TIMES)
+        pred = predicted_response(scene, protocol, t, step=s, model=model)
+        K, z = stepped_response(scene, model, state, "step", sign * s, t)
         out[s] = (pred["kinetic_energy"] - K, pred["z_cm"] - z, K, z)
     return out
 
@@ -117,7 +121,8 @@ def check_linear_agreement(out, name: str, intercept_tolerance: float):
 def test_sum_of_modes_follows_the_stepped_continuum(protocol):
     sc = ci_scene()
     model = ContinuumModel.from_scene(sc)
-    check_linear_agreement(discrepancies(sc, model, protocol), protocol, intercept_tolerance=2e-3)
+    out = discrepancies(sc, model, protocol, times(0.02))
+    check_linear_agreement(out, protocol, intercept_tolerance=2e-3)
 
 
 def test_drive_off_initial_slope_is_the_stepped_one():
@@ -138,7 +143,11 @@ def test_drive_off_initial_slope_is_the_stepped_one():
 @pytest.mark.slow
 @pytest.mark.parametrize("protocol", ["step_up", "step_down"])
 def test_sum_of_modes_follows_the_stepped_continuum_default_scene(protocol):
-    """The same check on the default scene's fixed plate, its model and 3000-cell plug grid."""
+    """The same check on the default scene's fixed plate, its model and 3000-cell plug grid, from 50 ms: there
+    the remainder ρ carries 69 % of Σ|c_k K_k| and relaxes with rates ≈ 140 1/s (the gap is 97 % of K's
+    change at 0.5 ms, 23 % at 10 ms, 6 % at 20 ms, 0.3 % at 40 ms; real shifts added between −100 and
+    −1000 1/s do not reduce it)."""
     sc = fixed_plate_scene(Scene.default())
     model = ContinuumModel.from_scene(sc)
-    check_linear_agreement(discrepancies(sc, model, protocol), protocol, intercept_tolerance=2e-3)
+    out = discrepancies(sc, model, protocol, times(0.05))
+    check_linear_agreement(out, protocol, intercept_tolerance=2e-3)

@@ -10,8 +10,11 @@ and its linear modes A v_k = λ_k v_k (:mod:`linear_stability.modes`, with the s
 
       δy(t) = Σ_k c_k (1 − e^{λ_k t}) v_k + ρ,        ρ = Δ − Σ_k c_k v_k,
 
-  ρ the part of the change that the computed modes do not carry: modes faster than any computed one, taken
-  as relaxed at once (its share is returned as ``unresolved_share``). δy → Δ as t → ∞.
+  ρ the part of the change that the computed modes do not carry (its share of K is returned as
+  ``unresolved_share``: 0.7 on the default scene's grid, where the shift-invert search finds few of the modes
+  of rates 100–1000 1/s). ρ relaxes as ρ − e^{M⁻¹A t} ρ, e^{M⁻¹A t} ρ written on the Ritz modes of its own
+  shift-invert Krylov space (:func:`remainder_modes`; van den Eshof & Hochbruck, SIAM J. Sci. Comput. 27,
+  1438 (2006)), so the responses are continuous at t = 0. δy → Δ as t → ∞.
 - ``drive_off``: the plate stops (an inelastic wall at rest, e_w its restitution). There is no steady state
   to relax to (the column collapses), and the linear modes give only the early-time response, to first
   order in t: δy(t) = t ΔF with ΔF = f_off(y0) the sudden change of the right-hand side (f(y0) = 0). Its
@@ -37,6 +40,11 @@ from linear_stability.eigen import _left_vector
 PROTOCOLS = ("step_up", "step_down", "drive_off")
 RESPONSE_SHIFTS = (-1.0, -10.0, -100.0, -1000.0)
 """1/s; real shifts added to the LFO search so that the slow relaxation modes are in the sum."""
+REMAINDER_RATE = 300.0
+"""1/s; the real shift σ of the remainder's Krylov space (M − A/σ)⁻¹ M, within the 100–1000 1/s that ρ
+relaxes at (σ = 300 or 1000: the same responses to 1e-4 of the step's change)."""
+REMAINDER_KRYLOV = 30
+"""Dimension of the remainder's Krylov space (30 or 60: the same responses to 1e-4 of the step's change)."""
 
 
 def fixed_plate_scene(scene):
@@ -60,6 +68,38 @@ def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
         part = c[k] * mode.vector
         carried += 2.0 * part.real if mode.is_oscillatory else part.real
     return c, x - carried
+
+
+def remainder_modes(system, rho: np.ndarray, rate: float = REMAINDER_RATE, size: int = REMAINDER_KRYLOV):
+    """(θ_j in 1/s, columns u_j): e^{M⁻¹A t} ρ ≈ Σ_j e^{θ_j t} u_j, the shift-invert Krylov approximation.
+
+    Arnoldi on B = (M − A/σ)⁻¹ M = −σ (A − σM)⁻¹ M from ρ (σ = ``rate``) gives V_m, H_m; B's eigenvalues
+    are 1/(1 − λ/σ), so A_m = σ (I − H_m⁻¹) and e^{M⁻¹A t} ρ ≈ |ρ| V_m e^{A_m t} e₁, written on the
+    eigenpairs of A_m (the Ritz modes).
+    """
+    M = system.mass()
+    lu = system.shifted_lu(rate)
+    beta = float(np.linalg.norm(rho))
+    if beta == 0.0:
+        return np.zeros(0), np.zeros((rho.size, 0))
+    V = np.zeros((rho.size, size + 1))
+    H = np.zeros((size + 1, size))
+    V[:, 0] = rho / beta
+    m = size
+    for j in range(size):
+        w = -rate * lu.solve(M @ V[:, j])
+        for _ in range(2):                       # Gram-Schmidt, twice
+            h = V[:, :j + 1].T @ w
+            w -= V[:, :j + 1] @ h
+            H[:j + 1, j] += h
+        H[j + 1, j] = np.linalg.norm(w)
+        if H[j + 1, j] <= 1e-12 * np.abs(H[:j + 2, j]).max():     # an invariant subspace holds ρ
+            m = j + 1
+            break
+        V[:, j + 1] = w / H[j + 1, j]
+    theta, S = np.linalg.eig(rate * (np.eye(m) - np.linalg.inv(H[:m, :m])))
+    weights = np.linalg.solve(S, beta * np.eye(m)[:, 0])
+    return theta, (V[:, :m] @ S) * weights[None, :]
 
 
 def observables(lin, op):
@@ -131,19 +171,25 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     Z_modes = np.array([z for _, z, _ in per_mode])
     T_modes = np.array([T for _, _, T in per_mode])
     twice = np.array([2.0 if m.is_oscillatory else 1.0 for m in modes])
-    K_rem, Z_rem, T_rem = measure(rho)
+    K_rho, Z_rho, T_rho = measure(rho)
+    theta, ritz = remainder_modes(lin.system, rho)
+    left = np.exp(np.outer(t, theta))            # e^{θ_j t}: the part of ρ not yet relaxed at t
+    per_ritz = [measure(u) for u in ritz.T]
+    K_rem = K_rho - (left @ np.array([k for k, _, _ in per_ritz])).real
+    Z_rem = Z_rho - (left @ np.array([z for _, z, _ in per_ritz])).real
+    T_rem = T_rho.real - (left @ np.array([T for _, _, T in per_ritz]).reshape(theta.size, op.n_cells)).real
     coef = weights * (twice * c)[None, :]
     amplitudes = twice * c * K_modes
-    total = abs(K_rem) + np.sum(np.abs(amplitudes))
+    total = abs(K_rho) + np.sum(np.abs(amplitudes))
     return {
         "t": t,
-        "kinetic_energy": (coef * K_modes[None, :]).real.sum(axis=1) + K_rem * (t > 0),
-        "z_cm": (coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem * (t > 0),
-        "temperature_profile": (coef @ T_modes).real + np.outer(t > 0, T_rem.real),
+        "kinetic_energy": (coef * K_modes[None, :]).real.sum(axis=1) + K_rem,
+        "z_cm": (coef * Z_modes[None, :]).real.sum(axis=1) + Z_rem,
+        "temperature_profile": (coef @ T_modes).real + T_rem,
         "z": op.grid.centres.copy(),
         "eigenvalues": lam,
         "amplitudes_kinetic_energy": amplitudes,
-        "unresolved_share": float(abs(K_rem) / total) if total > 0 else 0.0,
+        "unresolved_share": float(abs(K_rho) / total) if total > 0 else 0.0,
         "kinetic_energy_steady_change_j": float(measure_full @ (moved.state - state.state)),
         "linear_early_time": False,
     }

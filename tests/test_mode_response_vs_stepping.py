@@ -13,16 +13,17 @@ Both routes share the discretisation, so they must agree on any grid up to the s
 in the responses and hence O(s) relative to the step's change. The discrepancy d_s(t) = (predicted −
 stepped)/s is therefore written d_s = a(t) + b(t) s: from s = 1 % and 2 % its step-independent part
 a = 2 d_1 − d_2 (which a bug in the modes, their left vectors or the kept-part scaling would make O(1))
-must be small — below 2e-3 of the response per unit step (measured: 1e-3 in K at 20 ms, the remainder's
-last trace; ≤ 4e-4 after, the O(s²) rest of the combination; the stepper's own error is 1e-8) — and the
-relative discrepancy (1.1 s in K, 0.5 s in z_CM) must double with s.
+must be small — below 1e-3 of the response per unit step (measured on the CI grid: ≤ 3.6e-4, the O(s²)
+rest of the combination; the stepper's own error is 1e-8) — and the relative discrepancy (1.2 s in K,
+0.5 s in z_CM there) must double with s.
 
-Times: from 20 ms (CI; 50 ms on the default grid, the slow test) to 2 s (≈ 7 τ_heat = 7 F a0 f0/g).
-Earlier, the prediction carries the remainder ρ at once, while the stepped column relaxes it over the modes
-of rates 100–1000 1/s, most of which the shift-invert search does not find (on the CI grid a dense
-eigendecomposition of the same linear system has 154 modes in that band carrying 22 % of K's change; 14 of
-them are found, and the modes not found carry 9.5 % of Σ_k |c_k K_k|): the step-independent gap is ≈ 10 %
-of K's change at 0.5 ms, 1e-3 at 20 ms and < 5e-5 from 50 ms on; ``unresolved_share`` = 0.08.
+Times: from 0.5 ms to 2 s (≈ 7 τ_heat = 7 F a0 f0/g). The remainder ρ, the part of the change the
+computed modes do not carry, relaxes on the Ritz modes of its own Krylov space
+(:func:`linear_stability.mode_response.remainder_modes`): taken as relaxed at once instead, as before, the
+step-independent gap was ≈ 10 % of K's change at 0.5 ms and 1e-3 at 20 ms on the CI grid, where a dense
+eigendecomposition of the same linear system has 154 modes of rates 100–1000 1/s carrying 22 % of K's
+change and the shift-invert search finds 14; on the default grid (``unresolved_share`` = 0.69) the gap was
+97 % of K's change at 0.5 ms, 23 % at 10 ms, 6 % at 20 ms.
 
 CI scene: the default column, plate fixed, on a plug grid of 200 fine cells (400 cells; a Leidenfrost
 plug with its near vacuum above, n_top/n_max ≈ 1e-28) with the effective-inelasticity closures and without
@@ -48,9 +49,9 @@ RTOL = 1e-8
 decades below the discrepancies checked."""
 
 
-def times(first: float) -> np.ndarray:
-    """Comparison times (s): from ``first`` (after the remainder ρ has relaxed, module docstring) to 2 s."""
-    return np.concatenate([np.arange(first, 0.2 - 1e-9, 0.01), np.linspace(0.2, 2.0, 37)])
+TIMES = np.concatenate([[5e-4, 1e-3, 2e-3, 5e-3], np.arange(0.01, 0.2 - 1e-9, 0.01),
+                        np.linspace(0.2, 2.0, 37)])
+"""Comparison times (s)."""
 
 
 def ci_scene() -> Scene:
@@ -121,8 +122,8 @@ def check_linear_agreement(out, name: str, intercept_tolerance: float):
 def test_sum_of_modes_follows_the_stepped_continuum(protocol):
     sc = ci_scene()
     model = ContinuumModel.from_scene(sc)
-    out = discrepancies(sc, model, protocol, times(0.02))
-    check_linear_agreement(out, protocol, intercept_tolerance=2e-3)
+    out = discrepancies(sc, model, protocol, TIMES)
+    check_linear_agreement(out, protocol, intercept_tolerance=1e-3)
 
 
 def test_drive_off_initial_slope_is_the_stepped_one():
@@ -143,11 +144,10 @@ def test_drive_off_initial_slope_is_the_stepped_one():
 @pytest.mark.slow
 @pytest.mark.parametrize("protocol", ["step_up", "step_down"])
 def test_sum_of_modes_follows_the_stepped_continuum_default_scene(protocol):
-    """The same check on the default scene's fixed plate, its model and 3000-cell plug grid, from 50 ms: there
-    the remainder ρ carries 69 % of Σ|c_k K_k| and relaxes with rates ≈ 140 1/s (the gap is 97 % of K's
-    change at 0.5 ms, 23 % at 10 ms, 6 % at 20 ms, 0.3 % at 40 ms; real shifts added between −100 and
-    −1000 1/s do not reduce it)."""
+    """The same check on the default scene's fixed plate, its model and 3000-cell plug grid (the remainder ρ
+    carries 69 % of Σ|c_k K_k| there, relaxing at ≈ 140 1/s; real shifts added between −100 and −1000 1/s
+    to the mode search do not reduce it)."""
     sc = fixed_plate_scene(Scene.default())
     model = ContinuumModel.from_scene(sc)
-    out = discrepancies(sc, model, protocol, times(0.05))
-    check_linear_agreement(out, protocol, intercept_tolerance=2e-3)
+    out = discrepancies(sc, model, protocol, TIMES)
+    check_linear_agreement(out, protocol, intercept_tolerance=1e-3)

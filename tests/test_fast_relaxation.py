@@ -67,12 +67,22 @@ def test_a_step_that_changes_nothing_is_refused():
 
 def test_the_timescales_route_bounds_an_unresolved_tau_heat():
     """measure(): a kinetic-energy step relaxing within the first drive period leaves the exp fit unresolved;
-    the route then reports the first-bin bound, at or above the true τ and below one bin."""
+    the route's first-bin bound is at or above the true τ and below one bin."""
     from lfo.app.timescales import measure
 
     up, down = _responses(0.002, 1.5, np.random.default_rng(3))
     out = measure({("step_up", "kinetic_energy"): up, ("step_down", "kinetic_energy"): down}, "particles")
     assert not out.resolved.get("tau_heat", False)
-    bound = out.bounds["tau_heat"].tau_max
+    bound = out.first_bin["tau_heat"].tau_max
     assert 0.002 <= bound < WIDTH
-    assert out.to_dict()["upper_bounds"]["tau_heat"]["tau_max_s"] == bound
+    assert out.to_dict()["first_bin"]["tau_heat"]["tau_max_s"] == bound
+
+
+@pytest.mark.parametrize("tau", [0.001, 0.005, 0.03])
+def test_a_deterministic_response_gets_the_time_of_its_first_bin(tau):
+    """One window per protocol and no noise (a continuum or the modes): τ₁ = w / g⁻¹(ĝ) is the true τ."""
+    up, down = _responses(tau, 0.0, np.random.default_rng(0))
+    one = [average(r.protocol, r.quantity, [r.samples[:1]], WIDTH) for r in (up, down)]
+    fr = fast_relaxation(one, late_from=0.3)
+    assert fr.dof == 0 and fr.error == 0.0
+    assert fr.tau_max == pytest.approx(tau, rel=1e-4)       # the late level still holds e^(-0.3 s/τ) <= 5e-5

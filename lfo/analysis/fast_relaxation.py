@@ -9,7 +9,9 @@ change, the first bin's mean lies below the new level y∞ by the fraction
 
 of Δ, and g falls monotonically from 1 (τ ≫ w) to 0 (τ ≪ w). With the measured fraction
 ĝ = −(ȳ₀ − y∞)/Δ and its standard error, the one-sided upper confidence limit g_hi (Student's t over the
-windows) gives τ < w / g⁻¹(g_hi).
+windows) gives τ < w / g⁻¹(g_hi). A deterministic response (one window per protocol: the continuum's, the
+linear modes') has no error: it gets the exponential's time with the same fraction, τ₁ = w / g⁻¹(ĝ), the same
+quantity as the bound's without its confidence margin.
 
 Levels: y∞ is each window's mean over its late bins (t ≥ ``late_from``), y_before the late level of the
 opposite protocol's windows (a drive-step schedule alternates step up and step down, so the level before
@@ -47,7 +49,8 @@ def bin_width_over_time(fraction: float) -> float:
 @dataclass(frozen=True)
 class FastRelaxation:
     """The first bin's remaining fraction ĝ ± its standard error, the degrees of freedom, the bin width w (s),
-    and the upper bound on τ (s) at ``confidence`` (None when the data allow any τ: g_hi ≥ 1)."""
+    and the upper bound on τ (s) at ``confidence`` (None when the data allow any τ: g_hi ≥ 1); for a
+    deterministic response (``dof`` 0, no error) ``tau_max`` is the time τ₁ with g(w/τ₁) = ĝ itself."""
 
     fraction: float
     error: float
@@ -66,15 +69,16 @@ def _window_fractions(response, opposite, late_from: float) -> tuple[np.ndarray,
     step's change Δ that they share."""
     late = response.t >= late_from
     late_opposite = opposite.t >= late_from
-    if late.sum() < 1 or late_opposite.sum() < 1 or response.windows < 2 or opposite.windows < 2:
-        raise AnalysisError(f"{response.quantity} {response.protocol}: no late bins (t >= {late_from:g} s) or fewer "
-                            "than 2 windows to bound a fast relaxation")
+    if late.sum() < 1 or late_opposite.sum() < 1:
+        raise AnalysisError(f"{response.quantity} {response.protocol}: no late bins (t >= {late_from:g} s) to bound "
+                            "a fast relaxation")
     level = response.samples[:, late].mean(axis=1)              # y∞ per window
     before = opposite.samples[:, late_opposite].mean(axis=1)    # y_before per (opposite) window
     change = level.mean() - before.mean()
     if change == 0.0:
         raise AnalysisError(f"{response.quantity} {response.protocol}: the step changes nothing to bound")
-    var_change = level.var(ddof=1) / response.windows + before.var(ddof=1) / opposite.windows
+    noisy = response.windows > 1 and opposite.windows > 1
+    var_change = level.var(ddof=1) / response.windows + before.var(ddof=1) / opposite.windows if noisy else 0.0
     return -(response.samples[:, 0] - level) / change, float(var_change / change**2)
 
 
@@ -88,6 +92,11 @@ def fast_relaxation(responses, late_from: float, confidence: float = 0.95) -> Fa
     (g_up, rel_up), (g_down, rel_down) = _window_fractions(up, down, late_from), _window_fractions(down, up, late_from)
     pooled = np.concatenate([g_up, g_down])
     g, n = float(pooled.mean()), pooled.size
+    if up.windows == 1 or down.windows == 1:       # deterministic: the time with the same fraction
+        if not 0.0 < g < 1.0:
+            raise AnalysisError(f"the first bins' remaining fraction {g:.3g} lies outside (0, 1): no relaxation "
+                                "from the old level fits them")
+        return FastRelaxation(g, 0.0, 0, width, confidence, width / bin_width_over_time(g))
     if np.ptp(pooled) == 0.0:
         raise AnalysisError("the first bins have no scatter to bound a fast relaxation by")
     se = float(math.sqrt(pooled.var(ddof=1) / n + g * g * (rel_up + rel_down) / 4.0))

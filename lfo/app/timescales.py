@@ -72,8 +72,8 @@ MEASURED_FROM = {"tau_heat": (("step_up", "step_down"), "kinetic_energy", "exp",
                  "tau_osc": (("step_up", "step_down"), "z_cm", "dcos", "tau_osc"),
                  "tau_diss": (("drive_off",), "fluctuation_energy", "exp", "initial_time"),
                  "tau_lfo": (("step_up", "step_down"), "z_cm", "dcos", "tau")}
-#: Step times that, when their fit leaves them unresolved, get an upper bound from the first bins.
-FIRST_BIN_BOUND = ("tau_heat",)
+#: Step times also measured from the first bins (lfo.analysis.fast_relaxation): a relaxation within one drive period.
+FIRST_BIN = ("tau_heat",)
 #: A measured time is resolved when its two-sided interval at this confidence excludes zero (a mean of the step up
 #: and step down: when one of them is resolved and the mean's interval excludes zero).
 RESOLVED_CONFIDENCE = 0.95
@@ -131,13 +131,13 @@ class RouteTimes:
     predicted: dict = field(default_factory=dict)      # protocol -> {"t": s, quantity: values} (modes)
     fits: dict = field(default_factory=dict)           # (protocol, quantity) -> Fit
     notes: list[str] = field(default_factory=list)
-    bounds: dict = field(default_factory=dict)         # scale -> FastRelaxation: an unresolved time's upper bound
+    first_bin: dict = field(default_factory=dict)      # scale -> FastRelaxation: the step's first-bin time
     named: dict | None = None                          # modes: the named modes' times (solution_timescales)
 
     def to_dict(self) -> dict:
         extra = {} if self.named is None else {"named_modes": self.named}
         return {"times_s": self.times, "errors_s": self.errors, "resolved": self.resolved, "notes": self.notes, **extra,
-                "upper_bounds": {scale: b.to_dict() for scale, b in self.bounds.items()},
+                "first_bin": {scale: b.to_dict() for scale, b in self.first_bin.items()},
                 "fits": {f"{p}/{q}": f.to_dict() for (p, q), f in self.fits.items()},
                 "windows": {f"{p}/{q}": r.windows for (p, q), r in self.responses.items()},
                 "responses": {f"{p}/{q}": r.to_dict() for (p, q), r in self.responses.items()},
@@ -181,24 +181,25 @@ def measure(responses: dict, name: str) -> RouteTimes:
         out.times[scale], out.errors[scale] = _combine(values)
         if values:
             out.resolved[scale] = any(resolved) and (len(values) == 1 or _resolved(out.times[scale], out.errors[scale]))
-        if scale in FIRST_BIN_BOUND and not out.resolved.get(scale, False):
-            _bound_fast_relaxation(out, scale, quantity)
+        if scale in FIRST_BIN:
+            _first_bin(out, scale, quantity)
     return out
 
 
-def _bound_fast_relaxation(out: RouteTimes, scale: str, quantity: str) -> None:
-    """An unresolved step time's upper bound from the first bins (:mod:`lfo.analysis.fast_relaxation`): the late
-    levels from the second half of the hold."""
+def _first_bin(out: RouteTimes, scale: str, quantity: str) -> None:
+    """A step time from the first bins (:mod:`lfo.analysis.fast_relaxation`; an upper bound for noisy responses, the
+    exponential's time with the same first-bin fraction for deterministic ones), the late levels from the second
+    half of the hold."""
     from lfo.analysis.fast_relaxation import fast_relaxation
 
     pair = [out.responses.get((protocol, quantity)) for protocol in ("step_up", "step_down")]
-    if any(r is None or r.windows < 2 for r in pair):
+    if any(r is None for r in pair):
         return
     try:
-        out.bounds[scale] = fast_relaxation(pair, late_from=0.5 * float(pair[0].t[-1]),
+        out.first_bin[scale] = fast_relaxation(pair, late_from=0.5 * float(pair[0].t[-1]),
                                             confidence=RESOLVED_CONFIDENCE)
     except AnalysisError as exc:
-        out.notes.append(f"{scale}: no first-bin bound ({exc})")
+        out.notes.append(f"{scale}: no first-bin time ({exc})")
 
 
 def _resolved(value: float, error: float | None) -> bool:
@@ -393,7 +394,8 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
     out = measure(responses, "modes")
     out.times["tau_diss"] = float(predicted["drive_off"]["cooling_time_s"])
     out.errors = {scale: None for scale in out.times}          # deterministic: no statistical error
-    out.resolved = {scale: value is not None for scale, value in out.times.items()}
+    out.resolved["tau_diss"] = True     # the others as measure() found them: a fit whose misfit interval holds 0
+    #                                     does not describe the sum of modes, and is marked unresolved
     out.predicted = predicted
     out.named = {k: v for k, v in named.items() if k != "modes"}
     out.notes.append(f"named modes: {named['source']}; responses: sums of the fixed plate's modes "

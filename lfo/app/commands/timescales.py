@@ -93,6 +93,13 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _first_bin_cell(first) -> str:
+    """'< X ms' (a bound) or '= X ms' (deterministic) of a FastRelaxation, '-' without one."""
+    if first is None or first.tau_max is None:
+        return "-"
+    return f"{'=' if first.dof == 0 else '<'} {first.tau_max * 1e3:.3g} ms"
+
+
 def to_json(result: dict, protocol) -> dict:
     import dataclasses
 
@@ -101,6 +108,8 @@ def to_json(result: dict, protocol) -> dict:
 
 
 def _print_table(result: dict) -> None:
+    from lfo.app.timescales import FIRST_BIN
+
     routes = [name for name in result if name != "paper"]
     paper = result["paper"]
     header = f"{'scale':<10}" + "".join(f"{name:>24}" for name in routes) + f"{'paper scaling':>28}"
@@ -110,24 +119,25 @@ def _print_table(result: dict) -> None:
         for name in routes:
             value, err = result[name].times.get(scale), result[name].errors.get(scale)
             mark = "" if result[name].resolved.get(scale, True) else "?"
-            bound = result[name].bounds.get(scale)
-            if bound is not None and bound.tau_max is not None:
-                cells.append(f"{'< ' + format(bound.tau_max * 1e3, '.3g') + ' ms (95 %)':>24}")
-            elif value is None:
+            if value is None:
                 cells.append(f"{'-':>24}")
             elif err is None:
-                cells.append(f"{value * 1e3:>21.4g} ms")
+                cells.append(f"{value * 1e3:>20.4g} ms{mark:1}")
             else:
                 cells.append(f"{value * 1e3:>11.4g} ± {err * 1e3:<6.2g}ms{mark:1}")
         scaling = f"{paper[scale] * 1e3:>11.4g} ms ({formula})" if formula else f"{'-':>12}"
         print(f"{label:<10}" + "".join(cells) + scaling)
+        if scale in FIRST_BIN:
+            print(f"{'  1st bin':<10}" + "".join(f"{_first_bin_cell(result[name].first_bin.get(scale)):>24}"
+                                                 for name in routes))
     print(f"(tau_heat: the exp fit's tau of the kinetic energy after a step; tau_osc = 1/omega and tau_lfo = the "
           f"decay time of z_CM's damped cosine after a step; tau_diss = E(0)/|dE/dt(0)|, the initial cooling time of "
           f"the fluctuation energy after the plate stops: tau (c + a)/a of its exp fit, for the modes K0/|dK/dt(0)|. "
           f"modes: the sums of the fixed plate's modes fitted alike, no error (deterministic). eps = 1 - e^2 = "
           f"{paper['epsilon']:.4g}; errors: one standard error, jackknife over the windows where there are >= 3; ?: "
-          "unresolved, the 95 % interval includes 0; < X (95 %): an unresolved step time's one-sided upper bound from "
-          "the first drive period's remaining fraction (tau/w)(1 - exp(-w/tau)) of the step, lfo.analysis.fast_relaxation)")
+          "unresolved, the 95 % interval includes 0; 1st bin: tau_heat from the first drive period, where the "
+          "remaining fraction of the step is (tau/w)(1 - exp(-w/tau)): '< X' its one-sided 95 % upper bound over the "
+          "windows, '= X' a deterministic route's time with the same fraction; lfo.analysis.fast_relaxation)")
     named = result["modes"].named if "modes" in result else None
     if named is not None:
         cells = ", ".join(f"{scale} {'-' if named.get(scale + '_s') is None else format(1e3 * named[scale + '_s'], '.4g') + ' ms'}"

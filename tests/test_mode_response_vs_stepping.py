@@ -150,14 +150,14 @@ def test_drive_off_initial_slope_is_the_stepped_one():
 @pytest.mark.parametrize("protocol", ["step_up", "step_down"])
 def test_sum_of_modes_follows_the_stepped_continuum_default_scene(protocol):
     """The same check on the default scene's fixed plate, its model and 3000-cell plug grid (the remainder ρ
-    carries 69 % of Σ|c_k K_k| there, relaxing at ≈ 140 1/s; real shifts added between −100 and −1000 1/s
-    to the mode search do not reduce it). Measured (≈ 270 s per protocol): the step up's K 0.97 % at s = 1 %,
-    1.91 % at 2 %, step-independent part 1.6e-3 (hence the tolerance of 2e-3 here); its z_CM 0.43 % and
-    1.33 % (ratio 3.1, step-independent part 7e-3: not the linear scaling). At s = 2 % z_CM keeps a late
-    offset (t ≥ 0.4 s) of −0.57 % of the change between the sum of modes, which goes to the new steady state
-    (Newton at a0 (1 + s)), and the stepped column, flat at 2 s; −0.02 % at s = 1 % (not explained). The step down:
-    BDF stops with "Factor is exactly singular" (rtol 1e-8 and 1e-7, s = 1 % and 2 %), the near vacuum's
-    rates (≈ 1e30 1/s, linear_stability.fv_linearised) swamping I − cJ."""
+    carries 69 % of Σ|c_k K_k| there, relaxing at ≈ 140 1/s; real shifts added between −100 and −1000 1/s to
+    the mode search do not reduce it). Measured (≈ 270 s per protocol): the step up's K 0.97 % at s = 1 %,
+    1.91 % at 2 %, step-independent part 1.6e-3 (hence the tolerance of 2e-3 here); its z_CM 0.43 % and 1.33 %
+    (ratio 3.1, step-independent part 7e-3: not the linear scaling). At s = 2 % z_CM keeps a late offset (t ≥
+    0.4 s) of −0.57 % of the change between the sum of modes, which goes to the new steady state (Newton at a0
+    (1 + s)), and the stepped column, flat at 2 s; −0.02 % at s = 1 % (not explained). The step down: BDF
+    stops with "Factor is exactly singular" (rtol 1e-8 and 1e-7, s = 1 % and 2 %), the near vacuum's rates (≈
+    1e30 1/s, linear_stability.fv_linearised) swamping I − cJ."""
     sc = fixed_plate_scene(Scene.default())
     model = ContinuumModel.from_scene(sc)
     out = discrepancies(sc, model, protocol, TIMES)

@@ -146,7 +146,7 @@ def test_drive_off_initial_slope_is_the_stepped_one():
 
 @pytest.mark.slow
 @pytest.mark.xfail(reason="default grid: the step down's BDF factor turns singular in the near vacuum; the "
-                          "step up's z_CM discrepancy grows 3.1x, not 2x, from s = 1 % to 2 %", strict=False)
+                          "step up's z_CM discrepancy grows 3.1x, not 2x, from s = 1 % to 2 %", strict=True)
 @pytest.mark.parametrize("protocol", ["step_up", "step_down"])
 def test_sum_of_modes_follows_the_stepped_continuum_default_scene(protocol):
     """The same check on the default scene's fixed plate, its model and 3000-cell plug grid (the remainder ρ

@@ -44,7 +44,7 @@ from functools import cached_property
 
 import numpy as np
 
-from lfo.core.errors import SceneError
+from lfo.core.errors import SceneError, SolverError
 from linear_stability.eigen import _left_vector
 
 PROTOCOLS = ("step_up", "step_down", "drive_off")
@@ -164,8 +164,14 @@ def remainder_modes(system, rho: np.ndarray, rate: float = REMAINDER_RATE, size:
             m = j + 1
             break
         V[:, j + 1] = w / H[j + 1, j]
-    theta, S = np.linalg.eig(rate * (np.eye(m) - np.linalg.inv(H[:m, :m])))
-    weights = np.linalg.solve(S, beta * np.eye(m)[:, 0])
+    try:
+        theta, S = np.linalg.eig(rate * (np.eye(m) - np.linalg.solve(H[:m, :m], np.eye(m))))
+        weights = np.linalg.solve(S, beta * np.eye(m)[:, 0])
+    except np.linalg.LinAlgError as exc:
+        raise SolverError(f"the remainder's Krylov space is singular ({exc}); try another grid") from None
+    if np.any(theta.real > 1e-9 * np.abs(theta)):
+        raise SolverError(f"the remainder's Krylov space has growing Ritz values (largest Re {theta.real.max():.3g} 1/s) "
+                          "in a decaying spectrum; try another grid or REMAINDER_KRYLOV")
     return theta, (V[:, :m] @ S) * weights[None, :]
 
 
@@ -208,8 +214,8 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     Returns "kinetic_energy" (J), "fluctuation_energy" (J, the same to first order), "z_cm" (m),
     "temperature_profile" (J, shape (len(t), cells)) as deviations from the initial steady state, "z" (m, the
     cells), and "eigenvalues" (1/s), "amplitudes_kinetic_energy" (J, each mode's share of K's change, complex),
-    "unresolved_share" (|ρ| / |Δ| in K) and "linear_early_time" (True for drive_off: only its early times are
-    predicted, with "kinetic_energy_steady_j" K0, "kinetic_energy_rate_w" dK/dt(0) and "cooling_time_s"
+    "unresolved_share" (|K_ρ| / (|K_ρ| + Σ_k |K_k|), K's share in the remainder) and "linear_early_time" (True
+    for drive_off: only its early times are predicted, with "kinetic_energy_steady_j" K0, "kinetic_energy_rate_w" dK/dt(0) and "cooling_time_s"
     K0/|dK/dt(0)|).
     """
     from hydro.fv_operator import FVOperator
@@ -226,7 +232,8 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
         raise SceneError(f"bin_width = {bin_width!r} is not allowed; use a width > 0 s with every t >= bin_width/2")
     basis = response_basis(scene, model) if basis is None else basis
     if basis.scene != fixed_plate_scene(scene):
-        raise ValueError("the response basis is not that of this scene (with its plate fixed)")
+        raise SceneError("the response basis is not that of this scene (with its plate fixed); solve it with "
+                         "response_basis(scene)")
     fixed, model, state = basis.scene, basis.model, basis.steady
     op = state.operator
     measure_full = kinetic_functional(op)

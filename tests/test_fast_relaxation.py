@@ -34,7 +34,7 @@ def _responses(tau, noise, rng, low=50.0, high=57.0):
     return average("step_up", "kinetic_energy", [up], WIDTH), average("step_down", "kinetic_energy", [down], WIDTH)
 
 
-@pytest.mark.parametrize("tau", [0.002, 0.04])
+@pytest.mark.parametrize("tau", [0.002, 0.005, 0.04])
 def test_the_bound_covers_the_true_time_at_its_confidence(tau):
     """Over 400 synthetic experiments the 95 % upper bound is at or above the true τ in ≥ 92.5 % of them
     (binomial sd 1.1 %), for a relaxation within the first bin and for one slower than a bin."""
@@ -83,6 +83,23 @@ def test_a_deterministic_response_gets_the_time_of_its_first_bin(tau):
     """One window per protocol and no noise (a continuum or the modes): τ₁ = w / g⁻¹(ĝ) is the true τ."""
     up, down = _responses(tau, 0.0, np.random.default_rng(0))
     one = [average(r.protocol, r.quantity, [r.samples[:1]], WIDTH) for r in (up, down)]
-    fr = fast_relaxation(one, late_from=0.3)
+    fr = fast_relaxation(one, late_from=0.3, deterministic=True)
     assert fr.dof == 0 and fr.error == 0.0
     assert fr.tau_max == pytest.approx(tau, rel=1e-4)       # the late level still holds e^(-0.3 s/τ) <= 5e-5
+    with pytest.raises(AnalysisError, match=">= 2 per protocol"):
+        fast_relaxation(one, late_from=0.3)                 # one noisy window has no error to bound by
+
+
+def test_steps_from_one_initial_state_take_their_own_levels_before():
+    """The modes' step up and step down are both deviations from one steady state (a0 → a0(1 ± s)), not an
+    alternating schedule: with before = (0, 0) the time comes back; taking the opposite protocol's late level as
+    the level before would double the change and halve ĝ."""
+    tau, change = 0.002, 27.7
+    j = np.arange(BINS)
+    relaxed = 1.0 - np.exp(-j * WIDTH / tau) * first_bin_fraction(WIDTH / tau)
+    up, down = (average(p, "kinetic_energy", [sign * change * relaxed[None, :]], WIDTH)
+                for p, sign in (("step_up", 1.0), ("step_down", -1.0)))
+    fr = fast_relaxation((up, down), late_from=0.3, deterministic=True, before=(0.0, 0.0))
+    assert fr.tau_max == pytest.approx(tau, rel=1e-9)
+    halved = fast_relaxation((up, down), late_from=0.3, deterministic=True)
+    assert halved.fraction == pytest.approx(fr.fraction / 2, rel=1e-9)

@@ -86,8 +86,10 @@ def test_modes_route_fits_the_predicted_responses(capsys, tmp_path, monkeypatch)
     assert out["named_modes"] == named
     scene = Scene.default()
     f0, fs = scene.driving.frequency, scene.run.sample_rate
-    assert sorted(c[:3] for c in calls) == [("drive_off", 0.1, int(0.15 * fs)), ("step_down", 0.1, int(0.5 * f0)),
-                                            ("step_up", 0.1, int(0.5 * f0))]
+    held = {kind: round(hold * f0) / f0 for kind, hold in (("drive_off", 0.15), ("step", 0.5))}   # whole periods
+    assert sorted(c[:3] for c in calls) == [("drive_off", 0.1, int(held["drive_off"] * fs + 1e-9)),
+                                            ("step_down", 0.1, int(held["step"] * f0 + 1e-9)),
+                                            ("step_up", 0.1, int(held["step"] * f0 + 1e-9))]
     assert len({id(c[3]) for c in calls}) == 1                # one basis for the three protocols
     assert (tmp_path / "m.png").stat().st_size > 10_000
     assert main(["timescales", "--routes", "modes", "--hold", "0.5", "--workdir", str(tmp_path)]) == 0

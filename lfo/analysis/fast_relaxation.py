@@ -9,14 +9,16 @@ change, the first bin's mean lies below the new level y∞ by the fraction
 
 of Δ, and g falls monotonically from 1 (τ ≫ w) to 0 (τ ≪ w). With the measured fraction
 ĝ = −(ȳ₀ − y∞)/Δ and its standard error, the one-sided upper confidence limit g_hi (Student's t over the
-windows) gives τ < w / g⁻¹(g_hi). A deterministic response (one window per protocol: the continuum's, the
-linear modes') has no error: it gets the exponential's time with the same fraction, τ₁ = w / g⁻¹(ĝ), the same
-quantity as the bound's without its confidence margin.
+windows) gives τ < w / g⁻¹(g_hi). A deterministic response (the continuum's, the linear modes') has no
+noise: it gets the exponential's time with the same fraction, τ₁ = w / g⁻¹(ĝ), the same quantity as the
+bound's without its confidence margin.
 
 Levels: y∞ is each window's mean over its late bins (t ≥ ``late_from``), y_before the late level of the
 opposite protocol's windows (a drive-step schedule alternates step up and step down, so the level before
-an up step is the late level after a down step). The windows of both protocols are pooled: ĝ is the mean of
-their fractions, its error their scatter over the windows plus that of the two changes Δ. The bound assumes the step response is the relaxation plus noise in the first bin: an oscillation
+an up step is the late level after a down step), or given (responses written as deviations from one initial
+state). The windows of both protocols are pooled: ĝ is the mean of their fractions (one τ for both steps: a
+difference between them widens the error), its standard error the jackknife over the windows (leave one out,
+recompute the levels, the changes and ĝ). The bound assumes the step response is the relaxation plus noise in the first bin: an oscillation
 rung by the step (the LFO) that is not averaged out within the first bin biases ĝ either way.
 """
 
@@ -61,45 +63,57 @@ class FastRelaxation:
 
     def to_dict(self) -> dict:
         return {"first_bin_fraction": self.fraction, "error": self.error, "dof": self.dof,
-                "bin_width_s": self.bin_width, "confidence": self.confidence, "tau_max_s": self.tau_max}
+                "bin_width_s": self.bin_width, "confidence": self.confidence, "tau_max_s": self.tau_max,
+                "tau_max_is": "the time with this fraction" if self.dof == 0 else "a one-sided upper bound"}
 
 
-def _window_fractions(response, opposite, late_from: float) -> tuple[np.ndarray, float]:
-    """Each window's first-bin fraction −(y₀ − y∞)/Δ of one protocol, and the relative variance var(Δ)/Δ² of the
-    step's change Δ that they share."""
-    late = response.t >= late_from
-    late_opposite = opposite.t >= late_from
-    if late.sum() < 1 or late_opposite.sum() < 1:
-        raise AnalysisError(f"{response.quantity} {response.protocol}: no late bins (t >= {late_from:g} s) to bound "
-                            "a fast relaxation")
-    level = response.samples[:, late].mean(axis=1)              # y∞ per window
-    before = opposite.samples[:, late_opposite].mean(axis=1)    # y_before per (opposite) window
-    change = level.mean() - before.mean()
-    if change == 0.0:
-        raise AnalysisError(f"{response.quantity} {response.protocol}: the step changes nothing to bound")
-    noisy = response.windows > 1 and opposite.windows > 1
-    var_change = level.var(ddof=1) / response.windows + before.var(ddof=1) / opposite.windows if noisy else 0.0
-    return -(response.samples[:, 0] - level) / change, float(var_change / change**2)
+def _fraction(up: np.ndarray, down: np.ndarray, late_up: np.ndarray, late_down: np.ndarray, before) -> float:
+    """ĝ of the pooled windows (rows of ``up`` and ``down``, bins in columns; module docstring)."""
+    level_up, level_down = up[:, late_up].mean(axis=1), down[:, late_down].mean(axis=1)      # y∞ per window
+    before_up, before_down = (level_down.mean(), level_up.mean()) if before is None else before
+    parts = []
+    for samples, level, previous in ((up, level_up, before_up), (down, level_down, before_down)):
+        change = level.mean() - previous
+        if change == 0.0:
+            raise AnalysisError("the step changes nothing to bound a fast relaxation by")
+        parts.append(-(samples[:, 0] - level) / change)
+    return float(np.concatenate(parts).mean())
 
 
-def fast_relaxation(responses, late_from: float, confidence: float = 0.95) -> FastRelaxation:
-    """The bound on τ from the first bins of two opposite step responses ``responses`` = (up, down), each a
-    :class:`lfo.analysis.step_response.Response` binned at the same width (module docstring)."""
+def fast_relaxation(responses, late_from: float, confidence: float = 0.95, deterministic: bool = False,
+                    before: tuple[float, float] | None = None) -> FastRelaxation:
+    """The first-bin time of two opposite step responses ``responses`` = (up, down), each a
+    :class:`lfo.analysis.step_response.Response` binned at the same width (module docstring).
+
+    ``deterministic``: the responses have no noise (a continuum's, the linear modes'): τ₁ from ĝ itself.
+    Otherwise the one-sided bound from ĝ's jackknife error over the pooled windows (>= 2 per protocol).
+    ``before``: the levels before the up and the down step (default: the opposite protocol's late levels, as in
+    an alternating schedule; (0, 0) for responses that are deviations from one initial state)."""
     up, down = responses
     if up.t.size < 2 or not np.allclose(up.t[:2], down.t[:2]):
         raise AnalysisError("the two step responses must share their bins")
     width = float(up.t[1] - up.t[0])
-    (g_up, rel_up), (g_down, rel_down) = _window_fractions(up, down, late_from), _window_fractions(down, up, late_from)
-    pooled = np.concatenate([g_up, g_down])
-    g, n = float(pooled.mean()), pooled.size
-    if up.windows == 1 or down.windows == 1:       # deterministic: the time with the same fraction
+    late_up, late_down = up.t >= late_from, down.t >= late_from
+    if not late_up.any() or not late_down.any():
+        raise AnalysisError(f"{up.quantity}: no late bins (t >= {late_from:g} s) to bound a fast relaxation by")
+    g = _fraction(up.samples, down.samples, late_up, late_down, before)
+    if deterministic:
         if not 0.0 < g < 1.0:
             raise AnalysisError(f"the first bins' remaining fraction {g:.3g} lies outside (0, 1): no relaxation "
                                 "from the old level fits them")
         return FastRelaxation(g, 0.0, 0, width, confidence, width / bin_width_over_time(g))
-    if np.ptp(pooled) == 0.0:
+    if up.windows < 2 or down.windows < 2:
+        raise AnalysisError(f"{up.quantity}: {up.windows} and {down.windows} windows; a bound on a fast relaxation "
+                            "needs >= 2 per protocol")
+    replicates = [_fraction(np.delete(up.samples, i, axis=0), down.samples, late_up, late_down, before)
+                  for i in range(up.windows)]
+    replicates += [_fraction(up.samples, np.delete(down.samples, i, axis=0), late_up, late_down, before)
+                   for i in range(down.windows)]
+    replicates = np.array(replicates)
+    n = replicates.size
+    se = float(math.sqrt((n - 1) / n * ((replicates - replicates.mean()) ** 2).sum()))
+    if se == 0.0:
         raise AnalysisError("the first bins have no scatter to bound a fast relaxation by")
-    se = float(math.sqrt(pooled.var(ddof=1) / n + g * g * (rel_up + rel_down) / 4.0))
     dof = n - 1
     g_hi = g + stats.t.ppf(confidence, dof) * se
     if g_hi >= 1.0:

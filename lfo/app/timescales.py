@@ -158,8 +158,13 @@ def paper_scalings(scene: Scene) -> dict[str, float]:
             "mgd_J": scene.mass * scene.driving.gravity * scene.grains.diameter}
 
 
-def measure(responses: dict, name: str) -> RouteTimes:
-    """The times of a route from its responses {(protocol, quantity): Response} (module docstring)."""
+def measure(responses: dict, name: str, deterministic: bool = False, before: tuple[float, float] | None = None
+            ) -> RouteTimes:
+    """The times of a route from its responses {(protocol, quantity): Response} (module docstring).
+
+    ``deterministic`` and ``before`` go to the first-bin times (:func:`lfo.analysis.fast_relaxation.fast_relaxation`):
+    a route without noise, and the levels before the up and the down step where the responses are not an
+    alternating schedule's (the modes' deviations from one steady state: (0, 0))."""
     out = RouteTimes(name, responses=responses)
     for scale, (protocols, quantity, model, parameter) in MEASURED_FROM.items():
         values, resolved = [], []        # (time, error) and whether its interval excludes 0, per fit
@@ -182,11 +187,11 @@ def measure(responses: dict, name: str) -> RouteTimes:
         if values:
             out.resolved[scale] = any(resolved) and (len(values) == 1 or _resolved(out.times[scale], out.errors[scale]))
         if scale in FIRST_BIN:
-            _first_bin(out, scale, quantity)
+            _first_bin(out, scale, quantity, deterministic, before)
     return out
 
 
-def _first_bin(out: RouteTimes, scale: str, quantity: str) -> None:
+def _first_bin(out: RouteTimes, scale: str, quantity: str, deterministic: bool, before) -> None:
     """A step time from the first bins (:mod:`lfo.analysis.fast_relaxation`; an upper bound for noisy responses, the
     exponential's time with the same first-bin fraction for deterministic ones), the late levels from the second
     half of the hold."""
@@ -197,7 +202,8 @@ def _first_bin(out: RouteTimes, scale: str, quantity: str) -> None:
         return
     try:
         out.first_bin[scale] = fast_relaxation(pair, late_from=0.5 * float(pair[0].t[-1]),
-                                            confidence=RESOLVED_CONFIDENCE)
+                                            confidence=RESOLVED_CONFIDENCE, deterministic=deterministic,
+                                            before=before)
     except AnalysisError as exc:
         out.notes.append(f"{scale}: no first-bin time ({exc})")
 
@@ -297,7 +303,7 @@ def continuum_times(scene: Scene, protocol: Protocol, workdir: Path, progress: b
         except AnalysisError as exc:
             notes.append(f"{kind}: {exc}")
         profiles.update(_profile_responses([path], "continuum", scene, notes))
-    out = measure(responses, "continuum")
+    out = measure(responses, "continuum", deterministic=True)
     out.profiles = profiles
     out.notes = notes + out.notes
     return out
@@ -363,6 +369,7 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
     with its modes (the same solution when the plate is fixed), shared by the three protocols' predictions.
     """
     from lfo.app.continuum import scene_continuum, solution_timescales
+    from lfo.core.drive_schedule import hold_in_periods
     from linear_stability.mode_response import ResponseBasis, fixed_plate_scene, predicted_response
     from linear_stability.mode_timescales import REAL_SHIFTS, fixed_plate_modes, steady_timescales
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
@@ -381,9 +388,10 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
                               searched=REAL_SHIFTS)
     responses, predicted = {}, {}
     for kind in ("step_up", "step_down", "drive_off"):
-        width = 1.0 / scene.run.sample_rate if kind == "drive_off" else 1.0 / scene.driving.frequency
-        hold = protocol.off_hold if kind == "drive_off" else protocol.hold
-        t = (np.arange(int(math.floor(hold / width + 1e-9))) + 0.5) * width     # the measured routes' bins
+        f0 = scene.driving.frequency
+        width = 1.0 / scene.run.sample_rate if kind == "drive_off" else 1.0 / f0
+        length = hold_in_periods(protocol.off_hold if kind == "drive_off" else protocol.hold, f0) / f0
+        t = (np.arange(int(math.floor(length / width + 1e-9))) + 0.5) * width     # the measured routes' bins
         p = predicted_response(scene, kind, t, step=protocol.step, basis=basis, bin_width=width)
         predicted[kind] = {k: p[k] for k in PREDICTED_KEYS if k in p}
         if kind != "drive_off":
@@ -391,7 +399,7 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
                 values = np.asarray(p[quantity], dtype=float)
                 responses[(kind, quantity)] = Response(kind, quantity, t, values, np.zeros_like(values),
                                                        values[None, :])
-    out = measure(responses, "modes")
+    out = measure(responses, "modes", deterministic=True, before=(0.0, 0.0))
     out.times["tau_diss"] = float(predicted["drive_off"]["cooling_time_s"])
     out.errors = {scale: None for scale in out.times}          # deterministic: no statistical error
     out.resolved["tau_diss"] = True     # the others as measure() found them: a fit whose misfit interval holds 0

@@ -95,3 +95,28 @@ def test_modes_route_fits_the_predicted_responses(capsys, tmp_path, monkeypatch)
     assert main(["timescales", "--routes", "modes", "--hold", "0.5", "--workdir", str(tmp_path)]) == 0
     table = capsys.readouterr().out
     assert "named modes (Floquet modes (stand-in)" in table and "tau_diss 24.7 ms" in table
+
+
+def test_modes_route_keeps_the_named_modes_when_the_fixed_plate_fails(capsys, tmp_path, monkeypatch):
+    """A moving-plate scene whose fixed plate has no steady state (a sweep point at strong drive) or whose mode
+    search does not converge still reports its named (Floquet) modes, with the failure in a note."""
+    from types import SimpleNamespace
+
+    import lfo.app.continuum
+    from lfo.core.errors import SolverError
+
+    named = {"tau_osc_s": 0.0166, "tau_heat_s": 0.0221, "tau_diss_s": 0.0247, "tau_lfo_s": 0.0575,
+             "source": "Floquet modes (stand-in)"}
+
+    def scene_continuum(scene, lfo=True):
+        if scene.continuum.plate == "fixed":
+            raise SolverError("no steady state: packing fraction reached phi_c (stand-in)")
+        return SimpleNamespace(moving_plate=True, scene=scene, model=None, steady=None)
+
+    monkeypatch.setattr(lfo.app.continuum, "scene_continuum", scene_continuum)
+    monkeypatch.setattr(lfo.app.continuum, "solution_timescales", lambda sol: named)
+    assert main(["timescales", "--routes", "modes", "--json", "--workdir", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)["routes"]["modes"]
+    assert out["named_modes"] == named
+    assert out["times_s"] == {}
+    assert any("no sums of the fixed plate's modes" in n and "phi_c" in n for n in out["notes"])

@@ -369,23 +369,35 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
     with its modes (the same solution when the plate is fixed), shared by the three protocols' predictions.
     """
     from lfo.app.continuum import scene_continuum, solution_timescales
-    from lfo.core.drive_schedule import hold_in_periods
-    from linear_stability.mode_response import ResponseBasis, fixed_plate_scene, predicted_response
+    from linear_stability.mode_response import ResponseBasis, fixed_plate_scene
     from linear_stability.mode_timescales import REAL_SHIFTS, fixed_plate_modes, steady_timescales
     from linear_stability.modes import GUESS_FREQUENCIES, continuum_modes
 
     solution = scene_continuum(scene, lfo=False)
     if solution.moving_plate:          # named: the Floquet modes; responses: the fixed plate's modes
         named = solution_timescales(solution)
-        fixed = scene_continuum(fixed_plate_scene(scene), lfo=False)
-        basis = ResponseBasis(fixed.scene, fixed.model, fixed.steady)
+        try:
+            fixed = scene_continuum(fixed_plate_scene(scene), lfo=False)
+            out = _predicted_times(scene, protocol, ResponseBasis(fixed.scene, fixed.model, fixed.steady))
+        except SolverError as exc:     # the named modes stand without the fixed plate's responses
+            out = RouteTimes("modes", notes=[f"responses: no sums of the fixed plate's modes ({exc})"])
     else:                              # one steady state and one search for both (solution_timescales' modes)
         solution.modes = continuum_modes(solution.scene, solution.model, steady=solution.steady,
                                          guesses=GUESS_FREQUENCIES)
         cm, known = fixed_plate_modes(solution.scene, solution.model, solution.steady, solution.modes)
         named = steady_timescales(solution.scene, solution.model, solution.steady, cm, modes=known)
-        basis = ResponseBasis(solution.scene, solution.model, solution.steady, cm=cm, known=tuple(known),
-                              searched=REAL_SHIFTS)
+        out = _predicted_times(scene, protocol, ResponseBasis(solution.scene, solution.model, solution.steady, cm=cm,
+                                                              known=tuple(known), searched=REAL_SHIFTS))
+    out.named = {k: v for k, v in named.items() if k != "modes"}
+    out.notes.insert(0, f"named modes: {named['source']}")
+    return out
+
+
+def _predicted_times(scene: Scene, protocol: Protocol, basis) -> RouteTimes:
+    """The fixed plate's predicted responses (sums of the modes of ``basis``) measured by the protocol's fits."""
+    from lfo.core.drive_schedule import hold_in_periods
+    from linear_stability.mode_response import predicted_response
+
     responses, predicted = {}, {}
     for kind in ("step_up", "step_down", "drive_off"):
         f0 = scene.driving.frequency
@@ -405,9 +417,8 @@ def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
     out.resolved["tau_diss"] = True     # the others as measure() found them: a fit whose misfit interval holds 0
     #                                     does not describe the sum of modes, and is marked unresolved
     out.predicted = predicted
-    out.named = {k: v for k, v in named.items() if k != "modes"}
-    out.notes.append(f"named modes: {named['source']}; responses: sums of the fixed plate's modes "
-                     f"(unresolved share of K: step up {predicted['step_up']['unresolved_share']:.2g}, step down "
+    out.notes.append(f"responses: sums of the fixed plate's modes (unresolved share of K: step up "
+                     f"{predicted['step_up']['unresolved_share']:.2g}, step down "
                      f"{predicted['step_down']['unresolved_share']:.2g})")
     return out
 

@@ -157,7 +157,7 @@ class LinearSystem:
 
 
 def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s)."""
+    """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s); fewer when ARPACK converges only some."""
     M = system.mass()
     if system.size <= DENSE_SIZE:
         lam, vecs = scipy.linalg.eig(system.A.toarray(), M.toarray())
@@ -178,9 +178,11 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
                              maxiter=ARPACK_MAX_RESTARTS)
     except spla.ArpackNoConvergence as exc:
-        raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
-                          f"({len(exc.eigenvalues)} of {k} eigenvalues): no isolated mode near the shift; "
-                          "try other cells or another shift") from exc
+        if len(exc.eigenvalues) == 0:
+            raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
+                              f"(0 of {k} eigenvalues): no isolated mode near the shift; try other cells or another "
+                              "shift") from exc
+        mu, vecs = exc.eigenvalues, exc.eigenvectors        # the pairs that converged, to the same tolerance
     return shift + 1.0 / mu, vecs
 
 

@@ -61,6 +61,8 @@ def pooled_particle_rows(sweep, store: Path) -> list[dict]:
         for scale in SCALES:
             row[f"{scale}_s"], row[f"{scale}_err_s"] = times.times.get(scale), times.errors.get(scale)
             row[f"{scale}_resolved"] = times.resolved.get(scale, False)
+        first = times.first_bin.get("tau_heat")
+        row["tau_heat_first_bin_s"] = None if first is None else first.tau_max      # its 95 % upper bound
         row["windows"] = min((r.windows for r in times.responses.values()), default=0)
         row["message"] = "; ".join(n for n in times.notes)
         out.append(row)
@@ -123,14 +125,17 @@ def points_section(particles: list[dict], modes: list[dict]) -> str:
              "Times in ms; particles: pooled seeds, ± one standard error (jackknife over the windows), ? = unresolved "
              "(95 % interval includes 0); modes: the fixed plate's predicted responses as sums of linear modes, fitted as "
              "the particles' (τ_diss: K0/|dK/dt(0)|; lfo.app.timescales.mode_times); paper: the scalings with "
-             "ε = 1 − e² of the continuum model's e.", "",
-             "| F | S_d | a0 f0/g (ms) | ε | windows | particles τ_osc | τ_heat | τ_diss | τ_lfo | modes τ_osc | τ_heat | "
-             "τ_diss | τ_lfo | paper τ_osc | τ_heat | τ_diss |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "ε = 1 − e² of the continuum model's e; particles' τ_heat 1st bin: the 95 % upper bound from the first "
+             "drive period (lfo.analysis.fast_relaxation), against one drive period 1/f0.", "",
+             "| F | S_d | a0 f0/g (ms) | ε | windows | particles τ_osc | τ_heat | τ_diss | τ_lfo | τ_heat 1st bin | 1/f0 | "
+             "modes τ_osc | τ_heat | τ_diss | τ_lfo | paper τ_osc | τ_heat | τ_diss |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in particles:
         m = modes_at.get((round(r["F"], 6), round(r["S_d"], 6)), {})
         x = drive_time(r)
-        cells = [_pm(r, s) for s in SCALES] + [_pm(m, s) for s in SCALES]
+        first = r.get("tau_heat_first_bin_s")
+        cells = ([_pm(r, s) for s in SCALES] + [("< " + _ms(first)) if first is not None else "—", _ms(1.0 / r["f0"])]
+                 + [_pm(m, s) for s in SCALES])
         paper = [x, r["F"] * x, x / (r["epsilon"] * r["F"]) if r["epsilon"] > 0 else math.inf]
         lines.append(f"| {r['F']:g} | {r['S_d']:g} | {1e3 * x:.3g} | {r['epsilon']:.3f} | {r.get('windows', '')} | "
                      + " | ".join(cells) + " | " + " | ".join(_ms(v) for v in paper) + " |")

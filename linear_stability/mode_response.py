@@ -137,6 +137,18 @@ def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return c, x - carried
 
 
+REMAINDER_LEFT = 0.05
+REMAINDER_CHECK_TIME = 1.0
+"""Largest share of the remainder's K that may be left at REMAINDER_CHECK_TIME (s): its modes are fast (100-1000
+1/s), so more means a growing Ritz value (the Krylov space's field of values reaches Re > 0 for a non-normal
+operator)."""
+REMAINDER_INSTANT = 1e4
+"""|θ|/σ above which a Ritz value is an infinite eigenvalue of the singular mass matrix: relaxed at once."""
+REMAINDER_NEUTRAL = 1e-4
+"""|θ|/σ below which a Ritz value is the neutral (conserved-mass) mode: its part of ρ does not relax (a rate below
+0.03 1/s at σ = 300 1/s, against holds of about 1 s)."""
+
+
 def remainder_modes(system, rho: np.ndarray, rate: float = REMAINDER_RATE, size: int = REMAINDER_KRYLOV):
     """(θ_j in 1/s, columns u_j): e^{M⁻¹A t} ρ ≈ Σ_j e^{θ_j t} u_j, the shift-invert Krylov approximation.
 
@@ -169,10 +181,11 @@ def remainder_modes(system, rho: np.ndarray, rate: float = REMAINDER_RATE, size:
         weights = np.linalg.solve(S, beta * np.eye(m)[:, 0])
     except np.linalg.LinAlgError as exc:
         raise SolverError(f"the remainder's Krylov space is singular ({exc}); try another grid") from None
-    if np.any(theta.real > 1e-9 * np.abs(theta)):
-        raise SolverError(f"the remainder's Krylov space has growing Ritz values (largest Re {theta.real.max():.3g} 1/s) "
-                          "in a decaying spectrum; try another grid or REMAINDER_KRYLOV")
-    return theta, (V[:, :m] @ S) * weights[None, :]
+    U = (V[:, :m] @ S) * weights[None, :]
+    instant = np.abs(theta) > REMAINDER_INSTANT * rate      # the singular mass matrix's infinite eigenvalues
+    theta, U = theta[~instant], U[:, ~instant]             # relax at once (their part of ρ is in ρ − Σ u_j)
+    theta = np.where(np.abs(theta) < REMAINDER_NEUTRAL * rate, 0.0, theta)     # conserved (the mass): never relaxes
+    return theta, U
 
 
 def observables(lin, op):
@@ -266,7 +279,14 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     theta, ritz = remainder_modes(lin.system, rho)
     left = 1.0 - relaxed_weights(t, theta, bin_width)      # e^{θ_j t} (or its bin mean): ρ's part not yet relaxed
     per_ritz = [measure(u) for u in ritz.T]
-    K_rem = K_rho - (left @ np.array([k for k, _, _ in per_ritz])).real
+    K_ritz = np.array([k for k, _, _ in per_ritz])
+    K_rem = K_rho - (left @ K_ritz).real
+    unrelaxed = abs(np.exp(theta * REMAINDER_CHECK_TIME) @ K_ritz)
+    if not np.all(np.isfinite(K_rem)) or unrelaxed > REMAINDER_LEFT * abs(K_rho) + 1e-300:
+        raise SolverError(f"the remainder's Ritz modes have not relaxed by t = {REMAINDER_CHECK_TIME:g} s "
+                          f"({unrelaxed:.3g} J of "
+                          f"its {abs(K_rho):.3g} J left in K; a Ritz value with Re > 0 in the non-normal Krylov space); "
+                          "try another grid or REMAINDER_KRYLOV")
     Z_rem = Z_rho - (left @ np.array([z for _, z, _ in per_ritz])).real
     T_rem = T_rho.real - (left @ np.array([T for _, _, T in per_ritz]).reshape(theta.size, op.n_cells)).real
     coef = weights * (twice * c)[None, :]

@@ -25,8 +25,18 @@ def _drop_in_finalizer(exc):
     gc.collect()
 
 
+@pytest.fixture
+def python_handles_sigint():
+    """Python's own SIGINT handler, as in the ``lfo`` process: a dropped KeyboardInterrupt comes from it. A test
+    process may have SIGINT ignored (a pytest-xdist worker, or a test before this one), and then
+    _thread.interrupt_main(SIGINT) does nothing, as the signal itself would."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.mark.parametrize("exc, kind", [(Terminated(), Terminated), (KeyboardInterrupt(), KeyboardInterrupt)])
-def test_a_signal_dropped_by_a_finalizer_is_delivered_again(exc, kind):
+def test_a_signal_dropped_by_a_finalizer_is_delivered_again(exc, kind, python_handles_sigint):
     with pytest.raises(kind):
         with interrupts_reach_the_command():
             _drop_in_finalizer(exc)

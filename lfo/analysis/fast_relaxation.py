@@ -24,12 +24,12 @@ rung by the step (the LFO) that is not averaged out within the first bin biases 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, stats
 
+from lfo.analysis.pipeline import jackknife_se
 from lfo.core.errors import AnalysisError
 
 
@@ -109,12 +109,10 @@ def fast_relaxation(responses, late_from: float, confidence: float = 0.95, deter
                   for i in range(up.windows)]
     replicates += [_fraction(up.samples, np.delete(down.samples, i, axis=0), late_up, late_down, before)
                    for i in range(down.windows)]
-    replicates = np.array(replicates)
-    n = replicates.size
-    se = float(math.sqrt((n - 1) / n * ((replicates - replicates.mean()) ** 2).sum()))
-    if se == 0.0:
+    se = jackknife_se(replicates)
+    if not se:
         raise AnalysisError("the first bins have no scatter to bound a fast relaxation by")
-    dof = n - 1
+    dof = len(replicates) - 1
     g_hi = g + stats.t.ppf(confidence, dof) * se
     if g_hi >= 1.0:
         tau_max = None

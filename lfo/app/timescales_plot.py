@@ -135,7 +135,7 @@ def _log_limits(ax) -> None:
 
 def _legend_below(ax) -> None:
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1, frameon=False)
 
 
 def _profiles(ax, result: dict) -> None:

@@ -92,13 +92,24 @@ class ResponseBasis:
         from linear_stability.modes import GUESS_FREQUENCIES, MODES_PER_SHIFT, continuum_modes
 
         if self.cm is None:
-            cm = continuum_modes(self.scene, self.model, steady=self.steady, guesses=GUESS_FREQUENCIES,
-                                 extra_shifts=RESPONSE_SHIFTS)
-            return cm.linearisation, list(cm.modes)
-        lin = self.cm.linearisation
-        modes = merged(self.cm.modes, list(self.known))
-        shifts = [s for s in RESPONSE_SHIFTS if s not in self.searched]
-        return lin, merged(modes, modes_near(lin.system, shifts, k=MODES_PER_SHIFT)) if shifts else modes
+            cm = continuum_modes(self.scene, self.model, steady=self.steady, guesses=GUESS_FREQUENCIES)
+            lin, modes, searched = cm.linearisation, list(cm.modes), ()
+        else:
+            lin, modes, searched = self.cm.linearisation, merged(self.cm.modes, list(self.known)), self.searched
+        skipped = []
+        for shift in RESPONSE_SHIFTS:       # a shift whose search converges nothing leaves its modes to ρ's Ritz modes
+            if shift in searched:
+                continue
+            try:
+                modes = merged(modes, modes_near(lin.system, [shift], k=MODES_PER_SHIFT))
+            except SolverError:
+                skipped.append(shift)
+        return lin, modes, tuple(skipped)
+
+    @property
+    def skipped_shifts(self) -> tuple:
+        """The real shifts (1/s) whose search converged no mode: their modes are left to the remainder."""
+        return self._found[2]
 
     @property
     def linearisation(self):
@@ -111,15 +122,15 @@ class ResponseBasis:
         return self._found[1]
 
 
-def response_basis(scene, model=None, steady=None, cm=None) -> ResponseBasis:
-    """The :class:`ResponseBasis` of ``scene`` with its plate fixed: ``model`` (default the scene's), ``steady``
-    (default :func:`linear_stability.mode_timescales.fixed_plate_steady`), ``cm`` (default: searched on use)."""
+def response_basis(scene, model=None) -> ResponseBasis:
+    """The :class:`ResponseBasis` of ``scene`` with its plate fixed under ``model`` (default the scene's): its
+    steady state (:func:`linear_stability.mode_timescales.fixed_plate_steady`), the modes searched on use."""
     from hydro.model import ContinuumModel
     from linear_stability.mode_timescales import fixed_plate_steady
 
     fixed = fixed_plate_scene(scene)
     model = ContinuumModel.from_scene(fixed) if model is None else model
-    return ResponseBasis(fixed, model, fixed_plate_steady(fixed, model) if steady is None else steady, cm)
+    return ResponseBasis(fixed, model, fixed_plate_steady(fixed, model))
 
 
 def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -138,10 +149,10 @@ def modal_amplitudes(system, modes, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 REMAINDER_LEFT = 0.05
+"""Largest share of the remainder's K that its growing Ritz values (Re θ > 0: the Krylov space's field of values
+reaches past the decaying spectrum of a non-normal operator) may hold at :data:`REMAINDER_CHECK_TIME`."""
 REMAINDER_CHECK_TIME = 1.0
-"""Largest share of the remainder's K that may be left at REMAINDER_CHECK_TIME (s): its modes are fast (100-1000
-1/s), so more means a growing Ritz value (the Krylov space's field of values reaches Re > 0 for a non-normal
-operator)."""
+"""s; when the remainder must have relaxed (about one hold of the protocol)."""
 REMAINDER_INSTANT = 1e4
 """|θ|/σ above which a Ritz value is an infinite eigenvalue of the singular mass matrix: relaxed at once."""
 REMAINDER_NEUTRAL = 1e-4
@@ -281,9 +292,10 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
     per_ritz = [measure(u) for u in ritz.T]
     K_ritz = np.array([k for k, _, _ in per_ritz])
     K_rem = K_rho - (left @ K_ritz).real
-    unrelaxed = abs(np.exp(theta * REMAINDER_CHECK_TIME) @ K_ritz)
+    growing = theta.real > 0.0                     # a slow decaying part of ρ (creeping modes) may stay
+    unrelaxed = abs(np.exp(theta[growing] * REMAINDER_CHECK_TIME) @ K_ritz[growing])
     if not np.all(np.isfinite(K_rem)) or unrelaxed > REMAINDER_LEFT * abs(K_rho) + 1e-300:
-        raise SolverError(f"the remainder's Ritz modes have not relaxed by t = {REMAINDER_CHECK_TIME:g} s "
+        raise SolverError(f"the remainder's growing Ritz modes hold at t = {REMAINDER_CHECK_TIME:g} s "
                           f"({unrelaxed:.3g} J of "
                           f"its {abs(K_rho):.3g} J left in K; a Ritz value with Re > 0 in the non-normal Krylov space); "
                           "try another grid or REMAINDER_KRYLOV")
@@ -303,6 +315,7 @@ def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, m
         "eigenvalues": lam,
         "amplitudes_kinetic_energy": amplitudes,
         "unresolved_share": float(abs(K_rho) / total) if total > 0 else 0.0,
+        "skipped_shifts": list(basis.skipped_shifts),
         "kinetic_energy_steady_change_j": float(measure_full @ (moved.state - state.state)),
         "linear_early_time": False,
     }

@@ -419,7 +419,9 @@ def _predicted_times(scene: Scene, protocol: Protocol, basis) -> RouteTimes:
     out.predicted = predicted
     out.notes.append(f"responses: sums of the fixed plate's modes (unresolved share of K: step up "
                      f"{predicted['step_up']['unresolved_share']:.2g}, step down "
-                     f"{predicted['step_down']['unresolved_share']:.2g})")
+                     f"{predicted['step_down']['unresolved_share']:.2g}"
+                     + (f"; no mode converged near {', '.join(f'{x:g}' for x in basis.skipped_shifts)} 1/s, left to "
+                        "the remainder" if basis.skipped_shifts else "") + ")")
     return out
 
 

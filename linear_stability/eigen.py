@@ -176,7 +176,7 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
     k = min(k, system.size - 2)
     try:
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
-                             maxiter=ARPACK_MAX_RESTARTS, v0=_start_vector(system.size, dtype))
+                             maxiter=ARPACK_MAX_RESTARTS)
     except spla.ArpackNoConvergence as exc:
         if len(exc.eigenvalues) == 0:
             raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
@@ -184,12 +184,6 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
                               "shift") from exc
         mu, vecs = exc.eigenvalues, exc.eigenvectors        # the pairs that converged, to the same tolerance
     return shift + 1.0 / mu, vecs
-
-
-def _start_vector(size: int, dtype) -> np.ndarray:
-    """ARPACK's start vector: fixed (seed 0), so a search does not depend on the searches made before it in the
-    process (ARPACK's own random start advances with every call)."""
-    return np.random.default_rng(0).standard_normal(size).astype(dtype)
 
 
 def _left_vector(system: LinearSystem, lam: complex) -> np.ndarray:

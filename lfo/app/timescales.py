@@ -357,7 +357,7 @@ def _profile_responses(paths, route: str, scene: Scene, notes: list) -> dict:
 
 #: What the modes route's predictions carry into the result (and its JSON), besides the responses.
 PREDICTED_KEYS = ("t", "kinetic_energy", "fluctuation_energy", "z_cm", "kinetic_energy_steady_j",
-                  "kinetic_energy_rate_w", "cooling_time_s", "unresolved_share")
+                  "kinetic_energy_rate_w", "cooling_time_s", "unresolved_share", "skipped_shifts")
 
 
 def mode_times(scene: Scene, protocol: Protocol) -> RouteTimes:
@@ -417,11 +417,12 @@ def _predicted_times(scene: Scene, protocol: Protocol, basis) -> RouteTimes:
     out.resolved["tau_diss"] = True     # the others as measure() found them: a fit whose misfit interval holds 0
     #                                     does not describe the sum of modes, and is marked unresolved
     out.predicted = predicted
+    skipped = predicted["step_up"].get("skipped_shifts", ())
     out.notes.append(f"responses: sums of the fixed plate's modes (unresolved share of K: step up "
                      f"{predicted['step_up']['unresolved_share']:.2g}, step down "
                      f"{predicted['step_down']['unresolved_share']:.2g}"
-                     + (f"; no mode converged near {', '.join(f'{x:g}' for x in basis.skipped_shifts)} 1/s, left to "
-                        "the remainder" if basis.skipped_shifts else "") + ")")
+                     + (f"; no mode converged near {', '.join(f'{x:g}' for x in skipped)} 1/s, left to the remainder"
+                        if skipped else "") + ")")
     return out
 
 

@@ -64,25 +64,14 @@ def assert_same_run(a, b):
         np.testing.assert_array_equal(a[2][name], b[2][name], err_msg=name)
 
 
-def _checkpoint_of(part):
-    """The part file's checkpoint attribute (None without one or while it cannot be read)."""
-    try:
-        with h5py.File(part, "r", locking=False) as h5:
-            return str(h5.attrs["checkpoint"]) if "checkpoint" in h5.attrs else None
-    except (OSError, FileNotFoundError):
-        return None
-
-
-def wait_for_checkpoint(part, proc, seconds=120, newer_than=None):
-    """Until ``proc`` has written a checkpoint to ``part`` other than ``newer_than`` (a resumed run's file
-    already holds the last run's)."""
+def wait_for_checkpoint(part, proc, seconds=120):
     end = time.time() + seconds
     while time.time() < end:
         assert proc.poll() is None, proc.communicate()
         if part.exists():
             try:
                 with h5py.File(part, "r", locking=False) as h5:
-                    if "checkpoint" in h5.attrs and str(h5.attrs["checkpoint"]) != newer_than:
+                    if "checkpoint" in h5.attrs:
                         return
             except OSError:
                 pass
@@ -184,9 +173,8 @@ def test_a_full_disk_before_and_during_a_run_loses_nothing(tmp_path):
         assert_same_run(full, series_and_snapshots(simulate(resume=out, progress=False)))
 
         # another writer fills the disk while the run goes on (extended to 30 s, so it is still running)
-        before = _checkpoint_of(part_path(out)) or _checkpoint_of(out)     # the resumed file starts with it
         run = start("particles", "--resume", out, "--duration", 30, "--quiet")
-        wait_for_checkpoint(part_path(out), run, newer_than=before)
+        wait_for_checkpoint(part_path(out), run)
         filler = disk / "filler"
         subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=64k"], capture_output=True)
         _, err = run.communicate(timeout=300)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from lfo.app.cli import main
+from lfo.core import resources, runfile
 from lfo.core.errors import RunFileError
 from lfo.core.resources import particle_estimate
 from lfo.core.runfile import RunFile, RunFileWriter, part_path
@@ -64,14 +65,25 @@ def assert_same_run(a, b):
         np.testing.assert_array_equal(a[2][name], b[2][name], err_msg=name)
 
 
-def wait_for_checkpoint(part, proc, seconds=120):
+def _checkpoint_of(part):
+    """The part file's checkpoint attribute (None without one or while it cannot be read)."""
+    try:
+        with h5py.File(part, "r", locking=False) as h5:
+            return str(h5.attrs["checkpoint"]) if "checkpoint" in h5.attrs else None
+    except (OSError, FileNotFoundError):
+        return None
+
+
+def wait_for_checkpoint(part, proc, seconds=120, newer_than=None):
+    """Until ``proc`` has written a checkpoint to ``part`` other than ``newer_than`` (a resumed run's file
+    already holds the last run's)."""
     end = time.time() + seconds
     while time.time() < end:
         assert proc.poll() is None, proc.communicate()
         if part.exists():
             try:
                 with h5py.File(part, "r", locking=False) as h5:
-                    if "checkpoint" in h5.attrs:
+                    if "checkpoint" in h5.attrs and str(h5.attrs["checkpoint"]) != newer_than:
                         return
             except OSError:
                 pass
@@ -173,8 +185,9 @@ def test_a_full_disk_before_and_during_a_run_loses_nothing(tmp_path):
         assert_same_run(full, series_and_snapshots(simulate(resume=out, progress=False)))
 
         # another writer fills the disk while the run goes on (extended to 30 s, so it is still running)
+        before = _checkpoint_of(part_path(out)) or _checkpoint_of(out)     # the resumed file starts with it
         run = start("particles", "--resume", out, "--duration", 30, "--quiet")
-        wait_for_checkpoint(part_path(out), run)
+        wait_for_checkpoint(part_path(out), run, newer_than=before)
         filler = disk / "filler"
         subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=64k"], capture_output=True)
         _, err = run.communicate(timeout=300)
@@ -187,6 +200,28 @@ def test_a_full_disk_before_and_during_a_run_loses_nothing(tmp_path):
         with RunFile(part_path(out)) as rf:
             assert n >= 1000 and n % 100 == 0
             np.testing.assert_array_equal(rf.timeseries("z_cm")[:1000], full[1]["z_cm"])
+    finally:
+        subprocess.run(["umount", "-l", str(disk)])
+
+
+def test_a_disk_filled_between_the_room_check_and_the_write_stops_the_run_cleanly(tmp_path, monkeypatch, capsys):
+    """Another process takes the room the check saw: the writer's reservation fails, not HDF5 mid-block
+    (which leaves a file it can neither flush nor close; the process then crashed at exit)."""
+    args = dict(duration=1.0, checkpoint_interval=0.2, snapshots_every=25)
+    full = series_and_snapshots(simulate(Scene.default(), out=tmp_path / "full.h5", progress=False, **args))
+    disk = tmp_path / "disk"
+    _mount_tmpfs(disk, "400k")
+    try:
+        for module in (runfile, resources):         # the check sees room that is not there
+            monkeypatch.setattr(module, "room_for_file", lambda path: (float("inf"), "free disk"))
+        out = disk / "r.h5"
+        assert main(["particles", "--duration", "1", "--checkpoint", "0.2", "--snapshots", "25", "--out", str(out),
+                     "--quiet"]) == 2
+        one_error_line(capsys.readouterr().err, "reserving", "No space left on device", "last complete checkpoint",
+                       "--resume")
+        monkeypatch.undo()
+        subprocess.run(["mount", "-o", "remount,size=64m", str(disk)], check=True)
+        assert_same_run(full, series_and_snapshots(simulate(resume=out, progress=False)))
     finally:
         subprocess.run(["umount", "-l", str(disk)])
 

@@ -10,11 +10,17 @@ run (> :data:`LONG_RUN_CPU_SECONDS`) on stderr before going on.
 :func:`room_for_file` is the number of bytes a file may still grow by: the smaller of the
 free space of its file system and what ``RLIMIT_FSIZE`` leaves. The run-file writer checks
 it before every block so that a full disk stops a run *between* blocks, at its last
-complete checkpoint (:mod:`lfo.core.runfile`).
+complete checkpoint (:mod:`lfo.core.runfile`). Because another process may fill the disk between
+that check and the write, :func:`reserve_past_end` then allocates the block's disk space past the
+file's end (Linux ``fallocate(2)`` with ``FALLOC_FL_KEEP_SIZE``): the library's writes land in
+blocks that are already the file's, and cannot fail for want of space. :func:`release_reserved`
+gives back what a reservation left unused.
 """
 
 from __future__ import annotations
 
+import ctypes
+import errno
 import os
 import resource
 import sys
@@ -27,6 +33,10 @@ from lfo.core.errors import UserError
 MEMORY_SHARE = 0.5
 #: Runs estimated to take longer than this (CPU s) print their estimate first.
 LONG_RUN_CPU_SECONDS = 60.0
+#: fallocate(2)'s mode that allocates past the end of a file without changing its size.
+FALLOC_FL_KEEP_SIZE = 1
+#: errno values of a system or file system that cannot preallocate (nothing is reserved then).
+_CANNOT_RESERVE = {errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL, errno.ENODEV, errno.ESPIPE}
 
 
 class ResourceError(UserError):
@@ -159,3 +169,43 @@ def continuum_estimate(scene, duration: float, cells: int, checkpoint_interval: 
     memory = 2 * max(1.0, checkpoint_interval * fs) * state * 8 + 200 * state * 8
     cpu = None if step is None else duration / step * (THETA_STEP_SECONDS + THETA_STEP_SECONDS_PER_CELL * cells)
     return Estimate(f"{duration:g} s of the continuum on {cells} cells", disk, memory, cpu)
+
+
+def _fallocate():
+    """libc's ``fallocate(fd, mode, offset, len)``, or None where there is none (not Linux)."""
+    try:
+        function = ctypes.CDLL(None, use_errno=True).fallocate
+    except (OSError, AttributeError):
+        return None
+    function.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_longlong, ctypes.c_longlong]
+    function.restype = ctypes.c_int
+    return function
+
+
+_FALLOCATE = _fallocate()
+
+
+def reserve_past_end(path: str | Path, nbytes: float) -> bool:
+    """Allocate ``nbytes`` of disk past the end of the existing file ``path``, its size unchanged.
+
+    Returns True when the space is the file's, False where the system or file system cannot
+    preallocate (nothing reserved; the caller's room check is then all there is). Raises OSError
+    (ENOSPC, EDQUOT, EFBIG, ...) when the space is not there.
+    """
+    if _FALLOCATE is None:
+        return False
+    fd = os.open(path, os.O_WRONLY)
+    try:
+        if _FALLOCATE(fd, FALLOC_FL_KEEP_SIZE, os.fstat(fd).st_size, max(int(nbytes), 1)) == 0:
+            return True
+        code = ctypes.get_errno()
+    finally:
+        os.close(fd)
+    if code in _CANNOT_RESERVE:
+        return False
+    raise OSError(code, os.strerror(code))
+
+
+def release_reserved(path: str | Path) -> None:
+    """Give back the disk a reservation left past the end of ``path`` (a truncation to its own size)."""
+    os.truncate(path, os.stat(path).st_size)

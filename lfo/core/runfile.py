@@ -39,8 +39,11 @@ Full disk: before each block the writer compares its size (with a margin for HDF
 metadata) with the room left — free disk and the ``RLIMIT_FSIZE`` file-size limit
 (:func:`lfo.core.resources.room_for_file`) — and stops between blocks with a
 :class:`RunFileError` if it would not fit, so the ``.part`` stays at its last complete
-checkpoint and resumes once space is freed. A write that fails anyway (I/O error, file
-system turned read-only) ends in the same one-line error.
+checkpoint and resumes once space is freed. Then it reserves that size past the file's end
+(:func:`lfo.core.resources.reserve_past_end`), so that another process filling the disk after
+the check cannot make HDF5 itself run out of space in the middle of a block (HDF5 cannot recover
+from that: its cached metadata can then neither be written nor dropped). A write that fails
+anyway (I/O error, file system turned read-only) ends in the same one-line error.
 
 Checkpoints are double-buffered so that a ``kill -9`` while one is written never leaves the
 run without a valid one: the new state goes into the slot that is not current, the file is
@@ -68,7 +71,7 @@ from lfo import __version__
 from lfo.core import provenance
 from lfo.core.errors import RunFileError, SceneError
 from lfo.core.output_files import RunLock, check_output_path
-from lfo.core.resources import room_for_file
+from lfo.core.resources import release_reserved, reserve_past_end, room_for_file
 from lfo.core.scene import Scene
 
 SCHEMA = "granular-lfo/run/1"
@@ -370,6 +373,7 @@ class RunFileWriter:
             self._h5["provenance"].attrs["end_time"] = _now()
             self._h5.flush()
             self._h5.close()
+            release_reserved(self.path)
             self._lock.sync()
             os.replace(self.path, target)
             _sync_folder(target.parent)
@@ -383,6 +387,7 @@ class RunFileWriter:
             if self._h5.id.valid:
                 self._h5["provenance"].attrs["end_time"] = _now()
                 self._h5.close()
+                release_reserved(self.path)
         except (OSError, RuntimeError):     # a failed write left HDF5 unable to flush: the last flush stands
             pass
         finally:
@@ -409,6 +414,12 @@ class RunFileWriter:
             raise RunFileError(f"not enough room to write the next block of {str(self.path)!r}: it needs "
                                f"~{needed / 1024**2:.3g} MiB and the {limit} leaves {room / 1024**2:.3g} MiB; "
                                f"{self._where()}")
+        try:        # another process may take the room before HDF5 writes: make it the file's first
+            reserve_past_end(self.path, needed)
+        except OSError as exc:
+            raise RunFileError(f"not enough room to write the next block of {str(self.path)!r}: reserving "
+                               f"~{needed / 1024**2:.3g} MiB on the {limit} failed ({_reason(exc)}); "
+                               f"{self._where()}") from None
         try:
             yield
         except (OSError, RuntimeError) as exc:

@@ -46,6 +46,8 @@ ARPACK_TOLERANCE = 1e-11
 ARPACK_MAX_RESTARTS = 300
 #: systems up to this size are solved densely (ARPACK needs k < n − 1).
 DENSE_SIZE = 40
+#: seed of the fixed perturbation in ARPACK's start vector (:func:`start_vector`)
+START_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -156,8 +158,25 @@ class LinearSystem:
         return self._pencil.factor(shift)
 
 
-def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s); fewer when ARPACK converges only some."""
+def start_vector(size: int, seed: int = START_SEED) -> np.ndarray:
+    """ARPACK's start vector for a problem of ``size`` unknowns: (1 + g/2)/‖1 + g/2‖, g ~ N(0, 1) from a generator
+    seeded with ``seed``.
+
+    It depends on the problem's size alone, so a search gives the same pairs whatever ran before it in the
+    process (without it ARPACK draws its start from an internal random state that every call advances). The ones
+    put weight on every component of the state (the linearisations' variables are relative perturbations, so on
+    every field and cell alike; a normal vector alone leaves some components with almost none); the perturbation
+    breaks the symmetries that make a constant vector orthogonal to modes (the cos(jπz/H) modes of a uniform
+    column sum to zero over its cells).
+    """
+    v = 1.0 + 0.5 * np.random.default_rng(seed).standard_normal(size)
+    return v / np.linalg.norm(v)
+
+
+def _shift_invert(system: LinearSystem, shift: complex, k: int,
+                  seed: int = START_SEED) -> tuple[np.ndarray, np.ndarray]:
+    """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s); fewer when ARPACK converges only some.
+    ARPACK starts from :func:`start_vector` (``seed``)."""
     M = system.mass()
     if system.size <= DENSE_SIZE:
         lam, vecs = scipy.linalg.eig(system.A.toarray(), M.toarray())
@@ -176,7 +195,7 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
     k = min(k, system.size - 2)
     try:
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
-                             maxiter=ARPACK_MAX_RESTARTS)
+                             maxiter=ARPACK_MAX_RESTARTS, v0=start_vector(system.size, seed).astype(dtype))
     except spla.ArpackNoConvergence as exc:
         if len(exc.eigenvalues) == 0:
             raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
@@ -186,9 +205,16 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int) -> tuple[np.ndar
     return shift + 1.0 / mu, vecs
 
 
-def _left_vector(system: LinearSystem, lam: complex) -> np.ndarray:
-    """Left eigenvector w (wᴴ A = λ wᴴ M) by three steps of inverse iteration (Aᴴ solves)."""
-    lu = system.shifted_lu(complex(lam) * (1 + 1e-10) + 1e-12j * max(abs(lam), 1.0))
+def _near(lam: complex) -> complex:
+    """The shift of the inverse iterations at an eigenvalue λ (1/s): 1e-10 relative off λ (A − σM stays regular)
+    and off the real axis (a complex factorisation, which the left vector of a complex λ needs)."""
+    return complex(lam) * (1 + 1e-10) + 1e-12j * max(abs(lam), 1.0)
+
+
+def _left_vector(system: LinearSystem, lam: complex, lu: ReorderedBandedLU | None = None) -> np.ndarray:
+    """Left eigenvector w (wᴴ A = λ wᴴ M) by three steps of inverse iteration (Aᴴ solves; ``lu``: the LU of
+    A − σM at σ = :func:`_near` (λ), if already factored)."""
+    lu = system.shifted_lu(_near(lam)) if lu is None else lu
     w = np.ones(system.size, dtype=complex)
     for _ in range(3):
         w = lu.solve(w, trans="H")
@@ -196,41 +222,64 @@ def _left_vector(system: LinearSystem, lam: complex) -> np.ndarray:
     return w
 
 
+def _refined(system: LinearSystem, lam: complex, v: np.ndarray, lu: ReorderedBandedLU) -> np.ndarray:
+    """ARPACK's right vector v after one step of inverse iteration at λ (``lu``: of A − σM, σ = :func:`_near` (λ)),
+    unit norm; real for a real λ.
+
+    ARPACK converges the pairs of the shift-inverted operator, which bounds the residual ‖A v − λ M v‖ only by
+    tol ‖A − sM‖ ‖v‖: for a mode far from the shift s of a stiff operator up to 1e-6 of |λ| ‖M v‖, and by how much
+    depends on the Krylov space (the start vector). After the step it is |λ − λ_exact|/|λ| and round-off."""
+    x = lu.solve(np.asarray(system.mass() @ v, dtype=complex))
+    if lam.imag == 0.0:                       # the complex shift's phase off a real mode
+        j = np.argmax(np.abs(x))
+        x = (x * (abs(x[j]) / x[j])).real
+    return x / np.linalg.norm(x)
+
+
+def _residual(system: LinearSystem, lam: complex, v: np.ndarray) -> float:
+    """‖A v − λ M v‖ / (|λ| ‖M v‖) of a pair (λ in 1/s)."""
+    Mv = system.mass() @ v
+    return float(np.linalg.norm(system.A @ v - lam * Mv) / (max(abs(lam), 1e-300) * np.linalg.norm(Mv)))
+
+
 def _mode(system: LinearSystem, lam: complex, v: np.ndarray) -> Mode:
     M = system.mass()
-    w = _left_vector(system, lam)
+    lu = system.shifted_lu(_near(lam))
+    w = _left_vector(system, lam, lu)
+    v = _refined(system, lam, v, lu)
     residue = (system.zcm @ v) * (np.conj(w) @ (M @ system.kick)) / (np.conj(w) @ (M @ v))
     zv = system.zcm @ v
     scale = zv if abs(zv) > 1e-12 * np.linalg.norm(system.zcm) * np.linalg.norm(v) else np.linalg.norm(v)
-    Mv = M @ v
-    residual = np.linalg.norm(system.A @ v - lam * Mv) / (max(abs(lam), 1e-300) * np.linalg.norm(Mv))
     return Mode(eigenvalue=complex(lam), vector=v / scale, zcm_weight=float(abs(residue)),
-                residual=float(residual), left=w)
+                residual=_residual(system, lam, v), left=w)
 
 
-def modes_near(system: LinearSystem, shifts, k: int = 6) -> list[Mode]:
+def modes_near(system: LinearSystem, shifts, k: int = 6, seed: int = START_SEED) -> list[Mode]:
     """Eigenmodes closest to each shift (1/s; complex for oscillatory guesses), merged.
 
-    Duplicates (found from two shifts) are kept once; neutral modes (|λ| ≈ 0: the
-    conservation of mass gives one) and the Im λ < 0 twins of complex pairs are dropped.
-    Sorted by decreasing z_CM weight.
+    An eigenvalue found from two shifts is kept once, with the better resolved of its two pairs (smaller
+    residual); neutral modes (|λ| ≈ 0: the conservation of mass gives one) and the Im λ < 0 twins of complex
+    pairs are dropped. Every vector is refined by a step of inverse iteration (:func:`_refined`). ARPACK starts
+    from :func:`start_vector` (``seed``). Sorted by decreasing z_CM weight.
     """
-    found: list[tuple[complex, np.ndarray]] = []
+    found: list[tuple[complex, np.ndarray, float]] = []
     for s in np.atleast_1d(shifts):
-        lam, vecs = _shift_invert(system, s, k)
+        lam, vecs = _shift_invert(system, s, k, seed)
         for j, lj in enumerate(lam):
             if lj.imag < -REAL_TOLERANCE * abs(lj):
                 continue
             if abs(lj.imag) <= REAL_TOLERANCE * abs(lj):
                 lj = complex(lj.real, 0.0)
-            if any(abs(lj - l0) <= 1e-7 * max(abs(lj), 1.0) for l0, _ in found):
-                continue
-            found.append((lj, vecs[:, j]))
+            pair = (lj, vecs[:, j], _residual(system, lj, vecs[:, j]))
+            same = [i for i, (l0, _, _) in enumerate(found) if abs(lj - l0) <= 1e-7 * max(abs(lj), 1.0)]
+            if not same:
+                found.append(pair)
+            elif pair[2] < found[same[0]][2]:
+                found[same[0]] = pair
     if not found:
         raise SolverError(f"no eigenvalues found near shifts {list(np.atleast_1d(shifts))}")
-    scale = max(abs(l) for l, _ in found)
-    kept = [(l, v) for l, v in found if abs(l) > NEUTRAL_TOLERANCE * scale]
-    out = [_mode(system, l, v) for l, v in kept]
+    scale = max(abs(l) for l, _, _ in found)
+    out = [_mode(system, l, v) for l, v, _ in found if abs(l) > NEUTRAL_TOLERANCE * scale]
     return sorted(out, key=lambda m: -m.zcm_weight)
 
 

@@ -77,9 +77,9 @@ def test_modes_route_solves_once_and_its_tau_diss_is_the_initial_cooling_time(mo
         linearised[y.tobytes()] += 1
         return linear(op, y, *args, **kw)
 
-    def counted_shift(system, shift, k):
+    def counted_shift(system, shift, k, *args):
         shifts[complex(shift)] += 1
-        return shift_invert(system, shift, k)
+        return shift_invert(system, shift, k, *args)
 
     monkeypatch.setattr(steady_module, "steady", counted_steady)
     monkeypatch.setattr(modes, "fv_linear_system", counted_linear)

@@ -163,7 +163,8 @@ def start_vector(size: int, seed: int = START_SEED) -> np.ndarray:
     seeded with ``seed``.
 
     It depends on the problem's size alone, so a search gives the same pairs whatever ran before it in the
-    process (without it ARPACK draws its start from an internal random state that every call advances). The ones
+    process (without it ARPACK starts at random: from fresh entropy, or in the Fortran ARPACK of scipy < 1.17
+    from an internal state that every call advances). The ones
     put weight on every component of the state (the linearisations' variables are relative perturbations, so on
     every field and cell alike; a normal vector alone leaves some components with almost none); the perturbation
     breaks the symmetries that make a constant vector orthogonal to modes (the cos(jπz/H) modes of a uniform
@@ -176,7 +177,8 @@ def start_vector(size: int, seed: int = START_SEED) -> np.ndarray:
 def _shift_invert(system: LinearSystem, shift: complex, k: int,
                   seed: int = START_SEED) -> tuple[np.ndarray, np.ndarray]:
     """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s); fewer when ARPACK converges only some.
-    ARPACK starts from :func:`start_vector` (``seed``)."""
+    ARPACK starts from :func:`start_vector` (``seed``) and draws any further vector from a generator seeded alike
+    (without one it would draw from the operating system's entropy)."""
     M = system.mass()
     if system.size <= DENSE_SIZE:
         lam, vecs = scipy.linalg.eig(system.A.toarray(), M.toarray())
@@ -195,7 +197,8 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int,
     k = min(k, system.size - 2)
     try:
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
-                             maxiter=ARPACK_MAX_RESTARTS, v0=start_vector(system.size, seed).astype(dtype))
+                             maxiter=ARPACK_MAX_RESTARTS, v0=start_vector(system.size, seed).astype(dtype),
+                             rng=np.random.default_rng(seed))     # for the fresh vectors of a restart after a breakdown
     except spla.ArpackNoConvergence as exc:
         if len(exc.eigenvalues) == 0:
             raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "

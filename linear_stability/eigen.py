@@ -227,16 +227,19 @@ def _left_vector(system: LinearSystem, lam: complex, lu: ReorderedBandedLU | Non
 
 def _refined(system: LinearSystem, lam: complex, v: np.ndarray, lu: ReorderedBandedLU) -> np.ndarray:
     """ARPACK's right vector v after one step of inverse iteration at λ (``lu``: of A − σM, σ = :func:`_near` (λ)),
-    unit norm; real for a real λ.
+    unit norm and real for a real λ; v itself where that does not lower the residual.
 
     ARPACK converges the pairs of the shift-inverted operator, which bounds the residual ‖A v − λ M v‖ only by
     tol ‖A − sM‖ ‖v‖: for a mode far from the shift s of a stiff operator up to 1e-6 of |λ| ‖M v‖, and by how much
-    depends on the Krylov space (the start vector). After the step it is |λ − λ_exact|/|λ| and round-off."""
+    depends on the Krylov space (the start vector). After the step it is |λ − λ_exact|/|λ| and round-off. Not so
+    in a numerically defective cluster (a ring of eigenvalues of a non-normal block, whose points each solve moves
+    by its own round-off): there ARPACK's vector stays."""
     x = lu.solve(np.asarray(system.mass() @ v, dtype=complex))
     if lam.imag == 0.0:                       # the complex shift's phase off a real mode
         j = np.argmax(np.abs(x))
         x = (x * (abs(x[j]) / x[j])).real
-    return x / np.linalg.norm(x)
+    x = x / np.linalg.norm(x)
+    return x if _residual(system, lam, x) < _residual(system, lam, v) else v / np.linalg.norm(v)
 
 
 def _residual(system: LinearSystem, lam: complex, v: np.ndarray) -> float:

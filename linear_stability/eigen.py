@@ -159,16 +159,15 @@ class LinearSystem:
 
 
 def start_vector(size: int, seed: int = START_SEED) -> np.ndarray:
-    """ARPACK's start vector for a problem of ``size`` unknowns: (1 + g/2)/‖1 + g/2‖, g ~ N(0, 1) from a generator
-    seeded with ``seed``.
+    """ARPACK's start vector for a problem of ``size`` unknowns: (1 + g/2)/‖1 + g/2‖, g ~ N(0, 1) from a
+    generator seeded with ``seed``.
 
     It depends on the problem's size alone, so a search gives the same pairs whatever ran before it in the
     process (without it ARPACK starts at random: from fresh entropy, or in the Fortran ARPACK of scipy < 1.17
-    from an internal state that every call advances). The ones
-    put weight on every component of the state (the linearisations' variables are relative perturbations, so on
-    every field and cell alike; a normal vector alone leaves some components with almost none); the perturbation
-    breaks the symmetries that make a constant vector orthogonal to modes (the cos(jπz/H) modes of a uniform
-    column sum to zero over its cells).
+    from an internal state that every call advances). The ones put weight on every component of the state
+    (the linearisations' variables are relative perturbations, so on every field and cell alike; a normal
+    vector alone leaves some components with almost none); the perturbation breaks the symmetries that make a
+    constant vector orthogonal to modes (the cos(jπz/H) modes of a uniform column sum to zero over its cells).
     """
     v = 1.0 + 0.5 * np.random.default_rng(seed).standard_normal(size)
     return v / np.linalg.norm(v)
@@ -177,8 +176,8 @@ def start_vector(size: int, seed: int = START_SEED) -> np.ndarray:
 def _shift_invert(system: LinearSystem, shift: complex, k: int,
                   seed: int = START_SEED) -> tuple[np.ndarray, np.ndarray]:
     """The k eigenpairs of A v = λ M v closest to ``shift`` (λ in 1/s); fewer when ARPACK converges only some.
-    ARPACK starts from :func:`start_vector` (``seed``) and draws any further vector from a generator seeded alike
-    (without one it would draw from the operating system's entropy)."""
+    ARPACK starts from :func:`start_vector` (``seed``) and draws any further vector from a generator seeded
+    alike (without one it would draw from the operating system's entropy)."""
     M = system.mass()
     if system.size <= DENSE_SIZE:
         lam, vecs = scipy.linalg.eig(system.A.toarray(), M.toarray())
@@ -198,7 +197,7 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int,
     try:
         mu, vecs = spla.eigs(op, k=k, which="LM", tol=ARPACK_TOLERANCE, ncv=min(system.size - 1, max(2 * k + 1, 4 * k)),
                              maxiter=ARPACK_MAX_RESTARTS, v0=start_vector(system.size, seed).astype(dtype),
-                             rng=np.random.default_rng(seed))     # for the fresh vectors of a restart after a breakdown
+                             rng=np.random.default_rng(seed))       # a restart's vectors after a breakdown
     except spla.ArpackNoConvergence as exc:
         if len(exc.eigenvalues) == 0:
             raise SolverError(f"ARPACK did not converge near shift {shift} 1/s in {ARPACK_MAX_RESTARTS} restarts "
@@ -209,8 +208,8 @@ def _shift_invert(system: LinearSystem, shift: complex, k: int,
 
 
 def _near(lam: complex) -> complex:
-    """The shift of the inverse iterations at an eigenvalue λ (1/s): 1e-10 relative off λ (A − σM stays regular)
-    and off the real axis (a complex factorisation, which the left vector of a complex λ needs)."""
+    """The shift of the inverse iterations at an eigenvalue λ (1/s): 1e-10 relative off λ (A − σM stays
+    regular) and off the real axis (a complex factorisation, which the left vector of a complex λ needs)."""
     return complex(lam) * (1 + 1e-10) + 1e-12j * max(abs(lam), 1.0)
 
 
@@ -226,14 +225,14 @@ def _left_vector(system: LinearSystem, lam: complex, lu: ReorderedBandedLU | Non
 
 
 def _refined(system: LinearSystem, lam: complex, v: np.ndarray, lu: ReorderedBandedLU) -> np.ndarray:
-    """ARPACK's right vector v after one step of inverse iteration at λ (``lu``: of A − σM, σ = :func:`_near` (λ)),
-    unit norm and real for a real λ; v itself where that does not lower the residual.
+    """ARPACK's right vector v after one step of inverse iteration at λ (``lu``: of A − σM at
+    σ = :func:`_near` (λ)), unit norm and real for a real λ; v itself where that does not lower the residual.
 
     ARPACK converges the pairs of the shift-inverted operator, which bounds the residual ‖A v − λ M v‖ only by
-    tol ‖A − sM‖ ‖v‖: for a mode far from the shift s of a stiff operator up to 1e-6 of |λ| ‖M v‖, and by how much
-    depends on the Krylov space (the start vector). After the step it is |λ − λ_exact|/|λ| and round-off. Not so
-    in a numerically defective cluster (a ring of eigenvalues of a non-normal block, whose points each solve moves
-    by its own round-off): there ARPACK's vector stays."""
+    tol ‖A − sM‖ ‖v‖: for a mode far from the shift s of a stiff operator up to 1e-6 of |λ| ‖M v‖, and by how
+    much depends on the Krylov space (the start vector). After the step it is |λ − λ_exact|/|λ| and round-off.
+    Not so in a numerically defective cluster (a ring of eigenvalues of a non-normal block, whose points each
+    solve moves by its own round-off): there ARPACK's vector stays."""
     x = lu.solve(np.asarray(system.mass() @ v, dtype=complex))
     if lam.imag == 0.0:                       # the complex shift's phase off a real mode
         j = np.argmax(np.abs(x))
@@ -265,8 +264,8 @@ def modes_near(system: LinearSystem, shifts, k: int = 6, seed: int = START_SEED)
 
     An eigenvalue found from two shifts is kept once, with the better resolved of its two pairs (smaller
     residual); neutral modes (|λ| ≈ 0: the conservation of mass gives one) and the Im λ < 0 twins of complex
-    pairs are dropped. Every vector is refined by a step of inverse iteration (:func:`_refined`). ARPACK starts
-    from :func:`start_vector` (``seed``). Sorted by decreasing z_CM weight.
+    pairs are dropped. Every vector is refined by a step of inverse iteration (:func:`_refined`). ARPACK
+    starts from :func:`start_vector` (``seed``). Sorted by decreasing z_CM weight.
     """
     found: list[tuple[complex, np.ndarray, float]] = []
     for s in np.atleast_1d(shifts):

@@ -1,13 +1,14 @@
-"""A shift-invert search gives one answer for one problem, whatever ran before it and whatever ARPACK started from.
+"""A shift-invert search gives one answer for one problem, whatever ran before it and whatever ARPACK started
+from.
 
 1. The same search after an unrelated ARPACK call, another search and a moved NumPy global random state gives
    bitwise the same eigenvalues and vectors (ARPACK starts from :func:`linear_stability.eigen.start_vector`).
-2. With three start vectors, the search finds every eigenvalue of the dense solve (LAPACK's QR algorithm on the
-   whole matrix, an independent computation) that lies nearer to a shift than the k-th nearest, to the accuracy
-   of the eigenvalues (about 1e-8 1/s: the slowest density modes of the plug's edge, 1e-3 1/s, have relative
-   errors of 1e-6 in either solver), and each pair it returns is resolved to that accuracy. The state is the
-   inelastic Leidenfrost state of tests/test_mode_character.py on a coarser grid: its slow spectrum is the ladder
-   of density modes (one per cell) in which the thermal and dissipative modes lie.
+2. With three start vectors, the search finds every eigenvalue of the dense solve (LAPACK's QR algorithm on
+   the whole matrix, an independent computation) that lies nearer to a shift than the k-th nearest, to the
+   accuracy of the eigenvalues (about 1e-8 1/s: the slowest density modes of the plug's edge, 1e-3 1/s, have
+   relative errors of 1e-6 in either solver), and each pair it returns is resolved to that accuracy. The state
+   is the inelastic Leidenfrost state of tests/test_mode_character.py on a coarser grid: its slow spectrum is
+   the ladder of density modes (one per cell) in which the thermal and dissipative modes lie.
 """
 
 import numpy as np
@@ -56,7 +57,7 @@ def test_the_search_finds_every_eigenvalue_nearer_than_the_kth(system, seed):
         distance = np.abs(dense - shift)
         inside = dense[distance < np.sort(distance)[K - 1] * (1 - 1e-9)]
         for lam in inside:
-            lam = np.conj(lam) if lam.imag < 0 else lam                     # the search keeps the Im λ > 0 twin
+            lam = np.conj(lam) if lam.imag < 0 else lam          # the search keeps the Im λ > 0 twin
             if abs(lam) <= neutral:
                 continue
             error = np.min(np.abs(found - lam))

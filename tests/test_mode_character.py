@@ -13,9 +13,9 @@
 3. The split sums to λ (FV: each group differenced separately; P2: each group assembled separately).
 4. FV and P2 on the same inelastic Leidenfrost state (e = 0.97, tests/test_linear_modes_steady.py) give
    the same LFO (character, energy shares, split, τ_osc within 0.5 %), the same slow real modes that carry
-   heat (within their measured wander with the cells, 8 %) and the same τ_diss (5 %), whatever vector ARPACK starts
-   from (three of them). τ_heat differs: the classification of the two slowest conduction-carrying modes is
-   marginal (a strict xfail that states it).
+   heat (within their measured wander with the cells, 8 %) and the same τ_diss (5 %), whatever vector ARPACK
+   starts from (three of them). τ_heat differs: the classification of the two slowest conduction-carrying
+   modes is marginal (a strict xfail that states it).
 """
 
 import dataclasses
@@ -187,9 +187,9 @@ def test_fv_and_p2_give_the_same_lfo_character_and_tau_osc(spectra):
 #: The slow real modes that carry heat: thermal share of the energy norm at least this, Re λ above SLOW.
 HEAT_SHARE, SLOW = 0.2, -50.0
 #: FV and P2 partners agree to this. Measured on this state (FV, P2 at 200 / 400 / 800 stretched cells):
-#: the dissipative mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s (at 400 cells a second one at 20.10,
-#: against P2's 19.29 and 20.86 1/s; a search whose pairs were not refined lost it to the residual cut for some
-#: start vectors: found from the shift at −30 1/s its residual was 2e-7 to 1e-6); the thermal pair at
+#: the dissipative mode at 12.40 / 12.10 / 12.00 and 11.90 / 12.38 / 12.28 1/s (at 400 cells a second one at
+#: 20.10, against P2's 19.29 and 20.86 1/s; a search whose pairs were not refined lost it to the residual cut
+#: for some start vectors: found from the shift at −30 1/s its residual was 2e-7 to 1e-6); the thermal pair at
 #: 28.2 / 30.0 / 28.7 and 29.2 / 28.7 / 29.7, and 45.5 / 42.7 / 45.6 and 43.2 / 44.8 / 43.7 1/s. Each wanders
 #: by up to 7 % in either discretisation: these modes lie inside the ladder of the plug edge's density modes
 #: (the Navier–Stokes operator's continuous spectrum λ = −n p_n/μ_v, 177 1/s down to 3e-4 1/s at the vacuum

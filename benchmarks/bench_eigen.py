@@ -1,13 +1,18 @@
 """Eigen-solve time of the continuum's linear modes (after compilation), median of several runs.
 
-    OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/bench_eigen.py [--restitution E] [--repeats R]
+    OMP_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python benchmarks/bench_eigen.py [--repeats R]
+        [--restitution E | --main-model] [--cells N]
 
 Times, separately: the FV Jacobian + scaling + vacuum truncation (``fv_linear_system``), the
 shift-invert searches at the default guesses (``modes_near``: one sparse LU and one ARPACK
-run per shift, plus one LU per mode for its left eigenvector), and the noise-driven spectrum.
-The steady state is computed once beforehand (timed by benchmarks/bench_hydro_steady.py).
-The default model (flux plate, e = 0.93) may have no steady state in hydro.steady; then pass
-e.g. ``--restitution 0.97``; ``--main-model`` uses hydro.model.ContinuumModel.main_job().
+run per shift, plus one LU per mode for its left eigenvector and one step of inverse iteration
+on its right one), and the noise-driven spectrum. The steady state is computed once beforehand
+(timed by benchmarks/bench_hydro_steady.py). By default it is the one ``lfo eigen --plate fixed``
+linearises: the default scene's own continuum model with the plate held fixed, on the scene's
+plug grid (``lfo.app.continuum.scene_continuum``). ``--restitution E`` (constant e, flux plate)
+or ``--main-model`` (hydro.model's effective e and kinetic plate) replace it by a research
+model on ``--cells`` stretched cells (default 400); the constant-e model with e = 0.93 has no
+steady state, e = 0.97 has.
 
 ``--intensity-cells 400 800 1600`` adds the grid convergence of the predicted I_LFO and V_T²
 (noise of hydro.noise: Landau–Lifshitz in the gas, plate shot noise; and the old stress at the
@@ -22,6 +27,7 @@ import numpy as np
 
 from hydro.model import ContinuumModel
 from hydro.steady import steady
+from lfo.app.continuum import scene_continuum
 from lfo.core import provenance
 from lfo.core.scene import Scene
 from linear_stability.eigen import lfo_mode, modes_near
@@ -50,16 +56,22 @@ def main():
     parser.add_argument("--main-model", action="store_true")
     parser.add_argument("--intensity-cells", type=int, nargs="*", default=[])
     args = parser.parse_args()
-    scene = Scene.default()
+    scene = Scene.default().with_values({"continuum.plate": "fixed"})
     opts = {} if args.restitution is None else dict(restitution=args.restitution, wall_restitution=args.restitution)
     if args.main_model:
         opts = dict(inelasticity="effective", bottom="kinetic")
-    st = steady(scene, ContinuumModel(**opts), cells=args.cells)
+    if opts:
+        model, st = ContinuumModel(**opts), steady(scene, ContinuumModel(**opts), cells=args.cells)
+        label = f"model {opts}, {args.cells} stretched cells"
+    else:
+        sol = scene_continuum(scene, lfo=False)
+        model, st = sol.model, sol.steady
+        label = f"the scene's own model with the plate fixed ({'; '.join(sol.notes)})"
     shifts = [2 * np.pi * f * (1j - 0.3) for f in GUESS_FREQUENCIES] + [-1.0 / scene.tau_heat]
     lin = fv_linear_system(st.operator, st.state)                  # compiles everything once
     modes_near(lin.system, shifts, k=MODES_PER_SHIFT)
     print(provenance.markdown_stamp(), end="")
-    print(f"scene: default (paper Fig. 8), model {opts or 'default'}, {args.cells} cells, "
+    print(f"scene: default (paper Fig. 8), {label}, "
           f"{lin.system.size} unknowns kept below z = {1e3 * lin.z_top:.1f} mm")
     t_lin = median_time(lambda: fv_linear_system(st.operator, st.state), args.repeats)
     t_eig = median_time(lambda: modes_near(lin.system, shifts, k=MODES_PER_SHIFT), args.repeats)
@@ -77,7 +89,7 @@ def main():
               f"{cpu * 1e3:8.1f} ms CPU, {args.repeats} runs")
     print(f"LFO: {lfo.frequency:.4f} Hz, tau = {lfo.decay_time:.4f} s")
     if args.intensity_cells:
-        intensity_convergence(scene, ContinuumModel(**opts), args.intensity_cells)
+        intensity_convergence(scene, model, args.intensity_cells)
 
 
 def intensity_convergence(scene, model, cells_list):

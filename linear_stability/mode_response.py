@@ -30,7 +30,7 @@ to first order (V_CM² is of second order; at the steady state u = 0, so K0 is a
 
 Values at times t are point values, or with ``bin_width`` w the means over [t − w/2, t + w/2], as the
 measured routes' responses are bin means (:mod:`lfo.analysis.step_response`): each mode's e^{λt} becomes
-(e^{λ(t + w/2)} − e^{λ(t − w/2)})/(λ w).
+(e^{λ(t + w/2)} − e^{λ(t − w/2)})/(λ w) = e^{λ(t − w/2)} φ(λ w) (:mod:`lfo.analysis.exp_mean`).
 
 Everything the three protocols share — the fixed plate's steady state, its modes with their left vectors —
 is a :class:`ResponseBasis`, solved once (:func:`response_basis`) and passed to every
@@ -44,6 +44,7 @@ from functools import cached_property
 
 import numpy as np
 
+from lfo.analysis.exp_mean import exp_mean
 from lfo.core.errors import SceneError, SolverError
 from linear_stability.eigen import _left_vector
 
@@ -218,15 +219,10 @@ def observables(lin, op):
 
 def relaxed_weights(t: np.ndarray, lam: np.ndarray, bin_width: float | None) -> np.ndarray:
     """1 − e^{λ t} per time and mode (len(t), len(λ)), or its mean over [t − w/2, t + w/2] (``bin_width`` w, s;
-    needs t >= w/2)."""
+    needs t >= w/2): 1 − e^{λ (t − w/2)} φ(λ w), φ(z) = (e^z − 1)/z (:func:`lfo.analysis.exp_mean.exp_mean`)."""
     if bin_width is None:
         return -np.expm1(np.outer(t, lam))
-    h = 0.5 * bin_width
-    x = lam * h
-    small = np.abs(x) < 1e-8
-    safe = np.where(small, 1.0, lam)
-    mean = (np.exp(np.outer(t + h, lam)) - np.exp(np.outer(t - h, lam))) / (2.0 * h * safe)[None, :]
-    return 1.0 - np.where(small[None, :], np.exp(np.outer(t, lam)), mean)
+    return 1.0 - np.exp(np.outer(t - 0.5 * bin_width, lam)) * exp_mean(np.asarray(lam) * bin_width)[None, :]
 
 
 def predicted_response(scene, protocol: str, t: np.ndarray, step: float = 0.1, model=None,

@@ -29,15 +29,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, stats
 
+from lfo.analysis.exp_mean import exp_mean
 from lfo.analysis.pipeline import jackknife_se
 from lfo.core.errors import AnalysisError
 
 
 def first_bin_fraction(x: np.ndarray | float) -> np.ndarray | float:
-    """g(x) = (1 − e^(−x))/x, x = w/τ: the mean of e^(−t/τ) over the first bin [0, w) (g(0) = 1)."""
-    x = np.asarray(x, dtype=float)
-    out = np.where(x > 1e-8, -np.expm1(-x) / np.where(x > 1e-8, x, 1.0), 1.0 - x / 2.0)
-    return float(out) if out.ndim == 0 else out
+    """g(x) = (1 − e^(−x))/x, x = w/τ: the mean of e^(−t/τ) over the first bin [0, w) (g(0) = 1), i.e.
+    φ(−x) of :func:`lfo.analysis.exp_mean.exp_mean`."""
+    out = exp_mean(-np.asarray(x, dtype=float))
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def bin_width_over_time(fraction: float) -> float:

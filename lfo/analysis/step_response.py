@@ -123,15 +123,27 @@ def windows(y: np.ndarray, fs: float, starts, length: float, bin_width: float, f
     return np.array(out).reshape(len(out), n_bins)
 
 
-def average(protocol: str, quantity: str, blocks, bin_width: float) -> Response:
-    """The Response of stacked window arrays ``blocks`` (each (windows, bins); cut to the shortest)."""
+def average(protocol: str, quantity: str, blocks, bin_width: float, deterministic: bool = False) -> Response:
+    """The Response of stacked window arrays ``blocks`` (each (windows, bins); cut to the shortest), its bins
+    centred at (j + 1/2) ``bin_width``.
+
+    The standard error is over the windows (NaN for a single window: its error is not known), except with
+    ``deterministic``: the blocks hold exactly one window of a computation without noise (a prediction, a
+    deterministic run), which is the response itself, mean bitwise equal to that window, standard error zero
+    (ValueError for more than one window: their spread would be no statistical error).
+    """
     blocks = [b for b in blocks if b.size]
     if not blocks:
         raise AnalysisError(f"no complete {protocol} window of {quantity} in the runs (run longer, or hold shorter)")
     bins = min(b.shape[1] for b in blocks)
     samples = np.concatenate([b[:, :bins] for b in blocks])
     n = samples.shape[0]
-    err = samples.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full(bins, np.nan)
+    if deterministic and n != 1:
+        raise ValueError(f"a deterministic {protocol} response of {quantity} is one window, not {n}")
+    if deterministic:
+        err = np.zeros(bins)
+    else:
+        err = samples.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full(bins, np.nan)
     t = (np.arange(bins) + 0.5) * bin_width
     return Response(protocol, quantity, t, samples.mean(axis=0), err, samples)
 

@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.analysis.step_response import Response, fit_response, run_responses
+from lfo.analysis.step_response import average, fit_response, run_responses
 from lfo.core.errors import AnalysisError, SceneError, SolverError
 from lfo.core.scene import Scene
 
@@ -408,9 +408,8 @@ def _predicted_times(scene: Scene, protocol: Protocol, basis) -> RouteTimes:
         predicted[kind] = {k: p[k] for k in PREDICTED_KEYS if k in p}
         if kind != "drive_off":
             for quantity in ("kinetic_energy", "z_cm"):
-                values = np.asarray(p[quantity], dtype=float)
-                responses[(kind, quantity)] = Response(kind, quantity, t, values, np.zeros_like(values),
-                                                       values[None, :])
+                responses[(kind, quantity)] = average(kind, quantity, [np.asarray(p[quantity], dtype=float)[None, :]],
+                                                      width, deterministic=True)
     out = measure(responses, "modes", deterministic=True, before=(0.0, 0.0))
     out.times["tau_diss"] = float(predicted["drive_off"]["cooling_time_s"])
     out.errors = {scale: None for scale in out.times}          # deterministic: no statistical error

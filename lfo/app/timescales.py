@@ -355,6 +355,9 @@ def _profile_responses(paths, route: str, scene: Scene, notes: list) -> dict:
     return {p: average_profiles(p, "temperature", b, z, PROFILE_BIN) for p, b in blocks.items()}
 
 
+#: The Protocol fields the modes route's predictions depend on (:func:`_predicted_times`: the step, the hold of a
+#: level and of the stopped plate; the start, cycles, recovery and seeds shape only the measured routes' runs).
+MODES_PROTOCOL = ("step", "hold", "off_hold")
 #: What the modes route's predictions carry into the result (and its JSON), besides the responses.
 PREDICTED_KEYS = ("t", "kinetic_energy", "fluctuation_energy", "z_cm", "kinetic_energy_steady_j",
                   "kinetic_energy_rate_w", "cooling_time_s", "unresolved_share", "skipped_shifts")

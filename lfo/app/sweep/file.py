@@ -33,9 +33,10 @@ Format (every key optional except at least one route)::
     spectrum = true                      # also I_LFO and V_T^2 from the fluctuating-hydrodynamics noise
     [routes.timescales]                  # tau_osc, tau_heat, tau_diss, tau_lfo of the particles' drive-step and
     seeds = [1, 2]                       # drive-off protocol (lfo.app.timescales; one task per seed, both runs)
-    hold = 1.0                           # s per level; repeats: cycles; off_hold, off_recover: s (Protocol)
+    hold = 1.0                           # s per level; repeats: cycles; step: relative; start, off_hold,
+                                         # off_recover: s (lfo.app.timescales.Protocol)
     [routes.mode-timescales]             # the same times of the continuum's linear modes (their predicted
-                                         # responses to the default protocol, fitted alike; the named modes too)
+                                         # responses to the sweep's protocol, fitted alike; the named modes too)
                                          # (lfo.app.timescales.mode_times: the scene's [continuum] model)
     [routes.floquet]                     # the moving-plate Floquet LFO (linear_stability.plate_frame_lfo)
     model = "main"                       # also "scene": the point's [continuum] model (contact friction, TC,
@@ -46,7 +47,12 @@ Keys may be written quoted (``"grains.layers" = [...]``) or as TOML dotted keys
 point without any) times every combination of ``[grid]``, less those that match every key of an
 ``[[exclude]]`` table; a key in both a point and the grid is an error. ``driving.S_d``
 and ``driving.hold`` are allowed as in ``--set``. One task per (point, route, seed); the
-deterministic routes (eigen, floquet) take no seeds.
+deterministic routes (eigen, floquet, mode-timescales) take no seeds.
+
+A sweep has one drive-step protocol (:data:`PROTOCOL`): its options may be given in ``[routes.timescales]``,
+in ``[routes.mode-timescales]`` or in both with the same values (different values are an error), and every
+task of both routes runs it. A mode-timescales task carries the options its predictions depend on
+(:data:`lfo.app.timescales.MODES_PROTOCOL`) and is named by those that differ from the defaults.
 
 A value that makes a point's scene invalid is not an error of the file: that point's tasks fail
 with the scene's one-line message, the others run.
@@ -72,15 +78,19 @@ class SweepFileError(UserError):
     """A sweep file that cannot be read or has a key or value that is not allowed."""
 
 
+#: The drive-step protocol's options with their defaults (lfo.app.timescales.Protocol; s, relative step, cycles).
+PROTOCOL: dict[str, Any] = {"hold": 1.0, "repeats": 4, "start": None, "step": 0.1, "off_hold": 0.15, "off_recover": 3.0}
+#: The routes that run the protocol (one per sweep).
+PROTOCOL_ROUTES = ("timescales", "mode-timescales")
+
 #: route -> (allowed options, defaults); None default = take it from the scene
 ROUTES: dict[str, dict[str, Any]] = {
     "particles": {"duration": None, "seeds": None},
     "continuum-noise": {"duration": None, "seeds": None},
     "eigen": {"cells": 400, "model": "main", "spectrum": True},
     "floquet": {"model": "main"},
-    "timescales": {"seeds": None, "hold": 1.0, "repeats": 4, "start": None, "step": 0.1, "off_hold": 0.15,
-                   "off_recover": 3.0},
-    "mode-timescales": {},
+    "timescales": {"seeds": None, **PROTOCOL},
+    "mode-timescales": dict(PROTOCOL),
 }
 STOCHASTIC = ("particles", "continuum-noise", "timescales")
 MODELS = ("main", "constant")
@@ -113,18 +123,23 @@ class Task:
     def name(self) -> str:
         """``ROUTE-<hash>``: for the particle route the stem of its run file (lfo.app.routes.run_file_name,
         a hash of the scene and the duration); for the others a hash of the scene and the route's
-        options; for a point whose scene is invalid, a hash of its keys."""
+        options (mode-timescales: those of its protocol options that differ from the defaults, so that a task
+        of the default protocol is named by its scene alone); for a point whose scene is invalid, a hash of
+        its keys."""
+        options = self.options
+        if self.route == "mode-timescales":
+            options = {k: v for k, v in options.items() if v != PROTOCOL[k]}
         try:
             scene = self.scene()
         except SceneError:
-            text = json.dumps({"invalid": self.changes, "seed": self.seed, **self.options}, sort_keys=True,
+            text = json.dumps({"invalid": self.changes, "seed": self.seed, **options}, sort_keys=True,
                               default=repr)
             return f"{self.route}-invalid-{hashlib.sha256(text.encode()).hexdigest()[:10]}"
         if self.route == "particles":
             from lfo.app.routes import run_file_name
 
             return run_file_name(scene, self.route, self.duration)[: -len(".h5")]
-        extra = json.dumps(self.options, sort_keys=True)
+        extra = json.dumps(options, sort_keys=True)
         return f"{self.route}-{hashlib.sha256(f'{scene.to_toml()}{extra}'.encode()).hexdigest()[:10]}"
 
 
@@ -139,11 +154,15 @@ class Sweep:
 
     def tasks(self) -> list[Task]:
         """One task per (point, route, seed), in the order point, route, seed."""
+        from lfo.app.timescales import MODES_PROTOCOL
+
         base_toml = self.base.to_toml()
         out = []
         for index, changes in enumerate(self.points):
             for route, options in self.routes.items():
                 opts = dict(options)
+                if route == "mode-timescales":
+                    opts = {k: opts[k] for k in MODES_PROTOCOL}
                 seeds = opts.pop("seeds", None)
                 if route in STOCHASTIC:
                     scene_run = _point_run_settings(self.base, changes)
@@ -257,7 +276,26 @@ def _routes(raw, source: str) -> dict[str, dict]:
         opts = {**ROUTES[name], **options}
         _check_route_options(name, opts, source)
         out[name] = opts
+    protocol = _one_protocol({name: raw[name] for name in PROTOCOL_ROUTES if name in raw}, out, source)
+    for name in PROTOCOL_ROUTES:
+        if name in out:
+            out[name].update(protocol)
     return out
+
+
+def _one_protocol(given: dict[str, dict], routes: dict[str, dict], source: str) -> dict:
+    """The sweep's protocol: the PROTOCOL options given in any of its routes' tables (``given``: the tables as
+    written; ``routes``: their checked options), the defaults for the others; SweepFileError where two tables
+    give one option different values."""
+    protocol = {}
+    for key in PROTOCOL:
+        values = {name: routes[name][key] for name in given if key in given[name]}
+        if len(set(values.values())) > 1:
+            a, b = list(values)[:2]
+            raise SweepFileError(f"{source}: routes.{a}.{key} = {values[a]!r} and routes.{b}.{key} = {values[b]!r}; "
+                                 f"allowed: one protocol per sweep (the option in one of the tables, or the same value)")
+        protocol[key] = next(iter(values.values())) if values else PROTOCOL[key]
+    return protocol
 
 
 def _check_route_options(name: str, opts: dict, source: str) -> None:
@@ -283,6 +321,8 @@ def _check_route_options(name: str, opts: dict, source: str) -> None:
         value = opts.get(key)
         if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0):
             raise SweepFileError(f"{where}.{key} = {value!r}; allowed: a number > 0")
+        if value is not None:
+            opts[key] = float(value)
     repeats = opts.get("repeats")
     if repeats is not None and not (isinstance(repeats, int) and not isinstance(repeats, bool) and repeats >= 1):
         raise SweepFileError(f"{where}.repeats = {repeats!r}; allowed: an integer >= 1")

@@ -206,10 +206,12 @@ def _why_no_lfo(summary) -> str:
 
 
 def protocol_of(options: dict):
-    """The :class:`lfo.app.timescales.Protocol` of a timescales task's options (one seed: the task's)."""
+    """The :class:`lfo.app.timescales.Protocol` of a timescales or mode-timescales task's options (the sweep's
+    protocol, :data:`lfo.app.sweep.file.PROTOCOL`; one seed: the task's)."""
+    from lfo.app.sweep.file import PROTOCOL
     from lfo.app.timescales import Protocol
 
-    return Protocol(**{k: options[k] for k in ("step", "hold", "repeats", "start", "off_hold", "off_recover")})
+    return Protocol(**{k: options[k] for k in PROTOCOL if k in options})
 
 
 def _timescales(task, scene, out: Path) -> dict:
@@ -226,14 +228,14 @@ def _timescales(task, scene, out: Path) -> dict:
 
 
 def _mode_timescales(task, scene, out: Path) -> dict:
-    """The linear modes' τ_osc, τ_heat, τ_diss, τ_lfo (s) from their predicted responses to the timescales route's
-    default protocol, fitted as the particles' (lfo.app.timescales.mode_times), and the named modes' times as
+    """The linear modes' τ_osc, τ_heat, τ_diss, τ_lfo (s) from their predicted responses to the sweep's protocol
+    (the task's options), fitted as the particles' (lfo.app.timescales.mode_times), and the named modes' times as
     named_tau_X_s (linear_stability.mode_timescales: the LFO's 1/|Im λ| and −1/Re λ, the slowest thermal and
     dissipative modes' −1/Re λ)."""
-    from lfo.app.timescales import SCALES, Protocol, mode_times
+    from lfo.app.timescales import SCALES, mode_times
 
     start = time.process_time()
-    times = mode_times(scene, Protocol())
+    times = mode_times(scene, protocol_of(task.options))
     named = {f"named_{scale}_s": times.named.get(f"{scale}_s") for scale in SCALES}
     return {**_time_fields(times), **named, "cpu_seconds": time.process_time() - start,
             "message": "; ".join(n for n in times.notes if not n.startswith("named modes:"))}

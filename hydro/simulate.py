@@ -18,9 +18,13 @@ integrates :class:`hydro.fv_operator.FVOperator` (docs/physics.md §4.1) from
 Integrators
 -----------
 - ``method="BDF"`` or ``"Radau"`` (deterministic): ``scipy.integrate.solve_ivp`` with the
-  operator's Jacobian sparsity, ONE call per checkpoint interval with ``t_eval`` at the
+  operator's sparse Jacobian (``jacobian="operator"``: :meth:`hydro.fv_operator.FVOperator.jacobian`, coloured
+  forward differences with steps from the state's scale, as the θ route's; ``"differences"``: solve_ivp's own
+  differences on the operator's sparsity pattern, steps from |y| and atol — the same solution, about as fast
+  on the default runs and crawling on a fixed plate's plug grid with its near vacuum, see
+  ``benchmarks/hydro_work_precision.py``), ONE call per checkpoint interval with ``t_eval`` at the
   samples inside it (no restart per sample: a restart costs a fresh Jacobian, LU and the
-  order ramp-up; see ``benchmarks/hydro_work_precision.py``). Tolerances ``rtol`` and
+  order ramp-up). Tolerances ``rtol`` and
   ``atol = atol_scale × op.state_scale(y0)`` (per component: the near-vacuum under the lid
   needs relative accuracy, or T there turns negative).
 - ``method="theta"`` or ``noise=True``: the fixed-step linearly implicit θ-method of
@@ -53,7 +57,7 @@ give the plate-frame gas the velocity jump of the plate there and restart. Such 
 
 Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
 ``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
-``stats/`` holds the integrator's cost: nfev/njev/nlu (solve_ivp) or steps, rejected steps,
+``stats/`` holds the integrator's cost: nfev (right-hand sides, the Jacobians' included)/njev/nlu (solve_ivp) or steps, rejected steps,
 smallest step, Jacobians, vacuum repairs and the grains they restored (θ route), and the wall
 time — all counted from the run's start: every checkpoint stores them (attribute ``cost``) and a
 resumed run adds to them (:func:`_total_cost`).
@@ -94,6 +98,7 @@ from lfo.core.runfile import RunFileWriter, final_path, part_path
 from lfo.core.scene import Scene
 
 METHODS = ("BDF", "Radau", "theta")
+JACOBIANS = ("operator", "differences")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -119,12 +124,15 @@ class Settings:
     max_halvings: int = DEFAULT_MAX_HALVINGS   # theta route: bisection of rejected steps
     vacuum_grains: float = DEFAULT_VACUUM_GRAINS   # theta route: near-vacuum repair (hydro.numerics.positive_steps)
     ramp_periods: float = 0.0     # plate_motion: the plate's acceleration ramped up over this many drive periods
+    jacobian: str = "operator"    # BDF/Radau: the operator's Jacobian, or solve_ivp's own "differences"
 
     def check(self) -> None:
         if self.method not in METHODS:
             raise SceneError(f"method = {self.method!r} is not allowed; use one of {', '.join(METHODS)}")
         if self.noise and self.method != "theta":
             raise SceneError(f"noise needs the fixed-step method 'theta', not {self.method!r}")
+        if self.jacobian not in JACOBIANS:
+            raise SceneError(f"jacobian = {self.jacobian!r} is not allowed; use one of {', '.join(JACOBIANS)}")
         for name in ("checkpoint_interval", "snapshot_interval", "rtol", "atol_scale"):
             if not getattr(self, name) > 0.0:
                 raise SceneError(f"{name} = {getattr(self, name)!r} is not allowed; use > 0")
@@ -150,12 +158,13 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
              refresh: int = 1, max_halvings: int = DEFAULT_MAX_HALVINGS,
              vacuum_grains: float = DEFAULT_VACUUM_GRAINS, heat_noise: bool = True,
              column_height: float = 0.0, stretch: float = GRID_STRETCH, ramp_periods: float = 0.0,
-             resume: bool = False, overwrite: bool = False, progress: bool = True,
+             jacobian: str = "operator", resume: bool = False, overwrite: bool = False, progress: bool = True,
              max_wall_time: float | None = None, initial: np.ndarray | None = None,
              transient: float | None = None) -> Path:
     """Integrate the continuum of ``scene`` to ``duration`` s (default scene.run.duration); write ``out``.
 
-    ``noise=True`` selects fluctuating hydrodynamics (and the fixed-step method).
+    ``noise=True`` selects fluctuating hydrodynamics (and the fixed-step method). ``jacobian`` (BDF, Radau):
+    "operator" or "differences" (module docstring).
     ``resume=True`` continues the interrupted run ``out`` (scene, model and settings from the
     file; ``duration`` may extend it). ``initial``: a state vector to start from instead of
     :func:`~hydro.dynamics_initial.initial_state`. ``transient`` (s): the run's start-up transient, stored
@@ -188,7 +197,7 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
                             checkpoint_interval=checkpoint_interval, snapshot_interval=snapshot_interval,
                             seed=scene.run.seed, refresh=refresh, max_halvings=max_halvings,
                             vacuum_grains=vacuum_grains, heat_noise=heat_noise, column_height=column_height,
-                            stretch=stretch, ramp_periods=ramp_periods)
+                            stretch=stretch, ramp_periods=ramp_periods, jacobian=jacobian)
         settings.check()
         check_output_path(final_path(out), part_path(out))
         duration = duration if duration is not None else scene.run.duration
@@ -355,20 +364,27 @@ class _Positivity:
 
 
 class _SolveIvp:
-    """solve_ivp (BDF/Radau) over one checkpoint interval per call."""
+    """solve_ivp (BDF/Radau) over one checkpoint interval per call, with the operator's Jacobian or its own
+    differences on the operator's sparsity pattern (``settings.jacobian``)."""
 
     def __init__(self, op, settings: Settings, y0, scale):
         self.op, self.settings, self.scale = op, settings, scale
         self.ramp = _ramp(op, settings)
         self.atol = settings.atol_scale * scale
-        self.sparsity = op.jac_sparsity()
+        self.jac = ({"jac": self._jacobian} if settings.jacobian == "operator"
+                    else {"jac_sparsity": op.jac_sparsity()})
         self.check = _Positivity(op)
         self.nfev = self.njev = self.nlu = 0
         self.first_invalid = None
 
+    def _jacobian(self, t, y):
+        """∂f/∂y at (t, y), sparse: the operator's coloured differences of :meth:`_rhs` (the ramp's plate at t)."""
+        return self.op.jacobian(t, y, terms=self._rhs)
+
     def _rhs(self, t, y):
-        """op.rhs, remembering the first trial state at which it is not finite (for the message)."""
+        """op.rhs (counted), remembering the first trial state at which it is not finite (for the message)."""
         _check_deadline(self.deadline, t)
+        self.nfev += 1
         self.ramp.apply(t)
         f = self.op.rhs(t, y)
         if self.first_invalid is None and not np.all(np.isfinite(f)):
@@ -399,11 +415,10 @@ class _SolveIvp:
         self.first_invalid = None
         try:
             sol = solve_ivp(self._rhs, (t0, float(times[-1])), y0, method=self.settings.method,
-                            t_eval=times, jac_sparsity=self.sparsity, rtol=self.settings.rtol, atol=self.atol)
+                            t_eval=times, rtol=self.settings.rtol, atol=self.atol, **self.jac)
         except (RuntimeError, ValueError, ZeroDivisionError) as exc:   # singular LU from a NaN Jacobian
             raise SolverError(f"{self.settings.method} failed between t = {t0:.6g} and {times[-1]:.6g} s "
                               f"({exc}): {self.first_invalid or 'no invalid state seen'}") from None
-        self.nfev += sol.nfev
         self.njev += sol.njev
         self.nlu += sol.nlu
         if sol.status != 0:

@@ -17,16 +17,28 @@ Two scenes, each started from its steady state with a 5 % density perturbation a
   column, e = e_w = 0.98, a thermal wall, 30 equal cells, 0.5 s; here also py-pde's adaptive
   Runge–Kutta solver on the same semi-discrete equations (the FV right-hand side wrapped as a
   py-pde PDE on the state vector). Error against BDF at rtol = 1e-10.
+- "jacobian": hydro.simulate's BDF route with the operator's Jacobian (``jacobian="operator"``,
+  FVOperator.jacobian, the default) and with solve_ivp's own differences on the sparsity pattern
+  (``"differences"``), CPU time (median of ``--repeats``; the run as a user starts it, set-up included)
+  against the error of z_CM(t) (the operator path at rtol = 1e-9 the reference): the default scene as
+  ``simulate(Scene.default())`` runs it and ``lfo hydro run --plate fixed --method BDF``
+  (lfo.app.commands.hydro_run.run_settings), for :data:`SIMULATE_DURATIONS` (0.4 s and 0.15 s: they lose
+  positivity in the near vacuum, "Factor is exactly singular" with T ≤ 0, at t = 0.475 s and 0.169 s with either
+  Jacobian and at rtol = 1e-6 or 1e-9; the θ route repairs the near vacuum, BDF does not); and the fixed
+  plate's steady state on a plug grid (200 fine cells, 400 in all; the CI scene of
+  tests/test_mode_response_vs_stepping.py: a near vacuum of 1e-28 of the plug's density above it) stepped
+  up by 1 %, 0.2 s at rtol = 1e-6 (solve_ivp as _SolveIvp calls it; capped at RK45_CAP s).
 
-    OMP_NUM_THREADS=1 python benchmarks/hydro_work_precision.py [--repeats 3]
+    OMP_NUM_THREADS=1 python benchmarks/hydro_work_precision.py [--repeats 3] [--sections default mild jacobian]
 
 Prints a table (median wall time over repeats) and writes it, stamped, to ``--out`` (default
-benchmarks/results/hydro_work_precision.md) with the plot beside it (.png).
+benchmarks/results/hydro_work_precision.md) with the plot beside it (.png; the default and mild sections).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 import warnings
 from pathlib import Path
@@ -39,6 +51,7 @@ import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 from scipy.optimize import curve_fit  # noqa: E402
 
+from hydro.fv_operator import FVOperator  # noqa: E402
 from hydro.grid import Grid  # noqa: E402
 from hydro.model import ContinuumModel  # noqa: E402
 from hydro.numerics.positive_steps import PositiveSteps  # noqa: E402
@@ -77,7 +90,9 @@ def sample_times(duration):
     return np.arange(1, int(round(duration * FS)) + 1) / FS
 
 
-def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP):
+def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP, jacobian="differences"):
+    """z_CM at the samples; implicit methods with solve_ivp's own differences on the operator's sparsity
+    (``jacobian="differences"``) or the operator's Jacobian (``"operator"``, as hydro.simulate)."""
     deadline = time.perf_counter() + cap
 
     def rhs(t, y):
@@ -85,7 +100,8 @@ def run_ivp(op, y0, duration, method, rtol, cap=RK45_CAP):
             raise _Timeout(t)
         return op.rhs(t, y)
 
-    kwargs = {} if method == "RK45" else {"jac_sparsity": op.jac_sparsity()}
+    kwargs = ({} if method == "RK45" else {"jac_sparsity": op.jac_sparsity()} if jacobian == "differences"
+              else {"jac": lambda t, y: op.jacobian(t, y, terms=rhs)})
     sol = solve_ivp(rhs, (0, duration), y0, method=method, t_eval=sample_times(duration), rtol=rtol,
                     atol=rtol * 1e-3 * op.state_scale(y0), **kwargs)
     return np.array([op.z_cm(s) for s in sol.y.T])
@@ -180,17 +196,111 @@ def mild_cases(op, y0):
     return cases
 
 
+JACOBIANS = ("differences", "operator")
+SIMULATE_DURATIONS = (0.4, 0.15)
+"""s; the jacobian section's hydro.simulate runs (the default scene, lfo hydro run's fixed plate)."""
+PLUG_DURATION, PLUG_STEP = 0.2, 0.01
+
+
+def cpu_timed(func, repeats):
+    """(result, median CPU s, note) of ``func()`` over ``repeats`` calls; a call stopped by the cap ends it."""
+    cpus, out = [], None
+    for _ in range(repeats):
+        t0 = time.process_time()
+        try:
+            out = func()
+        except _Timeout as stop:
+            return None, time.process_time() - t0, f"stopped by the wall-time cap at t = {stop.args[0]:.4g} s"
+        cpus.append(time.process_time() - t0)
+    return out, float(np.median(cpus)), ""
+
+
+def simulated(scene, duration, jacobian, rtol, **settings):
+    """(z_CM samples, stats) of hydro.simulate's run of ``scene`` (a run file in a scratch folder)."""
+    import tempfile
+
+    from hydro.simulate import simulate
+    from lfo.core.runfile import RunFile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = simulate(scene, Path(folder) / "run.h5", duration=duration, jacobian=jacobian, rtol=rtol,
+                        progress=False, **settings)
+        with RunFile(path) as rf:
+            return rf.timeseries("z_cm"), {k: int(rf.stats[k]) for k in ("nfev", "njev")}
+
+
+def jacobian_rows(repeats):
+    """Rows ("jacobian", run, Jacobian, CPU s, z_CM error, nfev, njev, note) of the "jacobian" section."""
+    from lfo.app.commands.hydro_run import run_settings
+    from linear_stability.mode_response import drive_scene, fixed_plate_scene
+    from linear_stability.mode_timescales import fixed_plate_steady
+
+    default = Scene.default()
+    fixed = default.with_values({"continuum.plate": "fixed"})
+    settings, fixed_model = run_settings(fixed, None, {"method": "BDF"})
+    settings.pop("transient")
+    first, second = SIMULATE_DURATIONS
+    runs = [(f"simulate(Scene.default()), {first:g} s", lambda j, r: simulated(default, first, j, r)),
+            (f"lfo hydro run --plate fixed --method BDF, {second:g} s",
+             lambda j, r: simulated(fixed, second, j, r, model=fixed_model, **settings))]
+    plug = dataclasses.replace(fixed_plate_scene(default), continuum=dataclasses.replace(
+        fixed_plate_scene(default).continuum, plug_grid=200, contact_friction=False, tc_model=False))
+    plug_model = ContinuumModel.from_scene(plug)
+    state = fixed_plate_steady(plug, plug_model)
+    stepped = FVOperator(drive_scene(plug, 1.0 + PLUG_STEP), plug_model, state.operator.grid)
+    runs.append((f"plug grid ({state.operator.n_cells} cells), a0 stepped up {100 * PLUG_STEP:g} %, {PLUG_DURATION:g} s",
+                 lambda j, r: (run_ivp(stepped, state.state, PLUG_DURATION, "BDF", r, jacobian=j,
+                                       cap=1e9 if r < 1e-6 else RK45_CAP), {})))
+    rows = []
+    for name, run in runs:
+        reference, _ = run("operator", 1e-9)
+        for jacobian in JACOBIANS:
+            result, cpu, note = cpu_timed(lambda: run(jacobian, 1e-6), repeats)
+            if result is None:
+                row = ("jacobian", name, jacobian, cpu, np.nan, None, None, note)
+            else:
+                z, stats = result
+                row = ("jacobian", name, jacobian, cpu, float(np.max(np.abs(z - reference))), stats.get("nfev"),
+                       stats.get("njev"), note)
+            rows.append(row)
+            print(f"jacobian  {name:60s} {jacobian:12s} CPU {cpu:8.2f} s  z_CM err {row[4]:9.2e} m  "
+                  f"nfev {row[5]}  njev {row[6]}  {note}", flush=True)
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--refine", type=int, nargs="+", default=[1, 2, 4],
                         help="grid refinements of the noise run's grid")
     parser.add_argument("--duration", type=float, default=1.0, help="s of the default scene's ring-down")
+    parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS),
+                        help="which tables to measure (default: all)")
     parser.add_argument("--out", default=str(RESULTS / "hydro_work_precision.md"),
                         help="table to write; the plot goes beside it as .png (default: %(default)s)")
     args = parser.parse_args()
     record = provenance.stamp()
     print(provenance.markdown_stamp(record), end="")
+    rows, cells, f_ref, guess = [], [], None, None
+    if "default" in args.sections:
+        cells, f_ref, guess = default_rows(args, rows)
+    if "mild" in args.sections:
+        mild_rows(args, rows)
+    if "jacobian" in args.sections:
+        rows += jacobian_rows(args.repeats)
+    png = Path(args.out).with_suffix(".png")
+    if "default" in args.sections or "mild" in args.sections:
+        plot(rows, png, record)
+    provenance.write_markdown(args.out, "Work-precision of the time-dependent continuum",
+                              report(rows, cells, args, f_ref, guess, png.name), record)
+    print(f"wrote {args.out}")
+
+
+SECTIONS = ("default", "mild", "jacobian")
+
+
+def default_rows(args, rows):
+    """The default scene's rows (appended to ``rows``); returns (cells, f_ref, eigenmode frequency)."""
     base, model = Scene.default(), ContinuumModel.main_job()
     height, coarse = noise_run_grid(base, steady(base, model).z_cm)
     scene = continuum_scene(base, height)
@@ -217,6 +327,12 @@ def main():
             rows.append(row)
             print(f"default {n:5d}  {name:28s}  wall {wall:8.2f} s  time err {row[4]:9.2e} m  total err {row[5]:9.2e} m"
                   f"  |df| {row[6]:9.2e} Hz  {note}", flush=True)
+    return cells, f_ref, guess
+
+
+def mild_rows(args, rows):
+    """The mild scene's rows (appended to ``rows``)."""
+    base = Scene.default()
     mild = steady(base.with_values(MILD_SCENE), MILD_MODEL, grid=Grid.uniform(MILD_SCENE["container.height"], MILD_CELLS))
     op, y0 = perturbed(mild)
     z_ref = run_ivp(op, y0, MILD_DURATION, "BDF", 1e-10, cap=1e9)
@@ -225,34 +341,45 @@ def main():
         err = np.max(np.abs(z - z_ref)) if z is not None else np.nan
         rows.append(("mild", MILD_CELLS, name, wall, err, np.nan, np.nan, note))
         print(f"mild    {MILD_CELLS:5d}  {name:28s}  wall {wall:8.2f} s  time err {err:9.2e} m  {note}", flush=True)
-    png = Path(args.out).with_suffix(".png")
-    plot(rows, png, record)
-    provenance.write_markdown(args.out, "Work-precision of the time-dependent continuum",
-                              report(rows, cells, args, f_ref, guess, png.name), record)
-    print(f"wrote {args.out}")
 
 
 def report(rows, cells, args, f_ref, guess, png_name) -> str:
-    """The two tables of ``rows`` (default scene, mild scene) as markdown."""
-    lines = [f"Wall times: medians of {args.repeats} runs (RK45 and py-pde: 1 run).\n",
-             f"**Default scene**, the main job's model (ε_eff(T), kinetic plate) on the noise run's column "
-             f"with {', '.join(map(str, cells))} uniform cells, {args.duration:g} s of the LFO's ring-down after a 5 % "
-             "density perturbation of the steady state, sampled at 500 Hz. Time error: max |z_CM − z_ref| against "
-             f"BDF at rtol = 1e-10 on the same grid; total error: against that reference on {cells[-1]} cells; |Δf|: "
-             f"the ring-down frequency fitted to z_CM(t) (t ≥ 0.1 s) against the same fit of the {cells[-1]}-cell "
-             f"reference, finest-grid reference f = {f_ref:.5f} Hz (eigenmode {guess:.5f} Hz).\n",
-             "| cells | integrator | wall (s) | time error (m) | total error (m) | abs(Δf_LFO) (Hz) |",
-             "| ---: | --- | ---: | ---: | ---: | ---: |"]
-    for scene, n, name, wall, err, total, df, note in rows:
-        if scene == "default":
-            lines.append(f"| {n} | {name} | {wall:.2f} | " + (f"{note} | | |" if not np.isfinite(err) else
-                                                               f"{err:.1e} | {total:.1e} | {df:.1e} |"))
-    lines += ["", f"**Mild scene** (what an explicit method can do): F = 2 layers in a 30 mm column, e = e_w = 0.98, "
-              f"thermal wall, {MILD_CELLS} equal cells, {MILD_DURATION:g} s. Error against BDF at rtol = 1e-10.\n",
-              "| integrator | wall (s) | max abs z_CM error (m) |", "| --- | ---: | ---: |"]
-    lines += [f"| {name} | {wall:.2f} | {err:.1e}{' ' + note if note else ''} |" for scene, n, name, wall, err, *_, note in rows
-              if scene == "mild"]
-    lines += ["", f"Plot: `{png_name}` (total error, f_LFO error, mild-scene error against wall time)."]
+    """The tables of ``rows`` (default scene, mild scene, Jacobians: the sections measured) as markdown."""
+    lines = []
+    if "default" in args.sections:
+        lines += [f"Wall times: medians of {args.repeats} runs (RK45 and py-pde: 1 run).\n",
+                  f"**Default scene**, the main job's model (ε_eff(T), kinetic plate) on the noise run's column "
+                  f"with {', '.join(map(str, cells))} uniform cells, {args.duration:g} s of the LFO's ring-down after a "
+                  "5 % density perturbation of the steady state, sampled at 500 Hz. Time error: max |z_CM − z_ref| "
+                  f"against BDF at rtol = 1e-10 on the same grid; total error: against that reference on {cells[-1]} "
+                  f"cells; |Δf|: the ring-down frequency fitted to z_CM(t) (t ≥ 0.1 s) against the same fit of the "
+                  f"{cells[-1]}-cell reference, finest-grid reference f = {f_ref:.5f} Hz (eigenmode {guess:.5f} Hz).\n",
+                  "| cells | integrator | wall (s) | time error (m) | total error (m) | abs(Δf_LFO) (Hz) |",
+                  "| ---: | --- | ---: | ---: | ---: | ---: |"]
+        for scene, n, name, wall, err, total, df, note in rows:
+            if scene == "default":
+                lines.append(f"| {n} | {name} | {wall:.2f} | " + (f"{note} | | |" if not np.isfinite(err) else
+                                                                   f"{err:.1e} | {total:.1e} | {df:.1e} |"))
+        lines.append("")
+    if "mild" in args.sections:
+        lines += [f"**Mild scene** (what an explicit method can do): F = 2 layers in a 30 mm column, e = e_w = 0.98, "
+                  f"thermal wall, {MILD_CELLS} equal cells, {MILD_DURATION:g} s. Error against BDF at rtol = 1e-10 "
+                  f"(wall times: medians of {args.repeats} runs; RK45 and py-pde: 1 run).\n",
+                  "| integrator | wall (s) | max abs z_CM error (m) |", "| --- | ---: | ---: |"]
+        lines += [f"| {name} | {wall:.2f} | {err:.1e}{' ' + note if note else ''} |"
+                  for scene, n, name, wall, err, *_, note in rows if scene == "mild"]
+        lines += ["", f"Plot: `{png_name}` (total error, f_LFO error, mild-scene error against wall time).", ""]
+    if "jacobian" in args.sections:
+        lines += [f"**Jacobians of the BDF route** (hydro.simulate, rtol = 1e-6): the operator's (FVOperator.jacobian, "
+                  "the default) and solve_ivp's own differences on the sparsity pattern; CPU time of the whole run "
+                  f"(set-up included), median of {args.repeats} (a capped run: 1); z_CM error against the operator "
+                  "path at rtol = 1e-9; right-hand sides (the Jacobians' included) and Jacobians of one run.\n",
+                  "| run | Jacobian | CPU (s) | max abs z_CM error (m) | rhs evaluations | Jacobians |",
+                  "| --- | --- | ---: | ---: | ---: | ---: |"]
+        for scene, name, jacobian, cpu, err, nfev, njev, note in rows:
+            if scene == "jacobian":
+                lines.append(f"| {name} | {jacobian} | {cpu:.2f} | " + (f"{note} | | |" if not np.isfinite(err) else
+                             f"{err:.1e} | {'' if nfev is None else nfev} | {'' if njev is None else njev} |"))
     return "\n".join(lines)
 
 

@@ -55,3 +55,27 @@ def test_a_large_growing_argument_overflows_like_the_exponential():
     with np.errstate(over="ignore"):
         assert exp_mean(800.0) == math.inf
     assert exp_mean(700.0) == pytest.approx(math.expm1(700.0) / 700.0, rel=1e-15)
+
+
+def test_its_users_are_the_bin_means_of_their_relaxations():
+    """first_bin_fraction(x) = φ(−x), and relaxed_weights' bin means 1 − mean of e^{λ s} over [t − w/2, t + w/2]
+    against quadrature, for real and complex eigenvalues from slow (|λ w| = 1e-12) to fast (|λ w| = 50)."""
+    from lfo.analysis.fast_relaxation import first_bin_fraction
+    from linear_stability.mode_response import relaxed_weights
+
+    x = np.array([1e-12, 1e-3, 1.0, 50.0])
+    assert np.array_equal(first_bin_fraction(x), exp_mean(-x)) and first_bin_fraction(1e-3) == exp_mean(-1e-3)
+    w = 0.018
+    lam = np.array([-1e-12, -1e-3, -1.0, -50.0, complex(-0.3, 1.0), complex(-10.0, 40.0), complex(2.0, -5.0)]) / w
+    t = (np.arange(4) + 0.5) * w
+    got = relaxed_weights(t, lam, w)
+    for i, ti in enumerate(t):
+        for k, lk in enumerate(lam):
+            lo, hi = ti - w / 2, ti + w / 2                      # the bin mean of e^{λ s} by quadrature in s
+            scale = max(1.0, math.exp(lk.real * hi))
+            parts = [integrate.quad(f, lo, hi, epsabs=1e-14 * scale * w, epsrel=1e-13, limit=200)[0] / w
+                     for f in (lambda s: math.exp(lk.real * s) * math.cos(lk.imag * s),
+                               lambda s: math.exp(lk.real * s) * math.sin(lk.imag * s))]
+            mean = complex(*parts)
+            expected = 1.0 - mean
+            assert abs(got[i, k] - expected) <= 1e-12 * max(abs(expected), abs(mean)), (ti, lk)

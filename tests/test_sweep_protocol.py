@@ -63,3 +63,5 @@ def test_a_modes_task_is_named_by_the_protocol_its_predictions_depend_on():
     names = {default} | {_modes_task({"mode-timescales": {key: value}}).name
                          for key, value in (("hold", 0.5), ("step", 0.2), ("off_hold", 0.3))}
     assert len(names) == 4                           # another protocol: another task, never a stored row reused
+    assert _modes_task({"mode-timescales": {"hold": 2}}).name == _modes_task({"timescales": {"hold": 2.0},
+                                                                             "mode-timescales": {}}).name

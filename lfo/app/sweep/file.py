@@ -128,7 +128,7 @@ class Task:
         its keys."""
         options = self.options
         if self.route == "mode-timescales":
-            options = {k: v for k, v in options.items() if v != PROTOCOL[k]}
+            options = {k: float(v) for k, v in options.items() if v != PROTOCOL[k]}     # 2 and 2.0: one task
         try:
             scene = self.scene()
         except SceneError:
@@ -321,8 +321,6 @@ def _check_route_options(name: str, opts: dict, source: str) -> None:
         value = opts.get(key)
         if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0):
             raise SweepFileError(f"{where}.{key} = {value!r}; allowed: a number > 0")
-        if value is not None:
-            opts[key] = float(value)
     repeats = opts.get("repeats")
     if repeats is not None and not (isinstance(repeats, int) and not isinstance(repeats, bool) and repeats >= 1):
         raise SweepFileError(f"{where}.repeats = {repeats!r}; allowed: an integer >= 1")

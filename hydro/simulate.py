@@ -57,8 +57,9 @@ give the plate-frame gas the velocity jump of the plate there and restart. Such 
 
 Grid: ``cells`` stretched cells (ratio ``stretch``) on the container, or on the column cut at
 ``column_height`` (:func:`continuum_scene`: a reflecting top in the near vacuum, for speed).
-``stats/`` holds the integrator's cost: nfev (right-hand sides, the Jacobians' included)/njev/nlu (solve_ivp) or steps, rejected steps,
-smallest step, Jacobians, vacuum repairs and the grains they restored (θ route), and the wall
+``stats/`` holds the integrator's cost: nfev (right-hand sides, the Jacobians' included), njev, nlu
+(solve_ivp) or steps, rejected steps, smallest step, Jacobians, vacuum repairs and the grains they
+restored (θ route), and the wall
 time — all counted from the run's start: every checkpoint stores them (attribute ``cost``) and a
 resumed run adds to them (:func:`_total_cost`).
 

@@ -34,8 +34,8 @@ TAU_K, TAU_Z, OMEGA = 0.05, 0.045, 1.0 / 0.0234      # s, s, rad/s
 
 
 def stand_in_prediction(scene, kind, t, step, basis, bin_width):
-    """Exact bin means over [t − w/2, t + w/2] of K = ΔK (1 − e^{−t/τ_K}) and z = Δz (1 − Re e^{λ t}), λ = −1/τ_z + iω;
-    drive_off: K0 and dK/dt(0) of a cooling time 4.7 ms."""
+    """Exact bin means over [t − w/2, t + w/2] of K = ΔK (1 − e^{−t/τ_K}) and z = Δz (1 − Re e^{λ t}),
+    λ = −1/τ_z + iω; drive_off: a cooling time of 4.7 ms."""
     if kind == "drive_off":
         return {"t": t, "kinetic_energy": -2e-4 * t, "cooling_time_s": 4.7e-3, "unresolved_share": 0.0}
     sign = 1.0 if kind == "step_up" else -1.0

@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfo.analysis.step_response import Response, fit_response, run_responses
+from lfo.analysis.step_response import average, fit_response, run_responses
 from lfo.core.errors import AnalysisError, SceneError, SolverError
 from lfo.core.scene import Scene
 
@@ -355,6 +355,9 @@ def _profile_responses(paths, route: str, scene: Scene, notes: list) -> dict:
     return {p: average_profiles(p, "temperature", b, z, PROFILE_BIN) for p, b in blocks.items()}
 
 
+#: The Protocol fields the modes route's predictions depend on (:func:`_predicted_times`: the step, the hold of a
+#: level and of the stopped plate; the start, cycles, recovery and seeds shape only the measured routes' runs).
+MODES_PROTOCOL = ("step", "hold", "off_hold")
 #: What the modes route's predictions carry into the result (and its JSON), besides the responses.
 PREDICTED_KEYS = ("t", "kinetic_energy", "fluctuation_energy", "z_cm", "kinetic_energy_steady_j",
                   "kinetic_energy_rate_w", "cooling_time_s", "unresolved_share", "skipped_shifts")
@@ -408,9 +411,8 @@ def _predicted_times(scene: Scene, protocol: Protocol, basis) -> RouteTimes:
         predicted[kind] = {k: p[k] for k in PREDICTED_KEYS if k in p}
         if kind != "drive_off":
             for quantity in ("kinetic_energy", "z_cm"):
-                values = np.asarray(p[quantity], dtype=float)
-                responses[(kind, quantity)] = Response(kind, quantity, t, values, np.zeros_like(values),
-                                                       values[None, :])
+                responses[(kind, quantity)] = average(kind, quantity, [np.asarray(p[quantity], dtype=float)[None, :]],
+                                                      width, deterministic=True)
     out = measure(responses, "modes", deterministic=True, before=(0.0, 0.0))
     out.times["tau_diss"] = float(predicted["drive_off"]["cooling_time_s"])
     out.errors = {scale: None for scale in out.times}          # deterministic: no statistical error

@@ -4,6 +4,8 @@ Real processes where the fault needs them: two writers at once (flock on the .pa
 file-size limit (RLIMIT_FSIZE) and SIGTERM.
 """
 
+import ctypes
+import errno
 import os
 import resource
 import signal
@@ -65,28 +67,30 @@ def assert_same_run(a, b):
         np.testing.assert_array_equal(a[2][name], b[2][name], err_msg=name)
 
 
-def _checkpoint_of(part):
-    """The part file's checkpoint attribute (None without one or while it cannot be read)."""
+def _checkpoint_samples(path):
+    """The samples the current checkpoint of the run file ``path`` holds (None without one or while the file
+    cannot be read)."""
     try:
-        with h5py.File(part, "r", locking=False) as h5:
-            return str(h5.attrs["checkpoint"]) if "checkpoint" in h5.attrs else None
-    except (OSError, FileNotFoundError):
+        with h5py.File(path, "r", locking=False) as h5:
+            slot = h5.attrs.get("checkpoint")
+            return None if slot is None else int(h5[_decoded(slot)].attrs["n_samples"])
+    except (OSError, KeyError):
         return None
 
 
-def wait_for_checkpoint(part, proc, seconds=120, newer_than=None):
-    """Until ``proc`` has written a checkpoint to ``part`` other than ``newer_than`` (a resumed run's file
-    already holds the last run's)."""
+def _decoded(value):
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def wait_for_checkpoint(part, proc, seconds=120, after=None):
+    """Until ``proc`` has written a checkpoint to ``part`` holding more than ``after`` samples (any checkpoint
+    for None; a resumed run's file starts with the last run's)."""
     end = time.time() + seconds
     while time.time() < end:
         assert proc.poll() is None, proc.communicate()
-        if part.exists():
-            try:
-                with h5py.File(part, "r", locking=False) as h5:
-                    if "checkpoint" in h5.attrs and str(h5.attrs["checkpoint"]) != newer_than:
-                        return
-            except OSError:
-                pass
+        samples = _checkpoint_samples(part) if part.exists() else None
+        if samples is not None and (after is None or samples > after):
+            return
         time.sleep(0.2)
     raise AssertionError("no checkpoint appeared")
 
@@ -185,9 +189,9 @@ def test_a_full_disk_before_and_during_a_run_loses_nothing(tmp_path):
         assert_same_run(full, series_and_snapshots(simulate(resume=out, progress=False)))
 
         # another writer fills the disk while the run goes on (extended to 30 s, so it is still running)
-        before = _checkpoint_of(part_path(out)) or _checkpoint_of(out)     # the resumed file starts with it
+        before = _checkpoint_samples(out)                   # the resumed file starts with its checkpoint
         run = start("particles", "--resume", out, "--duration", 30, "--quiet")
-        wait_for_checkpoint(part_path(out), run, newer_than=before)
+        wait_for_checkpoint(part_path(out), run, after=before)
         filler = disk / "filler"
         subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=64k"], capture_output=True)
         _, err = run.communicate(timeout=300)
@@ -207,11 +211,11 @@ def test_a_full_disk_before_and_during_a_run_loses_nothing(tmp_path):
 def test_a_disk_filled_between_the_room_check_and_the_write_stops_the_run_cleanly(tmp_path, monkeypatch, capsys):
     """Another process takes the room the check saw: the writer's reservation fails, not HDF5 mid-block
     (which leaves a file it can neither flush nor close; the process then crashed at exit)."""
-    args = dict(duration=1.0, checkpoint_interval=0.2, snapshots_every=25)
-    full = series_and_snapshots(simulate(Scene.default(), out=tmp_path / "full.h5", progress=False, **args))
     disk = tmp_path / "disk"
     _mount_tmpfs(disk, "400k")
     try:
+        args = dict(duration=1.0, checkpoint_interval=0.2, snapshots_every=25)
+        full = series_and_snapshots(simulate(Scene.default(), out=tmp_path / "full.h5", progress=False, **args))
         for module in (runfile, resources):         # the check sees room that is not there
             monkeypatch.setattr(module, "room_for_file", lambda path: (float("inf"), "free disk"))
         out = disk / "r.h5"
@@ -224,6 +228,43 @@ def test_a_disk_filled_between_the_room_check_and_the_write_stops_the_run_cleanl
         assert_same_run(full, series_and_snapshots(simulate(resume=out, progress=False)))
     finally:
         subprocess.run(["umount", "-l", str(disk)])
+
+
+def test_a_reservation_allocates_past_the_end_and_is_given_back(tmp_path):
+    path = tmp_path / "f"
+    path.write_bytes(b"x" * 1000)
+
+    def allocated():
+        return os.stat(path).st_blocks * 512
+
+    before = allocated()
+    if not resources.reserve_past_end(path, 1 << 20):
+        pytest.skip("this file system cannot preallocate")
+    assert os.path.getsize(path) == 1000 and allocated() >= before + (1 << 20)
+    resources.release_reserved(path)
+    assert os.path.getsize(path) == 1000 and allocated() < before + (1 << 16)
+
+
+def _failing_fallocate(code):
+    def fallocate(fd, mode, offset, length):
+        ctypes.set_errno(code)
+        return -1
+    return fallocate
+
+
+def test_without_preallocation_the_run_writes_as_before_and_a_full_disk_is_an_error(tmp_path, monkeypatch, capsys):
+    path = tmp_path / "f"
+    path.write_bytes(b"x")
+    monkeypatch.setattr(resources, "_FALLOCATE", _failing_fallocate(errno.ENOSPC))
+    with pytest.raises(OSError) as refused:
+        resources.reserve_past_end(path, 4096)
+    assert refused.value.errno == errno.ENOSPC
+    monkeypatch.setattr(resources, "_FALLOCATE", _failing_fallocate(errno.EOPNOTSUPP))   # e.g. NFS 3
+    assert resources.reserve_past_end(path, 4096) is False
+    out = tmp_path / "r.h5"
+    assert main(["particles", "--duration", "0.3", "--checkpoint", "0.1", "--out", str(out), "--quiet"]) == 0
+    with RunFile(out) as rf:
+        assert rf.complete and rf.timeseries("z_cm").size == 150
 
 
 def test_a_write_that_fails_anyway_is_one_line_and_the_checkpoint_stays(tmp_path, monkeypatch, capsys):

@@ -12,9 +12,11 @@ free space of its file system and what ``RLIMIT_FSIZE`` leaves. The run-file wri
 it before every block so that a full disk stops a run *between* blocks, at its last
 complete checkpoint (:mod:`lfo.core.runfile`). Because another process may fill the disk between
 that check and the write, :func:`reserve_past_end` then allocates the block's disk space past the
-file's end (Linux ``fallocate(2)`` with ``FALLOC_FL_KEEP_SIZE``): the library's writes land in
-blocks that are already the file's, and cannot fail for want of space. :func:`release_reserved`
-gives back what a reservation left unused.
+file's end (Linux ``fallocate(2)`` with ``FALLOC_FL_KEEP_SIZE``): on file systems that honour it
+(ext4, XFS, btrfs, tmpfs) the library's writes land in blocks that are already the file's.
+Elsewhere (no ``fallocate``, or a file system that refuses it or, as ZFS, accepts it without
+reserving) the room check is the only guard. :func:`release_reserved` gives back what a
+reservation left unused.
 """
 
 from __future__ import annotations
@@ -172,10 +174,14 @@ def continuum_estimate(scene, duration: float, cells: int, checkpoint_interval: 
 
 
 def _fallocate():
-    """libc's ``fallocate(fd, mode, offset, len)``, or None where there is none (not Linux)."""
+    """libc's ``fallocate64(fd, mode, offset, len)`` (64-bit offsets on every ABI; else ``fallocate``), or None
+    where there is neither (not Linux)."""
     try:
-        function = ctypes.CDLL(None, use_errno=True).fallocate
-    except (OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+    except OSError:
+        return None
+    function = getattr(libc, "fallocate64", None) or getattr(libc, "fallocate", None)
+    if function is None:
         return None
     function.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_longlong, ctypes.c_longlong]
     function.restype = ctypes.c_int
@@ -207,5 +213,7 @@ def reserve_past_end(path: str | Path, nbytes: float) -> bool:
 
 
 def release_reserved(path: str | Path) -> None:
-    """Give back the disk a reservation left past the end of ``path`` (a truncation to its own size)."""
+    """Give back the disk a reservation left past the end of ``path``: a truncation to its own size, which
+    ext4, XFS, btrfs and tmpfs take as "drop the blocks past the end" (an NFS client may skip it; the
+    reservation, at most one block's, then stays with the file)."""
     os.truncate(path, os.stat(path).st_size)

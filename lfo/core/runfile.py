@@ -55,6 +55,7 @@ are truncated, so nothing is lost but the work since then.
 from __future__ import annotations
 
 import datetime as _dt
+import errno
 import os
 import shutil
 from contextlib import contextmanager
@@ -387,10 +388,13 @@ class RunFileWriter:
             if self._h5.id.valid:
                 self._h5["provenance"].attrs["end_time"] = _now()
                 self._h5.close()
-                release_reserved(self.path)
         except (OSError, RuntimeError):     # a failed write left HDF5 unable to flush: the last flush stands
             pass
         finally:
+            try:
+                release_reserved(self.path)
+            except OSError:
+                pass
             self._lock.release()
 
     def abandon(self) -> None:
@@ -417,8 +421,10 @@ class RunFileWriter:
         try:        # another process may take the room before HDF5 writes: make it the file's first
             reserve_past_end(self.path, needed)
         except OSError as exc:
-            raise RunFileError(f"not enough room to write the next block of {str(self.path)!r}: reserving "
-                               f"~{needed / 1024**2:.3g} MiB on the {limit} failed ({_reason(exc)}); "
+            what = {errno.ENOSPC: "not enough free disk", errno.EDQUOT: "not enough disk quota"}.get(
+                exc.errno, "no disk could be reserved")
+            raise RunFileError(f"{what} for the next block of {str(self.path)!r}: reserving "
+                               f"~{needed / 1024**2:.3g} MiB past its end failed ({_reason(exc)}); "
                                f"{self._where()}") from None
         try:
             yield

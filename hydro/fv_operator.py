@@ -677,7 +677,8 @@ class FVOperator:
     def jacobian(self, t: float, y: np.ndarray, central: bool = False, terms=None) -> sp.csc_matrix:
         """∂f/∂y at (t, y), CSC, by coloured differences (15 evaluations; ``central``: 30, ≈1e-10 rel.).
 
-        ``terms``: a function (t, y) -> array of the state's size that is a part of f on the same stencil
-        (a group of its terms, :mod:`linear_stability.mode_character`), differentiated instead of f."""
+        ``terms``: the function (t, y) -> array of the state's size differentiated instead of ``self.rhs``, on
+        the same stencil: a group of f's terms (:mod:`linear_stability.mode_character`) or f with more
+        around it (a drive ramp, a count of evaluations: :mod:`hydro.simulate`)."""
         func = self.rhs if terms is None else terms
         return self._fd.jacobian(lambda x: func(t, x), y, self.state_scale(y), central=central)

@@ -275,7 +275,7 @@ def _reopen(out):
         provenance = writer.provenance
         arrays, attrs = writer.checkpoint
         model = ContinuumModel(**json.loads(provenance["model"]))
-        settings = Settings(**json.loads(provenance["settings"]))
+        settings = Settings(**{"jacobian": "differences", **json.loads(provenance["settings"])})  # files before it
     except BaseException:
         writer.close()
         raise

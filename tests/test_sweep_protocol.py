@@ -65,3 +65,16 @@ def test_a_modes_task_is_named_by_the_protocol_its_predictions_depend_on():
     assert len(names) == 4                           # another protocol: another task, never a stored row reused
     assert _modes_task({"mode-timescales": {"hold": 2}}).name == _modes_task({"timescales": {"hold": 2.0},
                                                                              "mode-timescales": {}}).name
+
+
+def test_the_sweep_files_protocol_defaults_are_those_of_the_protocol():
+    """The sweep names a modes task by the options that differ from PROTOCOL's defaults: they must be the ones
+    Protocol() runs."""
+    import dataclasses
+
+    from lfo.app.sweep.file import PROTOCOL
+    from lfo.app.timescales import MODES_PROTOCOL, Protocol
+
+    defaults = {f.name: f.default for f in dataclasses.fields(Protocol) if f.name != "seeds"}
+    assert PROTOCOL == defaults
+    assert set(MODES_PROTOCOL) <= set(PROTOCOL)

@@ -207,7 +207,9 @@ def _why_no_lfo(summary) -> str:
 
 def protocol_of(options: dict):
     """The :class:`lfo.app.timescales.Protocol` of a timescales or mode-timescales task's options (the sweep's
-    protocol, :data:`lfo.app.sweep.file.PROTOCOL`; one seed: the task's)."""
+    protocol, :data:`lfo.app.sweep.file.PROTOCOL`; one seed: the task's). A mode-timescales task carries only
+    the options of :data:`lfo.app.timescales.MODES_PROTOCOL`; the others keep Protocol's defaults, which its
+    predictions do not read."""
     from lfo.app.sweep.file import PROTOCOL
     from lfo.app.timescales import Protocol
 

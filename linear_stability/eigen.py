@@ -290,7 +290,8 @@ def modes_near(system: LinearSystem, shifts, k: int = 6, seed: int = START_SEED)
 
 def merged(known: list[Mode], more: list[Mode]) -> list[Mode]:
     """``known`` followed by the modes of ``more`` whose eigenvalue is not already there (within 1e-7 relative,
-    as :func:`modes_near` merges the shifts)."""
+    the tolerance of :func:`modes_near`; a mode of ``known`` is kept as it is, where :func:`modes_near` keeps
+    the better resolved of two pairs)."""
     out = list(known)
     for mode in more:
         if not any(abs(mode.eigenvalue - m.eigenvalue) <= 1e-7 * max(abs(mode.eigenvalue), 1.0) for m in out):

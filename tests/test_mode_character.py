@@ -148,7 +148,7 @@ def leidenfrost():
 @pytest.fixture(scope="module", params=[START_SEED, 1, 2], ids=lambda seed: f"arpack_seed_{seed}")
 def spectra(leidenfrost, request):
     """{"FV": (modes, characters), "P2": (modes, characters)}: the resolved modes near SHIFTS, classified; with
-    ARPACK's own start vector and two others (the modes and the comparisons must not depend on it)."""
+    the fixed start vector (START_SEED) and two others (the modes and the comparisons must not depend on it)."""
     lin, p2 = leidenfrost
     out = {}
     for name, target, characters_of in (("FV", lin, fv_characters), ("P2", p2, p2_characters)):

@@ -21,7 +21,7 @@ import numpy as np
 SERIES_RADIUS = 0.5
 """|z| below which the series is summed."""
 SERIES_TERMS = 18
-"""Terms of the series: the first left out, |z|^18/19! < 3e-23 at |z| = 0.5."""
+"""Terms of the series: the first left out, |z|^18/19! ≈ 3e-23 at |z| = 0.5 (12 would already reach 1e-16)."""
 _COEFFICIENTS = tuple(1.0 / math.factorial(k + 1) for k in range(SERIES_TERMS))
 
 

@@ -88,8 +88,6 @@ def floquet_response(period_map, y_star: np.ndarray, mode, epsilon: float = 1e-4
     h, mom, m = op.grid.spacings, op.momentum_slice, op.scene.mass
     free = (FVOperator(op.scene, dataclasses.replace(op.model, wall_friction=0.0), op.grid)
             if op.model.wall_friction > 0.0 else None)
-    scale = period_map.fix_scale(y_star)
-    times = np.arange(period_map.steps_per_period) * period_map.h
 
     def quantities(t, y):
         d = op.diagnostics(t, y)
@@ -99,18 +97,8 @@ def floquet_response(period_map, y_star: np.ndarray, mode, epsilon: float = 1e-4
         return np.array([d["momentum_flux"][0], -d["momentum_flux"][-1], walls, weight,
                          float(np.dot(h, y[mom])), op.z_cm(y)])
 
-    def along(part):
-        step = epsilon / np.linalg.norm(part / scale)
-        up, down = y_star + step * part, y_star - step * part
-        rows = []
-        for j, t in enumerate(times):
-            rows.append((quantities(t, up) - quantities(t, down)) / (2.0 * step))
-            up, down = period_map.step(up, j), period_map.step(down, j)
-        return np.array(rows)
-
     lam = mode.eigenvalue
-    delta = along(mode.vector.real) + 1j * along(mode.vector.imag)
-    plate, lid, walls, weight, momentum, z = (delta * np.exp(-lam * times)[:, None]).mean(axis=0)
+    plate, lid, walls, weight, momentum, z = floquet_band_components(period_map, y_star, mode, quantities, epsilon)
     column_mass = m * op.mass(y_star)                      # kg per m² of cross-section
     design = np.array([[-momentum.real, -z.real], [-momentum.imag, -z.imag]])
 
@@ -120,3 +108,29 @@ def floquet_response(period_map, y_star: np.ndarray, mode, epsilon: float = 1e-4
 
     residual = abs(lam * momentum - (plate + lid + walls + weight)) / abs(lam * momentum)
     return FloquetForces(plate=split(plate), walls=split(walls), lid=split(lid), newton_residual=float(residual))
+
+
+def floquet_band_components(period_map, y_star: np.ndarray, mode, quantities, epsilon: float = 1e-4) -> np.ndarray:
+    """The zeroth harmonics X̂ = ⟨δX(t_j) e^{−λ t_j}⟩ of ``quantities`` along the Floquet ``mode`` of y*.
+
+    ``quantities(t, y)`` returns a 1-D array of scalars of the state y at time t (SI); δX is their
+    linear change along the mode δy(t) = e^{λt} ỹ(t), by central differences of the period map's steps
+    (size ``epsilon`` in the scaled variables of :class:`linear_stability.floquet.MonodromyProducts`)
+    along the mode's real and imaginary parts, over the period's steps t_j from drive phase 0. X̂ is what
+    a band-pass below the drive keeps of δX (:func:`floquet_response`); complex, one per quantity, for
+    the mode's own normalisation (divide by another quantity's X̂ for a ratio).
+    """
+    scale = period_map.fix_scale(y_star)
+    times = np.arange(period_map.steps_per_period) * period_map.h
+
+    def along(part):
+        step = epsilon / np.linalg.norm(part / scale)
+        up, down = y_star + step * part, y_star - step * part
+        rows = []
+        for j, t in enumerate(times):
+            rows.append((np.asarray(quantities(t, up)) - np.asarray(quantities(t, down))) / (2.0 * step))
+            up, down = period_map.step(up, j), period_map.step(down, j)
+        return np.array(rows)
+
+    delta = along(mode.vector.real) + 1j * along(mode.vector.imag)
+    return (delta * np.exp(-mode.eigenvalue * times)[:, None]).mean(axis=0)

@@ -169,25 +169,26 @@ def continuum_row(scene, mu_w: float, progress: bool = False) -> dict:
             "r": scale * mean_product(f_p, p_in), "r_a": scale * mean_product(f_p, -a * z_hat),
             "r_b": scale * mean_product(f_p, -b * p_hat), "omega": float(omega), "tau": 1.0 / mode.decay_rate,
             "f_lfo": mode.frequency, "gamma_walls": pf.forces.walls[1], "gamma_plate": pf.forces.plate[1],
-            "k_plate": k_plate, "plate_gas": 2.0 * mode.decay_rate - pf.forces.walls[1],
+            "gamma_lid": pf.forces.lid[1], "k_plate": k_plate, "plate_gas": pf.forces.plate[1] + pf.forces.lid[1],
             "mean_power": float(means[0]), "mean_force": float(means[1]), "mass": float(mass),
             "periods": pf.state.periods, "converged": bool(pf.state.converged)}
 
 
 def _fmt(row, key, scale=1.0, fmt="{:.3g}"):
     text = fmt.format(scale * row[key])
-    return text + (f" ± {fmt.format(scale * row[key + '_err'])}" if key + "_err" in row else "")
+    return text + (f" ± {fmt.replace('+', '').format(scale * row[key + '_err'])}" if key + "_err" in row else "")
 
 
 def table(rows) -> str:
-    head = ("| a0 (mm) | route | a (W/m) | b (W s/(kg m)) | a σ_ζ, b σ_P (mW) | R² | φ vs −ζ (°) | "
+    head = ("| a0 (mm) | route | a (W/m) | b (W s/(kg m)) | a σ_ζ, b σ_P (mW) | R² | a/⟨P_in⟩ (1/mm) | φ vs −ζ (°) | "
             "r (1/s) | r_a | r_b | 2/τ (1/s) | plate + gas (1/s) | γ_plate (1/s) | ⟨P_in⟩ (W) | ⟨F_plate⟩/Mg |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     g = 9.81
     for route, r in rows:
         sig = (f"{1e3 * r['a_sigma']:.2f}, {1e3 * r['b_sigma']:.2f}" if "a_sigma" in r else "—")
-        lines.append(f"| {1e3 * r['a0']:g} | {route} | {_fmt(r, 'a')} | {_fmt(r, 'b')} | {sig} "
-                     f"| {_fmt(r, 'r2', fmt='{:.2f}') if 'r2' in r else '—'} | {_fmt(r, 'phase_deg', fmt='{:.0f}')} "
+        lines.append(f"| {1e3 * r['a0']:g} | {route} | {_fmt(r, 'a')} | {_fmt(r, 'b', fmt='{:.3g}')} | {sig} "
+                     f"| {_fmt(r, 'r2', fmt='{:.2f}') if 'r2' in r else '—'} | {1e-3 * r['a'] / r['mean_power']:.3f} "
+                     f"| {_fmt(r, 'phase_deg', fmt='{:.0f}')} "
                      f"| {_fmt(r, 'r', fmt='{:+.2f}')} | {_fmt(r, 'r_a', fmt='{:+.2f}')} | {_fmt(r, 'r_b', fmt='{:+.2f}')} "
                      f"| {2.0 / r['tau']:.1f} | {r['plate_gas']:+.1f} | {r['gamma_plate']:+.1f} "
                      f"| {r['mean_power']:.3g} | {r['mean_force'] / (r['mass'] * g):.3f} |")

@@ -188,8 +188,8 @@ def table(rows) -> str:
         sig = (f"{1e3 * r['a_sigma']:.2f}, {1e3 * r['b_sigma']:.2f}" if "a_sigma" in r else "—")
         lines.append(f"| {1e3 * r['a0']:g} | {route} | {_fmt(r, 'a')} | {_fmt(r, 'b', fmt='{:.3g}')} | {sig} "
                      f"| {_fmt(r, 'r2', fmt='{:.2f}') if 'r2' in r else '—'} | {1e-3 * r['a'] / r['mean_power']:.3f} "
-                     f"| {_fmt(r, 'phase_deg', fmt='{:.0f}')} "
-                     f"| {_fmt(r, 'r', fmt='{:+.2f}')} | {_fmt(r, 'r_a', fmt='{:+.2f}')} | {_fmt(r, 'r_b', fmt='{:+.2f}')} "
+                     f"| {_fmt(r, 'phase_deg', fmt='{:.1f}')} "
+                     f"| {_fmt(r, 'r', fmt='{:+.1f}')} | {_fmt(r, 'r_a', fmt='{:+.1f}')} | {_fmt(r, 'r_b', fmt='{:+.1f}')} "
                      f"| {2.0 / r['tau']:.1f} | {r['plate_gas']:+.1f} | {r['gamma_plate']:+.1f} "
                      f"| {r['mean_power']:.3g} | {r['mean_force'] / (r['mass'] * g):.3f} |")
     return "\n".join(lines)

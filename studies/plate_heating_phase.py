@@ -47,6 +47,16 @@ share of the LFO's energy loss (a heat rate in phase with P adds a pressure in p
 stiffness). Particles: r, r_a, r_b from the band-passed series (r directly from ⟨F' P_in'⟩, the parts
 with the fitted a, b); continuum: ⟨X' Y'⟩ = ½ Re(X̂ Ŷ*) over the mode (its growth factor cancels).
 
+The particles' b is net of the plate's noise, like their γ_plate (:mod:`particles.force_response`):
+each impact gives the grains an impulse J and an energy ΔE at once, so the band-passed input carries
+the plate's force noise times u = ΔE/J, and the force noise is correlated with P at equal times
+(it is what makes Σ_b γ_b = 0). With u the regression of P_in on F_plate in :data:`NOISE_BAND`
+(W/N = m/s) and the plate's noise all of the column's (γ_noise = −2/τ: the side walls' friction noise
+is weak), the noise adds u γ_noise to b, and the response is estimated as b_resp = b + u · 2/τ, with
+its phase φ_resp = arg(a + i Ω M b_resp); the noise is uncorrelated with ζ at equal times, so a is
+the response as measured. b_resp is an estimate (its error: b's block error only); the continuum has
+no noise, its b is the response.
+
 Inputs: the particle runs ``--runs`` (default the three 60 s runs of F = 12 in /tmp/gastau, a0 = 1, 2,
 4 mm); the continuum is the scene's default model (moving plate) at the same scene with the side-wall
 friction μ_w 0.0290, 0.0349, 0.0487 (docs/continuum_vs_particles.md, calibrated on each run's
@@ -73,6 +83,8 @@ CASES = ((1e-3, 0.0290, "/tmp/gastau/p12_a1.h5"), (2e-3, 0.0349, "/tmp/gastau/p1
          (4e-3, 0.0487, "/tmp/gastau/p12.h5"))
 """(a0 in m, the continuum's μ_w, the particle run)."""
 RAYLEIGH = (ADIABATIC_INDEX - 1.0) / ADIABATIC_INDEX
+NOISE_BAND = (32.0, 45.0)
+"""Hz; above the LFO band, below every drive here: where the plate's power and force are its shot noise."""
 
 
 def particle_row(path, band=None, blocks=None) -> dict:
@@ -81,6 +93,7 @@ def particle_row(path, band=None, blocks=None) -> dict:
 
     from lfo.analysis.pipeline import analyze
     from lfo.analysis.signal_io import read_acquisitions
+    from lfo.core.errors import AnalysisError
     from lfo.core.runfile import RunFile
     from lfo.core.sampling import first_sample_after
     from particles.force_response import DEFAULT_BAND, DEFAULT_BLOCKS, force_response
@@ -91,6 +104,9 @@ def particle_row(path, band=None, blocks=None) -> dict:
         scene = rf.scene
         fs = rf.fs
         series = rf.required_timeseries(("plate_energy_in", "plate_impulse_z", "wall_impulse_z", "momentum_z", "z_cm"))
+    if not NOISE_BAND[1] < min(scene.driving.frequency, 0.5 * fs):
+        raise AnalysisError(f"{str(path)!r}: the noise band {NOISE_BAND[0]:g}–{NOISE_BAND[1]:g} Hz must lie below the drive "
+                            f"f0 = {scene.driving.frequency:g} Hz and fs/2 = {0.5 * fs:g} Hz; allowed: runs with f0 > {NOISE_BAND[1]:g} Hz")
     mass = scene.mass * scene.n_particles
     transient = scene.run.transient
     forces = force_response(series, fs, mass, transient, band, blocks)
@@ -122,6 +138,12 @@ def particle_row(path, band=None, blocks=None) -> dict:
     keys = ("a", "b", "phase_deg", "r", "r_a", "r_b", "r2", "omega", "a_sigma", "b_sigma")
     row = {k: float(v) for k, v in zip(keys, whole)} | {k + "_err": float(v) for k, v in zip(keys, err)}
     tau = lfo.tau_s
+    noise = butter(4, list(NOISE_BAND), btype="band", fs=fs, output="sos")
+    p_hf, f_hf = (sosfiltfilt(noise, x)[start:] for x in (power, force))
+    per_impulse = float(np.dot(p_hf, f_hf) / np.dot(f_hf, f_hf))
+    b_response = row["b"] + per_impulse * 2.0 / tau
+    row |= {"per_impulse": per_impulse, "b_response": b_response, "b_response_err": row["b_err"],
+            "phase_response_deg": math.degrees(math.atan2(row["omega"] * mass * b_response, row["a"]))}
     return row | {"a0": scene.driving.amplitude, "tau": tau, "f_lfo": lfo.f_lfo_hz, "gamma_walls": forces.walls.rate,
                   "gamma_plate": forces.plate.rate, "k_plate": forces.plate.stiffness, "plate_gas": 2.0 / tau - forces.walls.rate,
                   "mean_power": mean_power, "mean_force": mean_force, "mass": mass}
@@ -181,6 +203,7 @@ def _fmt(row, key, scale=1.0, fmt="{:.3g}"):
 
 def table(rows) -> str:
     head = ("| a0 (mm) | route | a (W/m) | b (W s/(kg m)) | a σ_ζ, b σ_P (mW) | R² | a/⟨P_in⟩ (1/mm) | φ vs −ζ (°) | "
+            "u (m/s) | b_resp | φ_resp (°) | "
             "r (1/s) | r_a | r_b | 2/τ (1/s) | plate + gas (1/s) | γ_plate (1/s) | ⟨P_in⟩ (W) | ⟨F_plate⟩/Mg |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     g = 9.81
@@ -189,6 +212,8 @@ def table(rows) -> str:
         lines.append(f"| {1e3 * r['a0']:g} | {route} | {_fmt(r, 'a')} | {_fmt(r, 'b', fmt='{:.3g}')} | {sig} "
                      f"| {_fmt(r, 'r2', fmt='{:.2f}') if 'r2' in r else '—'} | {1e-3 * r['a'] / r['mean_power']:.3f} "
                      f"| {_fmt(r, 'phase_deg', fmt='{:.1f}')} "
+                     + (f"| {r['per_impulse']:.3f} | {_fmt(r, 'b_response', fmt='{:.3g}')} | {r['phase_response_deg']:.1f} "
+                        if "per_impulse" in r else "| — | (= b) | (= φ) ") +
                      f"| {_fmt(r, 'r', fmt='{:+.1f}')} | {_fmt(r, 'r_a', fmt='{:+.1f}')} | {_fmt(r, 'r_b', fmt='{:+.1f}')} "
                      f"| {2.0 / r['tau']:.1f} | {r['plate_gas']:+.1f} | {r['gamma_plate']:+.1f} "
                      f"| {r['mean_power']:.3g} | {r['mean_force'] / (r['mass'] * g):.3f} |")

@@ -57,12 +57,19 @@ its phase φ_resp = arg(a + i Ω M b_resp); the noise is uncorrelated with ζ at
 the response as measured. b_resp is an estimate (its error: b's block error only); the continuum has
 no noise, its b is the response.
 
-Inputs: the particle runs ``--runs`` (default the three 60 s runs of F = 12 in /tmp/gastau, a0 = 1, 2,
-4 mm); the continuum is the scene's default model (moving plate) at the same scene with the side-wall
+Inputs: the particle runs ``--runs`` at F = 12, a0 = 1, 2, 4 mm, 60 s each (the runs of
+docs/continuum_vs_particles.md's stroke series, about 3 CPU-min in all):
+
+    lfo particles --set driving.amplitude=0.001 --set driving.frequency=222.8 --set run.sample_rate=1000 \
+        --snapshots 50 --out a1.h5
+    lfo particles --set driving.amplitude=0.002 --set driving.frequency=111.4 --snapshots 25 --out a2.h5
+    lfo particles --snapshots 25 --out a4.h5
+
+The continuum is the scene's default model (moving plate) at the same scene with the side-wall
 friction μ_w 0.0290, 0.0349, 0.0487 (docs/continuum_vs_particles.md, calibrated on each run's
 γ_walls). Continuum rows are cached in ``--cache`` (JSON, resumed).
 
-    OMP_NUM_THREADS=1 python studies/plate_heating_phase.py
+    OMP_NUM_THREADS=1 python studies/plate_heating_phase.py --runs a1.h5 a2.h5 a4.h5
 """
 
 from __future__ import annotations
@@ -79,9 +86,8 @@ from lfo.core import provenance
 
 ADIABATIC_INDEX = 5.0 / 3.0
 """γ_a of Rayleigh's estimate (ideal monatomic gas)."""
-CASES = ((1e-3, 0.0290, "/tmp/gastau/p12_a1.h5"), (2e-3, 0.0349, "/tmp/gastau/p12_a2.h5"),
-         (4e-3, 0.0487, "/tmp/gastau/p12.h5"))
-"""(a0 in m, the continuum's μ_w, the particle run)."""
+CASES = ((1e-3, 0.0290), (2e-3, 0.0349), (4e-3, 0.0487))
+"""(a0 in m, the continuum's μ_w) of the three strokes."""
 RAYLEIGH = (ADIABATIC_INDEX - 1.0) / ADIABATIC_INDEX
 NOISE_BAND = (32.0, 45.0)
 """Hz; above the LFO band, below every drive here: where the plate's power and force are its shot noise."""
@@ -222,8 +228,8 @@ def table(rows) -> str:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", nargs=3, default=[c[2] for c in CASES], metavar="RUN.h5",
-                    help="the F = 12 particle runs at a0 = 1, 2, 4 mm (default: %(default)s)")
+    ap.add_argument("--runs", nargs=3, required=True, metavar="RUN.h5",
+                    help="the F = 12 particle runs at a0 = 1, 2, 4 mm (module docstring: how they are made)")
     ap.add_argument("--cache", default=str(provenance.REPOSITORY / "out" / "plate_heating_phase.json"),
                     help="continuum rows, cached and resumed (default: %(default)s)")
     ap.add_argument("--report", default=str(Path(__file__).resolve().parent / "results" / "plate_heating_phase.md"),
@@ -237,7 +243,7 @@ def main(argv=None) -> None:
     stored = json.loads(cache.read_text()) if cache.exists() else {}
     rows = []
     base = Scene.default()
-    for (a0, mu_w, _), run in zip(CASES, args.runs):
+    for (a0, mu_w), run in zip(CASES, args.runs):
         rows.append(("particles", particle_row(run)))
         key = f"{a0:g} {mu_w:g}"
         if key not in stored:

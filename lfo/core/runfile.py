@@ -410,8 +410,9 @@ class RunFileWriter:
 
     @contextmanager
     def _writing(self, payload: int):
-        """Room for ``payload`` bytes plus METADATA_MARGIN first, else stop between blocks; any failed
-        write becomes one RunFileError saying where the run stands."""
+        """Room for ``payload`` bytes plus METADATA_MARGIN first, else stop between blocks; that room reserved
+        past the file's end while the block is written, and given back after it; any failed write becomes one
+        RunFileError saying where the run stands."""
         room, limit = room_for_file(self.path)
         needed = 1.1 * payload + METADATA_MARGIN
         if needed > room:
@@ -430,6 +431,10 @@ class RunFileWriter:
             yield
         except (OSError, RuntimeError) as exc:
             raise RunFileError(f"writing {str(self.path)!r} failed ({_reason(exc)}); {self._where()}") from None
+        try:        # the block is written: what it left of the reservation is the disk's again
+            release_reserved(self.path)
+        except OSError:     # finish() has renamed the file (and released it before)
+            pass
 
     def _where(self) -> str:
         try:

@@ -164,6 +164,9 @@ def simulate(scene, out, duration: float | None = None, noise: bool = False,
              transient: float | None = None) -> Path:
     """Integrate the continuum of ``scene`` to ``duration`` s (default scene.run.duration); write ``out``.
 
+    The solver's own defaults: ``model=None`` is ``hydro.model.ContinuumModel()`` (fixed plate, constant e, flux
+    plate; not the scene's ``[continuum]`` table) and ``method`` BDF. The scene's own model with the settings
+    ``lfo hydro run`` uses (the moving plate's θ steps) is :func:`lfo.hydro_run`.
     ``noise=True`` selects fluctuating hydrodynamics (and the fixed-step method). ``jacobian`` (BDF, Radau):
     "operator" or "differences" (module docstring).
     ``resume=True`` continues the interrupted run ``out`` (scene, model and settings from the

@@ -155,8 +155,12 @@ def particle_row(path, band=None, blocks=None) -> dict:
                   "mean_power": mean_power, "mean_force": mean_force, "mass": mass}
 
 
-def continuum_row(scene, mu_w: float, progress: bool = False) -> dict:
-    """The same numbers for the scene's moving-plate continuum's Floquet LFO (module docstring), SI."""
+def continuum_row(scene, mu_w: float, progress: bool = False, epsilon: float = 1e-4) -> dict:
+    """The same numbers for the scene's moving-plate continuum's Floquet LFO (module docstring), SI.
+
+    The grid and the steps per period are the scene's (``continuum.cells``, ``continuum.steps_per_period``);
+    ``epsilon``: the finite-difference step of :func:`linear_stability.mode_forces.floquet_band_components`.
+    """
     from hydro.fv_operator import P_MOTION, P_OMEGA, P_VPLATE
     from hydro.model import ContinuumModel
     from linear_stability.mode_forces import floquet_band_components
@@ -179,7 +183,7 @@ def continuum_row(scene, mu_w: float, progress: bool = False) -> dict:
     for j in range(pm.steps_per_period):
         means += quantities(j * pm.h, y) / pm.steps_per_period
         y = pm.step(y, j)
-    p_in, f_p, p_hat, z_hat = floquet_band_components(pm, y_star, mode, quantities)
+    p_in, f_p, p_hat, z_hat = floquet_band_components(pm, y_star, mode, quantities, epsilon)
     lam = mode.eigenvalue
     mass = scene.mass * op.mass(y_star) * area
     a, b = np.linalg.solve(np.array([[-z_hat.real, -p_hat.real], [-z_hat.imag, -p_hat.imag]]), [p_in.real, p_in.imag])

@@ -163,16 +163,18 @@ def ring_down_frequency(z, guess_hz):
     return abs(params[5])
 
 
-def timed(func, repeats):
-    walls, z = [], None
+def timed(func, repeats, clock=time.perf_counter):
+    """(result, median s of ``clock`` (wall by default; time.process_time: CPU), note) of ``func()`` over
+    ``repeats`` calls; a call stopped by the wall-time cap ends it."""
+    spans, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         try:
-            z = func()
+            out = func()
         except _Timeout as stop:
-            return None, time.perf_counter() - t0, f"stopped by the wall-time cap at t = {stop.args[0]:.4g} s"
-        walls.append(time.perf_counter() - t0)
-    return z, float(np.median(walls)), ""
+            return None, clock() - t0, f"stopped by the wall-time cap at t = {stop.args[0]:.4g} s"
+        spans.append(clock() - t0)
+    return out, float(np.median(spans)), ""
 
 
 def default_cases(op, y0, duration, explicit):
@@ -200,19 +202,6 @@ JACOBIANS = ("differences", "operator")
 SIMULATE_DURATIONS = (0.4, 0.15)
 """s; the jacobian section's hydro.simulate runs (the default scene, lfo hydro run's fixed plate)."""
 PLUG_DURATION, PLUG_STEP = 0.2, 0.01
-
-
-def cpu_timed(func, repeats):
-    """(result, median CPU s, note) of ``func()`` over ``repeats`` calls; a call stopped by the cap ends it."""
-    cpus, out = [], None
-    for _ in range(repeats):
-        t0 = time.process_time()
-        try:
-            out = func()
-        except _Timeout as stop:
-            return None, time.process_time() - t0, f"stopped by the wall-time cap at t = {stop.args[0]:.4g} s"
-        cpus.append(time.process_time() - t0)
-    return out, float(np.median(cpus)), ""
 
 
 def simulated(scene, duration, jacobian, rtol, **settings):
@@ -255,7 +244,7 @@ def jacobian_rows(repeats):
     for name, run in runs:
         reference, _ = run("operator", 1e-9)
         for jacobian in JACOBIANS:
-            result, cpu, note = cpu_timed(lambda: run(jacobian, 1e-6), repeats)
+            result, cpu, note = timed(lambda: run(jacobian, 1e-6), repeats, clock=time.process_time)
             if result is None:
                 row = ("jacobian", name, jacobian, cpu, np.nan, None, None, note)
             else:

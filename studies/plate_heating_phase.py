@@ -240,6 +240,7 @@ def main(argv=None) -> None:
                     help="the page to write (default: %(default)s)")
     args = ap.parse_args(argv)
     from lfo.core.scene import Scene
+    from stroke_dependence import stroke_scene      # a0 at the scene's a0 f0 (the study beside this one)
 
     record = provenance.stamp()
     started = time.time()
@@ -251,8 +252,7 @@ def main(argv=None) -> None:
         rows.append(("particles", particle_row(run)))
         key = f"{a0:g} {mu_w:g}"
         if key not in stored:
-            scene = base.with_values({"driving.amplitude": a0, "driving.frequency": base.driving.frequency * 4e-3 / a0})
-            stored[key] = continuum_row(scene, mu_w)
+            stored[key] = continuum_row(stroke_scene(base, a0), mu_w)
             cache.parent.mkdir(parents=True, exist_ok=True)
             cache.write_text(json.dumps(stored, indent=1))
         rows.append(("continuum", stored[key]))

@@ -31,8 +31,9 @@ Two scenes, each started from its steady state with a 5 % density perturbation a
 
     OMP_NUM_THREADS=1 python benchmarks/hydro_work_precision.py [--repeats 3] [--sections default mild jacobian]
 
-Prints a table (median wall time over repeats) and writes it, stamped, to ``--out`` (default
-benchmarks/results/hydro_work_precision.md) with the plot beside it (.png; the default and mild sections).
+Prints a table (median wall time over repeats) and writes it, stamped, to ``--out`` with the plot beside it
+(.png; the default and mild sections). Without ``--out`` a run of all sections writes the recorded page
+benchmarks/results/hydro_work_precision.md; a run of some sections only prints (the page keeps the others).
 """
 
 from __future__ import annotations
@@ -265,9 +266,12 @@ def main():
     parser.add_argument("--duration", type=float, default=1.0, help="s of the default scene's ring-down")
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS),
                         help="which tables to measure (default: all)")
-    parser.add_argument("--out", default=str(RESULTS / "hydro_work_precision.md"),
-                        help="table to write; the plot goes beside it as .png (default: %(default)s)")
+    parser.add_argument("--out", default=None,
+                        help="table to write; the plot goes beside it as .png (default: the recorded page "
+                             "benchmarks/results/hydro_work_precision.md when every section runs, else none)")
     args = parser.parse_args()
+    if args.out is None and set(args.sections) == set(SECTIONS):
+        args.out = str(RESULTS / "hydro_work_precision.md")
     record = provenance.stamp()
     print(provenance.markdown_stamp(record), end="")
     rows, cells, f_ref, guess = [], [], None, None
@@ -277,6 +281,9 @@ def main():
         mild_rows(args, rows)
     if "jacobian" in args.sections:
         rows += jacobian_rows(args.repeats)
+    if args.out is None:
+        print("some sections only: the recorded page is left as it is (give --out to write these)")
+        return
     png = Path(args.out).with_suffix(".png")
     if "default" in args.sections or "mild" in args.sections:
         plot(rows, png, record)
